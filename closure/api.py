@@ -1,0 +1,36 @@
+"""The public entry points: `check` and `verify`."""
+
+from __future__ import annotations
+
+from .contact import as_grasp
+from .result import Result
+from .verdict import InvalidGrasp, Verdict
+
+__all__ = ["check"]
+
+METHODS = ("exact", "paper")
+
+
+def check(points, normals, mu, *, method: str = "exact") -> Result:
+    """Decide force closure of a three-finger grasp, exactly, with a certificate.
+
+    points, normals: (3, d) with d = 2 or 3, lists or arrays; normals point
+    inward (the direction a finger pushes), any nonzero length. mu: one
+    friction coefficient, or one per contact (>= 0).
+
+    method="exact" (default): the completed geometric algorithm; exact for
+    the floats given, every result certified. method="paper": the paper's
+    literal procedure (Li, Liu and Cai 2003), for comparison; uncertified.
+    """
+    grasp = as_grasp(points, normals, mu)
+    if method == "exact":
+        from .decide import decide
+
+        verdict, cert, details = decide(grasp)
+        return Result(Verdict(verdict), True, cert, "exact", details)
+    if method == "paper":
+        from .paper import decide_paper
+
+        verdict, details = decide_paper(grasp)
+        return Result(Verdict(verdict), False, None, "paper", details)
+    raise InvalidGrasp(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")

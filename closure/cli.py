@@ -1,0 +1,112 @@
+"""The `closure` command."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .api import check
+from .verdict import InvalidGrasp
+
+CONVENTION = """\
+Input convention: a JSON object {"points": P, "normals": N, "mu": M} with
+P and N lists of three rows (one per contact) of 2 or 3 coordinates, and
+M one friction coefficient or a list of three. Normals point INTO the
+object: the direction the finger pushes; any nonzero length. Numbers are
+JSON numbers or float.hex strings ("0x1.8p+1"); closure decides exactly for
+the floats given, so write floats with repr or float.hex to keep them exact.
+"""
+
+
+class _Fail(Exception):
+    pass
+
+
+def _hexfloats(obj, where):
+    if isinstance(obj, list):
+        return [_hexfloats(x, f"{where}[{i}]") for i, x in enumerate(obj)]
+    if isinstance(obj, str):
+        try:
+            return float.fromhex(obj)
+        except ValueError:
+            raise _Fail(f"{where} is the string {obj!r}: give a number or a float.hex string") from None
+    return obj
+
+
+def _load(path: str) -> dict:
+    try:
+        if path == "-":
+            text = sys.stdin.read()
+        else:
+            with open(path, encoding="utf-8") as fh:
+                text = fh.read()
+    except OSError as exc:
+        raise _Fail(f"cannot read {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise _Fail(f"{path} is not UTF-8 text") from None
+    if not text.strip():
+        raise _Fail(f"{path} is empty: expected a JSON object with points, normals and mu")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _Fail(f"{path} is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    if not isinstance(data, dict):
+        raise _Fail(f"{path} holds a JSON {type(data).__name__}: expected an object with points, normals and mu")
+    missing = [k for k in ("points", "normals", "mu") if k not in data]
+    if missing:
+        raise _Fail(f"{path} lacks {', '.join(missing)}: expected keys points, normals and mu")
+    return {k: _hexfloats(data[k], k) for k in ("points", "normals", "mu")}
+
+
+def _cmd_check(args) -> int:
+    grasp = _load(args.file)
+    result = check(grasp["points"], grasp["normals"], grasp["mu"], method=args.method)
+    out = result.to_dict()
+    out["input"] = grasp
+    json.dump(out, sys.stdout, indent=None if args.compact else 2)
+    sys.stdout.write("\n")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="closure",
+        description="Certified three-finger force-closure checks in 2-D and 3-D.",
+        epilog=CONVENTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    p = sub.add_parser(
+        "check",
+        help="decide one grasp and print the certified result as JSON",
+        description="Decide one grasp (FORCE_CLOSURE, EQUILIBRIUM or NO_EQUILIBRIUM) "
+        "and print the result with its certificate as JSON.",
+        epilog=CONVENTION + "\nExit status: 0 decided, 2 bad input.\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("file", metavar="FILE", help="grasp JSON file, or - for standard input")
+    p.add_argument("--method", choices=["exact", "paper"], default="exact",
+                   help="exact: certified (default); paper: the paper's literal procedure, uncertified")
+    p.add_argument("--compact", action="store_true", help="print the JSON on one line")
+    p.set_defaults(func=_cmd_check)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return args.func(args)
+    except (_Fail, InvalidGrasp) as exc:
+        print(f"closure: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

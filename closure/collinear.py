@@ -1,0 +1,238 @@
+"""3-D grasps with collinear (or coincident) contacts.
+
+Such a grasp is never in force closure: every contact force has zero moment
+about the contacts' line L, so the pure moment about L (``w = (c_0 x l, l)``)
+is a wrench no grasp force produces; with all contacts at one point c, any
+pure moment about c is. What remains is equilibrium or not. The internal
+forces are no longer confined to one plane (they lie in some plane through
+L, a one-parameter family), and the cones stay circular, so there is no
+finite candidate set of rational points as in the point test. closure
+therefore searches for evidence and accepts only evidence it proves:
+
+1. forces along L: ``a l in K_i`` and ``-a l in K_j`` (exact, rational);
+2. inscribed pyramids (rational edges strictly inside each cone): a linear
+   program (HiGHS) proposes a support of pyramid edges, whose exact
+   rational null vector gives an internal force in the closed cones;
+3. circumscribed pyramids: a linear program proposes a wrench, rounded to
+   rationals and kept only if it passes the exact strict dual test against
+   the true cones.
+
+Steps 2-3 tighten the pyramids (8 to 256 edges, inner cones shrunk by
+2^-10 to 2^-40) until one side is proved. A grasp whose only witnesses are
+irrational and exactly marginal (no rational evidence at any precision)
+cannot be certified; `ExactnessLimit` says so rather than guess.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+from .certificate import encode
+from .point_test import dot
+from .verdict import Verdict
+
+__all__ = ["decide_collinear_3d", "ExactnessLimit"]
+
+
+class ExactnessLimit(RuntimeError):
+    """closure found no exact evidence for either answer (see `closure.collinear`)."""
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _in_cone(f, n, mu, strict=False):
+    fn = dot(f, n)
+    q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
+    if strict:
+        return fn > 0 and q < 0
+    return fn >= 0 and q <= 0
+
+
+def _in_dual_strict(h, n, mu):
+    hn = dot(h, n)
+    return hn > 0 and mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn < 0
+
+
+def _nullspace(rows, ncols):
+    """Exact null space basis of a Fraction matrix (list of rows)."""
+    A = [list(r) for r in rows]
+    pivots = []
+    r = 0
+    for col in range(ncols):
+        piv = next((i for i in range(r, len(A)) if A[i][col] != 0), None)
+        if piv is None:
+            continue
+        A[r], A[piv] = A[piv], A[r]
+        inv = 1 / A[r][col]
+        A[r] = [x * inv for x in A[r]]
+        for i in range(len(A)):
+            if i != r and A[i][col] != 0:
+                fac = A[i][col]
+                A[i] = [a - fac * b for a, b in zip(A[i], A[r])]
+        pivots.append(col)
+        r += 1
+    free = [c for c in range(ncols) if c not in pivots]
+    basis = []
+    for fc in free:
+        v = [Fraction(0)] * ncols
+        v[fc] = Fraction(1)
+        for i, pc in enumerate(pivots):
+            v[pc] = -A[i][fc]
+        basis.append(v)
+    return basis
+
+
+def _frame(n):
+    """Two float vectors orthogonal to n and to each other, unit length."""
+    n = np.asarray(n, dtype=float)
+    nh = n / np.linalg.norm(n)
+    k = int(np.argmin(np.abs(nh)))
+    e = np.zeros(3)
+    e[k] = 1.0
+    t1 = np.cross(nh, e)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(nh, t1)
+    return nh, t1, t2
+
+
+def _pyramid(n, mu, q, scale):
+    nh, t1, t2 = _frame(n)
+    ang = 2 * math.pi * np.arange(q) / q
+    r = mu * scale
+    return [nh + r * (math.cos(a) * t1 + math.sin(a) * t2) for a in ang]
+
+
+def _wrench(c, f):
+    return list(f) + _cross(c, f)
+
+
+def decide_collinear_3d(ctx, details):
+    c, n, mu = ctx.exact
+    coincident = c[0] == c[1] == c[2]
+    details["contacts"] = "coincident" if coincident else "collinear"
+    if coincident:
+        e = [Fraction(1), Fraction(0), Fraction(0)]
+        lin = ([-x for x in _cross(e, c[0])], e)
+        ell = None
+    else:
+        j = next(t for t in (1, 2) if c[t] != c[0])
+        ell = [a - b for a, b in zip(c[j], c[0])]
+        lin = (_cross(c[0], ell), ell)
+
+    def equilibrium(forces):
+        wf, wt = lin
+        return Verdict.EQUILIBRIUM, encode(Verdict.EQUILIBRIUM, 3, forces=forces,
+                                           wrench=(wf, [x * Fraction(ctx.point_scale) for x in wt]))
+
+    # 1. forces along L
+    if ell is not None:
+        plus = [i for i in range(3) if _in_cone(ell, n[i], mu[i])]
+        minus = [i for i in range(3) if _in_cone([-x for x in ell], n[i], mu[i])]
+        for i in plus:
+            for k in minus:
+                if i != k:
+                    f = [[Fraction(0)] * 3 for _ in range(3)]
+                    f[i] = list(ell)
+                    f[k] = [-x for x in ell]
+                    details["evidence"] = "forces along the contact line"
+                    return equilibrium(f)
+
+    cf = np.array([[float(x) for x in row] for row in c])
+    nf = np.array([[float(x) for x in row] for row in n])
+    muf = np.array([float(x) for x in mu])
+    origin = cf[0].copy()
+    for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
+        got = _try_equilibrium(c, n, mu, cf - origin, nf, muf, q, shrink)
+        if got is not None:
+            details["evidence"] = f"inscribed pyramids, {q} edges"
+            return equilibrium(got)
+        w = _try_separation(c, n, mu, cf - origin, nf, muf, q)
+        if w is not None:
+            details["evidence"] = f"circumscribed pyramids, {q} edges"
+            wf, wt = w
+            # moments were about `origin`; move them to the input origin and scale
+            o = [Fraction(float(x)) for x in origin]
+            wf0 = [a - b for a, b in zip(wf, _cross(wt, o))]
+            cert = encode(Verdict.NO_EQUILIBRIUM, 3,
+                          wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+            return Verdict.NO_EQUILIBRIUM, cert
+    raise ExactnessLimit(
+        "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
+        "(an exactly marginal case with irrational witnesses); closure will not guess"
+    )
+
+
+def _try_equilibrium(c, n, mu, cf, nf, muf, q, shrink):
+    from scipy.optimize import linprog
+
+    gens, owner = [], []
+    for i in range(3):
+        if muf[i] == 0.0:
+            cand = [nf[i] / np.linalg.norm(nf[i])]
+        else:
+            cand = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
+        for g in cand:
+            gx = [Fraction(float(x)) for x in g]
+            if _in_cone(gx, n[i], mu[i]):
+                gens.append((gx, g))
+                owner.append(i)
+    if not gens:
+        return None
+    W = np.array([_wrench(cf[owner[k]], g) for k, (_, g) in enumerate(gens)]).T  # 6 x K
+    K = W.shape[1]
+    A_eq = np.vstack([W, np.ones((1, K))])
+    b_eq = np.zeros(7)
+    b_eq[-1] = 1.0
+    res = linprog(np.zeros(K), A_eq=A_eq, b_eq=b_eq, bounds=[(0, None)] * K, method="highs")
+    if res.status != 0:
+        return None
+    lam = res.x
+    support = [k for k in range(K) if lam[k] > 1e-12 * lam.max()]
+    ce = [[x - y for x, y in zip(row, c[0])] for row in c]
+    Wx = [_wrench(ce[owner[k]], gens[k][0]) for k in support]
+    rows = [[Wx[s][r] for s in range(len(support))] for r in range(6)]
+    basis = _nullspace(rows, len(support))
+    for v in basis + ([] if len(basis) < 2 else [[sum(b[s] * Fraction(float(lam[support[t]])) for b in basis) for s, t in enumerate(range(len(support)))]]):
+        for sgn in (1, -1):
+            vv = [sgn * x for x in v]
+            if all(x >= 0 for x in vv) and any(x > 0 for x in vv):
+                forces = [[Fraction(0)] * 3 for _ in range(3)]
+                for s, k in enumerate(support):
+                    i = owner[k]
+                    forces[i] = [a + vv[s] * b for a, b in zip(forces[i], gens[k][0])]
+                if any(x != 0 for f in forces for x in f):
+                    return forces
+    return None
+
+
+def _try_separation(c, n, mu, cf, nf, muf, q):
+    from scipy.optimize import linprog
+
+    rows = []
+    for i in range(3):
+        if muf[i] == 0.0:
+            cand = [nf[i] / np.linalg.norm(nf[i])]
+        else:
+            cand = _pyramid(nf[i], muf[i], q, 1.0 / math.cos(math.pi / q) * (1 + 2.0 ** -20))
+        for g in cand:
+            rows.append(_wrench(cf[i], g))
+    A = np.array(rows)
+    # max t s.t. A w + t <= 0, |w| <= 1
+    A_ub = np.hstack([A, np.ones((len(rows), 1))])
+    res = linprog(np.r_[np.zeros(6), -1.0], A_ub=A_ub, b_ub=np.zeros(len(rows)),
+                  bounds=[(-1, 1)] * 6 + [(None, 1)], method="highs")
+    if res.status != 0 or res.x[-1] <= 0:
+        return None
+    w = [Fraction(float(x)) for x in res.x[:6]]
+    wf, wt = w[:3], w[3:]
+    ce = [[x - y for x, y in zip(row, c[0])] for row in c]
+    for i in range(3):
+        g = [a + b for a, b in zip(wf, _cross(wt, ce[i]))]
+        if not _in_dual_strict([-x for x in g], n[i], mu[i]):
+            return None
+    return wf, wt

@@ -1,0 +1,183 @@
+"""Contacts: validation of the user's input into a `Grasp`.
+
+A grasp is three point contacts with Coulomb friction: points ``c_i``
+(shape (3, d), d = 2 or 3), inward normals ``n_i`` (the direction a finger
+pushes; any nonzero length) and friction coefficients ``mu_i >= 0``.
+Every value must be a finite float (or an int that a float holds exactly):
+the geometric check is exact for the floats given, so nothing is rounded
+silently on the way in.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from .verdict import InvalidGrasp
+
+__all__ = ["Grasp", "as_grasp"]
+
+N_CONTACTS = 3
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """Validated input. Arrays are float64 and read-only."""
+
+    points: np.ndarray  # (3, d)
+    normals: np.ndarray  # (3, d)
+    mu: np.ndarray  # (3,)
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    def to_dict(self) -> dict:
+        """JSON-ready input; floats written with repr, which round-trips."""
+        return {
+            "points": self.points.tolist(),
+            "normals": self.normals.tolist(),
+            "mu": self.mu.tolist(),
+        }
+
+
+def _describe(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _scalar(value, where: str) -> float:
+    """One number, exactly as a float, or InvalidGrasp naming `where`."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidGrasp(f"{where} is {value!r}, a boolean: give a number")
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    if isinstance(value, (int, np.integer)):
+        x = float(value)
+        if not np.isfinite(x) or int(x) != int(value):
+            raise InvalidGrasp(
+                f"{where} is {_describe(value)}, an integer that no float holds "
+                "exactly: closure decides exactly for float inputs, give a float"
+            )
+        return x
+    if isinstance(value, numbers.Real):
+        raise InvalidGrasp(
+            f"{where} is {_describe(value)} of type {type(value).__name__}: "
+            "give a float (closure decides exactly for the float given, so it "
+            "does not round other number types silently)"
+        )
+    raise InvalidGrasp(
+        f"{where} is {_describe(value)} of type {type(value).__name__}: give a number"
+    )
+
+
+def _array(value, name: str) -> np.ndarray:
+    """A nested list or array of numbers, converted exactly to float64."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "b":
+            raise InvalidGrasp(f"{name} has boolean dtype: give numbers")
+        if value.dtype.kind in "fiu":
+            out = value.astype(np.float64)
+            if value.dtype.kind in "iu" and not np.array_equal(out.astype(value.dtype), value):
+                raise InvalidGrasp(f"{name} holds integers that no float holds exactly")
+            return out
+        if value.dtype.kind != "O":
+            raise InvalidGrasp(f"{name} has dtype {value.dtype}: give real numbers")
+        value = value.tolist()
+    if isinstance(value, (str, bytes, dict, set)) or value is None:
+        raise InvalidGrasp(
+            f"{name} is {_describe(value)}: give a list of {N_CONTACTS} rows, one per contact"
+        )
+    if isinstance(value, (bool, np.bool_, numbers.Number)):
+        raise InvalidGrasp(
+            f"{name} is the scalar {_describe(value)}: give a list of {N_CONTACTS} rows, one per contact"
+        )
+    try:
+        rows = list(value)
+    except TypeError:
+        raise InvalidGrasp(f"{name} is {_describe(value)}: give a list of rows") from None
+    out = []
+    width = None
+    for i, row in enumerate(rows):
+        if isinstance(row, np.ndarray):
+            row = row.tolist()
+        if isinstance(row, (str, bytes)) or not hasattr(row, "__iter__"):
+            raise InvalidGrasp(
+                f"{name}[{i}] is {_describe(row)}: each contact needs a row of coordinates"
+            )
+        vals = [_scalar(x, f"{name}[{i}][{j}]") for j, x in enumerate(row)]
+        if width is None:
+            width = len(vals)
+        elif len(vals) != width:
+            raise InvalidGrasp(
+                f"{name} is ragged: row 0 has {width} coordinates, row {i} has {len(vals)}"
+            )
+        out.append(vals)
+    return np.array(out, dtype=np.float64).reshape(len(out), width or 0)
+
+
+def _check_rows(arr: np.ndarray, name: str) -> None:
+    if arr.ndim != 2 or arr.shape[0] != N_CONTACTS or arr.shape[1] not in (2, 3):
+        raise InvalidGrasp(
+            f"{name} has shape {arr.shape}: expected ({N_CONTACTS}, 2) or "
+            f"({N_CONTACTS}, 3), one row per contact"
+        )
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, j = map(int, np.argwhere(bad)[0])
+        raise InvalidGrasp(
+            f"{name}[{i}] is {tuple(arr[i].tolist())}: coordinate {j} is {arr[i, j]!r}; "
+            "every coordinate must be finite"
+        )
+
+
+def _mu(value) -> np.ndarray:
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, (list, tuple, np.ndarray)):
+        if isinstance(value, np.ndarray) and value.dtype.kind == "b":
+            raise InvalidGrasp("mu has boolean dtype: give numbers")
+        flat = list(value.tolist() if isinstance(value, np.ndarray) else value)
+        if len(flat) != N_CONTACTS:
+            raise InvalidGrasp(
+                f"mu has {len(flat)} entries: give one friction coefficient, or "
+                f"{N_CONTACTS} (one per contact)"
+            )
+        vals = [_scalar(x, f"mu[{i}]") for i, x in enumerate(flat)]
+    else:
+        vals = [_scalar(value, "mu")] * N_CONTACTS
+    mu = np.array(vals, dtype=np.float64)
+    for i, m in enumerate(vals):
+        if not np.isfinite(m) or m < 0:
+            where = f"mu[{i}]" if isinstance(value, (list, tuple, np.ndarray)) else "mu"
+            raise InvalidGrasp(
+                f"{where} is {m!r} (contact {i}): a friction coefficient must be finite and >= 0"
+            )
+    return mu + 0.0  # -0.0 becomes 0.0
+
+
+def as_grasp(points, normals, mu) -> Grasp:
+    """Validate and convert; raises InvalidGrasp naming argument, contact and value."""
+    if isinstance(points, Grasp):
+        return points
+    p = _array(points, "points")
+    _check_rows(p, "points")
+    n = _array(normals, "normals")
+    _check_rows(n, "normals")
+    if n.shape != p.shape:
+        raise InvalidGrasp(
+            f"normals has shape {n.shape} but points has shape {p.shape}: "
+            "give one normal per contact, in the same dimension"
+        )
+    for i in range(N_CONTACTS):
+        if not np.any(n[i]):
+            raise InvalidGrasp(
+                f"normals[{i}] is {tuple(n[i].tolist())}: a contact normal must be "
+                "nonzero (it is the direction the finger pushes)"
+            )
+    m = _mu(mu)
+    for a in (p, n, m):
+        a.setflags(write=False)
+    return Grasp(p, n, m)

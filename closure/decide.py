@@ -1,0 +1,160 @@
+"""The certified geometric decision (method "exact").
+
+2-D: choose internal-force coordinates (squeezes for non-collinear
+contacts, a kernel basis for collinear or coincident ones), run the point
+test on the friction-cone rows; FORCE_CLOSURE iff a force strictly inside
+every cone exists and the grasp map has full rank (not all contacts at one
+point); EQUILIBRIUM iff some nonzero admissible internal force exists;
+otherwise NO_EQUILIBRIUM. 3-D (Proposition 5): collinear contacts are never
+in force closure (`collinear`); otherwise the planar cones in the contact
+plane go through the same point test. Every verdict gets its certificate:
+the internal force from the point test, the wrench from the dual test.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from . import internal_force as IF
+from ._context import Ctx
+from .certificate import encode, interior_point, some_point
+from .filtered import AF
+from .friction_cone import contact_cones_2d, contact_cones_3d
+from .point_test import test_cone
+from .verdict import Verdict
+from .wrench import dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
+
+__all__ = ["decide"]
+
+
+def _orient2d(p, q, r):
+    return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+
+
+def _cross3(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def collinear(ctx) -> bool:
+    """Are the three contacts on one line (coincident ones included)? Exact."""
+    cf = ctx.cf
+    if ctx.dim == 2:
+        return ctx.sign(_orient2d(*cf), lambda: _orient2d(*ctx.exact[0])) == 0
+    nu = _cross3(_sub(cf[1], cf[0]), _sub(cf[2], cf[0]))
+    for j in range(3):
+        def ex(j=j):
+            c = ctx.exact[0]
+            return _cross3(_sub(c[1], c[0]), _sub(c[2], c[0]))[j]
+        if ctx.sign(nu[j], ex) != 0:
+            return False
+    return True
+
+
+def _flatten(cones, attr):
+    rows, gen = [], []
+    for cone in cones:
+        rows.extend(getattr(cone, attr)() if callable(getattr(cone, attr)) else getattr(cone, attr))
+        gen.extend(cone.generating)
+    return rows, gen
+
+
+def decide(grasp):
+    ctx = Ctx(grasp)
+    dim = ctx.dim
+    details: dict = {}
+    if dim == 3 and collinear(ctx):
+        from .collinear import decide_collinear_3d
+
+        verdict, cert = decide_collinear_3d(ctx, details)
+        ctx.finish()
+        details["filter"] = ctx.stats.to_dict()
+        return verdict, cert, details
+
+    if dim == 2:
+        c = ctx.cf
+        if ctx.c[0].tolist() == ctx.c[1].tolist() == ctx.c[2].tolist():
+            kind = "coincident"
+            M_af = IF.coincident_2d(AF(0.0), AF(1.0))
+            M_ex = lambda: IF.coincident_2d(0, Fraction(1))  # noqa: E731
+        elif collinear(ctx):
+            kind = "collinear"
+            other = next(j for j in (1, 2) if ctx.c[j].tolist() != ctx.c[0].tolist())
+            M_af = IF.collinear_2d(c, 0, other, AF(0.0))
+            M_ex = lambda: IF.collinear_2d(ctx.exact[0], 0, other, 0)  # noqa: E731
+        else:
+            kind = "triangle"
+            M_af = IF.squeeze(c, AF(0.0))
+            M_ex = lambda: IF.squeeze(ctx.exact[0], 0)  # noqa: E731
+        cache = []
+
+        def M_exact():
+            if not cache:
+                cache.append(M_ex())
+            return cache[0]
+
+        cones = contact_cones_2d(ctx, M_af, M_exact)
+        m = 4 if kind == "coincident" else 3
+        full_rank = kind != "coincident"
+    else:
+        kind = "triangle"
+        cones = contact_cones_3d(ctx)
+        m = 3
+        full_rank = True
+        cache = []
+
+        def M_exact():
+            if not cache:
+                cache.append(IF.squeeze(ctx.exact[0], 0))
+            return cache[0]
+
+    details["contacts"] = kind
+    details["cones"] = [cone.kind for cone in cones]
+    rows_af = [r for cone in cones for r in cone.rows]
+    generating = [g for cone in cones for g in cone.generating]
+
+    def rows_ex():
+        return [r for cone in cones for r in cone.rows_exact()]
+
+    t = test_cone(ctx, rows_af, rows_ex, generating, m)
+    details["candidates"] = len(t.subsets)
+    details["passing"] = len(t.passing)
+
+    if t.strict and full_rank:
+        verdict = Verdict.FORCE_CLOSURE
+        forces = IF.force(M_exact(), interior_point(t))
+        cert = encode(verdict, dim, forces=forces)
+    else:
+        verdict = Verdict.EQUILIBRIUM if t.nonempty else Verdict.NO_EQUILIBRIUM
+        forces = IF.force(M_exact(), some_point(t)) if t.nonempty else None
+        wrench = _dual(ctx, cones, strict=not t.nonempty)
+        cert = encode(verdict, dim, forces=forces, wrench=wrench)
+    ctx.finish()
+    details["filter"] = ctx.stats.to_dict()
+    return verdict, cert, details
+
+
+def _dual(ctx, cones, strict):
+    dim = ctx.dim
+    gens_af = [cone.gens for cone in cones]
+    c_ex, n_ex, mu_ex = ctx.exact
+    if dim == 2:
+        rows_af = dual_rows_2d(ctx.cf, gens_af)
+        w = planar_wrench(ctx, rows_af, lambda: dual_rows_2d(c_ex, [k.gens_exact() for k in cones]), strict)
+        if w is None:
+            raise AssertionError("dual test disagrees with the point test")
+        wf, wt = [w[0], w[1]], w[2]
+    else:
+        kinds = [cone.kind for cone in cones]
+        if not strict and any(k != "wedge" for k in kinds):
+            wt_planar = None
+        else:
+            rows_af = dual_rows_3d(ctx.cf, gens_af)
+            wt_planar = planar_wrench(ctx, rows_af, lambda: dual_rows_3d(c_ex, [k.gens_exact() for k in cones]), strict)
+            if wt_planar is None:
+                raise AssertionError("dual test disagrees with the point test")
+        wf, wt = lift_3d(c_ex, n_ex, mu_ex, kinds, wt_planar, strict)
+    return to_input_frame(dim, c_ex[0], Fraction(ctx.point_scale), wf, wt)

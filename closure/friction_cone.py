@@ -1,0 +1,276 @@
+"""Friction cones, as the point test and the dual test see them.
+
+For contact i the (planar) friction cone C_i is a wedge (two edges), a ray,
+or only the zero force. It enters the point test as linear constraints on
+the internal-force coordinates x (see `internal_force`): rows h with
+``h . x >= 0`` for every admissible x. Each contact gives its two edge
+constraints and ``n . f_i >= 0``; the last is implied by the first two for
+a wedge and needed for a ray. A zero cone gives ``f_i = 0`` (four rows).
+
+2-D (design section 2): with ``perp(x, y) = (-y, x)`` and ``n x f = f . perp(n)``,
+the cone ``|n x f| <= mu (n . f)`` is exactly
+``f . (mu n - perp n) >= 0`` and ``f . (mu n + perp n) >= 0``; its edges are
+``n +- mu perp(n)``. Everything is rational in the inputs.
+
+3-D (design section 4), non-collinear contacts: forces at contact i lie in
+the contact plane and ``f_i = y_1 u + y_2 v`` with u, v the triangle edges
+from c_i. The cone condition ``|n|^2 |f|^2 - (1+mu^2)(n.f)^2 <= 0`` is the
+binary quadratic form ``Q(y) = A y1^2 + 2B y1 y2 + C y2^2 <= 0`` with
+``A = |n|^2|u|^2 - (1+mu^2)(u.n)^2``, ``B = |n|^2 u.v - (1+mu^2)(u.n)(v.n)``,
+``C = |n|^2|v|^2 - (1+mu^2)(v.n)^2``. Its discriminant ``D = B^2 - AC``
+classifies the planar cone: ``D > 0`` the plane cuts the cone (a wedge of
+half-angle theta, ``cos theta = cos alpha / cos beta``), ``D = 0`` it touches
+along one ray (beta = alpha), ``D < 0`` only the zero force (beta > alpha).
+For a wedge Q factors over Q(sqrt D) as ``L+ L- / A`` with
+``L+- = (A, B -+ sqrt D)`` (or the C form when A = 0, or ``y1 y2`` when
+A = C = 0); each factor is oriented positive at the cone axis, the
+projection of n, whose preimage is ``y_n = adj(Gram(u, v)) (u.n, v.n)``.
+"""
+
+from __future__ import annotations
+
+from .filtered import AF
+from .internal_force import PAIR
+
+__all__ = ["contact_cones_2d", "contact_cones_3d", "Cone"]
+
+
+class Cone:
+    """One contact's planar cone, in both number systems.
+
+    rows / rows_exact(): constraint covectors on x (length m), each with a
+        flag saying whether it generates candidate rays;
+    gens / gens_exact(): generator forces (edges) in R^d, for the dual test.
+    """
+
+    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating")
+
+    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating):
+        self.kind = kind
+        self.rows = rows
+        self._rows_exact = rows_exact
+        self.gens = gens
+        self._gens_exact = gens_exact
+        self.generating = generating
+
+    def rows_exact(self):
+        if callable(self._rows_exact):
+            self._rows_exact = self._rows_exact()
+        return self._rows_exact
+
+    def gens_exact(self):
+        if callable(self._gens_exact):
+            self._gens_exact = self._gens_exact()
+        return self._gens_exact
+
+
+def _dot(a, b):
+    s = a[0] * b[0]
+    for x, y in zip(a[1:], b[1:]):
+        s = s + x * y
+    return s
+
+
+def _covector_rows(alphas, cols):
+    return [[_dot(a, col) for col in cols] for a in alphas]
+
+
+def _cone_2d(n, mu, frictionless):
+    perp = [-n[1], n[0]]
+    if frictionless:
+        alphas = [[-perp[0], -perp[1]], perp, n]
+        gens = [n]
+    else:
+        mn = [mu * n[0], mu * n[1]]
+        mp = [mu * perp[0], mu * perp[1]]
+        alphas = [[mn[0] - perp[0], mn[1] - perp[1]], [mn[0] + perp[0], mn[1] + perp[1]], n]
+        gens = [[n[0] + mp[0], n[1] + mp[1]], [n[0] - mp[0], n[1] - mp[1]]]
+    return alphas, gens
+
+
+def contact_cones_2d(ctx, M_af, M_ex):
+    """Cones of a 2-D grasp for the parametrisation M (AF) / M_ex() (exact)."""
+    cones = []
+    for i in range(3):
+        frictionless = ctx.mu[i] == 0.0
+        alphas, gens = _cone_2d(ctx.nf[i], ctx.muf[i], frictionless)
+
+        def exact(i=i, frictionless=frictionless):
+            _, n, mu = ctx.exact
+            return _cone_2d(n[i], mu[i], frictionless)
+
+        rows = _covector_rows(alphas, M_af[i])
+        generating = [True, False, True] if frictionless else [True, True, False]
+        cones.append(
+            Cone(
+                "ray" if frictionless else "wedge",
+                rows,
+                (lambda i=i, exact=exact: _covector_rows(exact()[0], M_ex()[i])),
+                gens,
+                (lambda exact=exact: exact()[1]),
+                generating,
+            )
+        )
+    return cones
+
+
+def planar_form(c, n, mu, i):
+    """The quadratic form of contact i's cone restricted to the contact plane.
+
+    Generic over the number type. Returns u, v, A, B, C, D, l, y_n and the
+    coordinates (p, q) of y in x.
+    """
+    j, k = [t for t in range(3) if t != i]
+    u = [a - b for a, b in zip(c[j], c[i])]
+    v = [a - b for a, b in zip(c[k], c[i])]
+    nn = _dot(n, n)
+    un, vn = _dot(u, n), _dot(v, n)
+    uu, vv, uv = _dot(u, u), _dot(v, v), _dot(u, v)
+    w = 1 + mu * mu
+    A = nn * uu - w * (un * un)
+    B = nn * uv - w * (un * vn)
+    C = nn * vv - w * (vn * vn)
+    D = B * B - A * C
+    yn = [vv * un - uv * vn, uu * vn - uv * un]
+    return {"u": u, "v": v, "A": A, "B": B, "C": C, "D": D, "l": [un, vn], "yn": yn,
+            "pq": (PAIR[(i, j)], PAIR[(i, k)])}
+
+
+def _embed(row2, pq, zero):
+    out = [zero, zero, zero]
+    out[pq[0]] = row2[0]
+    out[pq[1]] = row2[1]
+    return out
+
+
+def _factors(form, r, which):
+    A, B, C = form["A"], form["B"], form["C"]
+    if which == "A":
+        return [A, B - r], [A, B + r]
+    if which == "C":
+        return [B - r, C], [B + r, C]
+    return [1, 0], [0, 1]
+
+
+def _lin(L, y):
+    return L[0] * y[0] + L[1] * y[1]
+
+
+def _kernel(L, orient):
+    """The direction y with L(y) = 0, oriented by the sign `orient`."""
+    return [-L[1] * orient, L[0] * orient]
+
+
+def contact_cones_3d(ctx):
+    """Planar cones of a non-collinear 3-D grasp (squeeze coordinates)."""
+    cones = []
+    forms_af = [planar_form(ctx.cf, ctx.nf[i], ctx.muf[i], i) for i in range(3)]
+    cache: dict = {}
+
+    def form_ex(i):
+        if i not in cache:
+            c, n, mu = ctx.exact
+            cache[i] = planar_form(c, n[i], mu[i], i)
+        return cache[i]
+
+    for i in range(3):
+        fa = forms_af[i]
+        sD = ctx.sign(fa["D"], lambda i=i: form_ex(i)["D"])
+        pq = fa["pq"]
+        zero_af = AF(0.0)
+        if sD < 0:
+            unit = [[1, 0], [-1, 0], [0, 1], [0, -1]]
+            rows = [_embed([zero_af + a, zero_af + b], pq, zero_af) for a, b in unit]
+            rows_ex = [_embed(r2, pq, 0) for r2 in unit]
+            cones.append(Cone("zero", rows, rows_ex, [], [], [True, False, True, False]))
+            continue
+        if ctx.sign(fa["A"], lambda i=i: form_ex(i)["A"]) != 0:
+            which = "A"
+        elif ctx.sign(fa["C"], lambda i=i: form_ex(i)["C"]) != 0:
+            which = "C"
+        else:
+            which = "1"
+        if sD == 0:
+            L = [fa["A"], fa["B"]] if which == "A" else [fa["B"], fa["C"]]
+            if which == "1":  # D = B^2 = 0 and A = C = 0 cannot happen (Q would vanish)
+                raise AssertionError("degenerate planar form")
+            s_l = ctx.sign(_lin(fa["l"], _kernel(L, 1)),
+                           lambda i=i, which=which: _lin(form_ex(i)["l"], _kernel(_ray_L(form_ex(i), which), 1)))
+            gen_y = _kernel(L, s_l)
+            rows2 = [L, [-L[0], -L[1]], fa["l"]]
+
+            def ex(i=i, which=which, s_l=s_l):
+                f = form_ex(i)
+                L = _ray_L(f, which)
+                return [[L, [-L[0], -L[1]], f["l"]], _kernel(L, s_l)]
+
+            cones.append(_make_3d("ray", rows2, gen_y, fa, ex, pq, zero_af, [True, False, True],
+                                  lambda i=i: form_ex(i)))
+            continue
+        r = fa["D"].sqrt()
+        Lp, Lm = _factors(fa, r, which)
+        roots: dict = {}
+
+        def ex_root(i=i):
+            if i not in roots:
+                roots[i] = ctx.field.root(form_ex(i)["D"])
+            return roots[i]
+
+        sp = ctx.sign(_lin(Lp, fa["yn"]), lambda i=i, which=which: _lin(_factors(form_ex(i), ex_root(i), which)[0], form_ex(i)["yn"]))
+        sm = ctx.sign(_lin(Lm, fa["yn"]), lambda i=i, which=which: _lin(_factors(form_ex(i), ex_root(i), which)[1], form_ex(i)["yn"]))
+        if sp == 0 or sm == 0:
+            raise AssertionError("cone axis on a wedge edge")
+        Lp = [Lp[0] * sp, Lp[1] * sp]
+        Lm = [Lm[0] * sm, Lm[1] * sm]
+        # the edge on L- = 0 lies where L+ > 0, and the other way round
+        o1 = ctx.sign(_lin(Lp, _kernel(Lm, 1)), lambda i=i, which=which, sp=sp, sm=sm: _edge_orient(form_ex(i), ex_root(i), which, sp, sm)[0])
+        o2 = ctx.sign(_lin(Lm, _kernel(Lp, 1)), lambda i=i, which=which, sp=sp, sm=sm: _edge_orient(form_ex(i), ex_root(i), which, sp, sm)[1])
+        gens_y = [_kernel(Lm, o1), _kernel(Lp, o2)]
+
+        def ex(i=i, which=which, sp=sp, sm=sm, o1=o1, o2=o2):
+            f = form_ex(i)
+            Lp, Lm = _factors(f, ex_root(i), which)
+            Lp = [Lp[0] * sp, Lp[1] * sp]
+            Lm = [Lm[0] * sm, Lm[1] * sm]
+            return [[Lp, Lm, f["l"]], [_kernel(Lm, o1), _kernel(Lp, o2)]]
+
+        cones.append(_make_3d("wedge", [Lp, Lm, fa["l"]], gens_y, fa, ex, pq, zero_af, [True, True, False],
+                                  lambda i=i: form_ex(i)))
+    return cones
+
+
+def _ray_L(f, which):
+    return [f["A"], f["B"]] if which == "A" else [f["B"], f["C"]]
+
+
+def _edge_orient(f, r, which, sp, sm):
+    Lp, Lm = _factors(f, r, which)
+    Lp = [Lp[0] * sp, Lp[1] * sp]
+    Lm = [Lm[0] * sm, Lm[1] * sm]
+    return _lin(Lp, _kernel(Lm, 1)), _lin(Lm, _kernel(Lp, 1))
+
+
+def _force(form, y):
+    return [form["u"][t] * y[0] + form["v"][t] * y[1] for t in range(3)]
+
+
+def _make_3d(kind, rows2, gens_y, fa, ex, pq, zero_af, generating, form_ex):
+    """A 3-D cone from its rows and edge directions in y (AF), `ex()` exact."""
+    if kind == "ray":
+        gens_y = [gens_y]
+    rows = [_embed(r2, pq, zero_af) for r2 in rows2]
+    gens = [_force(fa, y) for y in gens_y]
+    state: dict = {}
+
+    def exact_parts():
+        if not state:
+            rows2_ex, gy = ex()
+            if kind == "ray":
+                gy = [gy]
+            f = form_ex()
+            state["rows"] = [_embed(r2, pq, 0) for r2 in rows2_ex]
+            state["gens"] = [_force(f, y) for y in gy]
+        return state
+
+    return Cone(kind, rows, lambda: exact_parts()["rows"], gens,
+                lambda: exact_parts()["gens"], generating)

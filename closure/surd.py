@@ -1,0 +1,164 @@
+"""Exact numbers in a multi-quadratic field Q(sqrt(D_0), sqrt(D_1), ...).
+
+This is the exact half of the 3-D predicates: a planar friction cone's
+edges are roots of a quadratic, so its boundary lines have coordinates in
+Q(sqrt(D_i)), one radicand per contact. A `Surd` is a sum
+``sum_m c_m * prod_{j in m} sqrt(D_j)`` over bit masks m, with Fraction
+coefficients; the radicands live in a shared `Field`. All square roots are
+the nonnegative ones.
+
+Signs are exact and need no independence of the radicands: write
+``x = A + B s`` with s the highest root present; if A and B agree in sign
+(or one is zero) that is the sign, otherwise it is
+``sign(A) * sign(A^2 - B^2 D)`` (recursively, in the smaller field).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from math import isqrt
+
+__all__ = ["Field", "Surd", "exact_sign", "rational_sqrt"]
+
+
+def rational_sqrt(d: Fraction) -> Fraction | None:
+    """sqrt(d) if it is rational, else None (d >= 0)."""
+    if d < 0:
+        return None
+    p, q = d.numerator, d.denominator
+    rp, rq = isqrt(p), isqrt(q)
+    if rp * rp == p and rq * rq == q:
+        return Fraction(rp, rq)
+    return None
+
+
+class Field:
+    """The radicands D_0, D_1, ... (Fractions >= 0) shared by a computation."""
+
+    __slots__ = ("radicands",)
+
+    def __init__(self):
+        self.radicands: list[Fraction] = []
+
+    def root(self, d: Fraction):
+        """sqrt(d) as a Fraction if rational, else a new generator."""
+        r = rational_sqrt(d)
+        if r is not None:
+            return r
+        self.radicands.append(d)
+        return Surd(self, {1 << (len(self.radicands) - 1): Fraction(1)})
+
+
+class Surd:
+    __slots__ = ("f", "c")
+
+    def __init__(self, field: Field, coeffs: dict):
+        self.f = field
+        self.c = {m: v for m, v in coeffs.items() if v}
+
+    # -- arithmetic ---------------------------------------------------------
+    def _lift(self, o) -> "Surd":
+        if isinstance(o, Surd):
+            return o
+        return Surd(self.f, {0: Fraction(o)})
+
+    def __add__(self, o):
+        o = self._lift(o)
+        c = dict(self.c)
+        for m, v in o.c.items():
+            c[m] = c.get(m, 0) + v
+        return Surd(self.f, c)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return Surd(self.f, {m: -v for m, v in self.c.items()})
+
+    def __sub__(self, o):
+        return self + (-self._lift(o))
+
+    def __rsub__(self, o):
+        return self._lift(o) - self
+
+    def __mul__(self, o):
+        if not isinstance(o, Surd):
+            o = Fraction(o)
+            return Surd(self.f, {m: v * o for m, v in self.c.items()})
+        rad = self.f.radicands
+        c: dict = {}
+        for m1, v1 in self.c.items():
+            for m2, v2 in o.c.items():
+                v = v1 * v2
+                both = m1 & m2
+                j = 0
+                while both:
+                    if both & 1:
+                        v *= rad[j]
+                    both >>= 1
+                    j += 1
+                m = m1 ^ m2
+                c[m] = c.get(m, 0) + v
+        return Surd(self.f, c)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, o):
+        o = Fraction(o)  # division by rationals only
+        return Surd(self.f, {m: v / o for m, v in self.c.items()})
+
+    # -- queries ------------------------------------------------------------
+    def rational(self) -> Fraction | None:
+        if not self.c:
+            return Fraction(0)
+        if set(self.c) == {0}:
+            return self.c[0]
+        return None
+
+    def __float__(self):
+        rad = self.f.radicands
+        total = 0.0
+        for m, v in self.c.items():
+            t = float(v)
+            j = 0
+            while m:
+                if m & 1:
+                    t *= float(rad[j]) ** 0.5
+                m >>= 1
+                j += 1
+            total += t
+        return total
+
+    def sign(self) -> int:
+        return _sign(self.c, self.f.radicands)
+
+    def __repr__(self):
+        return f"Surd({self.c}, radicands={self.f.radicands})"
+
+
+def _sign(c: dict, rad: list) -> int:
+    if not c:
+        return 0
+    top = max(c).bit_length() - 1
+    if top < 0:
+        v = c[0]
+        return (v > 0) - (v < 0)
+    bit = 1 << top
+    a = {m: v for m, v in c.items() if not m & bit}
+    b = {m ^ bit: v for m, v in c.items() if m & bit}
+    sa, sb = _sign(a, rad), _sign(b, rad)
+    if sb == 0:
+        return sa
+    if sa == 0 or sa == sb:
+        return sb
+    # A + B sqrt(D) with sign(A) = -sign(B): compare A^2 with B^2 D.
+    f = Field()
+    f.radicands = rad
+    aa, bb = Surd(f, a), Surd(f, b)
+    diff = aa * aa - bb * bb * rad[top]
+    return sa * _sign(diff.c, rad)
+
+
+def exact_sign(x) -> int:
+    if isinstance(x, Surd):
+        return x.sign()
+    return (x > 0) - (x < 0)

@@ -1,0 +1,183 @@
+"""Wrenches and the dual test: a wrench direction no grasp force can produce.
+
+The wrench of a force f at c is (f, c x f). A grasp is not in force closure
+iff some w != 0 has ``w . (G f) <= 0`` for every admissible f, and it has no
+equilibrium iff some w has ``w . (G f) < 0`` for every nonzero admissible f
+(theorems of the alternative). Per contact this reads
+``-g_i in K_i*`` (strictly: in its interior) with ``g_i = w_f + w_t x c_i``
+(2-D: ``w_f + w_t perp(c_i)``), checked on the cone's edges.
+
+In the plane (2-D, or the contact plane of a 3-D grasp) those conditions
+are rows ``-W(e) . w >= 0`` for the edges e of each planar cone, and the same
+point test as for internal forces (`point_test`) finds w. A 3-D grasp then
+needs w lifted out of the plane: the out-of-plane part of g_i is an affine
+function of c_i, free at three non-collinear contacts, so each contact gets
+its own offset s_i along the plane normal nu. For a cone the plane cuts,
+``-(g_i + s nu) in K_i*`` is a quadratic condition in s whose best value is
+the parabola's vertex (rational); for a cone the plane only touches or
+misses, a large enough |s| on the cone's side works, or (for the closed
+condition) the pure out-of-plane wrench alone.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from .point_test import dot, test_cone
+from .surd import exact_sign
+
+__all__ = ["dual_rows_2d", "dual_rows_3d", "planar_wrench", "lift_3d", "to_input_frame"]
+
+
+def _cross3(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def dual_rows_2d(c, gens):
+    rows = []
+    for i in range(3):
+        d = _sub(c[i], c[0])
+        for e in gens[i]:
+            rows.append([-e[0], -e[1], -(d[0] * e[1] - d[1] * e[0])])
+    return rows
+
+
+def dual_rows_3d(c, gens):
+    u0, v0 = _sub(c[1], c[0]), _sub(c[2], c[0])
+    nu = _cross3(u0, v0)
+    rows = []
+    for i in range(3):
+        d = _sub(c[i], c[0])
+        for e in gens[i]:
+            rows.append([-dot(u0, e), -dot(v0, e), -dot(_cross3(d, e), nu)])
+    return rows
+
+
+def planar_wrench(ctx, rows_af, rows_ex, strict: bool):
+    """A planar dual wrench (exact), strictly feasible if `strict`, else nonzero.
+
+    Returns None if none exists (then the primal verdict was wrong: a bug).
+    """
+    from .certificate import interior_point, some_point
+
+    k = len(rows_af)
+    if k == 0:
+        return [0, 0, 0] if strict else None
+    t = test_cone(ctx, rows_af, rows_ex, [True] * k, 3)
+    if strict and t.strict:
+        return interior_point(t)
+    if not strict and t.nonempty:
+        return some_point(t)
+    # the rows span at most a plane: work inside their span
+    R = rows_ex()
+    live = [p for p in range(len(t.subsets)) if t.nonzero[p]]
+    if live:  # rank 2: basis from an independent pair
+        a, b = t.subsets[live[0]]
+        basis_af = [rows_af[a], rows_af[b]]
+        basis_ex = [R[a], R[b]]
+        r2_af = [[dot(r, basis_af[0]), dot(r, basis_af[1])] for r in rows_af]
+        t2 = test_cone(ctx, r2_af, lambda: [[dot(r, basis_ex[0]), dot(r, basis_ex[1])] for r in R],
+                       [True] * k, 2)
+        if strict:
+            if not t2.strict:
+                return None
+            ab = interior_point(t2)
+        else:
+            if not t2.nonempty:
+                return None
+            ab = some_point(t2)
+        return [ab[0] * basis_ex[0][j] + ab[1] * basis_ex[1][j] for j in range(3)]
+    # rank 1: every row is a multiple of the first
+    r0 = R[0]
+    if strict:
+        for orient in (1, -1):
+            w = [orient * x for x in r0]
+            if all(exact_sign(dot(r, w)) > 0 for r in R):
+                return w
+        return None
+    for e in ([1, 0, 0], [0, 1, 0], [0, 0, 1]):
+        w = _cross3(r0, e)
+        if any(exact_sign(x) != 0 for x in w):
+            return w
+    return None
+
+
+def _dual_quadratic(h0, nu, n, mu):
+    """q(s) = mu^2 |n|^2 |h|^2 - (1+mu^2)(h.n)^2 for h = h0 - s nu: (a, b, c)."""
+    nn, mm, w = dot(n, n), mu * mu, 1 + mu * mu
+    hn, vn = dot(h0, n), dot(nu, n)
+    a = mm * nn * dot(nu, nu) - w * vn * vn
+    b = -2 * mm * nn * dot(h0, nu) + 2 * w * hn * vn
+    c = mm * nn * dot(h0, h0) - w * hn * hn
+    return a, b, c
+
+
+def _in_dual(h, n, mu, strict):
+    hn = dot(h, n)
+    q = mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn
+    sh, sq = exact_sign(hn), exact_sign(q)
+    if strict:
+        return sh > 0 and sq < 0
+    return sh >= 0 and sq <= 0
+
+
+def lift_3d(c, n, mu, kinds, wt, strict: bool):
+    """3-D wrench (w_f, w_t), moments about c[0], from the planar one wt = (p, q, tau).
+
+    wt None means the pure out-of-plane wrench (closed condition only).
+    """
+    u0, v0 = _sub(c[1], c[0]), _sub(c[2], c[0])
+    nu = _cross3(u0, v0)
+    if wt is None:
+        i = next(t for t in range(3) if kinds[t] != "wedge")
+        sv = exact_sign(dot(nu, n[i]))
+        s = [0, 0, 0]
+        s[i] = -sv if sv else 1
+        wf, wtq = [0, 0, 0], [0, 0, 0]
+    else:
+        p, q, tau = wt
+        wf = [p * u0[j] + q * v0[j] for j in range(3)]
+        wtq = [tau * nu[j] for j in range(3)]
+        s = []
+        for i in range(3):
+            g = [wf[j] + x for j, x in enumerate(_cross3(wtq, _sub(c[i], c[0])))]
+            h0 = [-x for x in g]
+            a, b, cc = _dual_quadratic(h0, nu, n[i], mu[i])
+            if kinds[i] == "wedge":
+                si = -b / (2 * a)
+            else:
+                si = _far_offset(h0, nu, n[i], mu[i], strict)
+            s.append(si)
+    lam = s[0]
+    al, be = s[2] - s[0], s[0] - s[1]
+    wf3 = [wf[j] + lam * nu[j] for j in range(3)]
+    wt3 = [wtq[j] + al * u0[j] + be * v0[j] for j in range(3)]
+    return wf3, wt3
+
+
+def _far_offset(h0, nu, n, mu, strict):
+    """An offset s putting h0 - s nu in K* (strictly if asked), for a cone the plane misses."""
+    sv = exact_sign(dot(nu, n))
+    if sv == 0:
+        return 0
+    step = Fraction(1)
+    for _ in range(4000):
+        s = -sv * step
+        h = [a - s * b for a, b in zip(h0, nu)]
+        if _in_dual(h, n, mu, strict):
+            return s
+        step *= 2
+    raise AssertionError("no offset found")  # unreachable: K* contains -sv nu in its interior
+
+
+def to_input_frame(dim, c0, scale, wf, wt):
+    """Moments about c0 (scaled frame) to moments about the input origin."""
+    if dim == 2:
+        wf0 = [wf[0] + wt * c0[1], wf[1] - wt * c0[0]]
+        return wf0, wt * scale
+    wf0 = [a - b for a, b in zip(wf, _cross3(wt, c0))]
+    return wf0, [x * scale for x in wt]

@@ -39,7 +39,7 @@ def _pow2_normaliser(v: np.ndarray) -> Fraction:
 
 
 def interior_point(t):
-    """A point strictly inside every row of the cone test t (which is strict).
+    """A point of the cone strict on every needed row of the test t (which is strict).
 
     First a short rational: the rounded sum of the normalised float
     candidates, accepted only if every row is strict on it exactly;
@@ -54,7 +54,8 @@ def interior_point(t):
             acc += v / m
     if np.all(np.isfinite(acc)) and np.any(acc):
         x = [Fraction(float(a)) for a in acc]
-        if all(exact_sign(dot(r, x)) > 0 for r in rows):
+        need = t.need_strict
+        if all(exact_sign(dot(r, x)) > (0 if need[j] else -1) for j, r in enumerate(rows)):
             return x
     x = [0] * t.m
     for p, o in t.passing:

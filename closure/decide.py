@@ -2,9 +2,14 @@
 
 2-D: choose internal-force coordinates (squeezes for non-collinear
 contacts, a kernel basis for collinear or coincident ones), run the point
-test on the friction-cone rows; FORCE_CLOSURE iff a force strictly inside
-every cone exists and the grasp map has full rank (not all contacts at one
-point); EQUILIBRIUM iff some nonzero admissible internal force exists;
+test on the friction-cone rows; FORCE_CLOSURE iff an internal force lies in
+the relative interior of every cone and G maps the span of the cones onto
+the wrench space. (G(K) is a subspace iff ker G meets relint K; it is then
+G(span K). With friction everywhere this is the familiar "full rank and a
+force strictly inside every cone"; a frictionless contact contributes its
+open normal ray and only its normal direction to the span, so two
+frictional fingers and a frictionless one can be in force closure.)
+EQUILIBRIUM iff some nonzero admissible internal force exists;
 otherwise NO_EQUILIBRIUM. 3-D (Proposition 5): collinear contacts are never
 in force closure (`collinear`); otherwise the planar cones in the contact
 plane go through the same point test. Every verdict gets its certificate:
@@ -98,7 +103,7 @@ def decide(grasp):
 
         cones = contact_cones_2d(ctx, M_af, M_exact)
         m = 4 if kind == "coincident" else 3
-        full_rank = kind != "coincident"
+        full_rank = _spans_wrench_space_2d(ctx, cones, kind)
     else:
         kind = "triangle"
         cones = contact_cones_3d(ctx)
@@ -115,11 +120,12 @@ def decide(grasp):
     details["cones"] = [cone.kind for cone in cones]
     rows_af = [r for cone in cones for r in cone.rows]
     generating = [g for cone in cones for g in cone.generating]
+    need_strict = [g for cone in cones for g in cone.need_strict]
 
     def rows_ex():
         return [r for cone in cones for r in cone.rows_exact()]
 
-    t = test_cone(ctx, rows_af, rows_ex, generating, m)
+    t = test_cone(ctx, rows_af, rows_ex, generating, m, need_strict)
     details["candidates"] = len(t.subsets)
     details["passing"] = len(t.passing)
 
@@ -135,6 +141,44 @@ def decide(grasp):
     ctx.finish()
     details["filter"] = ctx.stats.to_dict()
     return verdict, cert, details
+
+
+def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
+    """Does G map the span of the cones onto the wrench space (rank 3)?
+
+    With friction everywhere the span is all forces and the rank is full
+    unless the contacts coincide. A frictionless contact spans only its
+    normal; then some three of the edge wrenches must be independent.
+    """
+    if kind == "coincident":
+        return False
+    if all(cone.kind == "wedge" for cone in cones):
+        return True
+
+    def wrenches(c, gens):
+        out = []
+        for i in range(3):
+            d = [a - b for a, b in zip(c[i], c[0])]
+            for e in gens[i]:
+                out.append([e[0], e[1], d[0] * e[1] - d[1] * e[0]])
+        return out
+
+    W = wrenches(ctx.cf, [cone.gens for cone in cones])
+    cache = []
+
+    def W_ex():
+        if not cache:
+            cache.append(wrenches(ctx.exact[0], [cone.gens_exact() for cone in cones]))
+        return cache[0]
+
+    from itertools import combinations
+
+    from .point_test import _det3
+
+    for a, b, c in combinations(range(len(W)), 3):
+        if ctx.sign(_det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: _det3(W_ex()[a], W_ex()[b], W_ex()[c])) != 0:
+            return True
+    return False
 
 
 def _dual(ctx, cones, strict):

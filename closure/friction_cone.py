@@ -43,10 +43,13 @@ class Cone:
     gens / gens_exact(): generator forces (edges) in R^d, for the dual test.
     """
 
-    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating")
+    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating", "need_strict")
 
-    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating):
+    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating, need_strict=None):
         self.kind = kind
+        # rows that must be strict for a force in the cone's relative interior;
+        # a 3-D cone the plane only touches or misses has no such force in the plane
+        self.need_strict = need_strict if need_strict is not None else [True] * len(rows)
         self.rows = rows
         self._rows_exact = rows_exact
         self.gens = gens
@@ -109,6 +112,7 @@ def contact_cones_2d(ctx, M_af, M_ex):
                 gens,
                 (lambda exact=exact: exact()[1]),
                 generating,
+                [False, False, True] if frictionless else [True, True, False],
             )
         )
     return cones
@@ -273,4 +277,5 @@ def _make_3d(kind, rows2, gens_y, fa, ex, pq, zero_af, generating, form_ex):
         return state
 
     return Cone(kind, rows, lambda: exact_parts()["rows"], gens,
-                lambda: exact_parts()["gens"], generating)
+                lambda: exact_parts()["gens"], generating,
+                [True, True, False] if kind == "wedge" else None)

@@ -86,8 +86,9 @@ class ConeTest:
     """Outcome of the point test on E = {x : H x >= 0}.
 
     passing: (candidate index, orientation +-1) of candidates inside E;
-    strict:  every row is strict somewhere on a passing candidate, i.e. a
-             point strictly inside every constraint exists.
+    strict:  every row in need_strict is strict somewhere on a passing
+             candidate, i.e. some point of E is strict on all those rows
+             (the sum of the passing candidates is one).
     """
 
     m: int
@@ -99,6 +100,7 @@ class ConeTest:
     strict: bool
     _exact_rows: object
     _exact_cands: dict
+    need_strict: np.ndarray = None
 
     @property
     def nonempty(self) -> bool:
@@ -111,8 +113,11 @@ class ConeTest:
         return self._exact_cands[p]
 
 
-def test_cone(ctx, rows_af, rows_exact, generating, m) -> ConeTest:
-    """Run the point test. rows_af: list of rows of AF; rows_exact(): exact rows."""
+def test_cone(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> ConeTest:
+    """Run the point test. rows_af: list of rows of AF; rows_exact(): exact rows.
+
+    need_strict: the rows that must be strict for `strict` (default all).
+    """
     k = len(rows_af)
     gen = [t for t in range(k) if generating[t]]
     subsets = list(combinations(gen, m - 1))
@@ -179,6 +184,7 @@ def test_cone(ctx, rows_af, rows_exact, generating, m) -> ConeTest:
             passing.append((int(p), -1))
             strict_rows |= col < 0
     approx = np.stack([x.v for x in X], axis=1) if P else np.zeros((0, m))
-    t = ConeTest(m, subsets, S, nonzero, approx, passing, bool(passing) and bool(strict_rows.all()),
-                 ex_rows, exact_cache)
+    need = np.ones(k, dtype=bool) if need_strict is None else np.asarray(need_strict, dtype=bool)
+    t = ConeTest(m, subsets, S, nonzero, approx, passing, bool(passing) and bool(strict_rows[need].all()),
+                 ex_rows, exact_cache, need)
     return t

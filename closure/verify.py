@@ -5,9 +5,12 @@ few lines of arithmetic in Q(sqrt D_0, sqrt D_1, ...) written here). It
 shares no decision code with the algorithm: it reads the input floats
 exactly and checks the certificate's claims directly.
 
-* FORCE_CLOSURE: full rank (3-D: points not collinear; 2-D: not all equal);
-  the forces are internal (sum f = 0, sum c x f = 0) and each is strictly
-  inside its cone: ``f.n > 0`` and ``|n|^2 |f|^2 - (1+mu^2)(f.n)^2 < 0``.
+* FORCE_CLOSURE: G maps the span of the cones onto the wrench space (rank
+  of the wrenches of a basis of each cone's span: all directions if
+  mu > 0, the normal if mu = 0), and the forces are internal
+  (sum f = 0, sum c x f = 0) and in the relative interior of each cone:
+  ``f.n > 0`` and ``|n|^2 |f|^2 - (1+mu^2)(f.n)^2 < 0`` if mu > 0, a
+  positive multiple of n if mu = 0. (G(K) is then G(span K), all of it.)
 * EQUILIBRIUM: a nonzero internal force in the closed cones, and a nonzero
   wrench w with ``-g_i in K_i*`` for each contact, ``g_i = w_f + w_t x c_i``
   (2-D: ``w_f + w_t perp(c_i)``): ``h.n >= 0`` and
@@ -128,7 +131,9 @@ def _moment(c, f):
 def _in_cone(f, n, mu, strict):
     fn = _dot(f, n)
     q = _dot(n, n) * _dot(f, f) - (1 + mu * mu) * fn * fn
-    if strict:
+    if strict:  # relative interior
+        if mu == 0:
+            return _sign(fn) > 0 and _sign(q) == 0
         return _sign(fn) > 0 and _sign(q) < 0
     return _sign(fn) >= 0 and _sign(q) <= 0
 
@@ -176,6 +181,33 @@ def _check_wrench(c, n, mu, wrench, strict, rad):
     return all(_in_dual([-x for x in gi], ni, mi, strict) for gi, ni, mi in zip(g, n, mu))
 
 
+def _rank(rows):
+    A = [list(r) for r in rows]
+    rank, ncols = 0, len(A[0]) if A else 0
+    for col in range(ncols):
+        piv = next((i for i in range(rank, len(A)) if A[i][col] != 0), None)
+        if piv is None:
+            continue
+        A[rank], A[piv] = A[piv], A[rank]
+        for i in range(rank + 1, len(A)):
+            if A[i][col] != 0:
+                fac = A[i][col] / A[rank][col]
+                A[i] = [a - fac * b for a, b in zip(A[i], A[rank])]
+        rank += 1
+    return rank
+
+
+def _span_rank(c, n, mu):
+    """Rank of the wrenches (f, c x f) over a basis f of each cone's span."""
+    d = len(c[0])
+    rows = []
+    for ci, ni, mi in zip(c, n, mu):
+        basis = [ni] if mi == 0 else [[Fraction(int(j == k)) for k in range(d)] for j in range(d)]
+        for f in basis:
+            rows.append(list(f) + _moment(ci, f))
+    return _rank(rows)
+
+
 def _exact_input(points, normals, mu):
     p = np.asarray(points, dtype=np.float64)
     nn = np.asarray(normals, dtype=np.float64)
@@ -212,12 +244,7 @@ def verify(points, normals, mu, certificate) -> bool:
         if verdict == "FORCE_CLOSURE":
             if wrench is not None or forces is None:
                 return False
-            d = len(c[0])
-            if d == 3:
-                nu = _cross([a - b for a, b in zip(c[1], c[0])], [a - b for a, b in zip(c[2], c[0])])
-                if not any(nu):
-                    return False
-            elif c[0] == c[1] == c[2]:
+            if _span_rank(c, n, mus) != (3 if len(c[0]) == 2 else 6):
                 return False
             return _check_forces(c, n, mus, forces, strict=True)
         if verdict == "EQUILIBRIUM":

@@ -8,6 +8,7 @@
 
 from ._context import STATS as filter_stats
 from .api import check
+from .collinear import ExactnessLimit
 from .contact import Grasp
 from .result import Result
 from .verdict import InvalidGrasp, Verdict
@@ -15,4 +16,5 @@ from .verify import verify
 
 __version__ = "0.1.0"
 
-__all__ = ["check", "verify", "Verdict", "Result", "InvalidGrasp", "Grasp", "filter_stats", "__version__"]
+__all__ = ["check", "verify", "Verdict", "Result", "InvalidGrasp", "ExactnessLimit", "Grasp", "filter_stats",
+           "__version__"]

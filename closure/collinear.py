@@ -142,6 +142,19 @@ def decide_collinear_3d(ctx, details):
                     details["evidence"] = "forces along the contact line"
                     return equilibrium(f)
 
+    # 2. two fingers at one point pushing against each other: f_i = d, f_k = -d
+    for i in range(3):
+        for k in range(i + 1, 3):
+            if c[i] != c[k]:
+                continue
+            for d in _opposed_directions(ctx, n[i], mu[i], n[k], mu[k]):
+                if _nonzero(d) and _in_cone_exact(d, n[i], mu[i]) and _in_cone_exact([-x for x in d], n[k], mu[k]):
+                    f = [[Fraction(0)] * 3 for _ in range(3)]
+                    f[i] = d
+                    f[k] = [-x for x in d]
+                    details["evidence"] = "two fingers at one point"
+                    return equilibrium(f)
+
     cf = np.array([[float(x) for x in row] for row in c])
     nf = np.array([[float(x) for x in row] for row in n])
     muf = np.array([float(x) for x in mu])
@@ -165,6 +178,32 @@ def decide_collinear_3d(ctx, details):
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"
     )
+
+
+def _nonzero(v):
+    from .surd import exact_sign
+
+    return any(exact_sign(x) != 0 for x in v)
+
+
+def _in_cone_exact(f, n, mu):
+    from .surd import exact_sign
+
+    fn = dot(f, n)
+    q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
+    return exact_sign(fn) >= 0 and exact_sign(q) <= 0
+
+
+def _opposed_directions(ctx, ni, mui, nk, muk):
+    """Candidates d with d in K_i and -d in K_k: the axis of either cone, and the
+    ray where the two cones K_i and -K_k touch when their half-angles add up to the
+    angle between their axes: d = mu_k sqrt((1+mu_i^2)|n_k|^2) n_i - mu_i sqrt((1+mu_k^2)|n_i|^2) n_k
+    (exact, in a quadratic extension)."""
+    out = [list(ni), [-x for x in nk]]
+    r1 = ctx.field.root((1 + mui * mui) * dot(nk, nk))
+    r2 = ctx.field.root((1 + muk * muk) * dot(ni, ni))
+    out.append([muk * r1 * a - mui * r2 * b for a, b in zip(ni, nk)])
+    return out
 
 
 def _try_equilibrium(c, n, mu, cf, nf, muf, q, shrink):

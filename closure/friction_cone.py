@@ -153,7 +153,8 @@ def _factors(form, r, which):
         return [A, B - r], [A, B + r]
     if which == "C":
         return [B - r, C], [B + r, C]
-    return [1, 0], [0, 1]
+    zero = A * 0  # y1 y2: the two coordinate axes, in A's number type
+    return [zero + 1, zero], [zero, zero + 1]
 
 
 def _lin(L, y):

@@ -10,14 +10,19 @@ finite candidate set of rational points as in the point test. closure
 therefore searches for evidence and accepts only evidence it proves:
 
 1. forces along L: ``a l in K_i`` and ``-a l in K_j`` (exact, rational);
-2. inscribed pyramids (rational edges strictly inside each cone): a linear
+   two fingers at one point: the axes, and the ray where K_i and -K_j touch
+   (exact, in a quadratic extension);
+2. the exact point test (as for non-collinear contacts) in the planes that
+   contain L (or the common point) and a cone axis, or L and a normal to an
+   axis: where the marginal equilibria of symmetric grasps live;
+3. inscribed pyramids (rational edges strictly inside each cone): a linear
    program (HiGHS) proposes a support of pyramid edges, whose exact
    rational null vector gives an internal force in the closed cones;
-3. circumscribed pyramids: a linear program proposes a wrench, rounded to
+4. circumscribed pyramids: a linear program proposes a wrench, rounded to
    rationals and kept only if it passes the exact strict dual test against
    the true cones.
 
-Steps 2-3 tighten the pyramids (8 to 256 edges, inner cones shrunk by
+Steps 3-4 tighten the pyramids (8 to 256 edges, inner cones shrunk by
 2^-10 to 2^-40) until one side is proved. A grasp whose only witnesses are
 irrational and exactly marginal (no rational evidence at any precision)
 cannot be certified; `ExactnessLimit` says so rather than guess.
@@ -142,24 +147,36 @@ def decide_collinear_3d(ctx, details):
                     details["evidence"] = "forces along the contact line"
                     return equilibrium(f)
 
-    # 2. two fingers at one point pushing against each other: f_i = d, f_k = -d
-    for i in range(3):
-        for k in range(i + 1, 3):
-            if c[i] != c[k]:
-                continue
-            for d in _opposed_directions(ctx, n[i], mu[i], n[k], mu[k]):
-                if _nonzero(d) and _in_cone_exact(d, n[i], mu[i]) and _in_cone_exact([-x for x in d], n[k], mu[k]):
-                    f = [[Fraction(0)] * 3 for _ in range(3)]
-                    f[i] = d
-                    f[k] = [-x for x in d]
-                    details["evidence"] = "two fingers at one point"
-                    return equilibrium(f)
+    # 2. parallel force systems f_i = gamma_i d (design: forces meeting at infinity);
+    #    with all contacts at one point, two fingers pushing against each other
+    if coincident:
+        systems = [(i, k, [0, 0, 0]) for i in range(3) for k in range(i + 1, 3)]
+        systems = [(i, k, [1 if t == i else -1 if t == k else 0 for t in range(3)]) for i, k, _ in systems]
+    else:
+        t = [dot([a - b for a, b in zip(ci, c[0])], ell) for ci in c]
+        gamma = [t[1] - t[2], t[2] - t[0], t[0] - t[1]]
+        live = [i for i in range(3) if gamma[i] != 0]
+        systems = [(i, k, gamma) for a, i in enumerate(live) for k in live[a + 1:]]
+    for i, k, gam in systems:
+        si, sk = (1 if gam[i] > 0 else -1), (1 if gam[k] > 0 else -1)
+        for d in _touching(ctx, [si * x for x in n[i]], mu[i], [sk * x for x in n[k]], mu[k]):
+            if _nonzero(d) and all(gam[j] == 0 or _in_cone_exact([gam[j] * x for x in d], n[j], mu[j])
+                                   for j in range(3)):
+                details["evidence"] = "parallel force system" if not coincident else "two fingers at one point"
+                return equilibrium([[gam[j] * x for x in d] for j in range(3)])
 
     cf = np.array([[float(x) for x in row] for row in c])
     nf = np.array([[float(x) for x in row] for row in n])
     muf = np.array([float(x) for x in mu])
     origin = cf[0].copy()
     for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
+        if level == 1:
+            # 3. exact point tests in the planes that contain the contacts' line (or
+            # point) and a cone axis: marginal equilibria of symmetric grasps live there
+            got = _candidate_planes(ctx, coincident)
+            if got is not None:
+                details["evidence"] = "exact point test in a plane through the contacts"
+                return equilibrium(got)
         got = _try_equilibrium(c, n, mu, cf - origin, nf, muf, q, shrink)
         if got is not None:
             details["evidence"] = f"inscribed pyramids, {q} edges"
@@ -194,16 +211,97 @@ def _in_cone_exact(f, n, mu):
     return exact_sign(fn) >= 0 and exact_sign(q) <= 0
 
 
-def _opposed_directions(ctx, ni, mui, nk, muk):
-    """Candidates d with d in K_i and -d in K_k: the axis of either cone, and the
-    ray where the two cones K_i and -K_k touch when their half-angles add up to the
-    angle between their axes: d = mu_k sqrt((1+mu_i^2)|n_k|^2) n_i - mu_i sqrt((1+mu_k^2)|n_i|^2) n_k
-    (exact, in a quadratic extension)."""
-    out = [list(ni), [-x for x in nk]]
-    r1 = ctx.field.root((1 + mui * mui) * dot(nk, nk))
-    r2 = ctx.field.root((1 + muk * muk) * dot(ni, ni))
-    out.append([muk * r1 * a - mui * r2 * b for a, b in zip(ni, nk)])
-    return out
+def _touching(ctx, a, mua, b, mub):
+    """Candidate directions in both cones (axes a, b): the axes themselves, and the
+    ray where the cones touch when their half-angles add up to the angle between
+    the axes, ``sin(alpha_b) a/|a| + sin(alpha_a) b/|b|``, scaled to
+    ``mu_b sqrt((1+mu_a^2)|b|^2) a + mu_a sqrt((1+mu_b^2)|a|^2) b`` (exact, in a
+    quadratic extension)."""
+    r1 = ctx.field.root((1 + mua * mua) * dot(b, b))
+    r2 = ctx.field.root((1 + mub * mub) * dot(a, a))
+    return [list(a), list(b), [mub * r1 * x + mua * r2 * y for x, y in zip(a, b)]]
+
+
+def _candidate_planes(ctx, coincident):
+    """Exact planar point tests in the candidate planes; internal forces or None."""
+    from .filtered import AF
+    from .friction_cone import Cone, form_uv, plane_cone
+    from .point_test import test_cone
+
+    def sub(a, b):
+        return [x - y for x, y in zip(a, b)]
+
+    def scale(k, v):
+        return [k * x for x in v]
+
+    other = 1 if ctx.c[1].tolist() != ctx.c[0].tolist() else 2
+
+    def setups(c, n):
+        """[(e1, e2, per-contact (u, v, Y1, Y2) or (e1, None, Y1, None)), m]"""
+        out = []
+        if coincident:
+            for i in range(3):
+                for j in range(i + 1, 3):
+                    e1, e2 = n[i], n[j]
+                    per = [(e1, e2, [1, 0, 0, 0], [0, 1, 0, 0]), (e1, e2, [0, 0, 1, 0], [0, 0, 0, 1]),
+                           (scale(-1, e1), scale(-1, e2), [1, 0, 1, 0], [0, 1, 0, 1])]
+                    out.append((e1, e2, per, 4))
+            return out
+        ell = sub(c[other], c[0])
+        t = [dot(sub(ci, c[0]), ell) for ci in c]
+        gamma = [t[1] - t[2], t[2] - t[0], t[0] - t[1]]
+        ll = dot(ell, ell)
+        for ni in n:
+            for m in ([ll * a - dot(ni, ell) * b for a, b in zip(ni, ell)], _cross(ell, ni)):
+                Y1s = [[1, 0, 0], [0, 1, 0], [-1, -1, 0]]
+                per = [(ell, scale(gamma[i], m), Y1s[i], [0, 0, 1]) for i in range(3)]
+                out.append((ell, m, per, 3))
+        return out
+
+    c_af, n_af = ctx.cf, ctx.nf
+    c_ex, n_ex, mu_ex = ctx.exact
+    plans_af, plans_ex = setups(c_af, n_af), setups(c_ex, n_ex)
+    for (e1, e2, per, m), (e1x, e2x, perx, _) in zip(plans_af, plans_ex):
+        if not any(x != 0 for x in _cross(e1x, e2x)):
+            continue  # the two vectors do not span a plane
+        cones, Ms = [], []
+        for i in range(3):
+            u, v, Y1, Y2 = per[i]
+            ux, vx, _, _ = perx[i]
+            if not any(x != 0 for x in vx):  # gamma_i = 0: this contact pushes along the line only
+                rows_ex = []
+                if _in_cone(ux, n_ex[i], mu_ex[i]):
+                    rows_ex.append(list(Y1))
+                if _in_cone([-x for x in ux], n_ex[i], mu_ex[i]):
+                    rows_ex.append([-y for y in Y1])
+                if not rows_ex:
+                    rows_ex = [list(Y1), [-y for y in Y1]]
+                rows_af = [[AF(float(y)) for y in r] for r in rows_ex]
+                cones.append(Cone("line", rows_af, rows_ex, [], [], [True] * len(rows_ex)))
+                continue
+            fa = form_uv(u, v, n_af[i], ctx.muf[i])
+            fx = form_uv(ux, vx, n_ex[i], mu_ex[i])
+
+            def embed(r2, z, Y1=Y1, Y2=Y2):
+                return [r2[0] * a + r2[1] * b for a, b in zip(Y1, Y2)]
+
+            cones.append(plane_cone(ctx, fa, lambda fx=fx: fx, embed))
+        rows_af = [r for k in cones for r in k.rows]
+        gen = [g for k in cones for g in k.generating]
+        res = test_cone(ctx, rows_af, lambda: [r for k in cones for r in k.rows_exact()], gen, m)
+        if not res.nonempty:
+            continue
+        from .certificate import some_point
+
+        x = some_point(res)
+        forces = []
+        for i in range(3):
+            ux, vx, Y1, Y2 = perx[i]
+            y1 = sum((a * b for a, b in zip(Y1, x)), Fraction(0))
+            y2 = sum((a * b for a, b in zip(Y2, x)), Fraction(0)) if Y2 is not None else 0
+            forces.append([y1 * a + y2 * b for a, b in zip(ux, vx)])
+        return forces
+    return None
 
 
 def _try_equilibrium(c, n, mu, cf, nf, muf, q, shrink):

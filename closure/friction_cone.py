@@ -121,12 +121,23 @@ def contact_cones_2d(ctx, M_af, M_ex):
 def planar_form(c, n, mu, i):
     """The quadratic form of contact i's cone restricted to the contact plane.
 
-    Generic over the number type. Returns u, v, A, B, C, D, l, y_n and the
-    coordinates (p, q) of y in x.
+    Generic over the number type. f_i = y1 u + y2 v with u, v the triangle
+    edges from c_i; also gives the coordinates (p, q) of y in x.
     """
     j, k = [t for t in range(3) if t != i]
     u = [a - b for a, b in zip(c[j], c[i])]
     v = [a - b for a, b in zip(c[k], c[i])]
+    form = form_uv(u, v, n, mu)
+    form["pq"] = (PAIR[(i, j)], PAIR[(i, k)])
+    return form
+
+
+def form_uv(u, v, n, mu):
+    """Cone of axis n, friction mu, restricted to forces y1 u + y2 v.
+
+    Returns u, v, A, B, C, D (the discriminant), l (n.f as a form in y) and
+    y_n (the preimage of the projection of n), generic over the number type.
+    """
     nn = _dot(n, n)
     un, vn = _dot(u, n), _dot(v, n)
     uu, vv, uv = _dot(u, u), _dot(v, v), _dot(u, v)
@@ -136,8 +147,7 @@ def planar_form(c, n, mu, i):
     C = nn * vv - w * (vn * vn)
     D = B * B - A * C
     yn = [vv * un - uv * vn, uu * vn - uv * un]
-    return {"u": u, "v": v, "A": A, "B": B, "C": C, "D": D, "l": [un, vn], "yn": yn,
-            "pq": (PAIR[(i, j)], PAIR[(i, k)])}
+    return {"u": u, "v": v, "A": A, "B": B, "C": C, "D": D, "l": [un, vn], "yn": yn}
 
 
 def _embed(row2, pq, zero):
@@ -168,7 +178,6 @@ def _kernel(L, orient):
 
 def contact_cones_3d(ctx):
     """Planar cones of a non-collinear 3-D grasp (squeeze coordinates)."""
-    cones = []
     forms_af = [planar_form(ctx.cf, ctx.nf[i], ctx.muf[i], i) for i in range(3)]
     cache: dict = {}
 
@@ -178,70 +187,72 @@ def contact_cones_3d(ctx):
             cache[i] = planar_form(c, n[i], mu[i], i)
         return cache[i]
 
-    for i in range(3):
-        fa = forms_af[i]
-        sD = ctx.sign(fa["D"], lambda i=i: form_ex(i)["D"])
-        pq = fa["pq"]
-        zero_af = AF(0.0)
-        if sD < 0:
-            unit = [[1, 0], [-1, 0], [0, 1], [0, -1]]
-            rows = [_embed([zero_af + a, zero_af + b], pq, zero_af) for a, b in unit]
-            rows_ex = [_embed(r2, pq, 0) for r2 in unit]
-            cones.append(Cone("zero", rows, rows_ex, [], [], [True, False, True, False]))
-            continue
-        if ctx.sign(fa["A"], lambda i=i: form_ex(i)["A"]) != 0:
-            which = "A"
-        elif ctx.sign(fa["C"], lambda i=i: form_ex(i)["C"]) != 0:
-            which = "C"
-        else:
-            which = "1"
-        if sD == 0:
-            L = [fa["A"], fa["B"]] if which == "A" else [fa["B"], fa["C"]]
-            if which == "1":  # D = B^2 = 0 and A = C = 0 cannot happen (Q would vanish)
-                raise AssertionError("degenerate planar form")
-            s_l = ctx.sign(_lin(fa["l"], _kernel(L, 1)),
-                           lambda i=i, which=which: _lin(form_ex(i)["l"], _kernel(_ray_L(form_ex(i), which), 1)))
-            gen_y = _kernel(L, s_l)
-            rows2 = [L, [-L[0], -L[1]], fa["l"]]
+    return [plane_cone(ctx, forms_af[i], lambda i=i: form_ex(i),
+                       lambda r2, z, pq=forms_af[i]["pq"]: _embed(r2, pq, z))
+            for i in range(3)]
 
-            def ex(i=i, which=which, s_l=s_l):
-                f = form_ex(i)
-                L = _ray_L(f, which)
-                return [[L, [-L[0], -L[1]], f["l"]], _kernel(L, s_l)]
 
-            cones.append(_make_3d("ray", rows2, gen_y, fa, ex, pq, zero_af, [True, False, True],
-                                  lambda i=i: form_ex(i)))
-            continue
-        r = fa["D"].sqrt()
-        Lp, Lm = _factors(fa, r, which)
-        roots: dict = {}
+def plane_cone(ctx, fa, form_ex, embed):
+    """The cone of the planar form fa (AF; form_ex() exact) as a `Cone`.
 
-        def ex_root(i=i):
-            if i not in roots:
-                roots[i] = ctx.field.root(form_ex(i)["D"])
-            return roots[i]
+    embed(row2, zero) maps a covector on y to a covector on x.
+    """
+    sD = ctx.sign(fa["D"], lambda: form_ex()["D"])
+    zero_af = AF(0.0)
+    if sD < 0:
+        unit = [[1, 0], [-1, 0], [0, 1], [0, -1]]
+        rows = [embed([zero_af + a, zero_af + b], zero_af) for a, b in unit]
+        rows_ex = [embed(r2, 0) for r2 in unit]
+        return Cone("zero", rows, rows_ex, [], [], [True, False, True, False])
+    if ctx.sign(fa["A"], lambda: form_ex()["A"]) != 0:
+        which = "A"
+    elif ctx.sign(fa["C"], lambda: form_ex()["C"]) != 0:
+        which = "C"
+    else:
+        which = "1"
+    if sD == 0:
+        if which == "1":  # D = B^2 = 0 and A = C = 0 cannot happen (Q would vanish)
+            raise AssertionError("degenerate planar form")
+        L = _ray_L(fa, which)
+        s_l = ctx.sign(_lin(fa["l"], _kernel(L, 1)),
+                       lambda: _lin(form_ex()["l"], _kernel(_ray_L(form_ex(), which), 1)))
+        gen_y = _kernel(L, s_l)
+        rows2 = [L, [-L[0], -L[1]], fa["l"]]
 
-        sp = ctx.sign(_lin(Lp, fa["yn"]), lambda i=i, which=which: _lin(_factors(form_ex(i), ex_root(i), which)[0], form_ex(i)["yn"]))
-        sm = ctx.sign(_lin(Lm, fa["yn"]), lambda i=i, which=which: _lin(_factors(form_ex(i), ex_root(i), which)[1], form_ex(i)["yn"]))
-        if sp == 0 or sm == 0:
-            raise AssertionError("cone axis on a wedge edge")
+        def ex():
+            f = form_ex()
+            L = _ray_L(f, which)
+            return [[L, [-L[0], -L[1]], f["l"]], _kernel(L, s_l)]
+
+        return _make_3d("ray", rows2, gen_y, fa, ex, embed, zero_af, [True, False, True], form_ex)
+    r = fa["D"].sqrt()
+    Lp, Lm = _factors(fa, r, which)
+    roots: list = []
+
+    def ex_root():
+        if not roots:
+            roots.append(ctx.field.root(form_ex()["D"]))
+        return roots[0]
+
+    sp = ctx.sign(_lin(Lp, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[0], form_ex()["yn"]))
+    sm = ctx.sign(_lin(Lm, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[1], form_ex()["yn"]))
+    if sp == 0 or sm == 0:
+        raise AssertionError("cone axis on a wedge edge")
+    Lp = [Lp[0] * sp, Lp[1] * sp]
+    Lm = [Lm[0] * sm, Lm[1] * sm]
+    # the edge on L- = 0 lies where L+ > 0, and the other way round
+    o1 = ctx.sign(_lin(Lp, _kernel(Lm, 1)), lambda: _edge_orient(form_ex(), ex_root(), which, sp, sm)[0])
+    o2 = ctx.sign(_lin(Lm, _kernel(Lp, 1)), lambda: _edge_orient(form_ex(), ex_root(), which, sp, sm)[1])
+    gens_y = [_kernel(Lm, o1), _kernel(Lp, o2)]
+
+    def ex():
+        f = form_ex()
+        Lp, Lm = _factors(f, ex_root(), which)
         Lp = [Lp[0] * sp, Lp[1] * sp]
         Lm = [Lm[0] * sm, Lm[1] * sm]
-        # the edge on L- = 0 lies where L+ > 0, and the other way round
-        o1 = ctx.sign(_lin(Lp, _kernel(Lm, 1)), lambda i=i, which=which, sp=sp, sm=sm: _edge_orient(form_ex(i), ex_root(i), which, sp, sm)[0])
-        o2 = ctx.sign(_lin(Lm, _kernel(Lp, 1)), lambda i=i, which=which, sp=sp, sm=sm: _edge_orient(form_ex(i), ex_root(i), which, sp, sm)[1])
-        gens_y = [_kernel(Lm, o1), _kernel(Lp, o2)]
+        return [[Lp, Lm, f["l"]], [_kernel(Lm, o1), _kernel(Lp, o2)]]
 
-        def ex(i=i, which=which, sp=sp, sm=sm, o1=o1, o2=o2):
-            f = form_ex(i)
-            Lp, Lm = _factors(f, ex_root(i), which)
-            Lp = [Lp[0] * sp, Lp[1] * sp]
-            Lm = [Lm[0] * sm, Lm[1] * sm]
-            return [[Lp, Lm, f["l"]], [_kernel(Lm, o1), _kernel(Lp, o2)]]
-
-        cones.append(_make_3d("wedge", [Lp, Lm, fa["l"]], gens_y, fa, ex, pq, zero_af, [True, True, False],
-                                  lambda i=i: form_ex(i)))
-    return cones
+    return _make_3d("wedge", [Lp, Lm, fa["l"]], gens_y, fa, ex, embed, zero_af, [True, True, False], form_ex)
 
 
 def _ray_L(f, which):
@@ -259,11 +270,11 @@ def _force(form, y):
     return [form["u"][t] * y[0] + form["v"][t] * y[1] for t in range(3)]
 
 
-def _make_3d(kind, rows2, gens_y, fa, ex, pq, zero_af, generating, form_ex):
+def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
     """A 3-D cone from its rows and edge directions in y (AF), `ex()` exact."""
     if kind == "ray":
         gens_y = [gens_y]
-    rows = [_embed(r2, pq, zero_af) for r2 in rows2]
+    rows = [embed(r2, zero_af) for r2 in rows2]
     gens = [_force(fa, y) for y in gens_y]
     state: dict = {}
 
@@ -273,7 +284,7 @@ def _make_3d(kind, rows2, gens_y, fa, ex, pq, zero_af, generating, form_ex):
             if kind == "ray":
                 gy = [gy]
             f = form_ex()
-            state["rows"] = [_embed(r2, pq, 0) for r2 in rows2_ex]
+            state["rows"] = [embed(r2, 0) for r2 in rows2_ex]
             state["gens"] = [_force(f, y) for y in gy]
         return state
 

@@ -78,6 +78,9 @@ CASES = [
     ("wedge-edge-through-contact", [[0, 0, 0], [1, 1, 0], [2, -3, 0]], [[1, 0, 2], [-1, -1, 0], [0, 0, 1]], [3.0, 0.0, 0.5], EQ, NO,
      "n_1 = (1,0,2), mu = 3: cos(theta) = cos(alpha)/cos(beta) = 1/sqrt(2), so the planar edge (1,1,0) runs through contact 2, "
      "whose frictionless force pushes back along it: a marginal squeeze"),
+    ("collinear-3d-marginal", [[0, 0, 1], [0, 0, 0], [0, 0, 2]], [[0, 0, 1], [0, 1, 0], [0, 1, -2]], [1.0, 0.0, 0.0], EQ, NO,
+     "contacts on the z axis; f = (0,-2,2), (0,1,0), (0,1,-2) is internal with f_1 on its cone's boundary (45 degrees) and "
+     "the others on their frictionless rays: the only equilibrium, found by the exact test in the plane x = 0"),
     ("lifted-disc", [[1, 0, 0], [-0.5, S3, 0], [-0.5, -S3, 0]], [[-1, 0, 0], [0.5, -S3, 0], [0.5, S3, 0]], 0.25, FC, None,
      "the 2-D disc grasp lifted to z = 0: Proposition 5 gives the planar verdict"),
     ("tilted-normals-3d", [[1, 0, 0], [-0.5, S3, 0], [-0.5, -S3, 0]], [[-1, 0, 0.25], [0.5, -S3, 0.25], [0.5, S3, 0.25]], 0.5, FC, None,

@@ -23,8 +23,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from .point_test import dot
 from .surd import Surd, exact_sign
+from .vector import dot
 
 __all__ = ["interior_point", "some_point", "encode", "FORMAT"]
 

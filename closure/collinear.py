@@ -36,8 +36,8 @@ from fractions import Fraction
 import numpy as np
 
 from .certificate import encode
-from .point_test import dot
 from .verdict import Verdict
+from .vector import cross3, dot
 
 __all__ = ["decide_collinear_3d", "ExactnessLimit"]
 
@@ -45,9 +45,6 @@ __all__ = ["decide_collinear_3d", "ExactnessLimit"]
 class ExactnessLimit(RuntimeError):
     """closure found no exact evidence for either answer (see `closure.collinear`)."""
 
-
-def _cross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
 def _in_cone(f, n, mu, strict=False):
@@ -113,7 +110,7 @@ def _pyramid(n, mu, q, scale):
 
 
 def _wrench(c, f):
-    return list(f) + _cross(c, f)
+    return list(f) + cross3(c, f)
 
 
 def decide_collinear_3d(ctx, details):
@@ -122,12 +119,12 @@ def decide_collinear_3d(ctx, details):
     details["contacts"] = "coincident" if coincident else "collinear"
     if coincident:
         e = [Fraction(1), Fraction(0), Fraction(0)]
-        lin = ([-x for x in _cross(e, c[0])], e)
+        lin = ([-x for x in cross3(e, c[0])], e)
         ell = None
     else:
         j = next(t for t in (1, 2) if c[t] != c[0])
         ell = [a - b for a, b in zip(c[j], c[0])]
-        lin = (_cross(c[0], ell), ell)
+        lin = (cross3(c[0], ell), ell)
 
     def equilibrium(forces):
         wf, wt = lin
@@ -187,7 +184,7 @@ def decide_collinear_3d(ctx, details):
             wf, wt = w
             # moments were about `origin`; move them to the input origin and scale
             o = [Fraction(float(x)) for x in origin]
-            wf0 = [a - b for a, b in zip(wf, _cross(wt, o))]
+            wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
             cert = encode(Verdict.NO_EQUILIBRIUM, 3,
                           wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
             return Verdict.NO_EQUILIBRIUM, cert
@@ -252,7 +249,7 @@ def _candidate_planes(ctx, coincident):
         gamma = [t[1] - t[2], t[2] - t[0], t[0] - t[1]]
         ll = dot(ell, ell)
         for ni in n:
-            for m in ([ll * a - dot(ni, ell) * b for a, b in zip(ni, ell)], _cross(ell, ni)):
+            for m in ([ll * a - dot(ni, ell) * b for a, b in zip(ni, ell)], cross3(ell, ni)):
                 Y1s = [[1, 0, 0], [0, 1, 0], [-1, -1, 0]]
                 per = [(ell, scale(gamma[i], m), Y1s[i], [0, 0, 1]) for i in range(3)]
                 out.append((ell, m, per, 3))
@@ -262,9 +259,9 @@ def _candidate_planes(ctx, coincident):
     c_ex, n_ex, mu_ex = ctx.exact
     plans_af, plans_ex = setups(c_af, n_af), setups(c_ex, n_ex)
     for (e1, e2, per, m), (e1x, e2x, perx, _) in zip(plans_af, plans_ex):
-        if not any(x != 0 for x in _cross(e1x, e2x)):
+        if not any(x != 0 for x in cross3(e1x, e2x)):
             continue  # the two vectors do not span a plane
-        cones, Ms = [], []
+        cones = []
         for i in range(3):
             u, v, Y1, Y2 = per[i]
             ux, vx, _, _ = perx[i]
@@ -369,7 +366,7 @@ def _try_separation(c, n, mu, cf, nf, muf, q):
     wf, wt = w[:3], w[3:]
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):
-        g = [a + b for a, b in zip(wf, _cross(wt, ce[i]))]
+        g = [a + b for a, b in zip(wf, cross3(wt, ce[i]))]
         if not _in_dual_strict([-x for x in g], n[i], mu[i]):
             return None
     return wf, wt

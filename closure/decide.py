@@ -27,6 +27,7 @@ from .filtered import AF
 from .friction_cone import contact_cones_2d, contact_cones_3d
 from .point_test import test_cone
 from .verdict import Verdict
+from .vector import cross3, sub
 from .wrench import dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
 
 __all__ = ["decide"]
@@ -36,12 +37,6 @@ def _orient2d(p, q, r):
     return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
 
 
-def _cross3(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _sub(a, b):
-    return [x - y for x, y in zip(a, b)]
 
 
 def collinear(ctx) -> bool:
@@ -49,11 +44,11 @@ def collinear(ctx) -> bool:
     cf = ctx.cf
     if ctx.dim == 2:
         return ctx.sign(_orient2d(*cf), lambda: _orient2d(*ctx.exact[0])) == 0
-    nu = _cross3(_sub(cf[1], cf[0]), _sub(cf[2], cf[0]))
+    nu = cross3(sub(cf[1], cf[0]), sub(cf[2], cf[0]))
     for j in range(3):
         def ex(j=j):
             c = ctx.exact[0]
-            return _cross3(_sub(c[1], c[0]), _sub(c[2], c[0]))[j]
+            return cross3(sub(c[1], c[0]), sub(c[2], c[0]))[j]
         if ctx.sign(nu[j], ex) != 0:
             return False
     return True

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from .filtered import AF
 from .internal_force import PAIR
+from .vector import dot
 
 __all__ = ["contact_cones_2d", "contact_cones_3d", "Cone"]
 
@@ -67,15 +68,9 @@ class Cone:
         return self._gens_exact
 
 
-def _dot(a, b):
-    s = a[0] * b[0]
-    for x, y in zip(a[1:], b[1:]):
-        s = s + x * y
-    return s
-
 
 def _covector_rows(alphas, cols):
-    return [[_dot(a, col) for col in cols] for a in alphas]
+    return [[dot(a, col) for col in cols] for a in alphas]
 
 
 def _cone_2d(n, mu, frictionless):
@@ -138,9 +133,9 @@ def form_uv(u, v, n, mu):
     Returns u, v, A, B, C, D (the discriminant), l (n.f as a form in y) and
     y_n (the preimage of the projection of n), generic over the number type.
     """
-    nn = _dot(n, n)
-    un, vn = _dot(u, n), _dot(v, n)
-    uu, vv, uv = _dot(u, u), _dot(v, v), _dot(u, v)
+    nn = dot(n, n)
+    un, vn = dot(u, n), dot(v, n)
+    uu, vv, uv = dot(u, u), dot(v, v), dot(u, v)
     w = 1 + mu * mu
     A = nn * uu - w * (un * un)
     B = nn * uv - w * (un * vn)

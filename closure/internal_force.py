@@ -19,14 +19,12 @@ Formulas are generic over the number type (AF, Fraction, Surd).
 
 from __future__ import annotations
 
+from .vector import sub
 __all__ = ["PAIR", "squeeze", "collinear_2d", "coincident_2d", "force"]
 
 # coordinate of the squeeze between contacts (i, j): a = (0, 1), b = (0, 2), c = (1, 2)
 PAIR = {(0, 1): 0, (1, 0): 0, (0, 2): 1, (2, 0): 1, (1, 2): 2, (2, 1): 2}
 
-
-def _sub(p, q):
-    return [a - b for a, b in zip(p, q)]
 
 
 def squeeze(c, zero):
@@ -36,16 +34,16 @@ def squeeze(c, zero):
         cols = [[zero] * d for _ in range(3)]
         for j in range(3):
             if j != i:
-                cols[PAIR[(i, j)]] = _sub(c[j], c[i])
+                cols[PAIR[(i, j)]] = sub(c[j], c[i])
         M.append(cols)
     return M
 
 
 def collinear_2d(c, base: int, other: int, zero):
     """c[base] != c[other]; L has direction ell = c[other] - c[base]."""
-    ell = _sub(c[other], c[base])
+    ell = sub(c[other], c[base])
     perp = [-ell[1], ell[0]]
-    t = [sum(a * b for a, b in zip(_sub(c[i], c[base]), ell)) for i in range(3)]
+    t = [sum(a * b for a, b in zip(sub(c[i], c[base]), ell)) for i in range(3)]
     gamma = [t[1] - t[2], t[2] - t[0], t[0] - t[1]]
     neg = [-x for x in ell]
     along = [[ell, [zero, zero]], [[zero, zero], ell], [neg, neg]]

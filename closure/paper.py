@@ -34,6 +34,7 @@ from __future__ import annotations
 from fractions import Fraction
 from itertools import product
 
+from .vector import cross3
 from ._context import Ctx
 from .decide import collinear
 from .friction_cone import contact_cones_3d
@@ -66,10 +67,10 @@ def decide_paper(grasp):
             details["note"] = "collinear contacts: no contact plane"
             ctx.finish()
             return Verdict.NO_EQUILIBRIUM, details
-        nu = _cross3([a - b for a, b in zip(c[1], c[0])], [a - b for a, b in zip(c[2], c[0])])
+        nu = cross3([a - b for a, b in zip(c[1], c[0])], [a - b for a, b in zip(c[2], c[0])])
 
         def cross(a, b):
-            return dot(_cross3(a, b), nu)
+            return dot(cross3(a, b), nu)
 
         cones = contact_cones_3d(ctx)
         edges = []
@@ -115,9 +116,6 @@ def decide_paper(grasp):
     ctx.finish()
     return best, details
 
-
-def _cross3(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
 def _disposition(c, n, edges, cross):

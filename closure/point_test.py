@@ -43,15 +43,10 @@ import numpy as np
 
 from .filtered import AA
 from .surd import exact_sign
+from .vector import dot
 
 __all__ = ["ConeTest", "test_cone", "nullvec", "dot"]
 
-
-def dot(a, b):
-    s = a[0] * b[0]
-    for x, y in zip(a[1:], b[1:]):
-        s = s + x * y
-    return s
 
 
 def _det3(r0, r1, r2):

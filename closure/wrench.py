@@ -23,37 +23,32 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from .point_test import dot, test_cone
+from .point_test import test_cone
 from .surd import exact_sign
+from .vector import cross3, dot, sub
 
 __all__ = ["dual_rows_2d", "dual_rows_3d", "planar_wrench", "lift_3d", "to_input_frame"]
 
 
-def _cross3(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _sub(a, b):
-    return [x - y for x, y in zip(a, b)]
 
 
 def dual_rows_2d(c, gens):
     rows = []
     for i in range(3):
-        d = _sub(c[i], c[0])
+        d = sub(c[i], c[0])
         for e in gens[i]:
             rows.append([-e[0], -e[1], -(d[0] * e[1] - d[1] * e[0])])
     return rows
 
 
 def dual_rows_3d(c, gens):
-    u0, v0 = _sub(c[1], c[0]), _sub(c[2], c[0])
-    nu = _cross3(u0, v0)
+    u0, v0 = sub(c[1], c[0]), sub(c[2], c[0])
+    nu = cross3(u0, v0)
     rows = []
     for i in range(3):
-        d = _sub(c[i], c[0])
+        d = sub(c[i], c[0])
         for e in gens[i]:
-            rows.append([-dot(u0, e), -dot(v0, e), -dot(_cross3(d, e), nu)])
+            rows.append([-dot(u0, e), -dot(v0, e), -dot(cross3(d, e), nu)])
     return rows
 
 
@@ -100,7 +95,7 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool):
                 return w
         return None
     for e in ([1, 0, 0], [0, 1, 0], [0, 0, 1]):
-        w = _cross3(r0, e)
+        w = cross3(r0, e)
         if any(exact_sign(x) != 0 for x in w):
             return w
     return None
@@ -130,8 +125,8 @@ def lift_3d(c, n, mu, kinds, wt, strict: bool):
 
     wt None means the pure out-of-plane wrench (closed condition only).
     """
-    u0, v0 = _sub(c[1], c[0]), _sub(c[2], c[0])
-    nu = _cross3(u0, v0)
+    u0, v0 = sub(c[1], c[0]), sub(c[2], c[0])
+    nu = cross3(u0, v0)
     if wt is None:
         i = next(t for t in range(3) if kinds[t] != "wedge")
         sv = exact_sign(dot(nu, n[i]))
@@ -144,7 +139,7 @@ def lift_3d(c, n, mu, kinds, wt, strict: bool):
         wtq = [tau * nu[j] for j in range(3)]
         s = []
         for i in range(3):
-            g = [wf[j] + x for j, x in enumerate(_cross3(wtq, _sub(c[i], c[0])))]
+            g = [wf[j] + x for j, x in enumerate(cross3(wtq, sub(c[i], c[0])))]
             h0 = [-x for x in g]
             a, b, cc = _dual_quadratic(h0, nu, n[i], mu[i])
             if kinds[i] == "wedge":
@@ -179,5 +174,5 @@ def to_input_frame(dim, c0, scale, wf, wt):
     if dim == 2:
         wf0 = [wf[0] + wt * c0[1], wf[1] - wt * c0[0]]
         return wf0, wt * scale
-    wf0 = [a - b for a, b in zip(wf, _cross3(wt, c0))]
+    wf0 = [a - b for a, b in zip(wf, cross3(wt, c0))]
     return wf0, [x * scale for x in wt]

@@ -166,6 +166,7 @@ def decide_collinear_3d(ctx, details):
     nf = np.array([[float(x) for x in row] for row in n])
     muf = np.array([float(x) for x in mu])
     origin = cf[0].copy()
+    M = _kernel_basis(c, coincident)
     for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
         if level == 1:
             # 3. exact point tests in the planes that contain the contacts' line (or
@@ -174,7 +175,7 @@ def decide_collinear_3d(ctx, details):
             if got is not None:
                 details["evidence"] = "exact point test in a plane through the contacts"
                 return equilibrium(got)
-        got = _try_equilibrium(c, n, mu, cf - origin, nf, muf, q, shrink)
+        got = _try_equilibrium(c, n, mu, M, nf, muf, q, shrink)
         if got is not None:
             details["evidence"] = f"inscribed pyramids, {q} edges"
             return equilibrium(got)
@@ -301,46 +302,73 @@ def _candidate_planes(ctx, coincident):
     return None
 
 
-def _try_equilibrium(c, n, mu, cf, nf, muf, q, shrink):
+def _kernel_basis(c, coincident):
+    """Exact internal forces f_i = sum_k x_k M[i][k] of collinear or coincident contacts.
+
+    Collinear: f_i = a_i l + gamma_i q, sum a_i = 0, q ⟂ l (x = a_0, a_1, q_1, q_2).
+    Coincident: any f_0, f_1 and f_2 = -f_0 - f_1 (x in R^6).
+    """
+    z = Fraction(0)
+    if coincident:
+        e = [[Fraction(int(j == k)) for k in range(3)] for j in range(3)]
+        ne = [[-x for x in v] for v in e]
+        zero = [z, z, z]
+        return [e + [zero] * 3, [zero] * 3 + e, ne + ne]
+    j = 1 if c[1] != c[0] else 2
+    ell = [a - b for a, b in zip(c[j], c[0])]
+    k = min(range(3), key=lambda t: abs(ell[t]))
+    ek = [Fraction(int(t == k)) for t in range(3)]
+    b1 = cross3(ell, ek)
+    b2 = cross3(ell, b1)
+    t = [dot([a - b for a, b in zip(ci, c[0])], ell) for ci in c]
+    gamma = [t[1] - t[2], t[2] - t[0], t[0] - t[1]]
+    zero = [z, z, z]
+    along = [[ell, zero], [zero, ell], [[-x for x in ell]] * 2]
+    return [along[i] + [[gamma[i] * x for x in b1], [gamma[i] * x for x in b2]] for i in range(3)]
+
+
+def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
+    """LP over inscribed pyramids (facets), in exact internal-force coordinates.
+
+    Maximises the smallest facet slack t with the forces normalised; if t > 0
+    the rounded coordinates give forces that are internal by construction and
+    are then checked against the true cones exactly.
+    """
     from scipy.optimize import linprog
 
-    gens, owner = [], []
+    m = len(M[0])
+    Mf = [np.array([[float(x) for x in col] for col in cols]).T for cols in M]  # 3 x m per contact
+    rows, norm_row = [], np.zeros(m)
     for i in range(3):
+        nh = nf[i] / np.linalg.norm(nf[i])
+        norm_row += nh @ Mf[i]
         if muf[i] == 0.0:
-            cand = [nf[i] / np.linalg.norm(nf[i])]
-        else:
-            cand = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
-        for g in cand:
-            gx = [Fraction(float(x)) for x in g]
-            if _in_cone(gx, n[i], mu[i]):
-                gens.append((gx, g))
-                owner.append(i)
-    if not gens:
-        return None
-    W = np.array([_wrench(cf[owner[k]], g) for k, (_, g) in enumerate(gens)]).T  # 6 x K
-    K = W.shape[1]
-    A_eq = np.vstack([W, np.ones((1, K))])
-    b_eq = np.zeros(7)
+            # a ray: f_i = s n with s >= 0, as f.(n x e) = 0 for two e, and f.n >= t
+            _, t1, t2 = _frame(nf[i])
+            rows.append(("eq", t1 @ Mf[i]))
+            rows.append(("eq", t2 @ Mf[i]))
+            rows.append(("ge", nh @ Mf[i]))
+            continue
+        g = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
+        for a in range(q):
+            facet = np.cross(g[a], g[(a + 1) % q])
+            if facet @ nh < 0:
+                facet = -facet
+            rows.append(("ge", facet / np.linalg.norm(facet) @ Mf[i]))
+    A_ub = np.array([np.r_[-r, 1.0] for kind, r in rows if kind == "ge"])
+    eqs = [np.r_[r, 0.0] for kind, r in rows if kind == "eq"] + [np.r_[norm_row, 0.0]]
+    b_eq = np.zeros(len(eqs))
     b_eq[-1] = 1.0
-    res = linprog(np.zeros(K), A_eq=A_eq, b_eq=b_eq, bounds=[(0, None)] * K, method="highs")
-    if res.status != 0:
+    res = linprog(np.r_[np.zeros(m), -1.0], A_ub=A_ub, b_ub=np.zeros(len(A_ub)), A_eq=np.array(eqs), b_eq=b_eq,
+                  bounds=[(None, None)] * m + [(None, 1.0)], method="highs")
+    if res.status != 0 or res.x[-1] < 0:
         return None
-    lam = res.x
-    support = [k for k in range(K) if lam[k] > 1e-12 * lam.max()]
-    ce = [[x - y for x, y in zip(row, c[0])] for row in c]
-    Wx = [_wrench(ce[owner[k]], gens[k][0]) for k in support]
-    rows = [[Wx[s][r] for s in range(len(support))] for r in range(6)]
-    basis = _nullspace(rows, len(support))
-    for v in basis + ([] if len(basis) < 2 else [[sum(b[s] * Fraction(float(lam[support[t]])) for b in basis) for s, t in enumerate(range(len(support)))]]):
-        for sgn in (1, -1):
-            vv = [sgn * x for x in v]
-            if all(x >= 0 for x in vv) and any(x > 0 for x in vv):
-                forces = [[Fraction(0)] * 3 for _ in range(3)]
-                for s, k in enumerate(support):
-                    i = owner[k]
-                    forces[i] = [a + vv[s] * b for a, b in zip(forces[i], gens[k][0])]
-                if any(x != 0 for f in forces for x in f):
-                    return forces
+    x = [Fraction(float(v)) for v in res.x[:m]]
+    forces = [[sum((x[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for i in range(3)]
+    if not any(v != 0 for f in forces for v in f):
+        return None
+    if all(_in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
+        return forces
     return None
 
 

@@ -38,14 +38,15 @@ def _pow2_normaliser(v: np.ndarray) -> Fraction:
     return Fraction(2) ** (-math.frexp(m)[1])
 
 
-def interior_point(t):
+def interior_point(t, accept=None):
     """A point of the cone strict on every needed row of the test t (which is strict).
 
     First a short rational: the rounded sum of the normalised float
-    candidates, accepted only if every row is strict on it exactly;
-    otherwise the exact sum of the exact candidates (always strict).
+    candidates, kept only if it passes exactly (every needed row strict, the
+    others >= 0; or `accept(x)`, a cheaper exact test of the same thing, such
+    as the final forces against the true cones); otherwise the exact sum of
+    the exact candidates (always strict).
     """
-    rows = t._exact_rows()
     acc = np.zeros(t.m)
     for p, o in t.passing:
         v = t.approx[p] * o
@@ -54,9 +55,13 @@ def interior_point(t):
             acc += v / m
     if np.all(np.isfinite(acc)) and np.any(acc):
         x = [Fraction(float(a)) for a in acc]
-        need = t.need_strict
-        if all(exact_sign(dot(r, x)) > (0 if need[j] else -1) for j, r in enumerate(rows)):
-            return x
+        if accept is not None:
+            if accept(x):
+                return x
+        else:
+            need = t.need_strict
+            if all(exact_sign(dot(r, x)) > (0 if need[j] else -1) for j, r in enumerate(t._exact_rows())):
+                return x
     x = [0] * t.m
     for p, o in t.passing:
         cand = t.exact_candidate(p)

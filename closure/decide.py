@@ -28,7 +28,8 @@ from .friction_cone import contact_cones_2d, contact_cones_3d
 from .point_test import test_cone
 from .verdict import Verdict
 from .vector import cross3, sub
-from .wrench import dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
+from .vector import dot
+from .wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
 
 __all__ = ["decide"]
 
@@ -126,7 +127,12 @@ def decide(grasp):
 
     if t.strict and full_rank:
         verdict = Verdict.FORCE_CLOSURE
-        forces = IF.force(M_exact(), interior_point(t))
+        accept = None
+        if dim == 3:  # check the rounded forces against the true cones: no planar surds needed
+            c_ex, n_ex, mu_ex = ctx.exact
+            accept = lambda x: all(_strictly_inside(f, n_ex[i], mu_ex[i])  # noqa: E731
+                                   for i, f in enumerate(IF.force(M_exact(), x)))
+        forces = IF.force(M_exact(), interior_point(t, accept))
         cert = encode(verdict, dim, forces=forces)
     else:
         verdict = Verdict.EQUILIBRIUM if t.nonempty else Verdict.NO_EQUILIBRIUM
@@ -136,6 +142,11 @@ def decide(grasp):
     ctx.finish()
     details["filter"] = ctx.stats.to_dict()
     return verdict, cert, details
+
+
+def _strictly_inside(f, n, mu) -> bool:
+    fn = dot(f, n)
+    return fn > 0 and dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn < 0
 
 
 def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
@@ -192,7 +203,13 @@ def _dual(ctx, cones, strict):
             wt_planar = None
         else:
             rows_af = dual_rows_3d(ctx.cf, gens_af)
-            wt_planar = planar_wrench(ctx, rows_af, lambda: dual_rows_3d(c_ex, [k.gens_exact() for k in cones]), strict)
+
+            def accept(wt):  # lift the rounded planar wrench and check it against the true cones
+                wf3, wt3 = lift_3d(c_ex, n_ex, mu_ex, kinds, wt, strict)
+                return dual_holds(c_ex, n_ex, mu_ex, wf3, wt3, strict)
+
+            wt_planar = planar_wrench(ctx, rows_af, lambda: dual_rows_3d(c_ex, [k.gens_exact() for k in cones]),
+                                      strict, accept)
             if wt_planar is None:
                 raise AssertionError("dual test disagrees with the point test")
         wf, wt = lift_3d(c_ex, n_ex, mu_ex, kinds, wt_planar, strict)

@@ -52,7 +52,7 @@ def dual_rows_3d(c, gens):
     return rows
 
 
-def planar_wrench(ctx, rows_af, rows_ex, strict: bool):
+def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
     """A planar dual wrench (exact), strictly feasible if `strict`, else nonzero.
 
     Returns None if none exists (then the primal verdict was wrong: a bug).
@@ -64,29 +64,38 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool):
         return [0, 0, 0] if strict else None
     t = test_cone(ctx, rows_af, rows_ex, [True] * k, 3)
     if strict and t.strict:
-        return interior_point(t)
+        return interior_point(t, accept)
     if not strict and t.nonempty:
         return some_point(t)
     # the rows span at most a plane: work inside their span
-    R = rows_ex()
     live = [p for p in range(len(t.subsets)) if t.nonzero[p]]
     if live:  # rank 2: basis from an independent pair
         a, b = t.subsets[live[0]]
         basis_af = [rows_af[a], rows_af[b]]
-        basis_ex = [R[a], R[b]]
         r2_af = [[dot(r, basis_af[0]), dot(r, basis_af[1])] for r in rows_af]
-        t2 = test_cone(ctx, r2_af, lambda: [[dot(r, basis_ex[0]), dot(r, basis_ex[1])] for r in R],
-                       [True] * k, 2)
+
+        def r2_ex():
+            R = rows_ex()
+            return [[dot(r, R[a]), dot(r, R[b])] for r in R]
+
+        t2 = test_cone(ctx, r2_af, r2_ex, [True] * k, 2)
         if strict:
             if not t2.strict:
                 return None
+            if accept is not None:  # a float point of the span, checked exactly by `accept`
+                ab = sum((t2.approx[p] * o / max(abs(t2.approx[p]).max(), 1e-300) for p, o in t2.passing))
+                w = [Fraction(float(ab[0] * basis_af[0][j].v + ab[1] * basis_af[1][j].v)) for j in range(3)]
+                if accept(w):
+                    return w
             ab = interior_point(t2)
         else:
             if not t2.nonempty:
                 return None
             ab = some_point(t2)
-        return [ab[0] * basis_ex[0][j] + ab[1] * basis_ex[1][j] for j in range(3)]
+        R = rows_ex()
+        return [ab[0] * R[a][j] + ab[1] * R[b][j] for j in range(3)]
     # rank 1: every row is a multiple of the first
+    R = rows_ex()
     r0 = R[0]
     if strict:
         for orient in (1, -1):
@@ -109,6 +118,15 @@ def _dual_quadratic(h0, nu, n, mu):
     b = -2 * mm * nn * dot(h0, nu) + 2 * w * hn * vn
     c = mm * nn * dot(h0, h0) - w * hn * hn
     return a, b, c
+
+
+def dual_holds(c, n, mu, wf, wt, strict) -> bool:
+    """-g_i in K_i* (interior if strict) for every contact; 3-D, moments about c[0]."""
+    for ci, ni, mi in zip(c, n, mu):
+        g = [a + b for a, b in zip(wf, cross3(wt, sub(ci, c[0])))]
+        if not _in_dual([-x for x in g], ni, mi, strict):
+            return False
+    return True
 
 
 def _in_dual(h, n, mu, strict):

@@ -23,7 +23,8 @@ therefore searches for evidence and accepts only evidence it proves:
    the true cones.
 
 Steps 3-4 tighten the pyramids (8 to 256 edges, inner cones shrunk by
-2^-10 to 2^-40) until one side is proved. A grasp whose only witnesses are
+2^-10 to 2^-40) until one side is proved; 5. the same two searches over
+the exact second-order cones (Clarabel) reach margins the pyramids cannot. A grasp whose only witnesses are
 irrational and exactly marginal (no rational evidence at any precision)
 cannot be certified; `ExactnessLimit` says so rather than guess.
 """
@@ -189,6 +190,20 @@ def decide_collinear_3d(ctx, details):
             cert = encode(Verdict.NO_EQUILIBRIUM, 3,
                           wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
             return Verdict.NO_EQUILIBRIUM, cert
+    # 5. the same two searches with exact second-order cones (Clarabel), for
+    #    margins finer than the pyramids resolve
+    got = _socp_equilibrium(c, n, mu, M, nf, muf)
+    if got is not None:
+        details["evidence"] = "second-order cone program, forces"
+        return equilibrium(got)
+    w = _socp_separation(c, n, mu, cf - origin, nf, muf)
+    if w is not None:
+        details["evidence"] = "second-order cone program, wrench"
+        wf, wt = w
+        o = [Fraction(float(x)) for x in origin]
+        wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
+        return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
+                                              wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
     raise ExactnessLimit(
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"
@@ -370,6 +385,107 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     if all(_in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
         return forces
     return None
+
+
+def _clarabel(q, A, b, cones):
+    """Solve min q.z s.t. A z + s = b, s in cones; z or None. Only a search: the
+    caller proves what it finds exactly."""
+    import clarabel
+    from scipy import sparse
+
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = 1e-12
+    settings.tol_feas = 1e-12
+    n = A.shape[1]
+    solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, sparse.csc_matrix(A), b, cones, settings)
+    sol = solver.solve()
+    if str(sol.status) not in ("Solved", "AlmostSolved"):
+        return None
+    return np.array(sol.x)
+
+
+def _assemble(zero, nonneg, socs, nvar):
+    """Rows of A z + s = b in Clarabel's order: zero cone, nonnegative cone, SOCs.
+
+    Each entry is (row, b); socs is a list of blocks of such entries.
+    """
+    import clarabel
+
+    entries = list(zero) + list(nonneg) + [e for block in socs for e in block]
+    A = np.array([r for r, _ in entries]).reshape(len(entries), nvar)
+    b = np.array([v for _, v in entries], dtype=float)
+    cones = []
+    if zero:
+        cones.append(clarabel.ZeroConeT(len(zero)))
+    if nonneg:
+        cones.append(clarabel.NonnegativeConeT(len(nonneg)))
+    cones += [clarabel.SecondOrderConeT(len(block)) for block in socs]
+    return A, b, cones
+
+
+def _socp_equilibrium(c, n, mu, M, nf, muf):
+    """max t: f = M x internal, mu n.f_i - t >= |P_i f_i|, sum n.f = 1, t <= 1."""
+    m = len(M[0])
+    Mf = [np.array([[float(x) for x in col] for col in cols]).T for cols in M]
+    zero, nonneg, socs = [], [], []
+    norm = np.zeros(m + 1)
+    for i in range(3):
+        nh, t1, t2 = _frame(nf[i])
+        norm[:m] += nh @ Mf[i]
+        if muf[i] == 0.0:
+            zero += [(np.r_[t1 @ Mf[i], 0.0], 0.0), (np.r_[t2 @ Mf[i], 0.0], 0.0)]
+            nonneg.append((np.r_[-(nh @ Mf[i]), 1.0], 0.0))  # s = n.f - t >= 0
+            continue
+        socs.append([(np.r_[-muf[i] * (nh @ Mf[i]), 1.0], 0.0), (np.r_[-(t1 @ Mf[i]), 0.0], 0.0),
+                     (np.r_[-(t2 @ Mf[i]), 0.0], 0.0)])
+    zero.append((norm, 1.0))
+    nonneg.append((np.r_[np.zeros(m), 1.0], 1.0))  # t <= 1 keeps the problem bounded
+    A, b, cones = _assemble(zero, nonneg, socs, m + 1)
+    q = np.zeros(m + 1)
+    q[-1] = -1.0
+    z = _clarabel(q, A, b, cones)
+    if z is None or z[-1] <= 0:
+        return None
+    x = [Fraction(float(v)) for v in z[:m]]
+    forces = [[sum((x[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for i in range(3)]
+    if any(v != 0 for f in forces for v in f) and all(_in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
+        return forces
+    return None
+
+
+def _socp_separation(c, n, mu, cf, nf, muf):
+    """max s: h_i = -(w_f + w_t x c_i), h_i.n_i - s >= mu_i |P_i h_i|, |w| <= 1."""
+    nonneg, socs = [], []
+    for i in range(3):
+        nh, t1, t2 = _frame(nf[i])
+        cx = np.array([[0.0, -cf[i][2], cf[i][1]], [cf[i][2], 0.0, -cf[i][0]], [-cf[i][1], cf[i][0], 0.0]])
+        H = -np.hstack([np.eye(3), -cx])  # h = H w
+        if muf[i] == 0.0:
+            nonneg.append((np.r_[-(nh @ H), 1.0], 0.0))
+            continue
+        socs.append([(np.r_[-(nh @ H), 1.0], 0.0), (np.r_[-muf[i] * (t1 @ H), 0.0], 0.0),
+                     (np.r_[-muf[i] * (t2 @ H), 0.0], 0.0)])
+    for k in range(7):
+        e = np.zeros(7)
+        e[k] = 1.0
+        nonneg.append((e, 1.0))
+        if k < 6:
+            nonneg.append((-e, 1.0))
+    A, b, cones = _assemble([], nonneg, socs, 7)
+    q = np.zeros(7)
+    q[-1] = -1.0
+    z = _clarabel(q, A, b, cones)
+    if z is None or z[-1] <= 0:
+        return None
+    w = [Fraction(float(x)) for x in z[:6]]
+    wf, wt = w[:3], w[3:]
+    ce = [[x - y for x, y in zip(row, c[0])] for row in c]
+    for i in range(3):
+        g = [a + b for a, b in zip(wf, cross3(wt, ce[i]))]
+        if not _in_dual_strict([-x for x in g], n[i], mu[i]):
+            return None
+    return wf, wt
 
 
 def _try_separation(c, n, mu, cf, nf, muf, q):

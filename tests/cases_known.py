@@ -81,6 +81,10 @@ CASES = [
     ("collinear-3d-marginal", [[0, 0, 1], [0, 0, 0], [0, 0, 2]], [[0, 0, 1], [0, 1, 0], [0, 1, -2]], [1.0, 0.0, 0.0], EQ, NO,
      "contacts on the z axis; f = (0,-2,2), (0,1,0), (0,1,-2) is internal with f_1 on its cone's boundary (45 degrees) and "
      "the others on their frictionless rays: the only equilibrium, found by the exact test in the plane x = 0"),
+    ("collinear-3d-near-marginal", [[3.75, 5.75, 5.75], [-0.25, -0.25, 5.75], [1.75, 2.75, 5.75]],
+     [[-1, 0, -4], [2, 4, 0], [2, 4, 0]], 1.5, NO, None,
+     "collinear, two equal normals: the best cone margin of an internal force is about -9e-6, too fine for "
+     "256-edge pyramids; the separating wrench comes from the exact second-order cone search"),
     ("lifted-disc", [[1, 0, 0], [-0.5, S3, 0], [-0.5, -S3, 0]], [[-1, 0, 0], [0.5, -S3, 0], [0.5, S3, 0]], 0.25, FC, None,
      "the 2-D disc grasp lifted to z = 0: Proposition 5 gives the planar verdict"),
     ("tilted-normals-3d", [[1, 0, 0], [-0.5, S3, 0], [-0.5, -S3, 0]], [[-1, 0, 0.25], [0.5, -S3, 0.25], [0.5, S3, 0.25]], 0.5, FC, None,

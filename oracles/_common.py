@@ -1,0 +1,191 @@
+"""What every oracle shares: input, friction-cone edges, wrenches, certification.
+
+Wrenches are taken about the contacts' centroid with torques divided by a
+length scale (the largest distance of a contact from the centroid), so the
+numbers an oracle compares with its tolerance band do not depend on where
+the object sits or how big it is. Both choices are recorded in `settings`.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+import closure
+from closure.contact import as_grasp
+from closure.result import Result
+from closure.verdict import InvalidGrasp, Verdict
+
+__all__ = ["prepare", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option"]
+
+
+class Prepared:
+    __slots__ = ("grasp", "dim", "units", "origin", "length")
+
+    def __init__(self, grasp):
+        self.grasp = grasp
+        self.dim = grasp.dim
+        n = grasp.normals
+        self.units = n / np.linalg.norm(n, axis=1)[:, None]
+        self.origin = grasp.points.mean(axis=0)
+        r = float(np.max(np.linalg.norm(grasp.points - self.origin, axis=1)))
+        self.length = r if r > 0 and math.isfinite(r) else 1.0
+
+    @property
+    def moment_dim(self):
+        return 1 if self.dim == 2 else 3
+
+    def torque_rows(self, i):
+        """(moment_dim, dim) matrix M with M f = (c_i - origin) x f / length."""
+        c = (self.grasp.points[i] - self.origin) / self.length
+        if self.dim == 2:
+            return np.array([[-c[1], c[0]]])
+        return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+
+    def frame(self, i):
+        """Unit tangent vectors at contact i (rows), orthogonal to the unit normal."""
+        nh = self.units[i]
+        if self.dim == 2:
+            return np.array([[-nh[1], nh[0]]])
+        k = int(np.argmin(np.abs(nh)))
+        e = np.zeros(3)
+        e[k] = 1.0
+        t1 = np.cross(nh, e)
+        t1 /= np.linalg.norm(t1)
+        return np.array([t1, np.cross(nh, t1)])
+
+    def settings(self) -> dict:
+        return {"moments_about": "centroid of the contacts", "torque_length": self.length}
+
+
+def prepare(points, normals, mu) -> Prepared:
+    return Prepared(as_grasp(points, normals, mu))
+
+
+def option(name, value, allowed=None, *, positive=False, integer=False, minimum=None):
+    if allowed is not None and value not in allowed:
+        raise InvalidGrasp(f"{name} is {value!r}: choose one of {', '.join(map(repr, allowed))}")
+    if integer and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
+        raise InvalidGrasp(f"{name} is {value!r}: give an integer")
+    if positive or minimum is not None:
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+            raise InvalidGrasp(f"{name} is {value!r}: give a finite number")
+        if positive and value <= 0:
+            raise InvalidGrasp(f"{name} is {value!r}: it must be > 0")
+        if minimum is not None and value < minimum:
+            raise InvalidGrasp(f"{name} is {value!r}: it must be >= {minimum}")
+    return value
+
+
+def cone_edges(P: Prepared, edges: int, approximation: str):
+    """Edge directions (unit normal plus tangential part) of each contact's cone.
+
+    2-D: exactly the two edges n +- mu perp(n) (no approximation).
+    3-D: an m-edge pyramid, inscribed (edges on the cone) or circumscribed
+    (edges scaled out by 1 / cos(pi / m), so its facets touch the cone).
+    A frictionless contact has the single edge n.
+    """
+    out = []
+    for i in range(3):
+        nh, mu = P.units[i], float(P.grasp.mu[i])
+        if mu == 0.0:
+            out.append(np.array([nh]))
+            continue
+        T = P.frame(i)
+        if P.dim == 2:
+            out.append(np.array([nh + mu * T[0], nh - mu * T[0]]))
+            continue
+        r = mu if approximation == "inner" else mu / math.cos(math.pi / edges)
+        ang = 2 * math.pi * np.arange(edges) / edges
+        out.append(nh + r * (np.cos(ang)[:, None] * T[0] + np.sin(ang)[:, None] * T[1]))
+    return out
+
+
+def wrench_rows(P: Prepared, edges_per_contact):
+    rows, owner = [], []
+    for i, E in enumerate(edges_per_contact):
+        M = P.torque_rows(i)
+        for e in E:
+            rows.append(np.r_[e, M @ e])
+            owner.append(i)
+    return np.array(rows), owner
+
+
+def grasp_matrix(P: Prepared):
+    """(D, 3 d) float grasp map in the oracle's frame (moments about the centroid / length)."""
+    d = P.dim
+    blocks = [np.vstack([np.eye(d), P.torque_rows(i)]) for i in range(3)]
+    return np.hstack(blocks)
+
+
+def result(verdict, method, details, settings, *, reason=None, certificate=None):
+    certified = certificate is not None
+    return Result(Verdict(verdict), certified, certificate, method, details, settings, reason)
+
+
+# ---- certification: round the solver's evidence, keep it only if it verifies ----
+
+def _exact_kernel(P: Prepared):
+    from closure.collinear import _nullspace
+
+    c = [[Fraction(float(x)) for x in row] for row in P.grasp.points]
+    d = P.dim
+    rows = []
+    for j in range(d):  # sum of forces
+        rows.append([Fraction(int(k % d == j)) for k in range(3 * d)])
+    if d == 2:
+        rows.append([v for i in range(3) for v in (-c[i][1], c[i][0])])
+    else:
+        for j in range(3):  # j-th moment component of c_i x f_i
+            row = []
+            for i in range(3):
+                ci = c[i]
+                m = [[0, -ci[2], ci[1]], [ci[2], 0, -ci[0]], [-ci[1], ci[0], 0]]
+                row.extend(Fraction(x) for x in m[j])
+            rows.append(row)
+    return _nullspace(rows, 3 * d)
+
+
+def certify_forces(P: Prepared, f, verdict):
+    """An FC certificate from float forces f (3, d), projected exactly onto G f = 0."""
+    try:
+        basis = _exact_kernel(P)
+        B = np.array([[float(x) for x in b] for b in basis]).T
+        coef, *_ = np.linalg.lstsq(B, np.asarray(f, dtype=float).reshape(-1), rcond=None)
+        flat = [sum((Fraction(float(k)) * b[j] for k, b in zip(coef, basis)), Fraction(0)) for j in range(3 * P.dim)]
+    except (ValueError, OverflowError, np.linalg.LinAlgError):
+        return None
+    d = P.dim
+    forces = [[str(flat[i * d + j]) for j in range(d)] for i in range(3)]
+    cert = {"format": "closure-certificate/1", "verdict": Verdict(verdict).name, "dimension": d,
+            "internal_force": forces}
+    g = P.grasp
+    return cert if closure.verify(g.points, g.normals, g.mu, cert) else None
+
+
+def certify_wrench(P: Prepared, w, verdict=Verdict.NO_EQUILIBRIUM):
+    """A NO_EQUILIBRIUM certificate from a float wrench in the oracle's frame, if it verifies."""
+    g = P.grasp
+    w = np.asarray(w, dtype=float)
+    if not np.all(np.isfinite(w)) or not np.any(w):
+        return None
+    d = P.dim
+    wf, wt = w[:d], w[d:] / P.length
+    o = P.origin
+    if d == 2:
+        wt = float(wt[0])
+        wf = wf + wt * np.array([o[1], -o[0]])
+        torque = str(Fraction(wt))
+    else:
+        wf = wf - np.cross(wt, o)
+        torque = [str(Fraction(float(x))) for x in wt]
+    for sign in (1, -1):
+        cert = {"format": "closure-certificate/1", "verdict": Verdict(verdict).name, "dimension": d,
+                "wrench": {"force": [str(Fraction(float(sign * x))) for x in wf],
+                           "torque": (str(-Fraction(torque)) if sign < 0 else torque) if d == 2
+                           else [str(Fraction(float(sign * float(Fraction(x))))) for x in torque]}}
+        if closure.verify(g.points, g.normals, g.mu, cert):
+            return cert
+    return None

@@ -1,0 +1,119 @@
+"""Convex-hull oracle: is the origin strictly inside the hull of the primitive wrenches?
+
+Salisbury and Roth / Mishra et al.: a grasp is in force closure iff the
+origin lies strictly inside the convex hull of the contact wrenches of the
+cones' edges. In 2-D the cone has exactly two edges, so the test is exact
+up to floating point; in 3-D each cone becomes an m-edge pyramid:
+``approximation="inner"`` (inscribed: its force closure implies true force
+closure) or ``"outer"`` (circumscribed: its lack of force closure implies the
+grasp's).
+
+Decision, with qhull (scipy.spatial.ConvexHull, unit facet normals,
+``normal . x + offset <= 0`` inside): all offsets < -band means force
+closure (the Ferrari-Canny L1 epsilon is then min(-offset)); some offset >
+band means the origin is outside, so no equilibrium with forces in the
+pyramids; anything within the band is UNKNOWN. The wrench set's rank is
+checked before qhull; a flat set cannot be in force closure, and is decided
+inside its span the same way (EQUILIBRIUM if the origin is strictly inside
+its relative interior); wrenches on an affine hyperplane that misses the
+origin (all forces pushing one way) are NO_EQUILIBRIUM by their distance. The input is never joggled (no ``QJ``); a
+QhullError is UNKNOWN with qhull's message.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from closure.verdict import Verdict
+
+from ._common import cone_edges, option, prepare, result, wrench_rows
+
+__all__ = ["check", "BAND", "QHULL_OPTIONS"]
+
+#: Facet offsets within this distance of zero are UNKNOWN. Wrenches are
+#: O(1) (unit normals, torques over the contacts' radius); qhull's own
+#: roundoff on such data is about 1e-15 times the number of points.
+BAND = 1e-9
+#: "Qt": triangulated output, so every facet has a unit normal and offset.
+#: No "QJ": joggling perturbs the input and manufactures force closure.
+QHULL_OPTIONS = "Qt"
+#: relative singular-value threshold for the rank of the wrench set
+RANK_TOL = 1e-10
+
+
+def _hull_offsets(points, options):
+    hull = ConvexHull(points, qhull_options=options)
+    return hull.equations[:, -1], len(hull.simplices)
+
+
+def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhull_options=QHULL_OPTIONS):
+    """Hull test; same input as closure.check, result with verdict possibly UNKNOWN."""
+    P = prepare(points, normals, mu)
+    option("edges", edges, integer=True, minimum=3)
+    option("approximation", approximation, ("inner", "outer"))
+    option("band", band, positive=True)
+    if "QJ" in str(qhull_options):
+        raise closure_error("qhull_options", qhull_options)
+    settings = {"edges": edges if P.dim == 3 else 2, "approximation": approximation if P.dim == 3 else "exact",
+                "band": band, "qhull_options": qhull_options, "rank_tol": RANK_TOL, **P.settings()}
+    name = f"hull-{approximation}"
+    W, _ = wrench_rows(P, cone_edges(P, edges, approximation))
+    D = W.shape[1]
+    sv = np.linalg.svd(W, compute_uv=False)
+    rank = int(np.sum(sv > RANK_TOL * sv[0])) if sv.size and sv[0] > 0 else 0
+    details = {"rank": rank, "wrench_space": D, "wrenches": int(W.shape[0]),
+               "singular_values": [float(x) for x in sv]}
+    if rank == D:
+        pts, target = W, Verdict.FORCE_CLOSURE
+    else:
+        # flat: decide inside the span (never force closure)
+        _, _, Vt = np.linalg.svd(W)
+        pts, target = W @ Vt[:rank].T, Verdict.EQUILIBRIUM
+        details["flat"] = True
+    if rank == 0:
+        return result(Verdict.UNKNOWN, name, details, settings, reason="wrench set is zero")
+    # an affine hull of lower dimension than the span misses the origin
+    centred = pts - pts.mean(axis=0)
+    asv = np.linalg.svd(centred, compute_uv=False)
+    arank = int(np.sum(asv > RANK_TOL * max(sv[0], 1e-300)))
+    details["affine_rank"] = arank
+    if arank < rank:
+        _, _, Vt = np.linalg.svd(centred)
+        normal = Vt[-1]
+        dist = abs(float(pts[0] @ normal))
+        details["affine_distance"] = dist
+        if dist > band:
+            return result(Verdict.NO_EQUILIBRIUM, name, details, settings)
+        return result(Verdict.UNKNOWN, name, details, settings,
+                      reason=f"wrenches on an affine hyperplane within {band:g} of the origin")
+    if rank == 1:
+        x = pts[:, 0]
+        lo, hi = float(x.min()), float(x.max())
+        details["offsets"] = [lo, -hi]
+        if lo < -band and hi > band:
+            return result(target, name, details, settings)
+        if lo > band or hi < -band:
+            return result(Verdict.NO_EQUILIBRIUM, name, details, settings)
+        return result(Verdict.UNKNOWN, name, details, settings, reason="origin within band of a segment end")
+    try:
+        offsets, nfacets = _hull_offsets(pts, qhull_options)
+    except (QhullError, ValueError) as exc:
+        msg = " ".join(str(exc).split())[:300]
+        return result(Verdict.UNKNOWN, name, details, settings, reason=f"qhull: {msg}")
+    top = float(offsets.max())
+    details.update({"facets": nfacets, "max_offset": top, "min_offset": float(offsets.min())})
+    if top < -band:
+        if target == Verdict.FORCE_CLOSURE:
+            details["epsilon_l1"] = float(-top)
+        return result(target, name, details, settings)
+    if top > band:
+        return result(Verdict.NO_EQUILIBRIUM, name, details, settings)
+    return result(Verdict.UNKNOWN, name, details, settings,
+                  reason=f"origin within {band:g} of a hull facet (max offset {top:.3g})")
+
+
+def closure_error(name, value):
+    from closure.verdict import InvalidGrasp
+
+    return InvalidGrasp(f"{name} is {value!r}: joggling (QJ) perturbs the input; closure's oracles never use it")

@@ -1,0 +1,75 @@
+"""Peer conventions: how common tools decide force closure, reimplemented from
+their published definitions (not their code), so users can see where those
+conventions and certified truth part.
+
+* ``graspit``: the origin inside the convex hull of the wrenches of an
+  8-edge inscribed pyramid per contact, where an origin *on* the hull
+  (offset 0) counts as force closure and a qhull failure counts as "not
+  force closure" (GraspIt!'s epsilon-quality convention: a grasp is force
+  closure when the quality is not negative).
+* ``dexnet``: force closure when the minimum-norm point of the convex hull
+  of the wrenches (8-edge pyramids) is closer to the origin than 1e-3
+  (Dex-Net's wrench-in-positive-span test with its default threshold).
+
+Both answer only "force closure or not": the verdict is FORCE_CLOSURE or
+NO_EQUILIBRIUM and ``details["binary"]`` is True; compare them with the
+certified verdict on that question only. Neither is certified.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+from scipy.spatial import ConvexHull, QhullError
+
+from closure.verdict import Verdict
+
+from ._common import cone_edges, prepare, result, wrench_rows
+
+__all__ = ["graspit", "dexnet", "DEXNET_THRESHOLD"]
+
+EDGES = 8
+DEXNET_THRESHOLD = 1e-3
+
+
+def graspit(points, normals, mu):
+    P = prepare(points, normals, mu)
+    W, _ = wrench_rows(P, cone_edges(P, EDGES, "inner"))
+    settings = {"edges": EDGES, "approximation": "inner", "on_hull_counts_as_fc": True,
+                "qhull_error_means": "not force closure", "qhull_options": "Qt", **P.settings()}
+    details = {"binary": True}
+    try:
+        hull = ConvexHull(W, qhull_options="Qt")
+    except (QhullError, ValueError) as exc:
+        details["qhull_error"] = " ".join(str(exc).split())[:200]
+        return result(Verdict.NO_EQUILIBRIUM, "graspit", details, settings)
+    top = float(hull.equations[:, -1].max())
+    details["max_offset"] = top
+    return result(Verdict.FORCE_CLOSURE if top <= 0.0 else Verdict.NO_EQUILIBRIUM, "graspit", details, settings)
+
+
+def _min_norm(W):
+    """min |W^T l| over l >= 0, sum l = 1 (Clarabel QP); the distance and status."""
+    import clarabel
+
+    k = W.shape[0]
+    Pm = sparse.csc_matrix(2.0 * W @ W.T)
+    A = sparse.csc_matrix(np.vstack([np.ones((1, k)), -np.eye(k)]))
+    b = np.r_[1.0, np.zeros(k)]
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    sol = clarabel.DefaultSolver(sparse.triu(Pm).tocsc(), np.zeros(k), A, b,
+                                 [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(k)], s).solve()
+    lam = np.array(sol.x)
+    return float(np.linalg.norm(W.T @ lam)), str(sol.status)
+
+
+def dexnet(points, normals, mu):
+    P = prepare(points, normals, mu)
+    W, _ = wrench_rows(P, cone_edges(P, EDGES, "inner"))
+    dist, status = _min_norm(W)
+    settings = {"edges": EDGES, "approximation": "inner", "threshold": DEXNET_THRESHOLD, "solver": "clarabel QP",
+                **P.settings()}
+    details = {"binary": True, "min_norm": dist, "status": status}
+    fc = status in ("Solved", "AlmostSolved") and dist < DEXNET_THRESHOLD
+    return result(Verdict.FORCE_CLOSURE if fc else Verdict.NO_EQUILIBRIUM, "dexnet", details, settings)

@@ -151,3 +151,14 @@ def test_random_grasps_agree_with_closure(seed, d):
     for oracle in NAMES:
         r = oracles.get(oracle)(p, n, mu)
         assert truth in implied(oracle, r.verdict, d), (oracle, r.verdict, r.details)
+
+
+def test_cvxpy_model_is_dpp_and_reused():
+    from oracles import socp
+
+    _, p, n, mu, *_ = BY_NAME["cube-two-opposite-one-side"]
+    socp.check(p, n, mu, path="cvxpy")
+    model = socp._CVXPY_CACHE[(3, (False, False, False))]
+    assert model[0].is_dcp(dpp=True)
+    socp.check(p, n, 0.3, path="cvxpy")
+    assert socp._CVXPY_CACHE[(3, (False, False, False))] is model  # re-solved, not rebuilt

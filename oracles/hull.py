@@ -13,9 +13,10 @@ Decision, with qhull (scipy.spatial.ConvexHull, unit facet normals,
 closure (the Ferrari-Canny L1 epsilon is then min(-offset)); some offset >
 band means the origin is outside, so no equilibrium with forces in the
 pyramids; anything within the band is UNKNOWN. The wrench set's rank is
-checked before qhull; a flat set cannot be in force closure, and is decided
-inside its span the same way (EQUILIBRIUM if the origin is strictly inside
-its relative interior); wrenches on an affine hyperplane that misses the
+checked before qhull; a set flat to within the rank tolerance is decided
+inside its span: the origin outside its relative hull is NO_EQUILIBRIUM,
+inside it UNKNOWN (floats cannot tell an exactly flat set, an equilibrium,
+from a nearly flat one, which may be in force closure); wrenches on an affine hyperplane that misses the
 origin (all forces pushing one way) are NO_EQUILIBRIUM by their distance. The input is never joggled (no ``QJ``); a
 QhullError is UNKNOWN with qhull's message.
 """
@@ -40,6 +41,10 @@ BAND = 1e-9
 QHULL_OPTIONS = "Qt"
 #: relative singular-value threshold for the rank of the wrench set
 RANK_TOL = 1e-10
+
+
+_FLAT = ("the wrenches are flat to within the rank tolerance and the origin is inside their relative hull: "
+         "force closure if they are not exactly flat, equilibrium if they are")
 
 
 def _hull_offsets(points, options):
@@ -92,7 +97,7 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhu
         lo, hi = float(x.min()), float(x.max())
         details["offsets"] = [lo, -hi]
         if lo < -band and hi > band:
-            return result(target, name, details, settings)
+            return result(Verdict.UNKNOWN, name, details, settings, reason=_FLAT)
         if lo > band or hi < -band:
             return result(Verdict.NO_EQUILIBRIUM, name, details, settings)
         return result(Verdict.UNKNOWN, name, details, settings, reason="origin within band of a segment end")
@@ -106,7 +111,8 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhu
     if top < -band:
         if target == Verdict.FORCE_CLOSURE:
             details["epsilon_l1"] = float(-top)
-        return result(target, name, details, settings)
+            return result(target, name, details, settings)
+        return result(Verdict.UNKNOWN, name, details, settings, reason=_FLAT)
     if top > band:
         return result(Verdict.NO_EQUILIBRIUM, name, details, settings)
     return result(Verdict.UNKNOWN, name, details, settings,

@@ -19,7 +19,7 @@ from scipy.optimize import linprog
 from closure.verdict import Verdict
 
 from ._common import certify_forces, certify_wrench, cone_edges, grasp_matrix, option, prepare, result
-from .socp import _span_rank
+from .socp import _RANK, _span_rank
 
 __all__ = ["check", "BAND"]
 
@@ -106,7 +106,7 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND):
         if rank == D:
             cert = certify_forces(P, res.x[:-1].reshape(3, d), Verdict.FORCE_CLOSURE)
             return result(Verdict.FORCE_CLOSURE, "lp", details, settings, certificate=cert)
-        return result(Verdict.EQUILIBRIUM, "lp", details, settings)
+        return result(Verdict.UNKNOWN, "lp", details, settings, reason=_RANK)
     if margin < -band:
         w = getattr(getattr(res, "eqlin", None), "marginals", None)
         cert = certify_wrench(P, np.asarray(w)[:D]) if w is not None else None

@@ -8,7 +8,9 @@ with unit normals n_i and moments about the contacts' centroid divided by
 their radius. Every nonzero admissible force has a positive normal sum, so
 the normalisation loses nothing. ``t > band`` means an internal force in
 the relative interior of every cone: FORCE_CLOSURE when G maps the cones'
-span onto the wrench space, else EQUILIBRIUM; ``t < -band`` means no
+span onto the wrench space (numerical rank, `RANK_TOL`), else UNKNOWN (an
+exactly rank-deficient grasp, an equilibrium, and a nearly rank-deficient
+one, possibly in force closure, look alike in floats); ``t < -band`` means no
 equilibrium; ``|t| <= band`` is UNKNOWN (exact two-finger equilibria put
 t = 0 on many box grasps). The band is tied to the solver's tolerances
 (`BAND`).
@@ -44,6 +46,8 @@ SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8, "max_ite
 #: so a margin the solver could have produced by its own slack never decides.
 BAND = 1e-6
 RANK_TOL = 1e-10
+_RANK = ("an interior internal force exists but the cones' wrenches span fewer dimensions than the wrench space "
+         "to within the rank tolerance: equilibrium if exactly so, possibly force closure if not")
 
 
 def _span_rank(P) -> int:
@@ -219,7 +223,7 @@ def check(points, normals, mu, *, band=BAND, path="direct", solver_settings=None
         if rank == D:
             cert = certify_forces(P, forces, Verdict.FORCE_CLOSURE)
             return result(Verdict.FORCE_CLOSURE, name, details, rec, certificate=cert)
-        return result(Verdict.EQUILIBRIUM, name, details, rec)
+        return result(Verdict.UNKNOWN, name, details, rec, reason=_RANK)
     if margin < -band:
         cert = certify_wrench(P, w) if w is not None else None
         return result(Verdict.NO_EQUILIBRIUM, name, details, rec, certificate=cert)

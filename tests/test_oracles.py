@@ -83,8 +83,10 @@ def test_hull_reports_epsilon_and_never_joggles():
 
 
 def test_flat_wrench_sets_are_decided_in_their_span():
-    r = run("hull-inner", "coincident-3d-tripod")  # one point: rank 3 of 6
-    assert r.verdict == EQ and r.details["rank"] == 3
+    r = run("hull-inner", "coincident-3d-tripod")  # one point: rank 3 of 6, origin inside
+    assert r.verdict == UNK and r.details["rank"] == 3 and "flat" in r.reason
+    r = run("hull-inner", "collinear-3d-all-up")  # flat, and the origin outside: decided
+    assert r.verdict == NO
     r = run("hull-inner", "all-push-up")  # wrenches on an affine plane off the origin
     assert r.verdict == NO and r.details["affine_rank"] < r.details["rank"]
 

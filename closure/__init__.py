@@ -8,6 +8,7 @@
 
 from ._context import STATS as filter_stats
 from .api import check
+from .batch import INVALID, check_batch
 from .collinear import ExactnessLimit
 from .contact import Grasp
 from .result import Result
@@ -16,5 +17,5 @@ from .verify import verify
 
 __version__ = "0.1.0"
 
-__all__ = ["check", "verify", "Verdict", "Result", "InvalidGrasp", "ExactnessLimit", "Grasp", "filter_stats",
+__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "InvalidGrasp", "ExactnessLimit", "Grasp", "filter_stats",
            "__version__"]

@@ -63,7 +63,8 @@ def _flatten(cones, attr):
     return rows, gen
 
 
-def decide(grasp):
+def decide(grasp, certify: bool = True):
+    """(verdict, certificate or None, details). certify=False skips the certificate."""
     ctx = Ctx(grasp)
     dim = ctx.dim
     details: dict = {}
@@ -124,6 +125,11 @@ def decide(grasp):
     t = test_cone(ctx, rows_af, rows_ex, generating, m, need_strict)
     details["candidates"] = len(t.subsets)
     details["passing"] = len(t.passing)
+    if not certify:
+        ctx.finish()
+        v = (Verdict.FORCE_CLOSURE if t.strict and full_rank else
+             Verdict.EQUILIBRIUM if t.nonempty else Verdict.NO_EQUILIBRIUM)
+        return v, None, details
 
     if t.strict and full_rank:
         verdict = Verdict.FORCE_CLOSURE

@@ -1,0 +1,312 @@
+"""Certified batch checking: `check_batch` decides (N, 3, d) grasps at once.
+
+A vectorised float kernel decides each row or marks it uncertain; only
+uncertain rows go to the exact path (`closure.check`'s decision, without
+building a certificate), so the codes equal ``closure.check(...).verdict``
+row for row, exactly. The kernel covers what random workloads are made of:
+
+* 3-D, non-collinear contacts whose planar cones are wedges or only zero:
+  two or three zero cones give NO_EQUILIBRIUM; one zero cone leaves the
+  two-finger squeeze between the others, tested against their 3-D cones;
+  three wedges go through the point test on the six edge rows (15
+  candidates, as in `point_test`);
+* 2-D, non-collinear contacts with friction: the same point test.
+
+Everything else (collinear or coincident contacts, frictionless contacts, a
+cone the plane only touches, any sign the bound cannot fix) is uncertain.
+
+Each value carries an absolute error bound (``e += 2^-52 |v|`` per
+operation, products add ``|a| e_b + |b| e_a + e_a e_b``; square roots as in
+`filtered`): a sign is taken only where ``|v| > e``. This bound is looser
+than `filtered`'s (no error-free transformations), which only sends more
+rows to the exact path. Work proceeds in chunks, so memory stays bounded.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+
+from .contact import as_grasp
+from .verdict import InvalidGrasp, Verdict
+
+__all__ = ["check_batch", "INVALID"]
+
+#: code of a row rejected with on_invalid="code" (not a Verdict)
+INVALID = -2
+U2 = 2.0 ** -52
+ETA = 2.0 ** -1074
+SAFETY = 1.0 + 2.0 ** -40
+PAIRS = list(combinations(range(6), 2))
+FC, EQ, NO = int(Verdict.FORCE_CLOSURE), int(Verdict.EQUILIBRIUM), int(Verdict.NO_EQUILIBRIUM)
+
+
+class F:
+    """float64 arrays with absolute error bounds (cheap, conservative)."""
+
+    __slots__ = ("v", "e")
+
+    def __init__(self, v, e=0.0):
+        self.v = v
+        self.e = e
+
+    def __add__(self, o):
+        v = self.v + o.v
+        return F(v, self.e + o.e + U2 * np.abs(v))
+
+    def __sub__(self, o):
+        v = self.v - o.v
+        return F(v, self.e + o.e + U2 * np.abs(v))
+
+    def __neg__(self):
+        return F(-self.v, self.e)
+
+    def __mul__(self, o):
+        v = self.v * o.v
+        return F(v, np.abs(self.v) * o.e + np.abs(o.v) * self.e + self.e * o.e + U2 * np.abs(v) + ETA)
+
+    def scale(self, s):
+        """times an exact +-1 array"""
+        return F(self.v * s, self.e)
+
+    def sqrt(self):
+        v = np.sqrt(np.maximum(self.v, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            prop = np.minimum(np.sqrt(self.e), np.where(v > 0, self.e / v, np.inf))
+        return F(v, prop * (1.0 + 2.0 ** -50) + U2 * v + ETA)
+
+    def sign(self):
+        """(sign, certain): sign in {-1, 0, 1}, certain where |v| > e."""
+        with np.errstate(invalid="ignore"):
+            ok = np.isfinite(self.v) & np.isfinite(self.e) & (np.abs(self.v) > self.e * SAFETY)
+        return np.sign(np.nan_to_num(self.v)).astype(np.int8), ok
+
+
+def _dot(a, b):
+    s = a[0] * b[0]
+    for x, y in zip(a[1:], b[1:]):
+        s = s + x * y
+    return s
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _col(a, *idx):
+    return F(a[(slice(None),) + idx])
+
+
+# squeeze coordinate of the pair (i, j): a = (0, 1), b = (0, 2), c = (1, 2)
+_PAIR = {(0, 1): 0, (1, 0): 0, (0, 2): 1, (2, 0): 1, (1, 2): 2, (2, 1): 2}
+
+
+def _row(L, i, zero):
+    """Embed a covector on (y1, y2) of contact i into the squeeze coordinates."""
+    j, k = [t for t in range(3) if t != i]
+    out = [zero, zero, zero]
+    out[_PAIR[(i, j)]] = L[0]
+    out[_PAIR[(i, k)]] = L[1]
+    return out
+
+
+def _point_test(H, n):
+    """The 6-row point test. H: 6 rows of 3 F-arrays (n,). Returns (codes, ok)."""
+    X = [_cross(H[a], H[b]) for a, b in PAIRS]  # 15 candidates
+    ok = np.ones(n, dtype=bool)
+    passing_any = np.zeros(n, dtype=bool)
+    strict = np.zeros((n, 6), dtype=bool)
+    for p, (a, b) in enumerate(PAIRS):
+        nz = np.zeros(n, dtype=bool)
+        for comp in X[p]:
+            s, c = comp.sign()
+            nz |= c & (s != 0)
+        ok &= nz  # an unsure (or genuinely zero) candidate: exact path
+        sg = np.zeros((n, 6), dtype=np.int8)
+        for r in range(6):
+            if r in (a, b):
+                continue  # a row is zero on the candidate it generates
+            s, c = _dot(H[r], X[p]).sign()
+            ok &= c
+            sg[:, r] = s
+        plus = np.all(sg >= 0, axis=1) & nz
+        minus = np.all(sg <= 0, axis=1) & nz
+        passing_any |= plus | minus
+        strict |= (plus[:, None] & (sg > 0)) | (minus[:, None] & (sg < 0))
+    codes = np.where(passing_any & strict.all(axis=1), FC, np.where(passing_any, EQ, NO)).astype(np.int8)
+    return codes, ok
+
+
+def _kernel_2d(c, nrm, mu):
+    n = len(c)
+    C = [[_col(c, i, t) for t in range(2)] for i in range(3)]
+    Nn = [[_col(nrm, i, t) for t in range(2)] for i in range(3)]
+    M = [F(mu[:, i]) for i in range(3)]
+    zero = F(np.zeros(n))
+    u = [C[1][t] - C[0][t] for t in range(2)]
+    v = [C[2][t] - C[0][t] for t in range(2)]
+    s, ok = (u[0] * v[1] - u[1] * v[0]).sign()
+    ok &= s != 0
+    ok &= np.all(mu > 0, axis=1)
+    H = []
+    for i in range(3):
+        nx, ny = Nn[i]
+        mn = [M[i] * nx, M[i] * ny]
+        alphas = [[mn[0] + ny, mn[1] - nx], [mn[0] - ny, mn[1] + nx]]  # mu n -+ perp(n)
+        j, k = [t for t in range(3) if t != i]
+        dj = [C[j][t] - C[i][t] for t in range(2)]
+        dk = [C[k][t] - C[i][t] for t in range(2)]
+        for al in alphas:
+            H.append(_row([_dot(al, dj), _dot(al, dk)], i, zero))
+    codes, ok2 = _point_test(H, n)
+    return codes, ok & ok2
+
+
+def _in_cone(f, n, mu1):
+    """(f.n sign, q sign) with q = |n|^2|f|^2 - (1+mu^2)(f.n)^2, and certainty."""
+    fn = _dot(f, n)
+    q = _dot(n, n) * _dot(f, f) - mu1 * (fn * fn)
+    s1, c1 = fn.sign()
+    s2, c2 = q.sign()
+    return s1, s2, c1 & c2
+
+
+def _kernel_3d(c, nrm, mu):
+    n = len(c)
+    C = [[_col(c, i, t) for t in range(3)] for i in range(3)]
+    Nn = [[_col(nrm, i, t) for t in range(3)] for i in range(3)]
+    one = F(np.ones(n))
+    W = [one + F(mu[:, i]) * F(mu[:, i]) for i in range(3)]
+    zero = F(np.zeros(n))
+    ok = np.zeros(n, dtype=bool)
+    nu = _cross([C[1][t] - C[0][t] for t in range(3)], [C[2][t] - C[0][t] for t in range(3)])
+    for comp in nu:
+        s, cert = comp.sign()
+        ok |= cert & (s != 0)  # certainly not collinear
+    kinds = np.zeros((n, 3), dtype=np.int8)  # 1 wedge, -1 zero
+    H = []
+    for i in range(3):
+        j, k = [t for t in range(3) if t != i]
+        u = [C[j][t] - C[i][t] for t in range(3)]
+        v = [C[k][t] - C[i][t] for t in range(3)]
+        nn_ = _dot(Nn[i], Nn[i])
+        un, vn = _dot(u, Nn[i]), _dot(v, Nn[i])
+        uu, vv, uv = _dot(u, u), _dot(v, v), _dot(u, v)
+        A = nn_ * uu - W[i] * (un * un)
+        B = nn_ * uv - W[i] * (un * vn)
+        Cq = nn_ * vv - W[i] * (vn * vn)
+        D = B * B - A * Cq
+        sD, cD = D.sign()
+        ok &= cD & (sD != 0)
+        kinds[:, i] = sD
+        sA, cA = A.sign()
+        wedge = sD > 0
+        ok &= ~wedge | (cA & (sA != 0))
+        r = D.sqrt()
+        yn = [vv * un - uv * vn, uu * vn - uv * un]
+        for Lsgn in (-1, 1):  # L-+ = (A, B -+ r)
+            L = [A, B - r] if Lsgn < 0 else [A, B + r]
+            s, cs = (L[0] * yn[0] + L[1] * yn[1]).sign()
+            ok &= ~wedge | (cs & (s != 0))
+            sig = np.where(s == 0, 1, s).astype(np.float64)
+            H.append(_row([L[0].scale(sig), L[1].scale(sig)], i, zero))
+    codes = np.full(n, NO, dtype=np.int8)
+    nzero = np.sum(kinds < 0, axis=1)
+    # three wedges: the point test
+    all_w = nzero == 0
+    if all_w.any():
+        pc, pok = _point_test(H, n)
+        codes = np.where(all_w, pc, codes)
+        ok &= ~all_w | pok
+    # one zero cone: the two-finger squeeze between the others
+    for i in range(3):
+        one_zero = (nzero == 1) & (kinds[:, i] < 0)
+        if not one_zero.any():
+            continue
+        j, k = [t for t in range(3) if t != i]
+        d = [C[k][t] - C[j][t] for t in range(3)]
+        aj, qj, cj = _in_cone(d, Nn[j], W[j])
+        ak, qk, ck = _in_cone(d, Nn[k], W[k])
+        eq = (qj < 0) & (qk < 0) & (aj * ak < 0)
+        codes = np.where(one_zero, np.where(eq, EQ, NO), codes).astype(np.int8)
+        ok &= ~one_zero | (cj & ck & (aj != 0) & (ak != 0))
+    return codes, ok
+
+
+def _as_batch(points, normals, mu):
+    try:
+        P = np.asarray(points)
+        Nn = np.asarray(normals)
+    except ValueError:
+        raise InvalidGrasp("points or normals are ragged (rows of different lengths, or 2-D and 3-D mixed): "
+                           "give (N, 3, d) arrays") from None
+    for name, a in (("points", P), ("normals", Nn)):
+        if a.dtype.kind not in "fiu":
+            raise InvalidGrasp(f"{name} has dtype {a.dtype}: give real numbers (mixed 2-D and 3-D rows are ragged)")
+        if a.ndim != 3 or a.shape[1] != 3 or a.shape[2] not in (2, 3):
+            raise InvalidGrasp(f"{name} has shape {a.shape}: expected (N, 3, 2) or (N, 3, 3)")
+    if P.shape != Nn.shape:
+        raise InvalidGrasp(f"normals has shape {Nn.shape} but points has shape {P.shape}")
+    M = np.asarray(mu)
+    if M.dtype.kind not in "fiu":
+        raise InvalidGrasp(f"mu has dtype {M.dtype}: give real numbers")
+    N = P.shape[0]
+    if M.ndim == 0:
+        M = np.full((N, 3), float(M))
+    elif M.shape == (N,):
+        M = np.repeat(M.astype(np.float64)[:, None], 3, axis=1)
+    elif M.shape != (N, 3):
+        raise InvalidGrasp(f"mu has shape {M.shape}: give a scalar, (N,) or (N, 3) for N = {N}")
+    return P.astype(np.float64), Nn.astype(np.float64), M.astype(np.float64)
+
+
+def _bad_rows(P, Nn, M):
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.isfinite(P).all(axis=(1, 2)) & np.isfinite(Nn).all(axis=(1, 2)) & np.isfinite(M).all(axis=1))
+        bad |= (M < 0).any(axis=1)
+        bad |= ~np.any(Nn != 0, axis=2).all(axis=1)
+    return bad
+
+
+def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False, chunk=32768):
+    """Verdict codes (int8, Verdict values) of N grasps, exactly equal to closure.check's.
+
+    points, normals: (N, 3, d), d = 2 or 3; mu: scalar, (N,) or (N, 3).
+    on_invalid="raise" raises InvalidGrasp naming the first bad row;
+    "code" returns INVALID (-2) for bad rows and decides the rest.
+    return_filter=True also returns a bool array: True where the float
+    kernel decided the row, False where the exact path did.
+    """
+    from .decide import decide
+
+    if on_invalid not in ("raise", "code"):
+        raise InvalidGrasp(f"on_invalid is {on_invalid!r}: choose 'raise' or 'code'")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise InvalidGrasp(f"chunk is {chunk!r}: give a positive integer")
+    P, Nn, M = _as_batch(points, normals, mu)
+    N = P.shape[0]
+    codes = np.empty(N, dtype=np.int8)
+    decided = np.zeros(N, dtype=bool)
+    bad = _bad_rows(P, Nn, M)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        if on_invalid == "raise":
+            try:
+                as_grasp(P[k], Nn[k], M[k])
+            except InvalidGrasp as exc:
+                raise InvalidGrasp(f"row {k}: {exc}") from None
+            raise InvalidGrasp(f"row {k} is invalid")  # pragma: no cover
+        codes[bad] = INVALID
+    kernel = _kernel_2d if P.shape[2] == 2 else _kernel_3d
+    for s in range(0, N, chunk):
+        sl = slice(s, min(N, s + chunk))
+        good = ~bad[sl]
+        with np.errstate(all="ignore"):
+            kc, ok = kernel(P[sl], Nn[sl], M[sl])
+        ok &= good
+        codes[sl] = np.where(ok, kc, codes[sl])
+        decided[sl] = ok
+        for k in np.flatnonzero(good & ~ok) + s:
+            codes[k] = int(decide(as_grasp(P[k], Nn[k], M[k]), certify=False)[0])
+    return (codes, decided) if return_filter else codes

@@ -1,0 +1,102 @@
+"""check_batch equals closure.check row for row, on every kind of input."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import closure
+from cases_known import CASES
+from closure.batch import INVALID
+from strategies import grasps
+
+
+def reference(P, N, M):
+    out = []
+    for k in range(len(P)):
+        try:
+            out.append(int(closure.check(P[k], N[k], M[k]).verdict))
+        except closure.ExactnessLimit:
+            out.append(None)
+    return out
+
+
+def assert_equal_rows(P, N, M, **kw):
+    codes, decided = closure.check_batch(P, N, M, return_filter=True, **kw)
+    ref = reference(P, N, np.broadcast_to(np.asarray(M, dtype=float), (len(P), 3)))  # M scalar or (N, 3)
+    for k, r in enumerate(ref):
+        if r is not None:
+            assert codes[k] == r, (k, P[k], N[k], codes[k], r)
+    return codes, decided
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_random_rows_equal_and_mostly_filtered(d):
+    rng = np.random.default_rng(11 + d)
+    P, N = rng.standard_normal((400, 3, d)), rng.standard_normal((400, 3, d))
+    mu = rng.uniform(0, 1.2, (400, 3))
+    codes, decided = assert_equal_rows(P, N, mu)
+    assert decided.mean() > 0.9
+    assert set(np.unique(codes)) <= {0, 1, 2}
+
+
+def test_known_cases_equal():
+    for d in (2, 3):
+        cs = [c for c in CASES if len(c[1][0]) == d]
+        P = np.array([c[1] for c in cs], dtype=float)
+        N = np.array([c[2] for c in cs], dtype=float)
+        M = np.array([np.broadcast_to(np.asarray(c[3], dtype=float), 3) for c in cs])
+        codes = closure.check_batch(P, N, M)
+        assert list(codes) == [int(c[4]) for c in cs]
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(grasps(d=2), min_size=1, max_size=8), st.lists(grasps(d=3), min_size=1, max_size=8))
+def test_degenerate_families_equal(g2, g3):
+    for gs in (g2, g3):
+        P = np.array([g[0] for g in gs])
+        N = np.array([g[1] for g in gs])
+        M = np.array([np.broadcast_to(np.asarray(g[2], dtype=float), 3) for g in gs])
+        assert_equal_rows(P, N, M)
+
+
+def test_chunk_boundaries_empty_and_single():
+    rng = np.random.default_rng(5)
+    P, N = rng.standard_normal((37, 3, 3)), rng.standard_normal((37, 3, 3))
+    full = closure.check_batch(P, N, 0.5)
+    for chunk in (1, 2, 7, 36, 37, 1000):
+        assert np.array_equal(closure.check_batch(P, N, 0.5, chunk=chunk), full)
+    assert closure.check_batch(np.zeros((0, 3, 3)), np.zeros((0, 3, 3)), 0.5).shape == (0,)
+    one = closure.check_batch(P[:1], N[:1], 0.5)
+    assert one.dtype == np.int8 and one[0] == closure.check(P[0], N[0], 0.5).verdict
+
+
+def test_mu_forms():
+    rng = np.random.default_rng(6)
+    P, N = rng.standard_normal((20, 3, 2)), rng.standard_normal((20, 3, 2))
+    a = closure.check_batch(P, N, 0.5)
+    assert np.array_equal(a, closure.check_batch(P, N, np.full(20, 0.5)))
+    assert np.array_equal(a, closure.check_batch(P, N, np.full((20, 3), 0.5)))
+
+
+def test_bad_input():
+    P = np.zeros((4, 3, 3))
+    N = np.ones((4, 3, 3))
+    N[2, 1] = 0.0
+    with pytest.raises(closure.InvalidGrasp, match=r"row 2: normals\[1\]"):
+        closure.check_batch(P + np.arange(3)[None, :, None] * [1, 0, 0], N, 0.5)
+    codes = closure.check_batch(P + np.arange(3)[None, :, None] * [1, 0, 0], N, 0.5, on_invalid="code")
+    assert codes[2] == INVALID and (codes[[0, 1, 3]] != INVALID).all()
+    with pytest.raises(closure.InvalidGrasp, match="ragged"):
+        closure.check_batch([[[0, 0], [1, 0], [0, 1]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]]],
+                            [[[1, 0], [0, 1], [1, 1]], [[1, 0, 0], [0, 1, 0], [1, 1, 0]]], 0.5)
+    with pytest.raises(closure.InvalidGrasp, match=r"\(N, 3, 2\)"):
+        closure.check_batch(np.zeros((4, 2, 3)), np.ones((4, 2, 3)), 0.5)
+    with pytest.raises(closure.InvalidGrasp, match="mu has shape"):
+        closure.check_batch(np.zeros((4, 3, 3)), np.ones((4, 3, 3)), np.ones(5))
+    mu = np.full(4, 0.5)
+    mu[3] = np.nan
+    with pytest.raises(closure.InvalidGrasp, match="row 3"):
+        closure.check_batch(P + np.arange(3)[None, :, None] * [1, 0, 0], np.ones((4, 3, 3)), mu)
+    with pytest.raises(closure.InvalidGrasp, match="on_invalid"):
+        closure.check_batch(P, np.ones((4, 3, 3)), 0.5, on_invalid="skip")

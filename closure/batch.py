@@ -20,6 +20,12 @@ operation, products add ``|a| e_b + |b| e_a + e_a e_b``; square roots as in
 `filtered`): a sign is taken only where ``|v| > e``. This bound is looser
 than `filtered`'s (no error-free transformations), which only sends more
 rows to the exact path. Work proceeds in chunks, so memory stays bounded.
+The same kernel is compiled with numba (`_batch_numba`, the default when
+numba is installed); there the planar cones of a 3-D grasp are classified
+first from the contact plane's normal nu,
+``Z = (1+mu^2)(n.nu)^2 - mu^2|n|^2|nu|^2`` (> 0: only zero force; its sign is
+minus the discriminant's), so most random grasps finish after a few
+products.
 """
 
 from __future__ import annotations
@@ -258,7 +264,8 @@ def _as_batch(points, normals, mu):
         M = np.repeat(M.astype(np.float64)[:, None], 3, axis=1)
     elif M.shape != (N, 3):
         raise InvalidGrasp(f"mu has shape {M.shape}: give a scalar, (N,) or (N, 3) for N = {N}")
-    return P.astype(np.float64), Nn.astype(np.float64), M.astype(np.float64)
+    return (np.asarray(P, dtype=np.float64), np.asarray(Nn, dtype=np.float64),
+            np.ascontiguousarray(M, dtype=np.float64))
 
 
 def _bad_rows(P, Nn, M):
@@ -269,10 +276,35 @@ def _bad_rows(P, Nn, M):
     return bad
 
 
-def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False, chunk=32768):
+def _numba_kernel(dim):
+    try:
+        from . import _batch_numba as nb
+    except ImportError:  # numba not installed: the numpy kernel serves
+        return None
+
+    fn = nb.kernel_2d if dim == 2 else nb.kernel_3d
+
+    def run(P, N, M):
+        """(codes, ok, bad) for the rows of one chunk."""
+        codes = np.empty(len(P), dtype=np.int8)
+        ok = np.empty(len(P), dtype=np.bool_)
+        bad = np.empty(len(P), dtype=np.bool_)
+        fn(np.ascontiguousarray(P), np.ascontiguousarray(N), np.ascontiguousarray(M), codes, ok, bad)
+        return codes, ok, bad
+
+    return run
+
+
+KERNELS = ("auto", "numba", "numpy")
+
+
+def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False, kernel="auto", chunk=262144):
     """Verdict codes (int8, Verdict values) of N grasps, exactly equal to closure.check's.
 
     points, normals: (N, 3, d), d = 2 or 3; mu: scalar, (N,) or (N, 3).
+    kernel: "numba" (compiled, parallel; the first call compiles it, then it
+    is cached on disk), "numpy" (vectorised), or "auto" (numba if
+    installed). Both decide the same rows the same way, exactly.
     on_invalid="raise" raises InvalidGrasp naming the first bad row;
     "code" returns INVALID (-2) for bad rows and decides the rest.
     return_filter=True also returns a bool array: True where the float
@@ -284,29 +316,41 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
         raise InvalidGrasp(f"on_invalid is {on_invalid!r}: choose 'raise' or 'code'")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise InvalidGrasp(f"chunk is {chunk!r}: give a positive integer")
+    if kernel not in KERNELS:
+        raise InvalidGrasp(f"kernel is {kernel!r}: choose one of {', '.join(map(repr, KERNELS))}")
     P, Nn, M = _as_batch(points, normals, mu)
     N = P.shape[0]
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)
-    bad = _bad_rows(P, Nn, M)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        if on_invalid == "raise":
-            try:
-                as_grasp(P[k], Nn[k], M[k])
-            except InvalidGrasp as exc:
-                raise InvalidGrasp(f"row {k}: {exc}") from None
-            raise InvalidGrasp(f"row {k} is invalid")  # pragma: no cover
-        codes[bad] = INVALID
-    kernel = _kernel_2d if P.shape[2] == 2 else _kernel_3d
+    run = None if kernel == "numpy" else _numba_kernel(P.shape[2])
+    if run is None:
+        if kernel == "numba":
+            raise InvalidGrasp("kernel is 'numba' but numba is not installed: pip install numba, or use kernel='numpy'")
+        numpy_kernel = _kernel_2d if P.shape[2] == 2 else _kernel_3d
+
+        def run(P, N, M):
+            bad = _bad_rows(P, N, M)
+            with np.errstate(all="ignore"):
+                kc, ok = numpy_kernel(P, N, M)
+            return kc, ok & ~bad, bad
+
+    chunks = []
     for s in range(0, N, chunk):
         sl = slice(s, min(N, s + chunk))
-        good = ~bad[sl]
-        with np.errstate(all="ignore"):
-            kc, ok = kernel(P[sl], Nn[sl], M[sl])
-        ok &= good
-        codes[sl] = np.where(ok, kc, codes[sl])
+        kc, ok, bad = run(P[sl], Nn[sl], M[sl])
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0]) + s
+            if on_invalid == "raise":
+                try:
+                    as_grasp(P[k], Nn[k], M[k])
+                except InvalidGrasp as exc:
+                    raise InvalidGrasp(f"row {k}: {exc}") from None
+                raise InvalidGrasp(f"row {k} is invalid")  # pragma: no cover
+        codes[sl] = np.where(bad, np.int8(INVALID), kc)
         decided[sl] = ok
-        for k in np.flatnonzero(good & ~ok) + s:
+        chunks.append((s, ok, bad))
+    # the exact path, after every chunk has been checked for bad rows
+    for s, ok, bad in chunks:
+        for k in np.flatnonzero(~ok & ~bad) + s:
             codes[k] = int(decide(as_grasp(P[k], Nn[k], M[k]), certify=False)[0])
     return (codes, decided) if return_filter else codes

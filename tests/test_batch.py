@@ -100,3 +100,25 @@ def test_bad_input():
         closure.check_batch(P + np.arange(3)[None, :, None] * [1, 0, 0], np.ones((4, 3, 3)), mu)
     with pytest.raises(closure.InvalidGrasp, match="on_invalid"):
         closure.check_batch(P, np.ones((4, 3, 3)), 0.5, on_invalid="skip")
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_numba_and_numpy_kernels_agree(d):
+    rng = np.random.default_rng(21 + d)
+    P, N = rng.standard_normal((3000, 3, d)), rng.standard_normal((3000, 3, d))
+    mu = rng.choice([0.0, 0.25, 0.5, 1.0], size=(3000, 3))
+    a, da = closure.check_batch(P, N, mu, kernel="numba", return_filter=True)
+    b, db = closure.check_batch(P, N, mu, kernel="numpy", return_filter=True)
+    assert np.array_equal(a, b)
+    assert da.mean() > 0.3 and db.mean() > 0.3  # frictionless 2-D rows go to the exact path
+    # near-degenerate rows: the filter hands them to the exact path, verdicts still equal
+    Q = np.round(P * 4) / 4
+    Q[:, 2] = (Q[:, 0] + Q[:, 1]) / 2  # collinear contacts
+    a, da = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numba", return_filter=True)
+    b = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numpy")
+    assert np.array_equal(a, b) and not da.any()
+
+
+def test_unknown_kernel():
+    with pytest.raises(closure.InvalidGrasp, match="kernel is 'gpu'"):
+        closure.check_batch(np.zeros((1, 3, 2)), np.ones((1, 3, 2)), 0.5, kernel="gpu")

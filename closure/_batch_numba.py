@@ -1,0 +1,403 @@
+"""The batch kernel of `closure.batch`, compiled with numba.
+
+Same mathematics and the same error bounds as the numpy kernel
+(`closure.batch`): a row is decided only where every sign it needs is
+certain, otherwise it is left to the exact path. One grasp per loop
+iteration, rows spread over the cores with ``prange``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+U2 = 2.0 ** -52
+ETA = 2.0 ** -1074
+SAFETY = 1.0 + 2.0 ** -40
+FC, EQ, NO = 2, 1, 0
+PA = np.array([a for a in range(6) for b in range(a + 1, 6)], dtype=np.int64)
+PB = np.array([b for a in range(6) for b in range(a + 1, 6)], dtype=np.int64)
+# squeeze coordinates of contact i's two coordinates (pair with j, pair with k), j < k the others
+COORD = np.array([[0, 1], [0, 2], [1, 2]], dtype=np.int64)
+
+
+@njit(inline="always", cache=True)
+def _mul(a, ae, b, be):
+    v = a * b
+    return v, abs(a) * be + abs(b) * ae + ae * be + U2 * abs(v) + ETA
+
+
+@njit(inline="always", cache=True)
+def _add(a, ae, b, be):
+    v = a + b
+    return v, ae + be + U2 * abs(v)
+
+
+@njit(inline="always", cache=True)
+def _sub(a, ae, b, be):
+    v = a - b
+    return v, ae + be + U2 * abs(v)
+
+
+@njit(inline="always", cache=True)
+def _sign(v, e):
+    """-1, 0 (never certain here), 1, or 2 for unsure."""
+    if not (math.isfinite(v) and math.isfinite(e)):
+        return 2
+    if abs(v) > e * SAFETY:
+        return 1 if v > 0 else -1
+    return 2
+
+
+@njit(inline="always", cache=True)
+def _dot3(x, xe, y, ye):
+    s, se = _mul(x[0], xe[0], y[0], ye[0])
+    t, te = _mul(x[1], xe[1], y[1], ye[1])
+    s, se = _add(s, se, t, te)
+    t, te = _mul(x[2], xe[2], y[2], ye[2])
+    return _add(s, se, t, te)
+
+
+@njit(cache=True)
+def _point_test(H, He, X, Xe, sg, strict):
+    """H, He: (6, 3) rows and their error bounds; the rest is workspace. (code, ok)."""
+    passing = False
+    for r in range(6):
+        strict[r] = False
+    for p in range(15):
+        a, b = PA[p], PB[p]
+        nz = False
+        for t in range(3):
+            t1, t2 = (t + 1) % 3, (t + 2) % 3
+            u, ue = _mul(H[a, t1], He[a, t1], H[b, t2], He[b, t2])
+            w, we = _mul(H[a, t2], He[a, t2], H[b, t1], He[b, t1])
+            X[t], Xe[t] = _sub(u, ue, w, we)
+            s = _sign(X[t], Xe[t])
+            if s == 1 or s == -1:
+                nz = True
+        if not nz:
+            return NO, False
+        allpos = True
+        allneg = True
+        for r in range(6):
+            sg[r] = 0
+        for r in range(6):
+            if r == a or r == b:
+                continue  # a row is zero on the candidate it generates
+            # row r (contact r // 2) is zero at coordinate 2 - r // 2
+            z = 2 - r // 2
+            t1, t2 = (z + 1) % 3, (z + 2) % 3
+            x1, x1e = _mul(H[r, t1], He[r, t1], X[t1], Xe[t1])
+            x2, x2e = _mul(H[r, t2], He[r, t2], X[t2], Xe[t2])
+            v, e = _add(x1, x1e, x2, x2e)
+            s = _sign(v, e)
+            if s == 2:
+                return NO, False
+            sg[r] = s
+            if s < 0:
+                allpos = False
+            if s > 0:
+                allneg = False
+            if not allpos and not allneg:
+                break  # this candidate fails a row: the others do not matter
+        if allpos:
+            passing = True
+            for r in range(6):
+                if sg[r] > 0:
+                    strict[r] = True
+        if allneg:
+            passing = True
+            for r in range(6):
+                if sg[r] < 0:
+                    strict[r] = True
+    if passing:
+        for r in range(6):
+            if not strict[r]:
+                return EQ, True
+        return FC, True
+    return NO, True
+
+
+@njit(inline="always", cache=True)
+def _one_3d(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We, d, de):
+    # not collinear, certainly
+    ux, uxe = _sub(c[1, 0], 0.0, c[0, 0], 0.0)
+    uy, uye = _sub(c[1, 1], 0.0, c[0, 1], 0.0)
+    uz, uze = _sub(c[1, 2], 0.0, c[0, 2], 0.0)
+    vx, vxe = _sub(c[2, 0], 0.0, c[0, 0], 0.0)
+    vy, vye = _sub(c[2, 1], 0.0, c[0, 1], 0.0)
+    vz, vze = _sub(c[2, 2], 0.0, c[0, 2], 0.0)
+    a1, a1e = _mul(uy, uye, vz, vze)
+    a2, a2e = _mul(uz, uze, vy, vye)
+    b1, b1e = _mul(uz, uze, vx, vxe)
+    b2, b2e = _mul(ux, uxe, vz, vze)
+    c1, c1e = _mul(ux, uxe, vy, vye)
+    c2, c2e = _mul(uy, uye, vx, vxe)
+    n0, n0e = _sub(a1, a1e, a2, a2e)
+    n1, n1e = _sub(b1, b1e, b2, b2e)
+    n2, n2e = _sub(c1, c1e, c2, c2e)
+    s0, s1, s2 = _sign(n0, n0e), _sign(n1, n1e), _sign(n2, n2e)
+    if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
+        return NO, False
+    # Classify the planar cones first, from the plane normal nu (cheap):
+    # Z = (1+mu^2)(n.nu)^2 - mu^2 |n|^2 |nu|^2 is > 0 when the plane misses the
+    # cone (sin beta > sin alpha), < 0 when it cuts it, 0 when it touches.
+    # Two cones that hold only zero force decide the grasp at once.
+    nux, nuxe = n0, n0e
+    nuy, nuye = n1, n1e
+    nuz, nuze = n2, n2e
+    a, ae = _mul(nux, nuxe, nux, nuxe)
+    b, be = _mul(nuy, nuye, nuy, nuye)
+    a, ae = _add(a, ae, b, be)
+    b, be = _mul(nuz, nuze, nuz, nuze)
+    nn2, nn2e = _add(a, ae, b, be)  # |nu|^2
+    nzero = 0
+    zi = -1
+    for i in range(3):
+        m2, m2e = _mul(mu[i], 0.0, mu[i], 0.0)
+        W[i], We[i] = _add(1.0, 0.0, m2, m2e)
+        a, ae = _mul(n[i, 0], 0.0, nux, nuxe)
+        b, be = _mul(n[i, 1], 0.0, nuy, nuye)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(n[i, 2], 0.0, nuz, nuze)
+        nd, nde = _add(a, ae, b, be)  # n . nu
+        a, ae = _mul(n[i, 0], 0.0, n[i, 0], 0.0)
+        b, be = _mul(n[i, 1], 0.0, n[i, 1], 0.0)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(n[i, 2], 0.0, n[i, 2], 0.0)
+        nn, nne = _add(a, ae, b, be)  # |n|^2
+        a, ae = _mul(nd, nde, nd, nde)
+        a, ae = _mul(W[i], We[i], a, ae)
+        b, be = _mul(m2, m2e, nn, nne)
+        b, be = _mul(b, be, nn2, nn2e)
+        z, ze = _sub(a, ae, b, be)
+        sz = _sign(z, ze)
+        if sz == 2:
+            return NO, False
+        if sz > 0:
+            nzero += 1
+            zi = i
+    if nzero >= 2:
+        return NO, True
+    if nzero == 0:
+        return _wedges(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We)
+    return _squeeze(c, n, zi, W, We, d, de, nz)
+
+
+@njit(cache=True)
+def _wedges(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We):
+    """Three wedges (D > 0 for all, known): the 6-row point test."""
+    H[:, :] = 0.0
+    He[:, :] = 0.0
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(3):
+            u[t], ue[t] = _sub(c[j, t], 0.0, c[i, t], 0.0)
+            v[t], ve[t] = _sub(c[k, t], 0.0, c[i, t], 0.0)
+        ni = n[i]
+        nn, nne = _dot3(ni, nz, ni, nz)
+        un, une = _dot3(u, ue, ni, nz)
+        vn, vne = _dot3(v, ve, ni, nz)
+        uu, uue = _dot3(u, ue, u, ue)
+        vv, vve = _dot3(v, ve, v, ve)
+        uv, uve = _dot3(u, ue, v, ve)
+        x, xe = _mul(nn, nne, uu, uue)
+        y, ye = _mul(un, une, un, une)
+        y, ye = _mul(W[i], We[i], y, ye)
+        A, Ae = _sub(x, xe, y, ye)
+        x, xe = _mul(nn, nne, uv, uve)
+        y, ye = _mul(un, une, vn, vne)
+        y, ye = _mul(W[i], We[i], y, ye)
+        B, Be = _sub(x, xe, y, ye)
+        x, xe = _mul(nn, nne, vv, vve)
+        y, ye = _mul(vn, vne, vn, vne)
+        y, ye = _mul(W[i], We[i], y, ye)
+        C, Ce = _sub(x, xe, y, ye)
+        x, xe = _mul(B, Be, B, Be)
+        y, ye = _mul(A, Ae, C, Ce)
+        D, De = _sub(x, xe, y, ye)
+        sA = _sign(A, Ae)
+        if sA == 2:
+            return NO, False
+        r = math.sqrt(max(D, 0.0))
+        prop = math.sqrt(De)
+        if r > 0.0:
+            prop = min(prop, De / r)
+        re = prop * (1.0 + 2.0 ** -50) + U2 * r + ETA
+        x, xe = _mul(vv, vve, un, une)
+        y, ye = _mul(uv, uve, vn, vne)
+        yn0, yn0e = _sub(x, xe, y, ye)
+        x, xe = _mul(uu, uue, vn, vne)
+        y, ye = _mul(uv, uve, un, une)
+        yn1, yn1e = _sub(x, xe, y, ye)
+        for h in range(2):
+            if h == 0:
+                L1, L1e = _sub(B, Be, r, re)
+            else:
+                L1, L1e = _add(B, Be, r, re)
+            x, xe = _mul(A, Ae, yn0, yn0e)
+            y, ye = _mul(L1, L1e, yn1, yn1e)
+            s, se = _add(x, xe, y, ye)
+            orient = _sign(s, se)
+            if orient == 2:
+                return NO, False
+            row = 2 * i + h
+            H[row, COORD[i, 0]] = A * orient
+            He[row, COORD[i, 0]] = Ae
+            H[row, COORD[i, 1]] = L1 * orient
+            He[row, COORD[i, 1]] = L1e
+    return _point_test(H, He, X, Xe, sg, strict)
+
+
+@njit(inline="always", cache=True)
+def _squeeze(c, n, zi, W, We, d, de, nz):
+    """Contact zi holds only zero force: the squeeze between the other two."""
+    if True:
+        j = 1 if zi == 0 else 0
+        k = 1 if zi == 2 else 2
+        for t in range(3):
+            d[t], de[t] = _sub(c[k, t], 0.0, c[j, t], 0.0)
+        sa0 = sa1 = sq0 = sq1 = 0
+        for h in range(2):
+            q = j if h == 0 else k
+            nq = n[q]
+            fn, fne = _dot3(d, de, nq, nz)
+            nn, nne = _dot3(nq, nz, nq, nz)
+            ff, ffe = _dot3(d, de, d, de)
+            x, xe = _mul(nn, nne, ff, ffe)
+            y, ye = _mul(fn, fne, fn, fne)
+            y, ye = _mul(W[q], We[q], y, ye)
+            qq, qqe = _sub(x, xe, y, ye)
+            a_, q_ = _sign(fn, fne), _sign(qq, qqe)
+            if a_ == 2 or q_ == 2:
+                return NO, False
+            if h == 0:
+                sa0, sq0 = a_, q_
+            else:
+                sa1, sq1 = a_, q_
+        if sq0 < 0 and sq1 < 0 and sa0 * sa1 < 0:
+            return EQ, True
+        return NO, True
+    return NO, True
+
+
+@njit(inline="always", cache=True)
+def _one_2d(c, n, mu, H, He, X, Xe, sg, strict):
+    for i in range(3):
+        if not mu[i] > 0.0:
+            return NO, False
+    ux, uxe = _sub(c[1, 0], 0.0, c[0, 0], 0.0)
+    uy, uye = _sub(c[1, 1], 0.0, c[0, 1], 0.0)
+    vx, vxe = _sub(c[2, 0], 0.0, c[0, 0], 0.0)
+    vy, vye = _sub(c[2, 1], 0.0, c[0, 1], 0.0)
+    a, ae = _mul(ux, uxe, vy, vye)
+    b, be = _mul(uy, uye, vx, vxe)
+    o, oe = _sub(a, ae, b, be)
+    so = _sign(o, oe)
+    if so == 2:
+        return NO, False
+    H[:, :] = 0.0
+    He[:, :] = 0.0
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        mx, mxe = _mul(mu[i], 0.0, n[i, 0], 0.0)
+        my, mye = _mul(mu[i], 0.0, n[i, 1], 0.0)
+        for h in range(2):
+            if h == 0:  # mu n - perp(n), perp(x, y) = (-y, x)
+                ax, axe = _add(mx, mxe, n[i, 1], 0.0)
+                ay, aye = _sub(my, mye, n[i, 0], 0.0)
+            else:
+                ax, axe = _sub(mx, mxe, n[i, 1], 0.0)
+                ay, aye = _add(my, mye, n[i, 0], 0.0)
+            for q in range(2):
+                other = j if q == 0 else k
+                dx, dxe = _sub(c[other, 0], 0.0, c[i, 0], 0.0)
+                dy, dye = _sub(c[other, 1], 0.0, c[i, 1], 0.0)
+                s1, s1e = _mul(ax, axe, dx, dxe)
+                s2, s2e = _mul(ay, aye, dy, dye)
+                val, vale = _add(s1, s1e, s2, s2e)
+                H[2 * i + h, COORD[i, q]] = val
+                He[2 * i + h, COORD[i, q]] = vale
+    return _point_test(H, He, X, Xe, sg, strict)
+
+
+BLOCK = 2048
+
+
+@njit(inline="always", cache=True)
+def _invalid(c, n, mu):
+    """Non-finite values, a zero normal, or a negative friction coefficient."""
+    for i in range(3):
+        if not (math.isfinite(mu[i]) and mu[i] >= 0.0):
+            return True
+        nonzero = False
+        for t in range(c.shape[1]):
+            if not (math.isfinite(c[i, t]) and math.isfinite(n[i, t])):
+                return True
+            if n[i, t] != 0.0:
+                nonzero = True
+        if not nonzero:
+            return True
+    return False
+
+
+@njit(parallel=True, cache=True)
+def kernel_3d(P, N, M, codes, ok, bad):
+    """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path)."""
+    n = P.shape[0]
+    nblocks = (n + BLOCK - 1) // BLOCK
+    for blk in prange(nblocks):
+        # workspace, once per block of rows
+        H = np.zeros((6, 3))
+        He = np.zeros((6, 3))
+        X = np.empty(3)
+        Xe = np.empty(3)
+        sg = np.empty(6, dtype=np.int64)
+        strict = np.empty(6, dtype=np.bool_)
+        u = np.empty(3)
+        ue = np.empty(3)
+        v = np.empty(3)
+        ve = np.empty(3)
+        nz = np.zeros(3)
+        W = np.empty(3)
+        We = np.empty(3)
+        d = np.empty(3)
+        de = np.empty(3)
+        for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
+            if _invalid(P[k], N[k], M[k]):
+                bad[k] = True
+                ok[k] = False
+                codes[k] = -2
+                continue
+            bad[k] = False
+            code, good = _one_3d(P[k], N[k], M[k], H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+            codes[k] = code
+            ok[k] = good
+
+
+@njit(parallel=True, cache=True)
+def kernel_2d(P, N, M, codes, ok, bad):
+    """Decide 2-D rows in place, as kernel_3d."""
+    n = P.shape[0]
+    nblocks = (n + BLOCK - 1) // BLOCK
+    for blk in prange(nblocks):
+        H = np.zeros((6, 3))
+        He = np.zeros((6, 3))
+        X = np.empty(3)
+        Xe = np.empty(3)
+        sg = np.empty(6, dtype=np.int64)
+        strict = np.empty(6, dtype=np.bool_)
+        for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
+            if _invalid(P[k], N[k], M[k]):
+                bad[k] = True
+                ok[k] = False
+                codes[k] = -2
+                continue
+            bad[k] = False
+            code, good = _one_2d(P[k], N[k], M[k], H, He, X, Xe, sg, strict)
+            codes[k] = code
+            ok[k] = good

@@ -272,7 +272,11 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
             y, ye = _mul(W[q], We[q], y, ye)
             qq, qqe = _sub(x, xe, y, ye)
             a_, q_ = _sign(fn, fne), _sign(qq, qqe)
-            if a_ == 2 or q_ == 2:
+            if q_ == 2:
+                return NO, False
+            if q_ > 0:
+                a_ = 0  # outside the double cone: f.n does not matter (it may be exactly 0)
+            elif a_ == 2:
                 return NO, False
             if h == 0:
                 sa0, sq0 = a_, q_

@@ -170,12 +170,12 @@ def _kernel_2d(c, nrm, mu):
 
 
 def _in_cone(f, n, mu1):
-    """(f.n sign, q sign) with q = |n|^2|f|^2 - (1+mu^2)(f.n)^2, and certainty."""
+    """(f.n sign, q sign, (certain f.n, certain q)) with q = |n|^2|f|^2 - (1+mu^2)(f.n)^2."""
     fn = _dot(f, n)
     q = _dot(n, n) * _dot(f, f) - mu1 * (fn * fn)
     s1, c1 = fn.sign()
     s2, c2 = q.sign()
-    return s1, s2, c1 & c2
+    return s1, s2, (c1, c2)
 
 
 def _kernel_3d(c, nrm, mu):
@@ -236,7 +236,10 @@ def _kernel_3d(c, nrm, mu):
         ak, qk, ck = _in_cone(d, Nn[k], W[k])
         eq = (qj < 0) & (qk < 0) & (aj * ak < 0)
         codes = np.where(one_zero, np.where(eq, EQ, NO), codes).astype(np.int8)
-        ok &= ~one_zero | (cj & ck & (aj != 0) & (ak != 0))
+        # a direction outside a double cone (q > 0) settles it whatever f.n is (it may be exactly 0)
+        out_j, out_k = cj[1] & (qj > 0), ck[1] & (qk > 0)
+        known = out_j | out_k | (cj[0] & cj[1] & ck[0] & ck[1] & (aj != 0) & (ak != 0))
+        ok &= ~one_zero | known
     return codes, ok
 
 

@@ -97,7 +97,30 @@ def _num(x, radicands):
     return str(Fraction(x))
 
 
+class _BigIntegers:
+    """Exact evidence can have numbers of thousands of digits: lift Python's
+    integer-string limit while writing them (and restore it)."""
+
+    def __enter__(self):
+        import sys
+
+        self.old = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else None
+        if self.old is not None:
+            sys.set_int_max_str_digits(0)
+
+    def __exit__(self, *exc):
+        import sys
+
+        if self.old is not None:
+            sys.set_int_max_str_digits(self.old)
+
+
 def encode(verdict, dim, forces=None, wrench=None) -> dict:
+    with _BigIntegers():
+        return _encode(verdict, dim, forces, wrench)
+
+
+def _encode(verdict, dim, forces=None, wrench=None) -> dict:
     radicands: list = []
     out = {"format": FORMAT, "verdict": verdict.name, "dimension": dim}
     if forces is not None:

@@ -69,6 +69,23 @@ def _cmd_check(args) -> int:
     return 0
 
 
+def _cmd_bench(args) -> int:
+    from .bench import WORKLOADS, run, table
+
+    if args.n < 1 or args.sample < 1:
+        raise _Fail("--n and --sample must be >= 1")
+    wls = args.workloads or list(WORKLOADS)
+    for w in wls:
+        if w not in WORKLOADS:
+            raise _Fail(f"workload {w!r}: choose from {', '.join(WORKLOADS)}")
+    res = run(n=args.n, sample=args.sample, seed=args.seed, workloads=wls, oracles_too=not args.no_oracles)
+    print(table(res))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(res, fh, indent=1)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="closure",
@@ -90,6 +107,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="exact: certified (default); paper: the paper's literal procedure, uncertified")
     p.add_argument("--compact", action="store_true", help="print the JSON on one line")
     p.set_defaults(func=_cmd_check)
+    b = sub.add_parser(
+        "bench",
+        help="grasps per second of every method on the same workloads, in one run",
+        description="Run check_batch, a plain float version without error bounds, scalar closure.check, the "
+        "paper's literal method and the oracles on the same seeded workloads (3d-random, 2d-random, cube, "
+        "near-degenerate) and print grasps per second, ratios to check_batch, the share of rows the float "
+        "filter decided, and how many answers differ from the certified ones.",
+    )
+    b.add_argument("--n", type=int, default=1_000_000, help="grasps per workload for the batch methods (default 1e6)")
+    b.add_argument("--sample", type=int, default=200, help="grasps per workload for the slow methods (default 200)")
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--workloads", nargs="*", metavar="NAME", help="a subset of the workloads")
+    b.add_argument("--no-oracles", action="store_true", help="skip the optimisation oracles")
+    b.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    b.set_defaults(func=_cmd_bench)
     return parser
 
 

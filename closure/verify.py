@@ -225,6 +225,19 @@ def _exact_input(points, normals, mu):
 
 def verify(points, normals, mu, certificate) -> bool:
     """True iff `certificate` proves its verdict for this grasp, exactly."""
+    import sys
+
+    old = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else None
+    if old is not None:  # exact evidence may have numbers of thousands of digits
+        sys.set_int_max_str_digits(0)
+    try:
+        return _verify(points, normals, mu, certificate)
+    finally:
+        if old is not None:
+            sys.set_int_max_str_digits(old)
+
+
+def _verify(points, normals, mu, certificate) -> bool:
     try:
         c, n, mus = _exact_input(points, normals, mu)
         if not isinstance(certificate, dict):

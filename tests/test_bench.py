@@ -1,0 +1,50 @@
+"""closure bench runs end to end and reports consistent numbers (no timing assertions)."""
+
+import json
+
+import numpy as np
+
+import closure
+from closure import bench
+
+
+def test_workloads_are_seeded_and_valid():
+    for wl in bench.WORKLOADS:
+        a = bench.workload(wl, 50, 3)
+        b = bench.workload(wl, 50, 3)
+        assert all(np.array_equal(x, y) for x, y in zip(a, b))
+        codes = closure.check_batch(*a)
+        assert set(np.unique(codes)) <= {0, 1, 2}
+
+
+def test_cube_contacts_are_on_the_surface_with_inward_normals():
+    P, N, M = bench.workload("cube", 500, 1)
+    assert np.allclose(np.max(np.abs(P), axis=2), 1.5)
+    # the normal points from the face towards the centre
+    assert np.all(np.sum(P * N, axis=2) < 0)
+    assert np.allclose(M, np.tan(np.radians(10)))
+
+
+def test_near_degenerate_rows_need_the_exact_path():
+    P, N, M = bench.workload("near-degenerate", 12, 2)
+    codes, decided = closure.check_batch(P, N, M, return_filter=True)
+    assert decided.mean() < 0.5
+    for k in range(12):
+        r = closure.check(P[k], N[k], M[k])
+        assert codes[k] == r.verdict and closure.verify(P[k], N[k], M[k], r.certificate)
+
+
+def test_bench_end_to_end(tmp_path, capsys):
+    from closure.cli import main
+
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--n", "3000", "--sample", "3", "--workloads", "2d-random", "cube",
+                 "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "| check_batch |" in text and "| plain-float |" in text and "| socp-direct |" in text
+    res = json.loads(out.read_text())
+    for wl in ("2d-random", "cube"):
+        rows = res["workloads"][wl]["methods"]
+        assert rows["check_batch"]["ratio"] == 1.0
+        assert rows["closure.check"]["wrong"] == 0  # the scalar check is the batch's reference
+        assert 0.0 <= res["workloads"][wl]["filter_decided"] <= 1.0

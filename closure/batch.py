@@ -35,6 +35,7 @@ from itertools import combinations
 import numpy as np
 
 from .contact import as_grasp
+from .vector import cross3, dot
 from .verdict import InvalidGrasp, Verdict
 
 __all__ = ["check_batch", "INVALID"]
@@ -89,17 +90,6 @@ class F:
         return np.sign(np.nan_to_num(self.v)).astype(np.int8), ok
 
 
-def _dot(a, b):
-    s = a[0] * b[0]
-    for x, y in zip(a[1:], b[1:]):
-        s = s + x * y
-    return s
-
-
-def _cross(a, b):
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
 def _col(a, *idx):
     return F(a[(slice(None),) + idx])
 
@@ -119,7 +109,7 @@ def _row(L, i, zero):
 
 def _point_test(H, n):
     """The 6-row point test. H: 6 rows of 3 F-arrays (n,). Returns (codes, ok)."""
-    X = [_cross(H[a], H[b]) for a, b in PAIRS]  # 15 candidates
+    X = [cross3(H[a], H[b]) for a, b in PAIRS]  # 15 candidates
     ok = np.ones(n, dtype=bool)
     passing_any = np.zeros(n, dtype=bool)
     strict = np.zeros((n, 6), dtype=bool)
@@ -133,7 +123,7 @@ def _point_test(H, n):
         for r in range(6):
             if r in (a, b):
                 continue  # a row is zero on the candidate it generates
-            s, c = _dot(H[r], X[p]).sign()
+            s, c = dot(H[r], X[p]).sign()
             ok &= c
             sg[:, r] = s
         plus = np.all(sg >= 0, axis=1) & nz
@@ -164,15 +154,15 @@ def _kernel_2d(c, nrm, mu):
         dj = [C[j][t] - C[i][t] for t in range(2)]
         dk = [C[k][t] - C[i][t] for t in range(2)]
         for al in alphas:
-            H.append(_row([_dot(al, dj), _dot(al, dk)], i, zero))
+            H.append(_row([dot(al, dj), dot(al, dk)], i, zero))
     codes, ok2 = _point_test(H, n)
     return codes, ok & ok2
 
 
 def _in_cone(f, n, mu1):
     """(f.n sign, q sign, (certain f.n, certain q)) with q = |n|^2|f|^2 - (1+mu^2)(f.n)^2."""
-    fn = _dot(f, n)
-    q = _dot(n, n) * _dot(f, f) - mu1 * (fn * fn)
+    fn = dot(f, n)
+    q = dot(n, n) * dot(f, f) - mu1 * (fn * fn)
     s1, c1 = fn.sign()
     s2, c2 = q.sign()
     return s1, s2, (c1, c2)
@@ -186,7 +176,7 @@ def _kernel_3d(c, nrm, mu):
     W = [one + F(mu[:, i]) * F(mu[:, i]) for i in range(3)]
     zero = F(np.zeros(n))
     ok = np.zeros(n, dtype=bool)
-    nu = _cross([C[1][t] - C[0][t] for t in range(3)], [C[2][t] - C[0][t] for t in range(3)])
+    nu = cross3([C[1][t] - C[0][t] for t in range(3)], [C[2][t] - C[0][t] for t in range(3)])
     for comp in nu:
         s, cert = comp.sign()
         ok |= cert & (s != 0)  # certainly not collinear
@@ -196,9 +186,9 @@ def _kernel_3d(c, nrm, mu):
         j, k = [t for t in range(3) if t != i]
         u = [C[j][t] - C[i][t] for t in range(3)]
         v = [C[k][t] - C[i][t] for t in range(3)]
-        nn_ = _dot(Nn[i], Nn[i])
-        un, vn = _dot(u, Nn[i]), _dot(v, Nn[i])
-        uu, vv, uv = _dot(u, u), _dot(v, v), _dot(u, v)
+        nn_ = dot(Nn[i], Nn[i])
+        un, vn = dot(u, Nn[i]), dot(v, Nn[i])
+        uu, vv, uv = dot(u, u), dot(v, v), dot(u, v)
         A = nn_ * uu - W[i] * (un * un)
         B = nn_ * uv - W[i] * (un * vn)
         Cq = nn_ * vv - W[i] * (vn * vn)

@@ -16,7 +16,7 @@ import numpy as np
 
 from .api import check
 from .contact import as_grasp
-from .verdict import InvalidGrasp, Verdict
+from .verdict import InvalidGrasp
 
 __all__ = ["make_case", "load_case", "replay", "FORMAT"]
 
@@ -96,5 +96,3 @@ def replay(case: dict) -> dict:
             changed[m] = (rec["verdict"], now)
     return changed
 
-
-_ = Verdict

@@ -31,7 +31,6 @@ systems, a B_jk on a contact, collinear contacts in 2-D.
 
 from __future__ import annotations
 
-from fractions import Fraction
 from itertools import product
 
 from .vector import cross3
@@ -43,10 +42,6 @@ from .surd import exact_sign
 from .verdict import Verdict
 
 __all__ = ["decide_paper"]
-
-
-def _sgn(x):
-    return exact_sign(x)
 
 
 def decide_paper(grasp):
@@ -86,7 +81,7 @@ def decide_paper(grasp):
         i = 3 - j - k
         for ej, ek in product(edges[j], edges[k]):
             den = cross(ej, ek)
-            sden = _sgn(den)
+            sden = exact_sign(den)
             if sden == 0:
                 continue  # parallel boundary lines: no point
             points += 1
@@ -95,18 +90,18 @@ def decide_paper(grasp):
             D = [[den * (a - b) + num * e for a, b, e in zip(c[j], c[m], ej)] for m in range(3)]
             if not edges[i]:
                 continue
-            s_in = _sgn(cross(D[i], edges[i][0])) * _sgn(cross(D[i], edges[i][1]))
+            s_in = exact_sign(cross(D[i], edges[i][0])) * exact_sign(cross(D[i], edges[i][1]))
             if s_in > 0:
                 continue
             nf = []
             for m in range(3):
-                o = _sgn(dot(D[m], n[m]))
+                o = exact_sign(dot(D[m], n[m]))
                 nf.append([o * x for x in D[m]])
             prods = []
             for kk in range(3):
                 ii, jj = [t for t in range(3) if t != kk]
-                a = _sgn(cross([x - y for x, y in zip(c[ii], c[kk])], nf[ii]))
-                b = _sgn(cross([x - y for x, y in zip(c[jj], c[kk])], nf[jj]))
+                a = exact_sign(cross([x - y for x, y in zip(c[ii], c[kk])], nf[ii]))
+                b = exact_sign(cross([x - y for x, y in zip(c[jj], c[kk])], nf[jj]))
                 prods.append(a * b)
             if s_in < 0 and all(p < 0 for p in prods):
                 best = Verdict.FORCE_CLOSURE
@@ -129,11 +124,9 @@ def _disposition(c, n, edges, cross):
             if not edges[k]:
                 row[str(m)] = "none"
                 continue
-            inside = _sgn(cross(edges[k][0], d)) * _sgn(cross(d, edges[k][1])) >= 0
-            side = _sgn(dot(d, n[k]))
+            inside = exact_sign(cross(edges[k][0], d)) * exact_sign(cross(d, edges[k][1])) >= 0
+            side = exact_sign(dot(d, n[k]))
             row[str(m)] = ("positive" if side > 0 else "negative" if side < 0 else "none") if inside else "none"
         out.append(row)
     return out
 
-
-_ = Fraction  # exact inputs are Fractions (via Ctx.exact)

@@ -29,8 +29,6 @@ is certified only if they pass.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import sparse
 
@@ -229,5 +227,3 @@ def check(points, normals, mu, *, band=BAND, path="direct", solver_settings=None
         return result(Verdict.NO_EQUILIBRIUM, name, details, rec, certificate=cert)
     return result(Verdict.UNKNOWN, name, details, rec, reason=f"margin {margin:.3g} within band {band:g}")
 
-
-_ = math

@@ -60,48 +60,103 @@ def _dot3(x, xe, y, ye):
     return _add(s, se, t, te)
 
 
+#: the point test works in relative error: every structural non-zero entry of H
+#: must lie in [RANGE_LO, RANGE_HI] (so products of three neither underflow nor
+#: overflow) and carry a relative error bound rho <= RHO_MAX (so the first-order
+#: constants below are safe); otherwise the row goes to the exact path
+RANGE_LO = 2.0 ** -300
+RANGE_HI = 2.0 ** 300
+RHO_MAX = 2.0 ** -20
+
+
 @njit(cache=True)
-def _point_test(H, He, X, Xe, sg, strict):
-    """H, He: (6, 3) rows and their error bounds; the rest is workspace. (code, ok)."""
+def _point_test(H, He, sg, strict):
+    """The 6-row point test on H (6, 3) with absolute error bounds He. (code, ok).
+
+    Row r belongs to contact r // 2 and is exactly zero at coordinate
+    2 - r // 2, so the candidate of two rows of different contacts has single
+    products as coordinates, and a row's value on it is a sum of two triple
+    products T1 + T2 of H entries. With rho the largest relative error of an
+    H entry, |exact - float| <= (3 rho + 3u)(|T1| + |T2|) to first order
+    (rho, u <= 2^-20), bounded by C3 below; the two rows of one contact give
+    a candidate with one coordinate, a 2x2 determinant, bounded by C2, and
+    every other row's value on it is a single product whose sign is exact.
+    Same-sign terms need no bound at all.
+    """
+    rho = 0.0
+    for r in range(6):
+        z = 2 - r // 2
+        for t in range(3):
+            if t == z:
+                continue
+            h = abs(H[r, t])
+            if not (h >= RANGE_LO and h <= RANGE_HI):
+                return NO, False
+            q = He[r, t] / h
+            if not q <= RHO_MAX:
+                return NO, False
+            if q > rho:
+                rho = q
+    c3 = 3.02 * rho + 4.0 * U2
+    c2 = 2.02 * rho + 3.0 * U2
     passing = False
     for r in range(6):
         strict[r] = False
     for p in range(15):
         a, b = PA[p], PB[p]
-        nz = False
-        for t in range(3):
-            t1, t2 = (t + 1) % 3, (t + 2) % 3
-            u, ue = _mul(H[a, t1], He[a, t1], H[b, t2], He[b, t2])
-            w, we = _mul(H[a, t2], He[a, t2], H[b, t1], He[b, t1])
-            X[t], Xe[t] = _sub(u, ue, w, we)
-            s = _sign(X[t], Xe[t])
-            if s == 1 or s == -1:
-                nz = True
-        if not nz:
-            return NO, False
         allpos = True
         allneg = True
         for r in range(6):
             sg[r] = 0
-        for r in range(6):
-            if r == a or r == b:
-                continue  # a row is zero on the candidate it generates
-            # row r (contact r // 2) is zero at coordinate 2 - r // 2
-            z = 2 - r // 2
+        if a // 2 == b // 2:  # rows 2i, 2i+1: the candidate is X_z e_z, z = 2 - i
+            z = 2 - a // 2
             t1, t2 = (z + 1) % 3, (z + 2) % 3
-            x1, x1e = _mul(H[r, t1], He[r, t1], X[t1], Xe[t1])
-            x2, x2e = _mul(H[r, t2], He[r, t2], X[t2], Xe[t2])
-            v, e = _add(x1, x1e, x2, x2e)
-            s = _sign(v, e)
-            if s == 2:
+            p1 = H[a, t1] * H[b, t2]
+            p2 = H[a, t2] * H[b, t1]
+            x = p1 - p2
+            if not abs(x) > c2 * (abs(p1) + abs(p2)) * SAFETY:
                 return NO, False
-            sg[r] = s
-            if s < 0:
-                allpos = False
-            if s > 0:
-                allneg = False
-            if not allpos and not allneg:
-                break  # this candidate fails a row: the others do not matter
+            sx = 1 if x > 0 else -1
+            for r in range(6):
+                if r == a or r == b:
+                    continue
+                s = sx if H[r, z] > 0 else -sx
+                sg[r] = s
+                if s < 0:
+                    allpos = False
+                else:
+                    allneg = False
+                if not allpos and not allneg:
+                    break
+        else:
+            X0 = H[a, 1] * H[b, 2] - H[a, 2] * H[b, 1]  # one term is an exact zero
+            X1 = H[a, 2] * H[b, 0] - H[a, 0] * H[b, 2]
+            X2 = H[a, 0] * H[b, 1] - H[a, 1] * H[b, 0]
+            npos = nneg = 0
+            unsure = False
+            for r in range(6):
+                if r == a or r == b:
+                    continue  # a row is zero on the candidate it generates
+                z = 2 - r // 2
+                if z == 0:
+                    T1, T2 = H[r, 1] * X1, H[r, 2] * X2
+                elif z == 1:
+                    T1, T2 = H[r, 0] * X0, H[r, 2] * X2
+                else:
+                    T1, T2 = H[r, 0] * X0, H[r, 1] * X1
+                v = T1 + T2
+                # same-sign terms always pass this test (|v| >= (1 - u)(|T1| + |T2|)): no branch on signs
+                sure = abs(v) > c3 * (abs(T1) + abs(T2)) * SAFETY
+                s = (v > 0) - (v < 0)
+                sg[r] = s if sure else 0
+                unsure |= not sure
+                npos += sure and v > 0
+                nneg += sure and v < 0
+            if npos and nneg:
+                continue  # fails a row on each side, whatever the unsure rows are
+            if unsure:
+                return NO, False
+            allpos, allneg = nneg == 0, npos == 0
         if allpos:
             passing = True
             for r in range(6):
@@ -112,6 +167,8 @@ def _point_test(H, He, X, Xe, sg, strict):
             for r in range(6):
                 if sg[r] < 0:
                     strict[r] = True
+        if passing and strict[0] and strict[1] and strict[2] and strict[3] and strict[4] and strict[5]:
+            return FC, True  # every row is strict somewhere: the remaining candidates cannot change that
     if passing:
         for r in range(6):
             if not strict[r]:
@@ -121,7 +178,7 @@ def _point_test(H, He, X, Xe, sg, strict):
 
 
 @njit(inline="always", cache=True)
-def _one_3d(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We, d, de):
+def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     # not collinear, certainly
     ux, uxe = _sub(c[1, 0], 0.0, c[0, 0], 0.0)
     uy, uye = _sub(c[1, 1], 0.0, c[0, 1], 0.0)
@@ -182,12 +239,12 @@ def _one_3d(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     if nzero >= 2:
         return NO, True
     if nzero == 0:
-        return _wedges(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We)
+        return _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
     return _squeeze(c, n, zi, W, We, d, de, nz)
 
 
 @njit(cache=True)
-def _wedges(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We):
+def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     """Three wedges (D > 0 for all, known): the 6-row point test."""
     H[:, :] = 0.0
     He[:, :] = 0.0
@@ -249,7 +306,7 @@ def _wedges(c, n, mu, H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We):
             He[row, COORD[i, 0]] = Ae
             H[row, COORD[i, 1]] = L1 * orient
             He[row, COORD[i, 1]] = L1e
-    return _point_test(H, He, X, Xe, sg, strict)
+    return _point_test(H, He, sg, strict)
 
 
 @njit(inline="always", cache=True)
@@ -289,7 +346,7 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
 
 
 @njit(inline="always", cache=True)
-def _one_2d(c, n, mu, H, He, X, Xe, sg, strict):
+def _one_2d(c, n, mu, H, He, sg, strict):
     for i in range(3):
         if not mu[i] > 0.0:
             return NO, False
@@ -326,7 +383,7 @@ def _one_2d(c, n, mu, H, He, X, Xe, sg, strict):
                 val, vale = _add(s1, s1e, s2, s2e)
                 H[2 * i + h, COORD[i, q]] = val
                 He[2 * i + h, COORD[i, q]] = vale
-    return _point_test(H, He, X, Xe, sg, strict)
+    return _point_test(H, He, sg, strict)
 
 
 BLOCK = 2048
@@ -349,38 +406,27 @@ def _invalid(c, n, mu):
     return False
 
 
+@njit(inline="always", cache=True)
+def _workspace():
+    """Per-block scratch arrays: H, He (6, 3), sg, strict (6,), then 3-vectors for 3-D."""
+    return (np.zeros((6, 3)), np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_),
+            np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.zeros(3), np.empty(3), np.empty(3),
+            np.empty(3), np.empty(3))
+
+
 @njit(parallel=True, cache=True)
 def kernel_3d(P, N, M, codes, ok, bad):
     """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path)."""
     n = P.shape[0]
     nblocks = (n + BLOCK - 1) // BLOCK
     for blk in prange(nblocks):
-        # workspace, once per block of rows
-        H = np.zeros((6, 3))
-        He = np.zeros((6, 3))
-        X = np.empty(3)
-        Xe = np.empty(3)
-        sg = np.empty(6, dtype=np.int64)
-        strict = np.empty(6, dtype=np.bool_)
-        u = np.empty(3)
-        ue = np.empty(3)
-        v = np.empty(3)
-        ve = np.empty(3)
-        nz = np.zeros(3)
-        W = np.empty(3)
-        We = np.empty(3)
-        d = np.empty(3)
-        de = np.empty(3)
+        H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
         for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            if _invalid(P[k], N[k], M[k]):
-                bad[k] = True
-                ok[k] = False
-                codes[k] = -2
-                continue
-            bad[k] = False
-            code, good = _one_3d(P[k], N[k], M[k], H, He, X, Xe, sg, strict, u, ue, v, ve, nz, W, We, d, de)
-            codes[k] = code
-            ok[k] = good
+            bad[k] = _invalid(P[k], N[k], M[k])
+            if bad[k]:
+                codes[k], ok[k] = -2, False
+            else:
+                codes[k], ok[k] = _one_3d(P[k], N[k], M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
 
 
 @njit(parallel=True, cache=True)
@@ -389,19 +435,10 @@ def kernel_2d(P, N, M, codes, ok, bad):
     n = P.shape[0]
     nblocks = (n + BLOCK - 1) // BLOCK
     for blk in prange(nblocks):
-        H = np.zeros((6, 3))
-        He = np.zeros((6, 3))
-        X = np.empty(3)
-        Xe = np.empty(3)
-        sg = np.empty(6, dtype=np.int64)
-        strict = np.empty(6, dtype=np.bool_)
+        H, He, sg, strict = _workspace()[:4]
         for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            if _invalid(P[k], N[k], M[k]):
-                bad[k] = True
-                ok[k] = False
-                codes[k] = -2
-                continue
-            bad[k] = False
-            code, good = _one_2d(P[k], N[k], M[k], H, He, X, Xe, sg, strict)
-            codes[k] = code
-            ok[k] = good
+            bad[k] = _invalid(P[k], N[k], M[k])
+            if bad[k]:
+                codes[k], ok[k] = -2, False
+            else:
+                codes[k], ok[k] = _one_2d(P[k], N[k], M[k], H, He, sg, strict)

@@ -110,6 +110,8 @@ def _timed(fn):
 #: the paper's 10,000 cube grasps (3% have an exactly zero sign, from two contacts
 #: on one face), and the near-degenerate family (most rows)
 FIXED_ROWS = {"cube": 10_000, "near-degenerate": 100}
+#: check_batch is timed again (median of up to three runs) while its runs took less than this (s)
+REPEAT_BELOW = 3.0
 
 
 def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
@@ -127,8 +129,12 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
         P, N, M = workload(wl, rows_n, seed)
         dim = P.shape[2]
         (codes, decided), dt = _timed(lambda: check_batch(P, N, M, return_filter=True))
-        base = rows_n / dt
-        rows = {"check_batch": {"grasps_per_second": base, "ratio": 1.0, "sample": rows_n, "wrong": 0}}
+        times = [dt]
+        while sum(times) < REPEAT_BELOW and len(times) < 3:  # fast runs: the median of three, less noise
+            times.append(_timed(lambda: check_batch(P, N, M))[1])
+        base = rows_n / float(np.median(times))
+        rows = {"check_batch": {"grasps_per_second": base, "ratio": 1.0, "sample": rows_n, "wrong": 0,
+                                "runs_grasps_per_second": [rows_n / t for t in times]}}
         plain, dtp = _timed(lambda: _plain(P, N, M))
         rows["plain-float"] = {"grasps_per_second": rows_n / dtp, "ratio": (rows_n / dtp) / base, "sample": rows_n,
                                "wrong": int(np.sum(plain != codes))}

@@ -86,6 +86,43 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_paper(args) -> int:
+    from . import reproduce as R
+
+    if args.n < 1 or args.oracle_n < 0:
+        raise _Fail("--n must be >= 1 and --oracle-n >= 0")
+    names = [e[0] for e in R.EXPERIMENTS]
+    for e in args.experiments or []:
+        if e not in names:
+            raise _Fail(f"experiment {e!r}: choose from {', '.join(names)}")
+
+    def progress(r):
+        print(f"closure paper: {r['experiment']} {r['half_angle_degrees']} deg ({r['convention']}): "
+              f"{r['force_closure']} force closure of {r['n']}", file=sys.stderr)
+
+    res = R.run(n=args.n, seed=args.seed, oracle_n=args.oracle_n, experiments=args.experiments,
+                progress=None if args.quiet else progress)
+    if args.figures:
+        res["figures"] = R.figures(res, args.figures)
+    print(R.table(res))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(R.public(res), fh, indent=1)
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    from .plot import grasp_figure, save
+
+    grasp = _load(args.file)
+    result = check(grasp["points"], grasp["normals"], grasp["mu"])
+    out = args.output or (args.file.rsplit(".", 1)[0] + ".png" if args.file != "-" else "grasp.png")
+    fig = grasp_figure(grasp["points"], grasp["normals"], grasp["mu"],
+                       title=f"{result.verdict.name} (certified)" if result.certified else result.verdict.name)
+    print(save(fig, out))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="closure",
@@ -122,6 +159,34 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--no-oracles", action="store_true", help="skip the optimisation oracles")
     b.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     b.set_defaults(func=_cmd_bench)
+    q = sub.add_parser(
+        "paper",
+        help="reproduce the paper's Section IV examples (cube, cone) with intervals and oracle agreement",
+        description="Sample contact triples on the paper's cube (side 3, 10 degrees) and cone (radius 1, slant "
+        "sqrt(10), and the literal slant 10; 10 and 20 degrees), decide them, and report force-closure counts "
+        "with 95%% intervals, verdict splits, configuration classes, CPU time per grasp and agreement with the "
+        "SOCP and hull oracles. Sampling: uniform by area; the cone also with base or lateral surface at "
+        "probability 1/2 each.",
+    )
+    q.add_argument("--n", type=int, default=10_000, help="triples per experiment (default 10000, as in the paper)")
+    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--oracle-n", type=int, default=1000,
+                   help="triples of each experiment also run through the SOCP and hull oracles (default 1000)")
+    q.add_argument("--experiments", nargs="*", metavar="NAME", help="cube, cone, cone-slant-10 (default: all)")
+    q.add_argument("--figures", metavar="DIR", help="write PNG figures of the force-closure grasps per class")
+    q.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    q.add_argument("--quiet", action="store_true", help="no progress lines on standard error")
+    q.set_defaults(func=_cmd_paper)
+    g = sub.add_parser(
+        "plot",
+        help="draw one grasp from a JSON file as a PNG",
+        description="Draw a grasp (the JSON of `closure check`): in 2-D with its double-side friction cones and "
+        "the region where the lines of action can meet, in 3-D with normals, cones and the contact triangle.",
+        epilog=CONVENTION, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    g.add_argument("file", metavar="FILE", help="grasp JSON file, or - for standard input")
+    g.add_argument("-o", "--output", metavar="PNG", help="output file (default: FILE with .png)")
+    g.set_defaults(func=_cmd_plot)
     return parser
 
 

@@ -122,3 +122,33 @@ def test_numba_and_numpy_kernels_agree(d):
 def test_unknown_kernel():
     with pytest.raises(closure.InvalidGrasp, match="kernel is 'gpu'"):
         closure.check_batch(np.zeros((1, 3, 2)), np.ones((1, 3, 2)), 0.5, kernel="gpu")
+
+
+def _ulp_moved(rng, A, k=3):
+    steps = rng.integers(-k, k + 1, size=A.shape)
+    out = A.copy()
+    for s in range(1, k + 1):
+        out = np.where(np.abs(steps) >= s, np.nextafter(out, np.where(steps < 0, -np.inf, np.inf)), out)
+    return out
+
+
+def test_near_degenerate_2d_rows_equal():
+    # small-integer grasps are often exactly marginal (cone edges concurrent, a row exactly zero
+    # on a candidate); moved by a few ulps they sit next to the relative error bounds of the kernel
+    rng = np.random.default_rng(8)
+    P = rng.integers(-3, 4, size=(300, 3, 2)).astype(float)
+    N = rng.integers(-2, 3, size=(300, 3, 2)).astype(float)
+    N[np.all(N == 0, axis=2)] = [1.0, 0.0]
+    M = rng.choice([0.5, 1.0, 2.0], size=(300, 3))
+    exact, _ = assert_equal_rows(P, N, M)
+    moved, decided = assert_equal_rows(_ulp_moved(rng, P), _ulp_moved(rng, N), M)
+    assert 0 < decided.mean() < 1  # both the float path and the exact path decide rows here
+
+
+@pytest.mark.parametrize("scale", [2.0 ** -400, 1e-150, 1e150, 2.0 ** 400])
+def test_scaled_rows_equal(scale):
+    # the kernel's relative bounds hold only inside [2^-300, 2^300]: outside, rows go to the exact path
+    rng = np.random.default_rng(9)
+    for d in (2, 3):
+        P, N = rng.standard_normal((40, 3, d)) * scale, rng.standard_normal((40, 3, d))
+        assert_equal_rows(P, N, 0.5)

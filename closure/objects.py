@@ -1,0 +1,359 @@
+"""Objects to grasp, and seeded samplers of contacts on their surfaces.
+
+Every object samples contact points **uniformly by area** (by length for 2-D
+polygons) with unit **inward** normals, vectorised, from a
+``numpy.random.Generator``:
+
+    pts, nrm, labels = obj.sample(n, rng)            # (n, d), (n, d), (n,) int surface ids
+    P, N, L = obj.sample_grasps(n, rng)               # (n, 3, d), (n, 3, d), (n, 3)
+
+``labels`` name the surface each point was drawn from (``obj.surfaces[label]``),
+which is how configuration classes ("two contacts on one face and one on the
+opposite face") are told apart. Edges and apexes have area zero, so uniform
+sampling reaches them with probability zero; a point that lands on an edge in
+floating point keeps the normal of the surface it was drawn from (each surface
+is sampled as a closed set). The cone's apex has no normal; the lateral surface
+is sampled as ``s = L sqrt(U)`` from the apex, which is never exactly 0 for
+``U`` drawn in (0, 1).
+
+``surface_weights="area"`` (the default) is uniform by area; ``"equal"`` picks
+each surface with equal probability and then a uniform point on it (the second
+convention reported for the paper's cone, whose own sampling is not stated).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .verdict import InvalidGrasp
+
+__all__ = ["Box", "Cone", "Cylinder", "Sphere", "Polygon", "Mesh", "load_mesh"]
+
+
+def _rng(rng):
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None or isinstance(rng, (int, np.integer)):
+        return np.random.default_rng(rng)
+    raise InvalidGrasp(f"rng is {rng!r}: give a numpy.random.Generator or an integer seed")
+
+
+def _positive(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value) or value <= 0:
+        raise InvalidGrasp(f"{name} is {value!r}: give a positive finite number")
+    return float(value)
+
+
+def _count(n):
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise InvalidGrasp(f"n is {n!r}: give a non-negative integer")
+    return int(n)
+
+
+def _segment_distance(q, a, b):
+    """Distance of 2-D points q (..., 2) to the segment from a to b."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    e = b - a
+    t = np.clip(((q - a) @ e) / (e @ e), 0, 1)
+    return np.linalg.norm(q - (a + t[..., None] * e), axis=-1)
+
+
+def _profile_distance(pts, segments):
+    """Distance to a surface of revolution about z, given its profile segments in (rho, z)."""
+    pts = np.asarray(pts, dtype=float)
+    q = np.stack([np.hypot(pts[..., 0], pts[..., 1]), pts[..., 2]], axis=-1)
+    return np.minimum.reduce([_segment_distance(q, a, b) for a, b in segments])
+
+
+class _Object:
+    """Shared sampling: pick surfaces, then points on them."""
+
+    surfaces: tuple = ()
+    dim = 3
+
+    def areas(self) -> np.ndarray:
+        """Area (length in 2-D) of each surface, in the order of ``surfaces``."""
+        raise NotImplementedError
+
+    def _on(self, k, m, rng):
+        """m uniform points on surface k and their inward unit normals."""
+        raise NotImplementedError
+
+    def sample(self, n, rng=None, *, surface_weights="area"):
+        n, rng = _count(n), _rng(rng)
+        a = self.areas()
+        if surface_weights == "area":
+            p = a / a.sum()
+        elif surface_weights == "equal":
+            p = np.full(len(a), 1.0 / len(a))
+        else:
+            raise InvalidGrasp(f"surface_weights is {surface_weights!r}: choose 'area' or 'equal'")
+        labels = rng.choice(len(a), size=n, p=p)
+        pts = np.empty((n, self.dim))
+        nrm = np.empty((n, self.dim))
+        for k in range(len(a)):
+            idx = np.flatnonzero(labels == k)
+            if len(idx):
+                pts[idx], nrm[idx] = self._on(k, len(idx), rng)
+        return pts, nrm, labels
+
+    def sample_grasps(self, n, rng=None, *, surface_weights="area"):
+        """n triples of independent contacts: (n, 3, d) points and normals, (n, 3) labels."""
+        n = _count(n)
+        pts, nrm, lab = self.sample(3 * n, rng, surface_weights=surface_weights)
+        return pts.reshape(n, 3, self.dim), nrm.reshape(n, 3, self.dim), lab.reshape(n, 3)
+
+    def distance(self, pts) -> np.ndarray:
+        """Unsigned distance of points to the surface (for tests and checks)."""
+        raise NotImplementedError
+
+
+class Box(_Object):
+    """Axis-aligned box centred at the origin; ``Box(3)`` is the paper's cube.
+
+    Surfaces 0..5 are the faces x = +a, x = -a, y = +b, y = -b, z = +c, z = -c
+    (inward normals -x, +x, ...).
+    """
+
+    surfaces = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+    def __init__(self, sx, sy=None, sz=None):
+        sx = _positive("sx", sx)
+        self.size = np.array([sx, _positive("sy", sy) if sy is not None else sx,
+                              _positive("sz", sz) if sz is not None else sx])
+
+    def areas(self):
+        x, y, z = self.size
+        return np.repeat([y * z, x * z, x * y], 2)
+
+    def _on(self, k, m, rng):
+        axis, sign = k // 2, 1.0 if k % 2 == 0 else -1.0
+        h = self.size / 2
+        pts = rng.uniform(-h, h, size=(m, 3))
+        pts[:, axis] = sign * h[axis]
+        nrm = np.zeros((m, 3))
+        nrm[:, axis] = -sign
+        return pts, nrm
+
+    def distance(self, pts):
+        q = np.abs(pts) - self.size / 2
+        outside = np.linalg.norm(np.maximum(q, 0), axis=-1)
+        return np.where(outside > 0, outside, -np.max(q, axis=-1))
+
+
+class Cone(_Object):
+    """Right circular cone: base disc of radius ``radius`` at z = 0, apex at z = height.
+
+    Give ``height`` or ``slant`` (the generatrix, apex to base rim). Surfaces:
+    0 base (inward normal +z), 1 lateral.
+    """
+
+    surfaces = ("base", "lateral")
+
+    def __init__(self, radius, *, height=None, slant=None):
+        self.radius = _positive("radius", radius)
+        if (height is None) == (slant is None):
+            raise InvalidGrasp("Cone needs exactly one of height= or slant=")
+        if slant is not None:
+            slant = _positive("slant", slant)
+            if slant <= self.radius:
+                raise InvalidGrasp(f"slant is {slant!r}: it must exceed the radius {self.radius!r}")
+            height = math.sqrt(slant * slant - self.radius * self.radius)
+        self.height = _positive("height", height)
+        self.slant = math.hypot(self.radius, self.height)
+
+    def areas(self):
+        return np.array([math.pi * self.radius ** 2, math.pi * self.radius * self.slant])
+
+    def _on(self, k, m, rng):
+        th = rng.uniform(0, 2 * math.pi, m)
+        R, Hh, L = self.radius, self.height, self.slant
+        if k == 0:
+            r = R * np.sqrt(rng.uniform(0, 1, m))
+            pts = np.c_[r * np.cos(th), r * np.sin(th), np.zeros(m)]
+            return pts, np.tile([0.0, 0.0, 1.0], (m, 1))
+        t = np.sqrt(rng.uniform(0, 1, m))  # distance from the apex / L: density proportional to t
+        r = R * t
+        pts = np.c_[r * np.cos(th), r * np.sin(th), Hh * (1 - t)]
+        nrm = -np.c_[Hh * np.cos(th), Hh * np.sin(th), np.full(m, R)] / L
+        return pts, nrm
+
+    def distance(self, pts):
+        R, Hh = self.radius, self.height
+        return _profile_distance(pts, [((0, 0), (R, 0)), ((R, 0), (0, Hh))])
+
+
+class Cylinder(_Object):
+    """Cylinder of radius ``radius`` about the z axis, z in [0, height].
+    Surfaces: 0 bottom (inward +z), 1 top (inward -z), 2 lateral."""
+
+    surfaces = ("bottom", "top", "lateral")
+
+    def __init__(self, radius, height):
+        self.radius, self.height = _positive("radius", radius), _positive("height", height)
+
+    def areas(self):
+        R, Hh = self.radius, self.height
+        return np.array([math.pi * R * R, math.pi * R * R, 2 * math.pi * R * Hh])
+
+    def _on(self, k, m, rng):
+        th = rng.uniform(0, 2 * math.pi, m)
+        R, Hh = self.radius, self.height
+        if k < 2:
+            r = R * np.sqrt(rng.uniform(0, 1, m))
+            pts = np.c_[r * np.cos(th), r * np.sin(th), np.full(m, 0.0 if k == 0 else Hh)]
+            return pts, np.tile([0.0, 0.0, 1.0 if k == 0 else -1.0], (m, 1))
+        pts = np.c_[R * np.cos(th), R * np.sin(th), rng.uniform(0, Hh, m)]
+        return pts, -np.c_[np.cos(th), np.sin(th), np.zeros(m)]
+
+    def distance(self, pts):
+        R, Hh = self.radius, self.height
+        return _profile_distance(pts, [((0, 0), (R, 0)), ((R, 0), (R, Hh)), ((R, Hh), (0, Hh))])
+
+
+class Sphere(_Object):
+    """Sphere of radius ``radius`` at the origin; one surface."""
+
+    surfaces = ("sphere",)
+
+    def __init__(self, radius):
+        self.radius = _positive("radius", radius)
+
+    def areas(self):
+        return np.array([4 * math.pi * self.radius ** 2])
+
+    def _on(self, k, m, rng):
+        g = rng.standard_normal((m, 3))
+        u = g / np.linalg.norm(g, axis=1, keepdims=True)  # isotropic: uniform on the sphere
+        return self.radius * u, -u
+
+    def distance(self, pts):
+        return np.abs(np.linalg.norm(pts, axis=-1) - self.radius)
+
+
+class Polygon(_Object):
+    """Simple 2-D polygon from its vertices (either orientation); surfaces are its edges.
+
+    Points are uniform by length; the inward normal of an edge is its
+    direction turned towards the interior (left for counter-clockwise order).
+    """
+
+    dim = 2
+
+    def __init__(self, vertices):
+        try:
+            V = np.asarray(vertices, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidGrasp(f"vertices is {vertices!r}: give an (m, 2) array of numbers") from None
+        if V.ndim != 2 or V.shape[1] != 2 or len(V) < 3:
+            raise InvalidGrasp(f"vertices has shape {V.shape}: give at least 3 points in the plane, shape (m, 2)")
+        if not np.isfinite(V).all():
+            k = int(np.flatnonzero(~np.isfinite(V).all(axis=1))[0])
+            raise InvalidGrasp(f"vertices[{k}] is {V[k].tolist()}: coordinates must be finite")
+        E = np.roll(V, -1, axis=0) - V
+        lengths = np.hypot(E[:, 0], E[:, 1])
+        if (lengths == 0).any():
+            k = int(np.flatnonzero(lengths == 0)[0])
+            raise InvalidGrasp(f"vertices[{k}] repeats the next vertex: edges must have positive length")
+        area2 = float(np.sum(V[:, 0] * np.roll(V[:, 1], -1) - np.roll(V[:, 0], -1) * V[:, 1]))
+        if area2 == 0:
+            raise InvalidGrasp("vertices enclose zero area: give a simple polygon")
+        if area2 < 0:  # clockwise: reverse, so the interior is on the left of every edge
+            V = V[::-1].copy()
+            E = np.roll(V, -1, axis=0) - V
+            lengths = np.hypot(E[:, 0], E[:, 1])
+        self.vertices, self._E, self._len = V, E, lengths
+        self.surfaces = tuple(f"edge {k}" for k in range(len(V)))
+
+    def areas(self):
+        return self._len.copy()
+
+    def _on(self, k, m, rng):
+        t = rng.uniform(0, 1, m)[:, None]
+        pts = self.vertices[k] + t * self._E[k]
+        nrm = np.array([-self._E[k, 1], self._E[k, 0]]) / self._len[k]
+        return pts, np.tile(nrm, (m, 1))
+
+    def distance(self, pts):
+        V = self.vertices
+        return np.minimum.reduce([_segment_distance(np.asarray(pts, dtype=float), V[k], V[(k + 1) % len(V)])
+                                  for k in range(len(V))])
+
+
+class Mesh(_Object):
+    """A closed triangle mesh (a ``trimesh.Trimesh``); surfaces are its triangles.
+
+    The mesh must be watertight with consistent winding, so "inward" is
+    defined. ``repair=True`` first runs trimesh's documented repairs
+    (merge duplicate vertices, fix winding and normals so the volume is
+    positive, fill holes) and then checks again; without it, a bad mesh is
+    rejected with InvalidGrasp saying what is wrong.
+    """
+
+    def __init__(self, mesh, *, repair=False):
+        import trimesh
+
+        if not isinstance(mesh, trimesh.Trimesh):
+            raise InvalidGrasp(f"mesh is a {type(mesh).__name__}: give a trimesh.Trimesh (or use load_mesh)")
+        if len(mesh.faces) == 0:
+            raise InvalidGrasp("mesh has no faces")
+        if repair:
+            mesh = mesh.copy()
+            mesh.merge_vertices()
+            trimesh.repair.fix_winding(mesh)
+            trimesh.repair.fix_normals(mesh)
+            trimesh.repair.fill_holes(mesh)
+        if not mesh.is_watertight:
+            raise InvalidGrasp("mesh is not watertight (it has open edges), so inward is undefined: "
+                               "close it, or pass repair=True to try trimesh's repairs")
+        if not mesh.is_winding_consistent:
+            raise InvalidGrasp("mesh has inconsistent winding: pass repair=True to fix it with trimesh.repair")
+        if not mesh.volume > 0:
+            raise InvalidGrasp("mesh is wound inside out (negative volume): pass repair=True to invert it")
+        self.mesh = mesh
+        self._areas = np.asarray(mesh.area_faces, dtype=float)
+        if not (self._areas > 0).any():
+            raise InvalidGrasp("mesh has zero surface area")
+        self.surfaces = tuple(range(len(mesh.faces)))
+
+    def areas(self):
+        return self._areas.copy()
+
+    def sample(self, n, rng=None, *, surface_weights="area"):
+        # one vectorised draw for all faces (a per-face loop would be slow on big meshes)
+        n, rng = _count(n), _rng(rng)
+        if surface_weights == "area":
+            p = self._areas / self._areas.sum()
+        elif surface_weights == "equal":
+            p = np.full(len(self._areas), 1.0 / len(self._areas))
+        else:
+            raise InvalidGrasp(f"surface_weights is {surface_weights!r}: choose 'area' or 'equal'")
+        f = rng.choice(len(p), size=n, p=p)
+        tri = self.mesh.triangles[f]
+        u, v = rng.uniform(0, 1, (2, n))
+        flip = u + v > 1  # fold the unit square onto the triangle: uniform by area
+        u, v = np.where(flip, 1 - u, u), np.where(flip, 1 - v, v)
+        pts = tri[:, 0] + u[:, None] * (tri[:, 1] - tri[:, 0]) + v[:, None] * (tri[:, 2] - tri[:, 0])
+        return pts, -np.asarray(self.mesh.face_normals[f], dtype=float), f
+
+    def distance(self, pts):
+        import trimesh
+
+        _, d, _ = trimesh.proximity.closest_point(self.mesh, np.asarray(pts, dtype=float).reshape(-1, 3))
+        return d.reshape(np.shape(pts)[:-1])
+
+
+def load_mesh(path, *, repair=False) -> Mesh:
+    """Load an STL, OBJ or PLY file with trimesh as a `Mesh` (see Mesh for repair)."""
+    import trimesh
+
+    try:
+        m = trimesh.load(path, force="mesh")
+    except Exception as exc:  # trimesh raises many kinds for unreadable files
+        raise InvalidGrasp(f"path {str(path)!r} could not be read as a mesh: {exc}") from None
+    if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
+        raise InvalidGrasp(f"path {str(path)!r} holds no triangles")
+    return Mesh(m, repair=repair)

@@ -1,9 +1,14 @@
 """The batch kernel of `closure.batch`, compiled with numba.
 
-Same mathematics and the same error bounds as the numpy kernel
-(`closure.batch`): a row is decided only where every sign it needs is
-certain, otherwise it is left to the exact path. One grasp per loop
-iteration, rows spread over the cores with ``prange``.
+A row is decided only where every sign it needs is certain; otherwise it is
+left to the exact path. Values up to the point-test rows carry running
+absolute error bounds (as in the numpy kernel); the point test itself works
+in relative error: its rows have two structural zeros each, so every value
+it needs is a single product, a 2x2 minor or a sum of two triple products,
+bounded by one constant per grasp (`_relative_bounds`). 3-D grasps run one
+per loop iteration; planar grasps run their point test LANES grasps at a time
+in branch-free loops that the compiler vectorises. Rows are spread over the
+cores with ``prange``.
 """
 
 from __future__ import annotations
@@ -69,6 +74,28 @@ RANGE_HI = 2.0 ** 300
 RHO_MAX = 2.0 ** -20
 
 
+@njit(inline="always", cache=True)
+def _relative_bounds(H, He):
+    """(good, C3, C2): the point test's error constants from the largest relative
+    error rho of the structural non-zero H entries; good is False when an entry
+    is out of range or rho > RHO_MAX (then the row goes to the exact path)."""
+    rho = 0.0
+    for r in range(6):
+        z = 2 - r // 2
+        for t in range(3):
+            if t == z:
+                continue
+            h = abs(H[r, t])
+            if not (h >= RANGE_LO and h <= RANGE_HI):
+                return False, 0.0, 0.0
+            q = He[r, t] / h
+            if not q <= RHO_MAX:
+                return False, 0.0, 0.0
+            if q > rho:
+                rho = q
+    return True, 3.02 * rho + 4.0 * U2, 2.02 * rho + 3.0 * U2
+
+
 @njit(cache=True)
 def _point_test(H, He, sg, strict):
     """The 6-row point test on H (6, 3) with absolute error bounds He. (code, ok).
@@ -83,22 +110,9 @@ def _point_test(H, He, sg, strict):
     every other row's value on it is a single product whose sign is exact.
     Same-sign terms need no bound at all.
     """
-    rho = 0.0
-    for r in range(6):
-        z = 2 - r // 2
-        for t in range(3):
-            if t == z:
-                continue
-            h = abs(H[r, t])
-            if not (h >= RANGE_LO and h <= RANGE_HI):
-                return NO, False
-            q = He[r, t] / h
-            if not q <= RHO_MAX:
-                return NO, False
-            if q > rho:
-                rho = q
-    c3 = 3.02 * rho + 4.0 * U2
-    c2 = 2.02 * rho + 3.0 * U2
+    good, c3, c2 = _relative_bounds(H, He)
+    if not good:
+        return NO, False
     passing = False
     for r in range(6):
         strict[r] = False
@@ -346,10 +360,11 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
 
 
 @njit(inline="always", cache=True)
-def _one_2d(c, n, mu, H, He, sg, strict):
+def _rows_2d(c, n, mu, H, He):
+    """Fill the six point-test rows of a planar grasp; False: leave it to the exact path."""
     for i in range(3):
         if not mu[i] > 0.0:
-            return NO, False
+            return False
     ux, uxe = _sub(c[1, 0], 0.0, c[0, 0], 0.0)
     uy, uye = _sub(c[1, 1], 0.0, c[0, 1], 0.0)
     vx, vxe = _sub(c[2, 0], 0.0, c[0, 0], 0.0)
@@ -357,9 +372,8 @@ def _one_2d(c, n, mu, H, He, sg, strict):
     a, ae = _mul(ux, uxe, vy, vye)
     b, be = _mul(uy, uye, vx, vxe)
     o, oe = _sub(a, ae, b, be)
-    so = _sign(o, oe)
-    if so == 2:
-        return NO, False
+    if _sign(o, oe) == 2:
+        return False
     H[:, :] = 0.0
     He[:, :] = 0.0
     for i in range(3):
@@ -383,7 +397,7 @@ def _one_2d(c, n, mu, H, He, sg, strict):
                 val, vale = _add(s1, s1e, s2, s2e)
                 H[2 * i + h, COORD[i, q]] = val
                 He[2 * i + h, COORD[i, q]] = vale
-    return _point_test(H, He, sg, strict)
+    return True
 
 
 BLOCK = 2048
@@ -429,16 +443,137 @@ def kernel_3d(P, N, M, codes, ok, bad):
                 codes[k], ok[k] = _one_3d(P[k], N[k], M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
 
 
+#: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
+LANES = 128
+
+
+@njit(cache=True)
+def _block_point_test(S, C3, C2, m, codes, oks, W):
+    """The point test of `_point_test` for m grasps at once, lane g = grasp g.
+
+    S: (6, 3, LANES) rows (structural zeros included), C3, C2: each lane's
+    error constants. Same signs, same bounds, same decisions as
+    `_point_test`, but every candidate is evaluated for all lanes in
+    branch-free loops the compiler vectorises. A lane's verdict is certain
+    when no candidate it needed was unsure, or when force closure was
+    established by certain candidates alone (more candidates cannot undo it).
+    """
+    passing, uns, npos, nneg, cu, X0, X1, X2 = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7]
+    sgp, sgn, strict, plus, minus = W[8:14], W[14:20], W[20:26], W[26], W[27]
+    for g in range(m):
+        passing[g] = 0.0
+        uns[g] = 0.0
+    for r in range(6):
+        for g in range(m):
+            strict[r, g] = 0.0
+    for p in range(15):
+        a, b = PA[p], PB[p]
+        for g in range(m):
+            npos[g] = 0.0
+            nneg[g] = 0.0
+            cu[g] = 0.0
+            sgp[a, g] = sgn[a, g] = sgp[b, g] = sgn[b, g] = 0.0
+        if a // 2 == b // 2:  # rows 2i, 2i+1: the candidate is X_z e_z, z = 2 - i
+            z = 2 - a // 2
+            t1, t2 = (z + 1) % 3, (z + 2) % 3
+            a1, a2, b1, b2 = S[a, t1], S[a, t2], S[b, t1], S[b, t2]
+            for g in range(m):
+                p1 = a1[g] * b2[g]
+                p2 = a2[g] * b1[g]
+                x = p1 - p2
+                X0[g] = x
+                cu[g] = 0.0 if abs(x) > C2[g] * (abs(p1) + abs(p2)) * SAFETY else 1.0
+            for r in range(6):
+                if r == a or r == b:
+                    continue
+                hz, sp, sn = S[r, z], sgp[r], sgn[r]
+                for g in range(m):
+                    v = hz[g] * X0[g]  # a single product of exactly signed factors
+                    pos = 1.0 if v > 0 else 0.0
+                    neg = 1.0 if v < 0 else 0.0
+                    npos[g] += pos
+                    nneg[g] += neg
+                    sp[g] = pos
+                    sn[g] = neg
+        else:
+            a0, a1, a2, b0, b1, b2 = S[a, 0], S[a, 1], S[a, 2], S[b, 0], S[b, 1], S[b, 2]
+            for g in range(m):  # one term of each 2x2 minor is an exact zero
+                X0[g] = a1[g] * b2[g] - a2[g] * b1[g]
+                X1[g] = a2[g] * b0[g] - a0[g] * b2[g]
+                X2[g] = a0[g] * b1[g] - a1[g] * b0[g]
+            for r in range(6):
+                if r == a or r == b:
+                    continue
+                z = 2 - r // 2
+                if z == 0:
+                    h1, x1, h2, x2 = S[r, 1], X1, S[r, 2], X2
+                elif z == 1:
+                    h1, x1, h2, x2 = S[r, 0], X0, S[r, 2], X2
+                else:
+                    h1, x1, h2, x2 = S[r, 0], X0, S[r, 1], X1
+                sp, sn = sgp[r], sgn[r]
+                for g in range(m):
+                    T1, T2 = h1[g] * x1[g], h2[g] * x2[g]
+                    v = T1 + T2
+                    sure = abs(v) > C3[g] * (abs(T1) + abs(T2)) * SAFETY
+                    pos = 1.0 if (sure and v > 0) else 0.0
+                    neg = 1.0 if (sure and v < 0) else 0.0
+                    npos[g] += pos
+                    nneg[g] += neg
+                    cu[g] += 0.0 if sure else 1.0
+                    sp[g] = pos
+                    sn[g] = neg
+        for g in range(m):
+            fails = npos[g] > 0 and nneg[g] > 0  # a certain row on each side: out, whatever is unsure
+            uns[g] = max(uns[g], 0.0 if fails else min(cu[g], 1.0))
+            good = cu[g] == 0 and not fails
+            plus[g] = 1.0 if (good and nneg[g] == 0) else 0.0
+            minus[g] = 1.0 if (good and npos[g] == 0) else 0.0
+            passing[g] = max(passing[g], max(plus[g], minus[g]))
+        for r in range(6):
+            st, sp, sn = strict[r], sgp[r], sgn[r]
+            for g in range(m):
+                st[g] = max(st[g], max(plus[g] * sp[g], minus[g] * sn[g]))
+    for g in range(m):
+        every = strict[0, g] * strict[1, g] * strict[2, g] * strict[3, g] * strict[4, g] * strict[5, g]
+        if passing[g] > 0 and every > 0:
+            codes[g], oks[g] = FC, True
+        else:
+            codes[g], oks[g] = (EQ if passing[g] > 0 else NO), uns[g] == 0
+
+
 @njit(parallel=True, cache=True)
 def kernel_2d(P, N, M, codes, ok, bad):
-    """Decide 2-D rows in place, as kernel_3d."""
+    """Decide 2-D rows in place, as kernel_3d; the point test runs LANES grasps at a time."""
     n = P.shape[0]
     nblocks = (n + BLOCK - 1) // BLOCK
     for blk in prange(nblocks):
-        H, He, sg, strict = _workspace()[:4]
-        for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            bad[k] = _invalid(P[k], N[k], M[k])
-            if bad[k]:
-                codes[k], ok[k] = -2, False
-            else:
-                codes[k], ok[k] = _one_2d(P[k], N[k], M[k], H, He, sg, strict)
+        H, He = np.zeros((6, 3)), np.zeros((6, 3))
+        S = np.ones((6, 3, LANES))
+        C3, C2 = np.zeros(LANES), np.zeros(LANES)
+        live = np.zeros(LANES, dtype=np.int64)
+        W = np.zeros((28, LANES))
+        lc = np.zeros(LANES, dtype=np.int8)
+        lok = np.zeros(LANES, dtype=np.bool_)
+        end = min(n, (blk + 1) * BLOCK)
+        for start in range(blk * BLOCK, end, LANES):
+            m = min(LANES, end - start)
+            for g in range(m):
+                k = start + g
+                bad[k] = _invalid(P[k], N[k], M[k])
+                codes[k], ok[k] = (-2 if bad[k] else NO), False
+                live[g] = 0
+                C3[g] = C2[g] = 0.0
+                if bad[k] or not _rows_2d(P[k], N[k], M[k], H, He):
+                    continue
+                good, c3, c2 = _relative_bounds(H, He)
+                if not good:
+                    continue
+                live[g], C3[g], C2[g] = 1, c3, c2
+                for r in range(6):
+                    for t in range(3):
+                        S[r, t, g] = H[r, t]
+            _block_point_test(S, C3, C2, m, lc, lok, W)
+            for g in range(m):
+                if live[g]:
+                    codes[start + g], ok[start + g] = lc[g], lok[g]

@@ -38,7 +38,7 @@ from .contact import as_grasp
 from .vector import cross3, dot
 from .verdict import InvalidGrasp, Verdict
 
-__all__ = ["check_batch", "INVALID"]
+__all__ = ["check_batch", "INVALID", "plain_float"]
 
 #: code of a row rejected with on_invalid="code" (not a Verdict)
 INVALID = -2
@@ -231,6 +231,24 @@ def _kernel_3d(c, nrm, mu):
         known = out_j | out_k | (cj[0] & cj[1] & ck[0] & ck[1] & (aj != 0) & (ak != 0))
         ok &= ~one_zero | known
     return codes, ok
+
+
+def plain_float(P, N, M):
+    """The batch algorithm in floats, every sign taken at face value: fast, and sometimes wrong.
+
+    Covers what the kernel covers (non-collinear contacts; in 2-D, friction
+    at every contact); elsewhere the code is UNKNOWN (-1), since this
+    algorithm has no answer there. A reference for what the error bounds buy.
+    """
+    P, N, M = (np.asarray(a, dtype=np.float64) for a in (P, N, M))
+    with np.errstate(all="ignore"):
+        codes, _ = (_kernel_2d if P.shape[2] == 2 else _kernel_3d)(P, N, M)
+        u, v = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
+        if P.shape[2] == 2:
+            covered = (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0] != 0) & np.all(M > 0, axis=1)
+        else:
+            covered = np.any(np.cross(u, v) != 0, axis=1)
+    return np.where(covered, codes, np.int8(Verdict.UNKNOWN)).astype(np.int8)
 
 
 def _as_batch(points, normals, mu):

@@ -29,7 +29,7 @@ import time
 import numpy as np
 
 from .api import check
-from .batch import _kernel_2d, _kernel_3d, check_batch
+from .batch import check_batch, plain_float
 from .verdict import Verdict
 
 __all__ = ["workload", "run", "table"]
@@ -93,13 +93,6 @@ def workload(name, n, seed):
 WORKLOADS = ("3d-random", "2d-random", "cube", "near-degenerate")
 
 
-def _plain(P, N, M):
-    """The batch algorithm in floats, every sign taken at face value."""
-    with np.errstate(all="ignore"):
-        codes, _ = (_kernel_2d if P.shape[2] == 2 else _kernel_3d)(P, N, M)
-    return codes
-
-
 def _timed(fn):
     t = time.perf_counter()
     out = fn()
@@ -135,9 +128,10 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
         base = rows_n / float(np.median(times))
         rows = {"check_batch": {"grasps_per_second": base, "ratio": 1.0, "sample": rows_n, "wrong": 0,
                                 "runs_grasps_per_second": [rows_n / t for t in times]}}
-        plain, dtp = _timed(lambda: _plain(P, N, M))
+        plain, dtp = _timed(lambda: plain_float(P, N, M))
         rows["plain-float"] = {"grasps_per_second": rows_n / dtp, "ratio": (rows_n / dtp) / base, "sample": rows_n,
-                               "wrong": int(np.sum(plain != codes))}
+                               "unknown": int(np.sum(plain == -1)),
+                               "wrong": int(np.sum((plain != codes) & (plain != -1)))}
         k = min(sample, rows_n)
         methods = {"closure.check": lambda p, q, m: check(p, q, m),
                    "paper": lambda p, q, m: check(p, q, m, method="paper")}

@@ -85,14 +85,21 @@ def inputs(case: dict):
 
 
 def replay(case: dict) -> dict:
-    """{method: (recorded, now)} for every method whose verdict changed."""
-    pts, nrm, mu = inputs(case)
-    changed = {}
-    for m, rec in case.get("results", {}).items():
-        if m not in METHODS:
-            continue
-        now = check(pts, nrm, mu, method=m).verdict.name
-        if now != rec["verdict"]:
-            changed[m] = (rec["verdict"], now)
-    return changed
+    """{method: (recorded, now)} for every recorded method whose verdict changed.
 
+    Methods are those of the harness (`closure.harness`: check, paper, the
+    oracles, plug-ins as module:function); "exact" is the older name of check.
+    """
+    from .harness import run_method
+
+    pts, nrm, mu = inputs(case)
+    results = case.get("results")
+    if not isinstance(results, dict) or not results:
+        raise InvalidGrasp(f"case {case.get('id')}: no recorded results to replay")
+    changed = {}
+    for m, rec in results.items():
+        name = "check" if m == "exact" else m
+        now = run_method(name, np.array(pts), np.array(nrm), np.array(mu))[0]
+        if now != rec.get("verdict"):
+            changed[m] = (rec.get("verdict"), now)
+    return changed

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from .api import check
@@ -123,6 +124,40 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_fuzz(args) -> int:
+    from . import fuzz as F
+    from . import harness as H
+    from .generators import FAMILIES
+
+    families = args.families or list(FAMILIES)
+    methods = args.methods or list(H.METHODS)
+    if args.method:
+        methods = methods + [m for m in args.method if m not in methods]
+    s = F.campaign(args.out, n=F.DEFAULT_N if args.n is None else args.n, seed=args.seed, families=families, methods=methods,
+                   shard_size=args.shard_size, jobs=args.jobs, resume=args.resume, scheduler=args.scheduler,
+                   progress=not args.quiet)
+    real = sum(d["count"] for d in s["disagreements"])
+    print(f"closure fuzz: {s['cases']} cases, {real} real disagreements in {len(s['disagreements'])} signatures; "
+          f"report: {args.out}/summary.md")
+    return 0
+
+
+def _cmd_replay(args) -> int:
+    from .case import load_case, replay
+
+    changed_any = False
+    for path in args.cases:
+        case = load_case(path)
+        changed = replay(case)
+        if changed:
+            changed_any = True
+            for m, (was, now) in changed.items():
+                print(f"CHANGED {case.get('id')} ({path}): {m}: {was} -> {now}")
+        else:
+            print(f"same    {case.get('id')} ({path}): {len(case.get('results', {}))} methods")
+    return 1 if changed_any else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="closure",
@@ -187,6 +222,37 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("file", metavar="FILE", help="grasp JSON file, or - for standard input")
     g.add_argument("-o", "--output", metavar="PNG", help="output file (default: FILE with .png)")
     g.set_defaults(func=_cmd_plot)
+    z = sub.add_parser(
+        "fuzz",
+        help="differential-testing campaign: every method on random and degenerate cases",
+        description="Run every method on seeded random and degenerate cases, classify each answer against the "
+        "certified verdict (agree, unknown, expected, real), shrink real disagreements into case files, and "
+        "write OUT/summary.md, summary.json and plots. The log OUT/log.jsonl is appended per shard: a killed "
+        "campaign continues with --resume and ends with the same summary. Without arguments: about a minute "
+        "across all families and methods.",
+    )
+    z.add_argument("--n", type=int, default=None, help="cases in all (default: a one-minute campaign)")
+    z.add_argument("--seed", type=int, default=0)
+    z.add_argument("--families", nargs="*", metavar="NAME", help="generator families (default: all)")
+    z.add_argument("--methods", nargs="*", metavar="NAME",
+                   help="methods (default: all built-in); module:function adds a plug-in checker")
+    z.add_argument("--method", action="append", metavar="MODULE:FUNCTION",
+                   help="add one plug-in checker to the methods (repeatable)")
+    z.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: CPUs)")
+    z.add_argument("--shard-size", type=int, default=25, help="cases per shard (default 25)")
+    z.add_argument("--out", default="closure-fuzz", help="campaign directory (default ./closure-fuzz)")
+    z.add_argument("--resume", action="store_true", help="continue the campaign in --out")
+    z.add_argument("--scheduler", metavar="ADDRESS", help="run the shards on a dask.distributed cluster")
+    z.add_argument("--quiet", action="store_true", help="no progress bar")
+    z.set_defaults(func=_cmd_fuzz)
+    r = sub.add_parser(
+        "replay",
+        help="re-run the methods of case files; exit 1 if any verdict changed",
+        description="Re-run every method recorded in each case file and print what changed; exit status 1 if "
+        "any verdict changed, 0 if all are the same, 2 on bad input.",
+    )
+    r.add_argument("cases", nargs="+", metavar="CASE", help="case files (closure-case/1 JSON)")
+    r.set_defaults(func=_cmd_replay)
     return parser
 
 

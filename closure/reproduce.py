@@ -133,6 +133,8 @@ def run_one(obj, angle, convention, n, seed, oracle_n, scalar_n=200):
 def run(n=10_000, seed=0, oracle_n=1000, experiments=None, progress=None):
     """Every experiment (or the named ones); seeds are derived per experiment, so subsets agree."""
     res = {"n": n, "seed": seed, "oracle_n": oracle_n, "experiments": []}
+    warm = np.random.default_rng(0).standard_normal((2, 4, 3, 3))
+    check_batch(warm[0], warm[1], 0.5)  # load (or compile) the kernel before anything is timed
     for e_idx, (name, make, angles, conventions) in enumerate(EXPERIMENTS):
         if experiments and name not in experiments:
             continue

@@ -1,0 +1,228 @@
+"""Differential testing: every method on the same cases, each answer classified.
+
+Methods (``METHODS``; any ``module:function`` with the signature of
+`closure.check` is a plug-in that returns a Result, a Verdict, a verdict
+name or a bool):
+
+* ``check``: scalar `closure.check`, its certificate re-checked by
+  `closure.verify` (a certificate that fails is an answer "UNVERIFIED");
+* ``paper``: the paper's literal procedure (exact arithmetic, no repairs);
+* ``plain-float``: the batch algorithm in floats without error bounds (UNKNOWN where it has
+  no answer: collinear contacts, frictionless planar contacts);
+* ``batch-numpy``: `check_batch`'s numpy kernel (the truth uses numba's);
+* the oracles ``socp``, ``socp-cvxpy``, ``hull-inner``, ``hull-outer``,
+  ``lp`` and the peer conventions ``graspit``, ``dexnet``.
+
+The truth of a case is `check_batch` (numba kernel and exact fallback),
+equal to `closure.check` row for row. Against it every other answer is one
+of ``RELATIONS``: agree; unknown (the method said UNKNOWN: inside its band);
+expected (allowed by its declared approximation: an inscribed pyramid,
+``hull-inner`` / ``lp`` in 3-D, may say less than the truth; a
+circumscribed one, ``hull-outer``, more); real (anything else, including an
+exception, which is an answer "ERROR"). Binary methods (peers, plug-ins
+returning bool) are compared on "force closure or not" only.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+import traceback
+
+import numpy as np
+
+from .collinear import ExactnessLimit
+from .verdict import InvalidGrasp, Verdict
+
+__all__ = ["METHODS", "RELATIONS", "resolve", "run_method", "relation", "truth"]
+
+RELATIONS = ("agree", "unknown", "expected", "real")
+ORACLE_METHODS = ("socp", "socp-cvxpy", "hull-inner", "hull-outer", "lp", "graspit", "dexnet")
+METHODS = ("check", "paper", "plain-float", "batch-numpy") + ORACLE_METHODS
+#: methods that decide a whole shard at once
+VECTOR = ("plain-float", "batch-numpy")
+#: methods answering only "force closure or not"
+BINARY = ("graspit", "dexnet")
+#: verdict names beyond closure.Verdict that the harness records
+ERROR, UNVERIFIED, LIMIT = "ERROR", "UNVERIFIED", "EXACTNESS_LIMIT"
+
+
+def _margin(details):
+    """A signed margin where the method has one (> 0: force closure side)."""
+    if not isinstance(details, dict):
+        return None
+    for key in ("margin",):
+        if isinstance(details.get(key), (int, float)):
+            return float(details[key])
+    if isinstance(details.get("max_offset"), (int, float)):
+        return -float(details["max_offset"])  # origin inside the hull: every facet offset < 0
+    return None
+
+
+def _plugin(name):
+    mod, _, fn = name.partition(":")
+    try:
+        f = getattr(importlib.import_module(mod), fn)
+    except (ImportError, AttributeError) as exc:
+        raise InvalidGrasp(f"method {name!r}: cannot import it ({exc}); give module:function") from None
+    if not callable(f):
+        raise InvalidGrasp(f"method {name!r} is not callable")
+    return f
+
+
+def resolve(name):
+    """The scalar callable of a method name (built-in or module:function)."""
+    from .api import check
+
+    if name == "check":
+        return check
+    if name == "paper":
+        return lambda p, n, m: check(p, n, m, method="paper")
+    if name in ORACLE_METHODS:
+        import oracles
+
+        return oracles.get(name)
+    if name in VECTOR:
+        return lambda p, n, m: _vector(name, np.asarray(p, float)[None], np.asarray(n, float)[None],
+                                       np.broadcast_to(np.asarray(m, float), (3,))[None])[0]
+    if ":" in name:
+        return _plugin(name)
+    raise InvalidGrasp(f"method is {name!r}: choose from {', '.join(METHODS)} or give module:function")
+
+
+def is_binary(name):
+    return name in BINARY or (":" in name)
+
+
+def _vector(name, P, N, M):
+    """(verdict name, margin, details) for each row, from a vectorised method."""
+    from .batch import check_batch, plain_float
+
+    if name == "plain-float":
+        codes = plain_float(P, N, M)
+    else:
+        codes = check_batch(P, N, M, kernel="numpy")
+    return [(Verdict(int(c)).name, None, {}) for c in codes]
+
+
+def _answer(name, out):
+    """Normalise a method's return value to (verdict name, margin, raw dict)."""
+    from .result import Result
+
+    if isinstance(out, Result):
+        return out.verdict.name, _margin(out.details), out.to_dict()
+    if isinstance(out, (bool, np.bool_)):
+        return (Verdict.FORCE_CLOSURE if out else Verdict.NO_EQUILIBRIUM).name, None, {"returned": bool(out)}
+    if isinstance(out, Verdict):
+        return out.name, None, {}
+    if isinstance(out, str) and out in Verdict.__members__:
+        return out, None, {}
+    if isinstance(out, (int, np.integer)) and int(out) in [v.value for v in Verdict]:
+        return Verdict(int(out)).name, None, {}
+    return ERROR, None, {"error": f"returned {type(out).__name__} {out!r:.80}: expected a Result, Verdict or bool"}
+
+
+def run_method(name, P, N, M, fn=None):
+    """One method on one case: (verdict name, margin, raw dict). Never raises."""
+    try:
+        fn = fn or resolve(name)
+        out = fn(P, N, M)
+        if name == "check":
+            from .verify import verify
+
+            v, m, raw = _answer(name, out)
+            if out.certified and not verify(P, N, M, out.certificate):
+                return UNVERIFIED, m, raw
+            return v, m, raw
+        return _answer(name, out)
+    except ExactnessLimit as exc:
+        return LIMIT, None, {"error": str(exc)}
+    except Exception as exc:  # a crash is an answer, recorded, never a lost case
+        return ERROR, None, {"error": f"{type(exc).__name__}: {exc}",
+                             "traceback": traceback.format_exc(limit=6)}
+
+
+def truth(P, N, M):
+    """Certified verdict names of stacked cases (check_batch; rows beyond exactness: LIMIT), and
+    how many rows the float filter decided."""
+    from .batch import check_batch
+
+    try:
+        codes, decided = check_batch(P, N, M, return_filter=True, on_invalid="code")
+        names = [Verdict(int(c)).name if c >= -1 else "INVALID" for c in codes]
+        return names, int(decided.sum())
+    except ExactnessLimit:
+        from .api import check
+
+        names, dec = [], 0
+        for k in range(len(P)):
+            try:
+                c, d = check_batch(P[k:k + 1], N[k:k + 1], M[k:k + 1], return_filter=True)
+                names.append(Verdict(int(c[0])).name)
+                dec += int(d[0])
+            except ExactnessLimit:
+                names.append(LIMIT)
+        return names, dec
+
+
+def relation(name, verdict, true, dim):
+    """How an answer relates to the certified verdict: one of RELATIONS (or None: no truth)."""
+    if true in (LIMIT, "INVALID"):
+        return None
+    if verdict == true:
+        return "agree"
+    if verdict == "UNKNOWN":
+        return "unknown"
+    if verdict in (ERROR, UNVERIFIED, LIMIT):
+        return "real"
+    if is_binary(name):
+        fc = true == "FORCE_CLOSURE"
+        return "agree" if (verdict == "FORCE_CLOSURE") == fc else "real"
+    rank = {"NO_EQUILIBRIUM": 0, "EQUILIBRIUM": 1, "FORCE_CLOSURE": 2}
+    if name in ("hull-inner", "lp") and dim == 3 and verdict != "FORCE_CLOSURE" and rank[true] >= rank[verdict]:
+        return "expected"
+    if name == "hull-outer" and dim == 3 and verdict != "NO_EQUILIBRIUM" and rank[true] <= rank[verdict]:
+        return "expected"
+    return "real"
+
+
+def signature(name, true, verdict, family):
+    """Deduplication key of a real disagreement."""
+    return f"{name}: {true} -> {verdict} [{family}]"
+
+
+class Timer:
+    def __init__(self):
+        self.t = {}
+
+    def add(self, name, dt):
+        self.t[name] = self.t.get(name, 0.0) + dt
+
+
+def run_cases(family, P, N, M, methods, timer=None):
+    """Every method on stacked cases. Returns (truth names, filter-decided count, answers), where
+    answers[method] is a list of (verdict name, margin) per case."""
+    timer = timer or Timer()
+    t = time.perf_counter()
+    true, decided = truth(P, N, M)
+    timer.add("truth", time.perf_counter() - t)
+    answers = {}
+    for name in methods:
+        t = time.perf_counter()
+        if name in VECTOR:
+            try:
+                answers[name] = [(v, m) for v, m, _ in _vector(name, P, N, M)]
+            except ExactnessLimit:
+                answers[name] = [run_method(name, P[k], N[k], M[k])[:2] for k in range(len(P))]
+        else:
+            try:
+                fn = resolve(name)
+            except InvalidGrasp as exc:
+                fn = None
+                err = str(exc)
+            answers[name] = [run_method(name, P[k], N[k], M[k], fn)[:2] if fn else (ERROR, None)
+                             for k in range(len(P))]
+            if fn is None:
+                answers[name + "#error"] = err
+        timer.add(name, time.perf_counter() - t)
+    return true, decided, answers

@@ -17,8 +17,8 @@ The truth of a case is `check_batch` (numba kernel and exact fallback),
 equal to `closure.check` row for row. Against it every other answer is one
 of ``RELATIONS``: agree; unknown (the method said UNKNOWN: inside its band);
 expected (allowed by its declared approximation: an inscribed pyramid,
-``hull-inner`` / ``lp`` in 3-D, may say less than the truth; a
-circumscribed one, ``hull-outer``, more); real (anything else, including an
+``hull-inner`` / ``lp`` and the peers in 3-D, may say less than the
+truth; a circumscribed one, ``hull-outer``, more); real (anything else, including an
 exception, which is an answer "ERROR"). Binary methods (peers, plug-ins
 returning bool) are compared on "force closure or not" only.
 """
@@ -177,7 +177,10 @@ def relation(name, verdict, true, dim):
         return "real"
     if is_binary(name):
         fc = true == "FORCE_CLOSURE"
-        return "agree" if (verdict == "FORCE_CLOSURE") == fc else "real"
+        if (verdict == "FORCE_CLOSURE") == fc:
+            return "agree"
+        # the peer conventions use inscribed 8-edge pyramids: in 3-D they may miss force closure
+        return "expected" if (name in BINARY and dim == 3 and fc) else "real"
     rank = {"NO_EQUILIBRIUM": 0, "EQUILIBRIUM": 1, "FORCE_CLOSURE": 2}
     if name in ("hull-inner", "lp") and dim == 3 and verdict != "FORCE_CLOSURE" and rank[true] >= rank[verdict]:
         return "expected"

@@ -60,7 +60,15 @@ def main():
     for e in res["experiments"]:
         cls = "; ".join(f"{k}: {c}" for k, c in e["classes_force_closure"].items()) or "none"
         out.append(f"| {e['experiment']} | {e['half_angle_degrees']} | {e['convention']} | {cls} |")
-    out += ["", "## Agreement with the oracles on the same triples", "",
+    ncls = {(e["experiment"], e["half_angle_degrees"]): len(e["classes_force_closure"])
+            for e in res["experiments"] if e["convention"] == "area"}
+    out += ["", "The paper shows one contact configuration for the cone's force-closure grasps at 10 degrees "
+            "(Fig. 12(a)) and two at 20 degrees (Fig. 12(a) and (b)), and two for the cube (Fig. 11). Classes "
+            f"found here (uniform by area): cube {ncls.get(('cube', 10))}; cone with slant sqrt(10): "
+            f"{ncls.get(('cone', 10))} at 10 degrees, {ncls.get(('cone', 20))} at 20; literal slant 10: "
+            f"{ncls.get(('cone-slant-10', 10))} at 10 degrees, {ncls.get(('cone-slant-10', 20))} at 20. "
+            "Only the sqrt(10) reading matches the paper's description at both angles, which supports it.",
+            "", "## Agreement with the oracles on the same triples", "",
             f"The first {res['oracle_n']} triples of each experiment through the SOCP oracle (exact cones, "
             "Clarabel, band 1e-6) and the qhull oracle (inscribed 8-edge pyramids, band 1e-9). `unknown`: inside "
             "the oracle's band (it says UNKNOWN); `expected`: the inscribed pyramid says less than the truth, as "

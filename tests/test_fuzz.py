@@ -72,6 +72,9 @@ def test_relations():
     assert H.relation("hull-inner", "EQUILIBRIUM", "FORCE_CLOSURE", 2) == "real"  # 2-D cones are exact
     assert H.relation("hull-outer", "FORCE_CLOSURE", "EQUILIBRIUM", 3) == "expected"
     assert H.relation("graspit", "NO_EQUILIBRIUM", "EQUILIBRIUM", 3) == "agree"  # binary: FC or not
+    assert H.relation("graspit", "FORCE_CLOSURE", "EQUILIBRIUM", 3) == "real"  # a marginal grasp called FC
+    assert H.relation("dexnet", "NO_EQUILIBRIUM", "FORCE_CLOSURE", 3) == "expected"  # inscribed pyramids
+    assert H.relation("dexnet", "NO_EQUILIBRIUM", "FORCE_CLOSURE", 2) == "real"
     assert H.relation("paper", "ERROR", "EQUILIBRIUM", 3) == "real"
     assert H.relation("paper", "EQUILIBRIUM", H.LIMIT, 3) is None
 

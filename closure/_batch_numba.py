@@ -420,6 +420,49 @@ def _invalid(c, n, mu):
     return False
 
 
+#: rows whose largest |coordinate| (or a normal whose largest component) lies outside
+#: [2^-SCALE_AT, 2^SCALE_AT] are rescaled by a power of two first
+SCALE_AT = 2.0 ** 100
+
+
+@njit(inline="always", cache=True)
+def _rescaled(A, out, per_contact):
+    """Copy A (3, d) into out, scaled by powers of two to magnitudes near 1 (one factor, or
+    one per contact) where an entry is far from 1 and the scaling is exact; True if it scaled. Verdicts do not
+    change under positive scaling of the points or of each normal; exactness is checked by
+    scaling back, so a row whose entries would leave the normal range is copied as given."""
+    need = False
+    for i in range(3):
+        for t in range(A.shape[1]):
+            a = abs(A[i, t])
+            out[i, t] = A[i, t]
+            if a > SCALE_AT or (a < 1.0 / SCALE_AT and a != 0.0):
+                need = True
+    if not need:
+        return False
+    scaled = False
+    for g in range(3 if per_contact else 1):
+        lo, hi = (g, g + 1) if per_contact else (0, 3)
+        m = 0.0
+        for i in range(lo, hi):
+            for t in range(A.shape[1]):
+                m = max(m, abs(A[i, t]))
+        if not (m > 0.0 and m < math.inf):
+            continue
+        e = math.frexp(m)[1]
+        down, up = math.ldexp(1.0, -e), math.ldexp(1.0, e)
+        exact = True
+        for i in range(lo, hi):
+            for t in range(A.shape[1]):
+                exact = exact and (A[i, t] * down) * up == A[i, t]
+        if exact and e != 0:
+            scaled = True
+            for i in range(lo, hi):
+                for t in range(A.shape[1]):
+                    out[i, t] = A[i, t] * down
+    return scaled
+
+
 @njit(inline="always", cache=True)
 def _workspace():
     """Per-block scratch arrays: H, He (6, 3), sg, strict (6,), then 3-vectors for 3-D."""
@@ -435,12 +478,18 @@ def kernel_3d(P, N, M, codes, ok, bad):
     nblocks = (n + BLOCK - 1) // BLOCK
     for blk in prange(nblocks):
         H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+        cs, ns = np.empty((3, 3)), np.empty((3, 3))
         for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
             bad[k] = _invalid(P[k], N[k], M[k])
             if bad[k]:
                 codes[k], ok[k] = -2, False
             else:
-                codes[k], ok[k] = _one_3d(P[k], N[k], M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+                code, good = _one_3d(P[k], N[k], M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+                if not good and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+                    # far from 1 (huge or tiny): again, exactly rescaled (only after a failure: no cost
+                    # for the rows the first attempt decides)
+                    code, good = _one_3d(cs, ns, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+                codes[k], ok[k] = code, good
 
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
@@ -555,6 +604,7 @@ def kernel_2d(P, N, M, codes, ok, bad):
         W = np.zeros((28, LANES))
         lc = np.zeros(LANES, dtype=np.int8)
         lok = np.zeros(LANES, dtype=np.bool_)
+        cs, ns = np.empty((3, 2)), np.empty((3, 2))
         end = min(n, (blk + 1) * BLOCK)
         for start in range(blk * BLOCK, end, LANES):
             m = min(LANES, end - start)
@@ -564,9 +614,15 @@ def kernel_2d(P, N, M, codes, ok, bad):
                 codes[k], ok[k] = (-2 if bad[k] else NO), False
                 live[g] = 0
                 C3[g] = C2[g] = 0.0
-                if bad[k] or not _rows_2d(P[k], N[k], M[k], H, He):
+                if bad[k]:
                     continue
-                good, c3, c2 = _relative_bounds(H, He)
+                good = _rows_2d(P[k], N[k], M[k], H, He)
+                if good:
+                    good, c3, c2 = _relative_bounds(H, He)
+                if not good and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+                    good = _rows_2d(cs, ns, M[k], H, He)  # huge or tiny: again, exactly rescaled
+                    if good:
+                        good, c3, c2 = _relative_bounds(H, He)
                 if not good:
                     continue
                 live[g], C3[g], C2[g] = 1, c3, c2

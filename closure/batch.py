@@ -279,6 +279,27 @@ def _as_batch(points, normals, mu):
             np.ascontiguousarray(M, dtype=np.float64))
 
 
+def _rescale(P, Nn):
+    """Scale each row's points, and each normal, by a power of two to magnitudes near 1.
+
+    A verdict does not change when the points are scaled by a positive factor
+    or a normal by its own, and a power of two is exact in floats unless an
+    entry leaves the normal range: rows where scaling back does not give the
+    inputs bit for bit keep their values. This keeps huge (1e150) and tiny
+    (1e-150) grasps inside the kernels' bounds instead of the exact path.
+    """
+    with np.errstate(all="ignore"):
+        mp = np.max(np.abs(P), axis=(1, 2))
+        ep = np.where(np.isfinite(mp) & (mp > 0), np.frexp(mp)[1], 0)
+        mn = np.max(np.abs(Nn), axis=2)
+        en = np.where(np.isfinite(mn) & (mn > 0), np.frexp(mn)[1], 0)
+        Ps = np.ldexp(P, -ep[:, None, None])
+        Ns = np.ldexp(Nn, -en[:, :, None])
+        exact = ((np.ldexp(Ps, ep[:, None, None]) == P).all(axis=(1, 2))
+                 & (np.ldexp(Ns, en[:, :, None]) == Nn).all(axis=(1, 2)))
+    return np.where(exact[:, None, None], Ps, P), np.where(exact[:, None, None], Ns, Nn)
+
+
 def _bad_rows(P, Nn, M):
     with np.errstate(invalid="ignore"):
         bad = ~(np.isfinite(P).all(axis=(1, 2)) & np.isfinite(Nn).all(axis=(1, 2)) & np.isfinite(M).all(axis=1))
@@ -342,7 +363,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
         def run(P, N, M):
             bad = _bad_rows(P, N, M)
             with np.errstate(all="ignore"):
-                kc, ok = numpy_kernel(P, N, M)
+                kc, ok = numpy_kernel(*_rescale(P, N), M)
             return kc, ok & ~bad, bad
 
     chunks = []

@@ -290,8 +290,19 @@ def _candidates(P, N, M):
                     yield (B, N, M) if A_idx == 0 else (P, B, M)
 
 
-def shrink(method, P, N, M, true, verdict, *, budget=80, fn=None):
-    """A simpler case with the same disagreement (method answers `verdict`, truth is `true`)."""
+#: cases simpler than this (bits of all their numbers) are kept as they are: the exact families
+#: already build small dyadic cases, and each shrinking step costs an exact check
+SMALL = 256
+
+
+def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None):
+    """A simpler case with the same disagreement (method answers `verdict`, truth is `true`).
+
+    Greedy: try the candidates of `_candidates` (simpler mu, a translation to
+    the origin, coordinates rounded to coarser dyadic grids, zeroed
+    coordinates), keep the first that shows the same disagreement, repeat;
+    at most `budget` checks, so the result is deterministic.
+    """
     from .api import check
 
     fn = fn or H.resolve(method)
@@ -309,6 +320,8 @@ def shrink(method, P, N, M, true, verdict, *, budget=80, fn=None):
 
     P, N, M = (np.array(a, dtype=float) for a in (P, N, M))
     best = _complexity(P, N, M)
+    if best <= SMALL:
+        return P, N, M
     improved = True
     while improved and budget > 0:
         improved = False

@@ -117,9 +117,12 @@ def _random2(draw):
 
 
 def _surface(obj_fn):
+    cache = []
+
     def make(draw):
-        obj = obj_fn()
-        P, N, _ = obj.sample_grasps(1, np.random.default_rng(draw.seed()))
+        if not cache:  # one object per process: building a mesh costs milliseconds
+            cache.append(obj_fn())
+        P, N, _ = cache[0].sample_grasps(1, np.random.default_rng(draw.seed()))
         return P[0], N[0], _mu3(draw.choice([MU10, MU20, 0.5]))
     return make
 

@@ -84,7 +84,7 @@ def resolve(name):
         return oracles.get(name)
     if name in VECTOR:
         return lambda p, n, m: _vector(name, np.asarray(p, float)[None], np.asarray(n, float)[None],
-                                       np.broadcast_to(np.asarray(m, float), (3,))[None])[0]
+                                       np.broadcast_to(np.asarray(m, float), (3,))[None])[0][0]
     if ":" in name:
         return _plugin(name)
     raise InvalidGrasp(f"method is {name!r}: choose from {', '.join(METHODS)} or give module:function")

@@ -29,6 +29,8 @@ is certified only if they pass.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import sparse
 
@@ -174,7 +176,10 @@ def _solve_cvxpy(P, settings, fresh=False):
         T[i].value = P.frame(i)
         M[i].value = P.torque_rows(i)
     try:
-        prob.solve(solver=cp.CLARABEL, **settings)
+        with warnings.catch_warnings():
+            # cvxpy warns on inaccurate solutions; the status (AlmostSolved, ...) is recorded instead
+            warnings.simplefilter("ignore", UserWarning)
+            prob.solve(solver=cp.CLARABEL, **settings)
     except cp.error.SolverError as exc:
         return f"SolverError: {exc}", None, None, 0
     if fresh:

@@ -152,3 +152,20 @@ def test_scaled_rows_equal(scale):
     for d in (2, 3):
         P, N = rng.standard_normal((40, 3, d)) * scale, rng.standard_normal((40, 3, d))
         assert_equal_rows(P, N, 0.5)
+
+
+def test_huge_and_tiny_rows_decided_by_the_filter():
+    # exact power-of-two rescaling brings them back inside the kernel's bounds
+    rng = np.random.default_rng(10)
+    for d in (2, 3):
+        P, N = rng.standard_normal((200, 3, d)), rng.standard_normal((200, 3, d))
+        base = closure.check_batch(P, N, 0.5)
+        for s in (1e150, 1e-150, 2.0 ** 600):
+            for kernel in ("numba", "numpy"):
+                codes, decided = closure.check_batch(P * s, N / s, 0.5, return_filter=True, kernel=kernel)
+                assert decided.mean() > 0.9
+                # scaling by a non-power of two rounds the inputs, so compare with the scalar check
+                for k in range(0, 200, 40):
+                    assert codes[k] == closure.check(P[k] * s, N[k] / s, 0.5).verdict
+        codes = closure.check_batch(P * 2.0 ** 600, N * 2.0 ** -600, 0.5)
+        assert np.array_equal(codes, base)  # exact scaling: the same verdicts

@@ -196,3 +196,22 @@ def test_real_kill_9_then_resume(tmp_path):
     a = json.loads((killed / "summary.json").read_text())
     b = json.loads((whole / "summary.json").read_text())
     assert _strip(a) == _strip(b)
+
+
+def test_strategies_shrink_to_small_exact_grasps():
+    from hypothesis import find
+
+    g = find(grasps("random-2d"), lambda g: closure.check(*g).verdict == closure.Verdict.FORCE_CLOSURE,
+             settings=settings(max_examples=500, database=None))
+    P, N, M = g
+    assert np.all(P * 16 == np.round(P * 16)) and np.abs(P).max() <= 4  # dyadic and small
+    assert closure.check(P, N, M).verdict == closure.Verdict.FORCE_CLOSURE
+
+
+def test_vector_methods_one_case_at_a_time():
+    # the per-row path of a vectorised method (taken when a shard hits the exactness limit)
+    for fam in ("random-3d", "collinear-3d", "marginal-2d"):
+        P, N, M = G.case(fam, 0, 1)
+        for m in H.VECTOR:
+            v = H.run_method(m, P, N, M)[0]
+            assert v in ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "UNKNOWN"), (fam, m, v)

@@ -76,6 +76,12 @@ def run_shard(spec, methods, threads=None):
             numba.set_num_threads(threads)
         except (ImportError, ValueError):
             pass
+    if "socp-cvxpy" in methods:
+        # the compiled cvxpy model carries state between solves (margins move by ~1e-13 with the order
+        # of earlier problems), so each shard starts from a fresh one: answers independent of scheduling
+        from oracles import socp
+
+        socp._CVXPY_CACHE.clear()
     fam, dim = spec["family"], FAMILIES[spec["family"]].dim
     t0 = time.perf_counter()
     P, N, M = cases(fam, spec["seed"], spec["start"], spec["count"])

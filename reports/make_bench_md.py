@@ -1,46 +1,91 @@
-import json, sys
-sys.path.insert(0, str(__import__('pathlib').Path(__file__).resolve().parent.parent))
-from closure.bench import table
-res = json.load(open(__import__('pathlib').Path(__file__).resolve().parent / 'bench.json'))
-w = res["workloads"]
-b3 = w["3d-random"]["methods"]["check_batch"]["grasps_per_second"]
-b2 = w["2d-random"]["methods"]["check_batch"]["grasps_per_second"]
-nd = w["near-degenerate"]["methods"]["plain-float"]["wrong"]
-txt = f"""# Benchmark: every method on the same workloads, one run
+"""Write reports/bench.md from reports/bench.json (made by `closure bench`).
+
+    closure bench --n 1000000 --sample 200 --json reports/bench.json
+    python reports/make_bench_md.py
+"""
+
+import json
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+
+from closure.bench import table  # noqa: E402
+
+
+def main():
+    res = json.loads((HERE / "bench.json").read_text())
+    w = res["workloads"]
+    m3, m2 = w["3d-random"]["methods"], w["2d-random"]["methods"]
+    b3, b2 = m3["check_batch"]["grasps_per_second"], m2["check_batch"]["grasps_per_second"]
+    runs3 = ", ".join(f"{x:.3g}" for x in m3["check_batch"].get("runs_grasps_per_second", [b3]))
+    runs2 = ", ".join(f"{x:.3g}" for x in m2["check_batch"].get("runs_grasps_per_second", [b2]))
+    nd = w["near-degenerate"]["methods"]["plain-float"]["wrong"]
+    cube = w["cube"]
+
+    def per_grasp(ms, name):
+        return ms["check_batch"]["grasps_per_second"] / ms[name]["grasps_per_second"] if name in ms else None
+
+    lines = []
+    for label, ms in (("3-D", m3), ("2-D", m2)):
+        parts = []
+        for name in ("hull-inner", "socp-direct", "socp-cvxpy", "lp"):
+            r = per_grasp(ms, name)
+            if r:
+                parts.append(f"{r:.3g}x {name}")
+        if parts:
+            worst = min(per_grasp(ms, n) for n in ("hull-inner", "socp-direct") if n in ms)
+            lines.append(f"  {label} random: check_batch per grasp is " + ", ".join(parts)
+                         + f" ({'meets' if worst >= 1000 else 'misses'} the 1000x target against the hull and "
+                         "SOCP oracles).")
+    soc = {}
+    for ms in (m3, m2):
+        if "socp-direct" in ms and "socp-cvxpy" in ms:
+            soc = ms
+            break
+    txt = f"""# Benchmark: every method on the same workloads, one run
 
 Command (one process, one run; timings vary between runs, verdict counts do not):
 
     closure bench --n 1000000 --sample 200 --json reports/bench.json
     python reports/make_bench_md.py   # this page, from the JSON
 
-Machine: 2-core AMD EPYC virtual machine (x86_64), {res['machine']['platform']}, Python
+Machine: {res['machine']['cpus']}-core x86_64 virtual machine, {res['machine']['platform']}, Python
 {res['machine']['python']}; numba kernel for check_batch. Rates are grasps per second; ratios are
 to check_batch in the same run; the last four columns compare each answer with check_batch's
 certified verdict (for oracles: agree, UNKNOWN inside their band, expected by their declared
-approximation, wrong).
+approximation, wrong). check_batch's rate is the median of three runs where a run is short
+(3-D runs: {runs3}; 2-D runs: {runs2}).
 
 {table(res)}
 
 ## Reading it
 
-* check_batch: {b3:.3g} certified grasps/s on the 3-D random workload in this run, short of the
-  5e6 target (and of the 2e7 goal), and {b2:.3g} on the 2-D one. 2-D is *slower* than 3-D, short of what is
-  asked: every random 2-D grasp with friction needs the full 15-candidate point test, while
-  most random 3-D grasps stop once the contact plane is seen to miss two friction cones.
-* The float filter decides every random row. On the paper's cube it decides 97%: triples with
-  two contacts on one face have signs that are exactly zero, which the kernel's simple bounds
-  cannot certify, so about 3% of the cube goes to the exact path and dominates the cube's time.
-* plain-float, the same algorithm without error bounds, is wrong on {nd} of the 100
-  near-degenerate rows (exactly marginal squeezes moved by a few ulps); check_batch is never
-  wrong and takes the exact path there (about half a second a row).
-* The paper's literal procedure is wrong on some random 3-D and cube grasps: two-finger
-  squeezes next to a contact whose friction cone misses the contact plane, which its points
-  B_jk never produce (see the corpus in reports/cases/).
-* The "x check_batch" column of the slow methods compares a Python loop over a small sample
-  with the compiled batch. Per grasp on the 3-D random workload check_batch is about 10^4
-  times faster than the qhull and SOCP oracles; on the 2-D one about 470 times faster than
-  the hull oracle (whose 2-D hulls are tiny) and 1700 times faster than the SOCP: the 1000x
-  target is missed against the 2-D hull.
+* check_batch: {b3:.3g} certified grasps/s on the 3-D random workload ({'meets' if b3 >= 5e6 else 'misses'}
+  the 5e6 target; the 2e7 goal is {'met' if b3 >= 2e7 else 'not reached'}), {b2:.3g} on the 2-D one:
+  2-D is {'faster' if b2 > b3 else 'slower'} than 3-D{'' if b2 > b3 else ', short of what is asked'}. Most
+  random 3-D grasps stop once the contact plane is seen to miss two friction cones; every random 2-D
+  grasp with friction needs the full 15-candidate point test (vectorised over lanes of grasps).
+* The float filter decides {100 * w['3d-random']['filter_decided']:.2f}% of the random 3-D rows and
+  {100 * w['2d-random']['filter_decided']:.2f}% of the 2-D ones. On the paper's cube it decides
+  {100 * cube['filter_decided']:.2f}%: triples with two contacts on one face and the third on the
+  opposite face have exactly parallel cone boundary lines, so a sign is exactly zero, which floats
+  cannot certify; those rows go to exact arithmetic and dominate the cube's time.
+* plain-float, the same algorithm without error bounds, is wrong on {nd} of the 100 near-degenerate
+  rows (exactly marginal squeezes moved by a few ulps); check_batch is never wrong there and takes
+  the exact path (about half a second a row).
+* The "x check_batch" column of the slow methods compares a Python loop over a small sample with
+  the compiled batch.
+{chr(10).join(lines)}
 """
-open(__import__('pathlib').Path(__file__).resolve().parent / 'bench.md', 'w').write(txt)
-print('wrote reports/bench.md')
+    if soc:
+        txt += (f"* The direct Clarabel SOCP path runs {soc['socp-direct']['grasps_per_second']:.3g} grasps/s, "
+                f"{soc['socp-direct']['grasps_per_second'] / soc['socp-cvxpy']['grasps_per_second']:.2g}x the "
+                "cached cvxpy model (`reports/oracles.md` compares with a fresh cvxpy problem).\n")
+    (HERE / "bench.md").write_text(txt, encoding="utf-8")
+    print("wrote reports/bench.md")
+
+
+if __name__ == "__main__":
+    main()

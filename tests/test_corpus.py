@@ -24,6 +24,23 @@ def test_case_replays(path):
 
 
 def test_replay_detects_a_changed_verdict(tmp_path):
-    case = load_case(CASES[0])
-    case["results"]["exact"]["verdict"] = "NO_EQUILIBRIUM" if case["results"]["exact"]["verdict"] != "NO_EQUILIBRIUM" else "EQUILIBRIUM"
-    assert "exact" in replay(case)
+    for path in (CASES[0], CASES[-1]):  # a campaign case (method "check") and a hand-made one ("exact")
+        case = load_case(path)
+        m = "exact" if "exact" in case["results"] else "check"
+        was = case["results"][m]["verdict"]
+        case["results"][m]["verdict"] = "NO_EQUILIBRIUM" if was != "NO_EQUILIBRIUM" else "EQUILIBRIUM"
+        assert m in replay(case)
+
+
+def test_campaign_cases_replay_their_finding():
+    # each campaign case records the method that disagreed, with its wrong verdict
+    found = 0
+    for path in CASES:
+        case = load_case(path)
+        sig = case.get("signature")
+        if not sig:
+            continue
+        method = sig.split(":")[0]
+        assert case["results"][method]["verdict"] != case["truth"] or method in ("graspit", "dexnet")
+        found += 1
+    assert found >= 10

@@ -37,7 +37,7 @@ KEEP = 3
 #: of those, how many are shrunk into case files (shrinking costs about a second a case)
 SHRINK = 1
 #: about a minute on the 2-core reference machine across all families and methods
-DEFAULT_N = 600
+DEFAULT_N = 900
 #: signed bins of the margin histograms ("near zero" in decades)
 MARGIN_EDGES = [-math.inf, -1e-1, -1e-2, -1e-3, -1e-4, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-4, 1e-3, 1e-2, 1e-1,
                 math.inf]

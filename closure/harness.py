@@ -151,24 +151,24 @@ def truth(P, N, M):
         codes, decided = check_batch(P, N, M, return_filter=True, on_invalid="code")
         names = [Verdict(int(c)).name if c >= -1 else "INVALID" for c in codes]
         return names, int(decided.sum())
-    except ExactnessLimit:
-        from .api import check
-
+    except Exception:  # ExactnessLimit, or anything unforeseen: row by row, so no case is lost
         names, dec = [], 0
         for k in range(len(P)):
             try:
-                c, d = check_batch(P[k:k + 1], N[k:k + 1], M[k:k + 1], return_filter=True)
-                names.append(Verdict(int(c[0])).name)
+                c, d = check_batch(P[k:k + 1], N[k:k + 1], M[k:k + 1], return_filter=True, on_invalid="code")
+                names.append(Verdict(int(c[0])).name if c[0] >= -1 else "INVALID")
                 dec += int(d[0])
             except ExactnessLimit:
                 names.append(LIMIT)
+            except Exception:  # recorded as a case without truth, counted in the summary
+                names.append(ERROR)
         return names, dec
 
 
 def relation(name, verdict, true, dim):
     """How an answer relates to the certified verdict: one of RELATIONS (or None: no truth)."""
-    if true in (LIMIT, "INVALID"):
-        return None
+    if true not in ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM"):
+        return None  # no certified verdict (exactness limit, invalid input, or a failure of the truth)
     if verdict == true:
         return "agree"
     if verdict == "UNKNOWN":

@@ -215,3 +215,23 @@ def test_vector_methods_one_case_at_a_time():
         for m in H.VECTOR:
             v = H.run_method(m, P, N, M)[0]
             assert v in ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "UNKNOWN"), (fam, m, v)
+
+
+def test_truth_failures_are_kept_not_lost(monkeypatch):
+    import closure.batch as B
+
+    real = B.check_batch
+
+    def flaky(P, N, M, **kw):
+        if len(P) > 1:
+            raise RuntimeError("simulated failure of the batch")
+        if P[0, 0, 0] > 0:
+            raise RuntimeError("simulated failure of one row")
+        return real(P, N, M, **kw)
+
+    monkeypatch.setattr(B, "check_batch", flaky)
+    P, N, M = G.cases("random-3d", 0, 0, 12)
+    names, _ = H.truth(P, N, M)
+    assert len(names) == 12 and H.ERROR in names
+    assert all(n == H.ERROR for n, p in zip(names, P) if p[0, 0] > 0)
+    assert H.relation("paper", "EQUILIBRIUM", H.ERROR, 3) is None

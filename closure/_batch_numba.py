@@ -326,36 +326,34 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
 @njit(inline="always", cache=True)
 def _squeeze(c, n, zi, W, We, d, de, nz):
     """Contact zi holds only zero force: the squeeze between the other two."""
-    if True:
-        j = 1 if zi == 0 else 0
-        k = 1 if zi == 2 else 2
-        for t in range(3):
-            d[t], de[t] = _sub(c[k, t], 0.0, c[j, t], 0.0)
-        sa0 = sa1 = sq0 = sq1 = 0
-        for h in range(2):
-            q = j if h == 0 else k
-            nq = n[q]
-            fn, fne = _dot3(d, de, nq, nz)
-            nn, nne = _dot3(nq, nz, nq, nz)
-            ff, ffe = _dot3(d, de, d, de)
-            x, xe = _mul(nn, nne, ff, ffe)
-            y, ye = _mul(fn, fne, fn, fne)
-            y, ye = _mul(W[q], We[q], y, ye)
-            qq, qqe = _sub(x, xe, y, ye)
-            a_, q_ = _sign(fn, fne), _sign(qq, qqe)
-            if q_ == 2:
-                return NO, False
-            if q_ > 0:
-                a_ = 0  # outside the double cone: f.n does not matter (it may be exactly 0)
-            elif a_ == 2:
-                return NO, False
-            if h == 0:
-                sa0, sq0 = a_, q_
-            else:
-                sa1, sq1 = a_, q_
-        if sq0 < 0 and sq1 < 0 and sa0 * sa1 < 0:
-            return EQ, True
-        return NO, True
+    j = 1 if zi == 0 else 0
+    k = 1 if zi == 2 else 2
+    for t in range(3):
+        d[t], de[t] = _sub(c[k, t], 0.0, c[j, t], 0.0)
+    sa0 = sa1 = sq0 = sq1 = 0
+    for h in range(2):
+        q = j if h == 0 else k
+        nq = n[q]
+        fn, fne = _dot3(d, de, nq, nz)
+        nn, nne = _dot3(nq, nz, nq, nz)
+        ff, ffe = _dot3(d, de, d, de)
+        x, xe = _mul(nn, nne, ff, ffe)
+        y, ye = _mul(fn, fne, fn, fne)
+        y, ye = _mul(W[q], We[q], y, ye)
+        qq, qqe = _sub(x, xe, y, ye)
+        a_, q_ = _sign(fn, fne), _sign(qq, qqe)
+        if q_ == 2:
+            return NO, False
+        if q_ > 0:
+            a_ = 0  # outside the double cone: f.n does not matter (it may be exactly 0)
+        elif a_ == 2:
+            return NO, False
+        if h == 0:
+            sa0, sq0 = a_, q_
+        else:
+            sa1, sq1 = a_, q_
+    if sq0 < 0 and sq1 < 0 and sa0 * sa1 < 0:
+        return EQ, True
     return NO, True
 
 

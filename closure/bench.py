@@ -109,7 +109,7 @@ REPEAT_BELOW = 3.0
 
 def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
     import oracles as O
-    from oracles.bench import _relation
+    from .harness import relation
 
     check_batch(*[a[:4] for a in workload("3d-random", 4, 0)])  # compile / load the kernel
     check_batch(*[a[:4] for a in workload("2d-random", 4, 0)])
@@ -147,7 +147,8 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
                 if name == "paper":
                     rel["agree" if v == t else "wrong"] += 1
                 else:
-                    rel[_relation(oname, v, Verdict(int(t)), dim)] += 1
+                    r = relation(oname, v.name, Verdict(int(t)).name, dim)
+                    rel["wrong" if r == "real" else r] += 1
             rows[name] = {"grasps_per_second": k / dts, "ratio": (k / dts) / base, "sample": k, **rel}
         res["workloads"][wl] = {"filter_decided": float(decided.mean()),
                                 "verdicts": {Verdict(v).name: int(c) for v, c in

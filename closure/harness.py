@@ -218,14 +218,7 @@ def run_cases(family, P, N, M, methods, timer=None):
             except ExactnessLimit:
                 answers[name] = [run_method(name, P[k], N[k], M[k])[:2] for k in range(len(P))]
         else:
-            try:
-                fn = resolve(name)
-            except InvalidGrasp as exc:
-                fn = None
-                err = str(exc)
-            answers[name] = [run_method(name, P[k], N[k], M[k], fn)[:2] if fn else (ERROR, None)
-                             for k in range(len(P))]
-            if fn is None:
-                answers[name + "#error"] = err
+            fn = resolve(name)  # campaign() resolved every name before any work: this cannot fail here
+            answers[name] = [run_method(name, P[k], N[k], M[k], fn)[:2] for k in range(len(P))]
         timer.add(name, time.perf_counter() - t)
     return true, decided, answers

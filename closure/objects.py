@@ -47,6 +47,15 @@ def _positive(name, value):
     return float(value)
 
 
+def _weights(areas, surface_weights):
+    """Probability of each surface: by area, or equal."""
+    if surface_weights == "area":
+        return areas / areas.sum()
+    if surface_weights == "equal":
+        return np.full(len(areas), 1.0 / len(areas))
+    raise InvalidGrasp(f"surface_weights is {surface_weights!r}: choose 'area' or 'equal'")
+
+
 def _count(n):
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
         raise InvalidGrasp(f"n is {n!r}: give a non-negative integer")
@@ -85,13 +94,7 @@ class _Object:
     def sample(self, n, rng=None, *, surface_weights="area"):
         n, rng = _count(n), _rng(rng)
         a = self.areas()
-        if surface_weights == "area":
-            p = a / a.sum()
-        elif surface_weights == "equal":
-            p = np.full(len(a), 1.0 / len(a))
-        else:
-            raise InvalidGrasp(f"surface_weights is {surface_weights!r}: choose 'area' or 'equal'")
-        labels = rng.choice(len(a), size=n, p=p)
+        labels = rng.choice(len(a), size=n, p=_weights(a, surface_weights))
         pts = np.empty((n, self.dim))
         nrm = np.empty((n, self.dim))
         for k in range(len(a)):
@@ -325,12 +328,7 @@ class Mesh(_Object):
     def sample(self, n, rng=None, *, surface_weights="area"):
         # one vectorised draw for all faces (a per-face loop would be slow on big meshes)
         n, rng = _count(n), _rng(rng)
-        if surface_weights == "area":
-            p = self._areas / self._areas.sum()
-        elif surface_weights == "equal":
-            p = np.full(len(self._areas), 1.0 / len(self._areas))
-        else:
-            raise InvalidGrasp(f"surface_weights is {surface_weights!r}: choose 'area' or 'equal'")
+        p = _weights(self._areas, surface_weights)
         f = rng.choice(len(p), size=n, p=p)
         tri = self.mesh.triangles[f]
         u, v = rng.uniform(0, 1, (2, n))

@@ -81,7 +81,7 @@ def _interval(k, n):
 
 def _oracle_agreement(P, N, mu, codes, k):
     import oracles
-    from oracles.bench import _relation
+    from .harness import relation
 
     out = {}
     for name in ("socp", "hull-inner"):
@@ -89,7 +89,8 @@ def _oracle_agreement(P, N, mu, codes, k):
         rel = Counter()
         t = time.perf_counter()
         for i in range(k):
-            rel[_relation(name, f(P[i], N[i], mu).verdict, Verdict(int(codes[i])), 3)] += 1
+            r = relation(name, f(P[i], N[i], mu).verdict.name, Verdict(int(codes[i])).name, 3)
+            rel["wrong" if r == "real" else r] += 1
         dt = time.perf_counter() - t
         out[name] = {"rows": k, **{r: rel.get(r, 0) for r in ("agree", "unknown", "expected", "wrong")},
                      "grasps_per_second": k / dt if dt > 0 else None}

@@ -6,9 +6,10 @@ absolute error bounds (as in the numpy kernel); the point test itself works
 in relative error: its rows have two structural zeros each, so every value
 it needs is a single product, a 2x2 minor or a sum of two triple products,
 bounded by one constant per grasp (`_relative_bounds`). 3-D grasps run one
-per loop iteration; planar grasps run their point test LANES grasps at a time
-in branch-free loops that the compiler vectorises. Rows are spread over the
-cores with ``prange``.
+per loop iteration; planar grasps run LANES at a time, rows and point test
+alike, in branch-free loops that the compiler vectorises, where two identities
+of planar rows leave only 24 of the point test's 60 signs to a bound
+(`_lane_point_test`). Rows are spread over the cores with ``prange``.
 """
 
 from __future__ import annotations
@@ -492,114 +493,191 @@ def kernel_3d(P, N, M, codes, ok, bad):
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
 LANES = 128
+PAIRS = [(a, b) for a in range(6) for b in range(a + 1, 6)]  # the 15 candidates, as PA, PB
 
 
-@njit(cache=True)
-def _block_point_test(S, C3, C2, m, codes, oks, W):
-    """The point test of `_point_test` for m grasps at once, lane g = grasp g.
+def _cross_table():
+    """One row per candidate of two rows a < b of different contacts i < j (k the third):
+    (a, b, k, zi, zj, sxi, axi, bxi, sxj, axj, bxj, sa, sb, index in PAIRS).
 
-    S: (6, 3, LANES) rows (structural zeros included), C3, C2: each lane's
-    error constants. Same signs, same bounds, same decisions as
-    `_point_test`, but every candidate is evaluated for all lanes in
-    branch-free loops the compiler vectorises. A lane's verdict is certain
-    when no candidate it needed was unsure, or when force closure was
-    established by certain candidates alone (more candidates cannot undo it).
+    With X = H[a] x H[b]: X[zi] = sxi H[a, axi] H[b, bxi] and X[zj] = sxj H[a, axj] H[b, bxj]
+    (each minor has one exactly zero term, as H[a, zi] = H[b, zj] = 0); the sibling rows'
+    values are H[a ^ 1] . X = sa H[b, zi] m_i and H[b ^ 1] . X = sb H[a, zj] m_j, where m_i
+    is the minor (H[2i] x H[2i+1])[zi] (expand the 3x3 determinant along column zi)."""
+    out = []
+    for a, b in PAIRS:
+        i, j = a // 2, b // 2
+        if i == j:
+            continue
+        zi, zj = 2 - i, 2 - j
+
+        def component(t):  # X[t] = H[a, t+1] H[b, t+2] - H[a, t+2] H[b, t+1], the non-zero term
+            t1, t2 = (t + 1) % 3, (t + 2) % 3
+            return (1, t1, t2) if not (t1 == zi or t2 == zj) else (-1, t2, t1)
+
+        out.append((a, b, 3 - i - j, zi, zj, *component(zi), *component(zj),
+                    -1 if a % 2 == 0 else 1, 1 if b % 2 == 0 else -1, PAIRS.index((a, b))))
+    return np.array(out, dtype=np.int64)
+
+
+CROSS = _cross_table()
+#: the candidates (indices into PAIRS) that row r generates: r is zero there
+INVOLVES = np.array([[p for p, ab in enumerate(PAIRS) if r in ab] for r in range(6)], dtype=np.int64)
+#: the candidate of contact i's own two rows
+OWN = np.array([PAIRS.index((2 * i, 2 * i + 1)) for i in range(3)], dtype=np.int64)
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_rows(IN, S, C3, SO, good, RHO, m):
+    """The six point-test rows of m planar grasps, lane g = grasp g.
+
+    IN[5 i + t, g], t = 0..4: x, y, n_x, n_y, mu of contact i. Fills S (6, 3,
+    LANES) as `_rows_2d` fills H (structural zeros stay zero), C3 the lane's
+    error constant of `_relative_bounds` (SAFETY folded in), SO the sign of
+    the orientation o = (c1 - c0) x (c2 - c0), and good (1.0 or 0.0): 0 where
+    the lane needs the scalar path (collinear or uncertain o, mu not in
+    (0, inf), an entry out of range or too inexact, NaN anywhere).
     """
-    passing, uns, npos, nneg, cu, X0, X1, X2 = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7]
-    sgp, sgn, strict, plus, minus = W[8:14], W[14:20], W[20:26], W[26], W[27]
+    cx0, cy0, cx1, cy1, cx2, cy2 = IN[0], IN[1], IN[5], IN[6], IN[10], IN[11]
     for g in range(m):
-        passing[g] = 0.0
+        ux, uxe = _sub(cx1[g], 0.0, cx0[g], 0.0)
+        uy, uye = _sub(cy1[g], 0.0, cy0[g], 0.0)
+        vx, vxe = _sub(cx2[g], 0.0, cx0[g], 0.0)
+        vy, vye = _sub(cy2[g], 0.0, cy0[g], 0.0)
+        a, ae = _mul(ux, uxe, vy, vye)
+        b, be = _mul(uy, uye, vx, vxe)
+        o, oe = _sub(a, ae, b, be)
+        fine = abs(o) > oe * SAFETY  # certainly not collinear (False for NaN)
+        for i in range(3):
+            mu = IN[5 * i + 4, g]
+            fine = fine and mu > 0.0 and mu < math.inf
+        good[g] = 1.0 if fine else 0.0
+        SO[g] = 1.0 if o > 0 else -1.0
+        RHO[g] = 0.0
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        px, py, nx, ny, mu = IN[5 * i], IN[5 * i + 1], IN[5 * i + 2], IN[5 * i + 3], IN[5 * i + 4]
+        for h in range(2):
+            sg = 1.0 if h == 0 else -1.0  # edge normal mu n - sg perp(n), perp(x, y) = (-y, x)
+            for q in range(2):
+                other = j if q == 0 else k
+                ox, oy = IN[5 * other], IN[5 * other + 1]
+                out = S[2 * i + h, COORD[i, q]]
+                for g in range(m):
+                    mx, mxe = _mul(mu[g], 0.0, nx[g], 0.0)
+                    my, mye = _mul(mu[g], 0.0, ny[g], 0.0)
+                    ax, axe = _add(mx, mxe, sg * ny[g], 0.0)
+                    ay, aye = _sub(my, mye, sg * nx[g], 0.0)
+                    dx, dxe = _sub(ox[g], 0.0, px[g], 0.0)
+                    dy, dye = _sub(oy[g], 0.0, py[g], 0.0)
+                    s1, s1e = _mul(ax, axe, dx, dxe)
+                    s2, s2e = _mul(ay, aye, dy, dye)
+                    val, vale = _add(s1, s1e, s2, s2e)
+                    out[g] = val
+                    av = abs(val)
+                    fine = av >= RANGE_LO and av <= RANGE_HI and vale <= RHO_MAX * av
+                    good[g] = min(good[g], 1.0 if fine else 0.0)
+                    RHO[g] = max(RHO[g], vale / av)
+    for g in range(m):
+        C3[g] = (3.02 * RHO[g] + 4.0 * U2) * SAFETY
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_point_test(S, C3, SO, m, codes, oks, W):
+    """The point test for m planar grasps at once, lane g = grasp g: codes, oks.
+
+    The same candidates and rule as `_point_test`, with two facts of planar
+    rows that leave most signs without a bound:
+
+    * the minor of contact i's own rows is m_i = 2 mu_i |n_i|^2 o exactly
+      (its edge normals mu n -+ perp(n) have determinant 2 mu |n|^2 > 0, and
+      the triangle's orientation is the same from every vertex), so
+      sign(m_i) = sign(o), already certain;
+    * on the candidate of rows a, b of contacts i, j, the siblings' values are
+      the single products sa H[b, zi] m_i and sb H[a, zj] m_j (`_cross_table`),
+      exactly signed; only contact k's two rows are sums of two triple
+      products T1 + T2, certain where |T1 + T2| > C3 (|T1| + |T2|).
+
+    A certain passing candidate has every row but its own two strictly
+    non-zero, so row r is strict iff some passing candidate is not one of
+    the five r generates; force closure iff that holds for every row.
+    Branch-free loops over the lanes, which the compiler vectorises.
+    """
+    PASS, uns, total, st = W[0:15], W[15], W[16], W[17]
+    for g in range(m):
         uns[g] = 0.0
-    for r in range(6):
+    for i in range(3):  # X = m_i e_zi: every other row's value is H[r, zi] m_i
+        z = 2 - i
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        r0, r1, r2, r3 = S[2 * j, z], S[2 * j + 1, z], S[2 * k, z], S[2 * k + 1, z]
+        pi = PASS[OWN[i]]
         for g in range(m):
-            strict[r, g] = 0.0
-    for p in range(15):
-        a, b = PA[p], PB[p]
+            s = SO[g]
+            v0, v1, v2, v3 = r0[g] * s, r1[g] * s, r2[g] * s, r3[g] * s
+            pos = v0 > 0 and v1 > 0 and v2 > 0 and v3 > 0
+            neg = v0 < 0 and v1 < 0 and v2 < 0 and v3 < 0
+            pi[g] = 1.0 if (pos or neg) else 0.0
+    for p in range(CROSS.shape[0]):
+        a, b, k, zi, zj = CROSS[p, 0], CROSS[p, 1], CROSS[p, 2], CROSS[p, 3], CROSS[p, 4]
+        fxi, fxj, fsa, fsb = float(CROSS[p, 5]), float(CROSS[p, 8]), float(CROSS[p, 11]), float(CROSS[p, 12])
+        a_xi, b_xi, a_xj, b_xj = S[a, CROSS[p, 6]], S[b, CROSS[p, 7]], S[a, CROSS[p, 9]], S[b, CROSS[p, 10]]
+        bzi, azj = S[b, zi], S[a, zj]
+        c0i, c0j, c1i, c1j = S[2 * k, zi], S[2 * k, zj], S[2 * k + 1, zi], S[2 * k + 1, zj]
+        pp = PASS[CROSS[p, 13]]
         for g in range(m):
-            npos[g] = 0.0
-            nneg[g] = 0.0
-            cu[g] = 0.0
-            sgp[a, g] = sgn[a, g] = sgp[b, g] = sgn[b, g] = 0.0
-        if a // 2 == b // 2:  # rows 2i, 2i+1: the candidate is X_z e_z, z = 2 - i
-            z = 2 - a // 2
-            t1, t2 = (z + 1) % 3, (z + 2) % 3
-            a1, a2, b1, b2 = S[a, t1], S[a, t2], S[b, t1], S[b, t2]
-            for g in range(m):
-                p1 = a1[g] * b2[g]
-                p2 = a2[g] * b1[g]
-                x = p1 - p2
-                X0[g] = x
-                cu[g] = 0.0 if abs(x) > C2[g] * (abs(p1) + abs(p2)) * SAFETY else 1.0
-            for r in range(6):
-                if r == a or r == b:
-                    continue
-                hz, sp, sn = S[r, z], sgp[r], sgn[r]
-                for g in range(m):
-                    v = hz[g] * X0[g]  # a single product of exactly signed factors
-                    pos = 1.0 if v > 0 else 0.0
-                    neg = 1.0 if v < 0 else 0.0
-                    npos[g] += pos
-                    nneg[g] += neg
-                    sp[g] = pos
-                    sn[g] = neg
-        else:
-            a0, a1, a2, b0, b1, b2 = S[a, 0], S[a, 1], S[a, 2], S[b, 0], S[b, 1], S[b, 2]
-            for g in range(m):  # one term of each 2x2 minor is an exact zero
-                X0[g] = a1[g] * b2[g] - a2[g] * b1[g]
-                X1[g] = a2[g] * b0[g] - a0[g] * b2[g]
-                X2[g] = a0[g] * b1[g] - a1[g] * b0[g]
-            for r in range(6):
-                if r == a or r == b:
-                    continue
-                z = 2 - r // 2
-                if z == 0:
-                    h1, x1, h2, x2 = S[r, 1], X1, S[r, 2], X2
-                elif z == 1:
-                    h1, x1, h2, x2 = S[r, 0], X0, S[r, 2], X2
-                else:
-                    h1, x1, h2, x2 = S[r, 0], X0, S[r, 1], X1
-                sp, sn = sgp[r], sgn[r]
-                for g in range(m):
-                    T1, T2 = h1[g] * x1[g], h2[g] * x2[g]
-                    v = T1 + T2
-                    sure = abs(v) > C3[g] * (abs(T1) + abs(T2)) * SAFETY
-                    pos = 1.0 if (sure and v > 0) else 0.0
-                    neg = 1.0 if (sure and v < 0) else 0.0
-                    npos[g] += pos
-                    nneg[g] += neg
-                    cu[g] += 0.0 if sure else 1.0
-                    sp[g] = pos
-                    sn[g] = neg
-        for g in range(m):
-            fails = npos[g] > 0 and nneg[g] > 0  # a certain row on each side: out, whatever is unsure
-            uns[g] = max(uns[g], 0.0 if fails else min(cu[g], 1.0))
-            good = cu[g] == 0 and not fails
-            plus[g] = 1.0 if (good and nneg[g] == 0) else 0.0
-            minus[g] = 1.0 if (good and npos[g] == 0) else 0.0
-            passing[g] = max(passing[g], max(plus[g], minus[g]))
-        for r in range(6):
-            st, sp, sn = strict[r], sgp[r], sgn[r]
-            for g in range(m):
-                st[g] = max(st[g], max(plus[g] * sp[g], minus[g] * sn[g]))
+            xi = fxi * a_xi[g] * b_xi[g]
+            xj = fxj * a_xj[g] * b_xj[g]
+            va = fsa * bzi[g] * SO[g]
+            vb = fsb * azj[g] * SO[g]
+            T1, T2 = c0i[g] * xi, c0j[g] * xj
+            v0 = T1 + T2
+            s0 = abs(v0) > C3[g] * (abs(T1) + abs(T2))
+            T1, T2 = c1i[g] * xi, c1j[g] * xj
+            v1 = T1 + T2
+            s1 = abs(v1) > C3[g] * (abs(T1) + abs(T2))
+            pos = va > 0 and vb > 0 and s0 and v0 > 0 and s1 and v1 > 0
+            neg = va < 0 and vb < 0 and s0 and v0 < 0 and s1 and v1 < 0
+            # a certain value on each side fails the candidate whatever the unsure ones are
+            anypos = va > 0 or vb > 0 or (s0 and v0 > 0) or (s1 and v1 > 0)
+            anyneg = va < 0 or vb < 0 or (s0 and v0 < 0) or (s1 and v1 < 0)
+            unsure = not (s0 and s1) and not (anypos and anyneg)
+            uns[g] = max(uns[g], 1.0 if unsure else 0.0)
+            pp[g] = 1.0 if (pos or neg) else 0.0
     for g in range(m):
-        every = strict[0, g] * strict[1, g] * strict[2, g] * strict[3, g] * strict[4, g] * strict[5, g]
-        if passing[g] > 0 and every > 0:
+        t = 0.0
+        for p in range(15):
+            t += PASS[p, g]
+        total[g] = t
+        st[g] = t
+    for r in range(6):
+        q0, q1, q2, q3, q4 = (PASS[INVOLVES[r, 0]], PASS[INVOLVES[r, 1]], PASS[INVOLVES[r, 2]],
+                              PASS[INVOLVES[r, 3]], PASS[INVOLVES[r, 4]])
+        for g in range(m):
+            st[g] = min(st[g], total[g] - (q0[g] + q1[g] + q2[g] + q3[g] + q4[g]))
+    for g in range(m):
+        if st[g] > 0:  # certain candidates alone make every row strict: unsure ones cannot undo it
             codes[g], oks[g] = FC, True
         else:
-            codes[g], oks[g] = (EQ if passing[g] > 0 else NO), uns[g] == 0
+            codes[g], oks[g] = (EQ if total[g] > 0 else NO), uns[g] == 0
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def kernel_2d(P, N, M, codes, ok, bad):
-    """Decide 2-D rows in place, as kernel_3d; the point test runs LANES grasps at a time."""
+    """Decide 2-D rows in place, as kernel_3d; LANES grasps at a time through `_lane_rows` and
+    `_lane_point_test`, and the lanes they cannot take (bad, collinear, frictionless, huge or
+    tiny) one at a time: huge or tiny rows exactly rescaled through `_point_test`."""
     n = P.shape[0]
     nblocks = (n + BLOCK - 1) // BLOCK
     for blk in prange(nblocks):
         H, He = np.zeros((6, 3)), np.zeros((6, 3))
-        S = np.ones((6, 3, LANES))
-        C3, C2 = np.zeros(LANES), np.zeros(LANES)
-        live = np.zeros(LANES, dtype=np.int64)
-        W = np.zeros((28, LANES))
+        sg, strict = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_)
+        IN = np.ones((15, LANES))
+        S = np.zeros((6, 3, LANES))
+        C3, SO = np.zeros(LANES), np.zeros(LANES)
+        good, RHO = np.zeros(LANES), np.zeros(LANES)
+        W = np.zeros((18, LANES))
         lc = np.zeros(LANES, dtype=np.int8)
         lok = np.zeros(LANES, dtype=np.bool_)
         cs, ns = np.empty((3, 2)), np.empty((3, 2))
@@ -608,26 +686,22 @@ def kernel_2d(P, N, M, codes, ok, bad):
             m = min(LANES, end - start)
             for g in range(m):
                 k = start + g
+                for i in range(3):
+                    IN[5 * i, g] = P[k, i, 0]
+                    IN[5 * i + 1, g] = P[k, i, 1]
+                    IN[5 * i + 2, g] = N[k, i, 0]
+                    IN[5 * i + 3, g] = N[k, i, 1]
+                    IN[5 * i + 4, g] = M[k, i]
+            _lane_rows(IN, S, C3, SO, good, RHO, m)
+            _lane_point_test(S, C3, SO, m, lc, lok, W)
+            for g in range(m):
+                k = start + g
+                if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
+                    bad[k] = False
+                    codes[k], ok[k] = lc[g], lok[g]
+                    continue
                 bad[k] = _invalid(P[k], N[k], M[k])
                 codes[k], ok[k] = (-2 if bad[k] else NO), False
-                live[g] = 0
-                C3[g] = C2[g] = 0.0
-                if bad[k]:
-                    continue
-                good = _rows_2d(P[k], N[k], M[k], H, He)
-                if good:
-                    good, c3, c2 = _relative_bounds(H, He)
-                if not good and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
-                    good = _rows_2d(cs, ns, M[k], H, He)  # huge or tiny: again, exactly rescaled
-                    if good:
-                        good, c3, c2 = _relative_bounds(H, He)
-                if not good:
-                    continue
-                live[g], C3[g], C2[g] = 1, c3, c2
-                for r in range(6):
-                    for t in range(3):
-                        S[r, t, g] = H[r, t]
-            _block_point_test(S, C3, C2, m, lc, lok, W)
-            for g in range(m):
-                if live[g]:
-                    codes[start + g], ok[start + g] = lc[g], lok[g]
+                if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+                    if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
+                        codes[k], ok[k] = _point_test(H, He, sg, strict)

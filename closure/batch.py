@@ -269,14 +269,15 @@ def _as_batch(points, normals, mu):
     if M.dtype.kind not in "fiu":
         raise InvalidGrasp(f"mu has dtype {M.dtype}: give real numbers")
     N = P.shape[0]
+    M = M.astype(np.float64, copy=False)
     if M.ndim == 0:
-        M = np.full((N, 3), float(M))
+        M = np.broadcast_to(M, (N, 3))
     elif M.shape == (N,):
-        M = np.repeat(M.astype(np.float64)[:, None], 3, axis=1)
+        M = np.broadcast_to(M[:, None], (N, 3))
     elif M.shape != (N, 3):
         raise InvalidGrasp(f"mu has shape {M.shape}: give a scalar, (N,) or (N, 3) for N = {N}")
-    return (np.asarray(P, dtype=np.float64), np.asarray(Nn, dtype=np.float64),
-            np.ascontiguousarray(M, dtype=np.float64))
+    # mu stays a broadcast view (no (N, 3) copy of a scalar): check_batch copies it chunk by chunk
+    return np.asarray(P, dtype=np.float64), np.asarray(Nn, dtype=np.float64), M
 
 
 def _rescale(P, Nn):
@@ -367,9 +368,12 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
             return kc, ok & ~bad, bad
 
     chunks = []
+    mbuf = np.empty((min(N, chunk), 3))  # one buffer for mu: fresh memory per chunk costs page faults
     for s in range(0, N, chunk):
         sl = slice(s, min(N, s + chunk))
-        kc, ok, bad = run(P[sl], Nn[sl], M[sl])
+        Mc = mbuf[: sl.stop - s]
+        np.copyto(Mc, M[sl])
+        kc, ok, bad = run(P[sl], Nn[sl], Mc)
         if bad.any():
             k = int(np.flatnonzero(bad)[0]) + s
             if on_invalid == "raise":

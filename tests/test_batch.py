@@ -169,3 +169,86 @@ def test_huge_and_tiny_rows_decided_by_the_filter():
                     assert codes[k] == closure.check(P[k] * s, N[k] / s, 0.5).verdict
         codes = closure.check_batch(P * 2.0 ** 600, N * 2.0 ** -600, 0.5)
         assert np.array_equal(codes, base)  # exact scaling: the same verdicts
+
+
+def _exact_planar_rows(c, n, mu):
+    """The planar point-test rows of `_rows_2d`, in Fractions: row 2i + h of contact i is the
+    edge normal mu n - (+-1) perp(n), perp(x, y) = (-y, x), dotted with the other contacts'
+    offsets, at the columns COORD[i] (column 2 - i stays zero)."""
+    from fractions import Fraction as Fr
+
+    from closure._batch_numba import COORD
+
+    c = [[Fr(x) for x in r] for r in c]
+    n = [[Fr(x) for x in r] for r in n]
+    H = [[Fr(0)] * 3 for _ in range(6)]
+    for i in range(3):
+        others = [t for t in range(3) if t != i]
+        for h, sg in enumerate((1, -1)):
+            ex, ey = Fr(mu[i]) * n[i][0] + sg * n[i][1], Fr(mu[i]) * n[i][1] - sg * n[i][0]
+            for q, other in enumerate(others):
+                H[2 * i + h][COORD[i, q]] = ex * (c[other][0] - c[i][0]) + ey * (c[other][1] - c[i][1])
+    return H
+
+
+def test_planar_rows_own_minor_has_the_orientation_sign():
+    # the lane point test takes sign(m_i) from the orientation o: m_i = 2 mu_i |n_i|^2 o exactly
+    from fractions import Fraction as Fr
+
+    from closure._batch_numba import _rows_2d
+
+    rng = np.random.default_rng(12)
+    H, He = np.zeros((6, 3)), np.zeros((6, 3))
+    for _ in range(50):
+        c, n, mu = rng.standard_normal((3, 2)), rng.standard_normal((3, 2)), rng.uniform(0.1, 2, 3)
+        X = _exact_planar_rows(c, n, mu)
+        assert _rows_2d(c, n, mu, H, He)
+        assert np.allclose(H, np.array(X, dtype=float), rtol=1e-12, atol=0)  # the kernel's rows are these
+        e = [[Fr(x) for x in r] for r in c]
+        o = (e[1][0] - e[0][0]) * (e[2][1] - e[0][1]) - (e[1][1] - e[0][1]) * (e[2][0] - e[0][0])
+        for i in range(3):
+            z = 2 - i
+            t1, t2 = (z + 1) % 3, (z + 2) % 3
+            m = X[2 * i][t1] * X[2 * i + 1][t2] - X[2 * i][t2] * X[2 * i + 1][t1]
+            assert m == 2 * Fr(mu[i]) * (Fr(n[i, 0]) ** 2 + Fr(n[i, 1]) ** 2) * o
+
+
+def test_cross_candidate_table_is_exact():
+    # X = H[a] x H[b] and the siblings' values, as the table writes them, on integer rows
+    # with the structural zeros (row r is zero at column 2 - r // 2)
+    from closure._batch_numba import CROSS
+
+    rng = np.random.default_rng(13)
+    for _ in range(20):
+        H = rng.integers(-9, 10, size=(6, 3)).astype(object)
+        for r in range(6):
+            H[r, 2 - r // 2] = 0
+        for a, b, k, zi, zj, sxi, axi, bxi, sxj, axj, bxj, sa, sb, _ in CROSS:
+            X = np.cross(H[a], H[b])
+            assert X[zi] == sxi * H[a, axi] * H[b, bxi] and X[zj] == sxj * H[a, axj] * H[b, bxj]
+            own_i, own_j = a // 2, b // 2
+            m_i = np.cross(H[2 * own_i], H[2 * own_i + 1])[zi]
+            m_j = np.cross(H[2 * own_j], H[2 * own_j + 1])[zj]
+            assert np.dot(H[a ^ 1], X) == sa * H[b, zi] * m_i
+            assert np.dot(H[b ^ 1], X) == sb * H[a, zj] * m_j
+            assert k not in (own_i, own_j) and X[2 - k] == np.cross(H[a], H[b])[2 - k]
+
+
+def test_mixed_rows_across_lanes_and_blocks():
+    # every kind of row the lane path hands to the scalar path, scattered over lane and block
+    # boundaries (LANES 128, BLOCK 2048), with on_invalid="code"
+    rng = np.random.default_rng(14)
+    n = 2 * 2048 + 77
+    P, N = rng.standard_normal((n, 3, 2)), rng.standard_normal((n, 3, 2))
+    M = rng.uniform(0.2, 1.0, (n, 3))
+    kinds = rng.integers(0, 6, n)
+    P[kinds == 1, 2] = (P[kinds == 1, 0] + P[kinds == 1, 1]) / 2  # collinear (often exactly)
+    M[kinds == 2, 1] = 0.0  # frictionless contact
+    P[kinds == 3] *= 1e200  # huge: rescaled
+    N[kinds == 4, 0] = 0.0  # zero normal: invalid
+    M[kinds == 5, 2] = np.nan  # invalid
+    codes, decided = closure.check_batch(P, N, M, on_invalid="code", return_filter=True)
+    assert (codes[kinds >= 4] == INVALID).all() and (codes[kinds < 4] != INVALID).all()
+    assert decided[kinds == 0].all() and decided[kinds == 3].mean() > 0.9
+    for k in np.flatnonzero(kinds < 4)[::7]:
+        assert codes[k] == closure.check(P[k], N[k], M[k]).verdict, k

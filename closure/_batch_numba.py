@@ -77,9 +77,9 @@ RHO_MAX = 2.0 ** -20
 
 @njit(inline="always", cache=True)
 def _relative_bounds(H, He):
-    """(good, C3, C2): the point test's error constants from the largest relative
-    error rho of the structural non-zero H entries; good is False when an entry
-    is out of range or rho > RHO_MAX (then the row goes to the exact path)."""
+    """(good, rho): the largest relative error rho of the structural non-zero H
+    entries; good is False when an entry is out of range or rho > RHO_MAX (then
+    the row goes to the exact path)."""
     rho = 0.0
     for r in range(6):
         z = 2 - r // 2
@@ -88,17 +88,46 @@ def _relative_bounds(H, He):
                 continue
             h = abs(H[r, t])
             if not (h >= RANGE_LO and h <= RANGE_HI):
-                return False, 0.0, 0.0
+                return False, 0.0
             q = He[r, t] / h
             if not q <= RHO_MAX:
-                return False, 0.0, 0.0
+                return False, 0.0
             if q > rho:
                 rho = q
-    return True, 3.02 * rho + 4.0 * U2, 2.02 * rho + 3.0 * U2
+    return True, rho
+
+
+@njit(inline="always", cache=True)
+def _add_probe(probe, x0, x1, x2, s):
+    """probe += s X / max|X_t| (any vector will do: the probe is checked on its own)."""
+    m = max(abs(x0), max(abs(x1), abs(x2)))
+    if m > 0.0 and m < math.inf:
+        probe[0] += s * (x0 / m)
+        probe[1] += s * (x1 / m)
+        probe[2] += s * (x2 / m)
+
+
+@njit(inline="always", cache=True)
+def _probe_is_interior(H, rho, probe):
+    """Is every row certainly of one strict sign at the probe X? Then X, or -X, is a point
+    where every row is > 0: the cone has an interior, force closure. With |H - H*| <= rho |H|
+    entrywise and two roundings in each row's value, |H* X - fl(H X)| <= (rho + 3u) sum |H X|
+    to first order (rho <= 2^-20), bounded by C below."""
+    c = (1.01 * rho + 4.0 * U2) * SAFETY
+    npos = nneg = 0
+    for r in range(6):
+        t1, t2 = (3 - r // 2) % 3, (4 - r // 2) % 3  # the two columns other than 2 - r // 2
+        T1, T2 = H[r, t1] * probe[t1], H[r, t2] * probe[t2]
+        v = T1 + T2
+        if not abs(v) > c * (abs(T1) + abs(T2)):
+            return False
+        npos += v > 0
+        nneg += v < 0
+    return npos == 6 or nneg == 6
 
 
 @njit(cache=True)
-def _point_test(H, He, sg, strict):
+def _point_test(H, He, sg, strict, probe):
     """The 6-row point test on H (6, 3) with absolute error bounds He. (code, ok).
 
     Row r belongs to contact r // 2 and is exactly zero at coordinate
@@ -110,13 +139,22 @@ def _point_test(H, He, sg, strict):
     a candidate with one coordinate, a 2x2 determinant, bounded by C2, and
     every other row's value on it is a single product whose sign is exact.
     Same-sign terms need no bound at all.
+
+    Where a candidate stays unsure (an exactly zero value, as on a box whose
+    fingers have parallel normals), the candidates that may pass are summed
+    into a probe point: if every row is certainly strict there, force closure
+    is certain whatever the unsure candidates are.
     """
-    good, c3, c2 = _relative_bounds(H, He)
+    good, rho = _relative_bounds(H, He)
     if not good:
         return NO, False
+    c3, c2 = 3.02 * rho + 4.0 * U2, 2.02 * rho + 3.0 * U2
     passing = False
+    unsure_seen = False
     for r in range(6):
         strict[r] = False
+    for t in range(3):
+        probe[t] = 0.0
     for p in range(15):
         a, b = PA[p], PB[p]
         allpos = True
@@ -129,8 +167,6 @@ def _point_test(H, He, sg, strict):
             p1 = H[a, t1] * H[b, t2]
             p2 = H[a, t2] * H[b, t1]
             x = p1 - p2
-            if not abs(x) > c2 * (abs(p1) + abs(p2)) * SAFETY:
-                return NO, False
             sx = 1 if x > 0 else -1
             for r in range(6):
                 if r == a or r == b:
@@ -141,8 +177,16 @@ def _point_test(H, He, sg, strict):
                     allpos = False
                 else:
                     allneg = False
-                if not allpos and not allneg:
-                    break
+            if not abs(x) > c2 * (abs(p1) + abs(p2)) * SAFETY:
+                # sign of x unsure: the values flip together, so mixed signs fail either way
+                if allpos or allneg:
+                    unsure_seen = True
+                    _add_probe(probe, 1.0 if z == 0 else 0.0, 1.0 if z == 1 else 0.0, 1.0 if z == 2 else 0.0,
+                               float(sx if allpos else -sx))
+                continue
+            if allpos or allneg:
+                _add_probe(probe, x if z == 0 else 0.0, x if z == 1 else 0.0, x if z == 2 else 0.0,
+                           1.0 if allpos else -1.0)
         else:
             X0 = H[a, 1] * H[b, 2] - H[a, 2] * H[b, 1]  # one term is an exact zero
             X1 = H[a, 2] * H[b, 0] - H[a, 0] * H[b, 2]
@@ -169,8 +213,10 @@ def _point_test(H, He, sg, strict):
                 nneg += sure and v < 0
             if npos and nneg:
                 continue  # fails a row on each side, whatever the unsure rows are
+            _add_probe(probe, X0, X1, X2, -1.0 if nneg else 1.0)
             if unsure:
-                return NO, False
+                unsure_seen = True
+                continue
             allpos, allneg = nneg == 0, npos == 0
         if allpos:
             passing = True
@@ -184,6 +230,8 @@ def _point_test(H, He, sg, strict):
                     strict[r] = True
         if passing and strict[0] and strict[1] and strict[2] and strict[3] and strict[4] and strict[5]:
             return FC, True  # every row is strict somewhere: the remaining candidates cannot change that
+    if unsure_seen:
+        return (FC, True) if _probe_is_interior(H, rho, probe) else (NO, False)
     if passing:
         for r in range(6):
             if not strict[r]:
@@ -321,7 +369,7 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
             He[row, COORD[i, 0]] = Ae
             H[row, COORD[i, 1]] = L1 * orient
             He[row, COORD[i, 1]] = L1e
-    return _point_test(H, He, sg, strict)
+    return _point_test(H, He, sg, strict, u)  # u is free once the rows are built: the probe
 
 
 @njit(inline="always", cache=True)
@@ -672,7 +720,7 @@ def kernel_2d(P, N, M, codes, ok, bad):
     nblocks = (n + BLOCK - 1) // BLOCK
     for blk in prange(nblocks):
         H, He = np.zeros((6, 3)), np.zeros((6, 3))
-        sg, strict = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_)
+        sg, strict, probe = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
         IN = np.ones((15, LANES))
         S = np.zeros((6, 3, LANES))
         C3, SO = np.zeros(LANES), np.zeros(LANES)
@@ -699,9 +747,11 @@ def kernel_2d(P, N, M, codes, ok, bad):
                 if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
                     bad[k] = False
                     codes[k], ok[k] = lc[g], lok[g]
+                    if not lok[g] and _rows_2d(P[k], N[k], M[k], H, He):
+                        codes[k], ok[k] = _point_test(H, He, sg, strict, probe)  # unsure: try the probe
                     continue
                 bad[k] = _invalid(P[k], N[k], M[k])
                 codes[k], ok[k] = (-2 if bad[k] else NO), False
                 if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
                     if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
-                        codes[k], ok[k] = _point_test(H, He, sg, strict)
+                        codes[k], ok[k] = _point_test(H, He, sg, strict, probe)

@@ -5,8 +5,8 @@ Workloads (seeded):
 * ``3d-random``: points and normals standard normal, mu = 0.5;
 * ``2d-random``: the same in the plane;
 * ``cube``: the paper's cube (side 3, friction half-angle 10 degrees,
-  mu = tan(radians(10))), contacts uniform on its surface, inward normals,
-  10,000 triples as in the paper;
+  mu = tan(radians(10))), contacts uniform on its surface, inward normals
+  (the paper timed 10,000 triples; `closure paper` reproduces that);
 * ``near-degenerate``: exactly marginal 3-D squeezes (planar cone edges
   exactly along the segment between two contacts) with every coordinate
   moved by 0 to 3 ulps, so the float filter is unsure and the exact path runs
@@ -99,10 +99,8 @@ def _timed(fn):
     return out, time.perf_counter() - t
 
 
-#: rows of the workloads that the exact path dominates (milliseconds a row there):
-#: the paper's 10,000 cube grasps (3% have an exactly zero sign, from two contacts
-#: on one face), and the near-degenerate family (most rows)
-FIXED_ROWS = {"cube": 10_000, "near-degenerate": 100}
+#: rows of the workloads that the exact path dominates (about half a second a row there)
+FIXED_ROWS = {"near-degenerate": 100}
 #: check_batch is timed again (median of up to three runs) while its runs took less than this (s)
 REPEAT_BELOW = 3.0
 

@@ -41,10 +41,20 @@ class Field:
         self.radicands: list[Fraction] = []
 
     def root(self, d: Fraction):
-        """sqrt(d) as a Fraction if rational, else a new generator."""
+        """sqrt(d) as a Fraction if rational, q sqrt(D_j) if d = q^2 D_j for a radicand
+        already here, else a new generator.
+
+        Reusing a generator keeps equal cones cheap: contacts with parallel
+        normals and one mu (two fingers on one face of a box, a third on the
+        opposite face) have equal radicands, and with one generator per contact
+        their exact zeros took products over three independent roots."""
         r = rational_sqrt(d)
         if r is not None:
             return r
+        for j, e in enumerate(self.radicands):
+            q = rational_sqrt(d / e)
+            if q is not None:
+                return Surd(self, {1 << j: q})
         self.radicands.append(d)
         return Surd(self, {1 << (len(self.radicands) - 1): Fraction(1)})
 

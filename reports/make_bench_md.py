@@ -24,6 +24,11 @@ def main():
     nd = w["near-degenerate"]["methods"]["plain-float"]["wrong"]
     cube = w["cube"]
 
+    cube_rest = ("the kernel certifies force closure there from a probe point (the sum of the candidates "
+                 "that may pass) where every row is certainly strict." if cube["filter_decided"] == 1 else
+                 "the kernel's probe point (the sum of the candidates that may pass) does not settle every such "
+                 "row; the rest go to exact arithmetic and dominate the cube's time.")
+
     def per_grasp(ms, name):
         return ms["check_batch"]["grasps_per_second"] / ms[name]["grasps_per_second"] if name in ms else None
 
@@ -66,12 +71,13 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
   the 5e6 target; the 2e7 goal is {'met' if b3 >= 2e7 else 'not reached'}), {b2:.3g} on the 2-D one:
   2-D is {'faster' if b2 > b3 else 'slower'} than 3-D{'' if b2 > b3 else ', short of what is asked'}. Most
   random 3-D grasps stop once the contact plane is seen to miss two friction cones; every random 2-D
-  grasp with friction needs the full 15-candidate point test (vectorised over lanes of grasps).
+  grasp with friction needs the full 15-candidate point test, run over lanes of 128 grasps, where
+  only 24 of its 60 signs need an error bound (the others are exact products of certain signs).
 * The float filter decides {100 * w['3d-random']['filter_decided']:.2f}% of the random 3-D rows and
   {100 * w['2d-random']['filter_decided']:.2f}% of the 2-D ones. On the paper's cube it decides
   {100 * cube['filter_decided']:.2f}%: triples with two contacts on one face and the third on the
   opposite face have exactly parallel cone boundary lines, so a sign is exactly zero, which floats
-  cannot certify; those rows go to exact arithmetic and dominate the cube's time.
+  cannot certify; {cube_rest}
 * plain-float, the same algorithm without error bounds, is wrong on {nd} of the 100 near-degenerate
   rows (exactly marginal squeezes moved by a few ulps); check_batch is never wrong there and takes
   the exact path (about half a second a row).

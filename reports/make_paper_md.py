@@ -94,11 +94,15 @@ def main():
                    f"{100 * e['filter_decided']:.2f}% | {e['cpu_us_per_grasp_batch']:.3g} | "
                    f"{e['wall_us_per_grasp_batch']:.3g} | {e['cpu_us_per_grasp_scalar_check']:.3g} | "
                    f"{ms * 1000 / 10000 if ms else '-'} |")
+    cube = next(e for e in res["experiments"] if e["experiment"] == "cube")
+    rest = (f"the filter still leaves {100 - 100 * cube['filter_decided']:.2f}% of the cube's rows to exact "
+            "arithmetic, and they dominate its time per grasp." if cube["filter_decided"] < 1 else
+            "the kernel certifies them anyway: the candidates that may pass are summed into a probe point, and "
+            "where every row is certainly strict there, force closure is certain whatever the zero is, so no "
+            "cube row needs exact arithmetic.")
     out += ["", "On the cube, about 2% of the triples (two contacts on one face and the third on the opposite "
             "face, all normals parallel) have cone boundary lines that are exactly parallel, so some sign the "
-            "point test needs is exactly zero; floats cannot certify a zero, and those rows go to exact "
-            "arithmetic (about 30 ms each here). They dominate the cube's time per grasp; the cone has no such "
-            "coincidences and runs at the kernel's speed.", "",
+            "point test needs is exactly zero, which floats cannot certify; " + rest, "",
             "## Figures", "",
             "Force-closure grasps by configuration class (up to four examples each; red: contacts, blue: inward "
             "normals and friction-cone generators, orange: the contact triangle):", ""]

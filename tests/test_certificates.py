@@ -103,3 +103,35 @@ def test_algebraic_numbers_are_checked_exactly():
     assert closure.verify(p, n, 1.0, forged)
     forged["internal_force"][0][1] = ["1", "-1"]  # 1 - sqrt(3) != -sqrt(3): leaves the cone boundary
     assert not closure.verify(p, n, 1.0, forged)
+
+
+def test_equal_radicands_share_one_root():
+    # sqrt(q^2 D) is q sqrt(D) on the generator already there, so the signs of sums over
+    # equal cones need no products of independent roots
+    from closure.surd import Field, exact_sign
+
+    f = Field()
+    r2 = f.root(Fraction(2))
+    r8 = f.root(Fraction(8))
+    r18 = f.root(Fraction(9, 2))  # 3 / sqrt(2) = (3/2) sqrt(2)
+    assert len(f.radicands) == 1 and exact_sign(r8 - 2 * r2) == 0 and exact_sign(r18 * 2 - 3 * r2) == 0
+    assert exact_sign(r8 - r2 * Fraction(2) - Fraction(1, 10**30)) == -1
+    f.root(Fraction(3))
+    assert len(f.radicands) == 2
+
+
+def test_parallel_normals_on_a_box():
+    # a grasp of the paper's cube (side 3, 10 degrees) with an exactly zero sign: two fingers on
+    # the face x = 1.5, the third on x = -1.5 where its cone reaches between them (the class
+    # "2 + 1 on opposite faces", force closure). The three planar cones are equal (parallel
+    # normals, one mu), so their radicands are equal and share one root
+    mu = math.tan(math.radians(10))
+    p = [[1.5, 0.8495389274249003, 0.1594724265288141], [1.5, 1.2996639563256687, 1.3302599420476136],
+         [-1.5, 1.4646812372564275, 0.6573506746785922]]
+    n = [[-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    r = closure.check(p, n, mu)
+    assert r.verdict == closure.Verdict.FORCE_CLOSURE and closure.verify(p, n, mu, r.certificate)
+    codes, decided = closure.check_batch([p], [n], mu, return_filter=True)
+    # a sign is exactly zero, which floats cannot certify; the kernel's probe point (the sum of
+    # the candidates that may pass) is strictly inside every row, which certifies force closure
+    assert codes[0] == r.verdict and decided[0]

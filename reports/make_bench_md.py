@@ -41,7 +41,7 @@ def main():
                 parts.append(f"{r:.3g}x {name}")
         if parts:
             worst = min(per_grasp(ms, n) for n in ("hull-inner", "socp-direct") if n in ms)
-            lines.append(f"  {label} random: check_batch per grasp is " + ", ".join(parts)
+            lines.append(f"* {label} random: check_batch per grasp is " + ", ".join(parts)
                          + f" ({'meets' if worst >= 1000 else 'misses'} the 1000x target against the hull and "
                          "SOCP oracles).")
     soc = {}

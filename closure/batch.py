@@ -13,7 +13,10 @@ row for row, exactly. The kernel covers what random workloads are made of:
 * 2-D, non-collinear contacts with friction: the same point test.
 
 Everything else (collinear or coincident contacts, frictionless contacts, a
-cone the plane only touches, any sign the bound cannot fix) is uncertain.
+cone the plane only touches, any sign the bound cannot fix) is uncertain. The
+compiled kernel also settles some rows with an exactly zero sign: where every
+row is certainly strict at a probe point (the sum of the candidates that may
+pass), the grasp is in force closure whatever the zero is.
 
 Each value carries an absolute error bound (``e += 2^-52 |v|`` per
 operation, products add ``|a| e_b + |b| e_a + e_a e_b``; square roots as in
@@ -337,7 +340,8 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     points, normals: (N, 3, d), d = 2 or 3; mu: scalar, (N,) or (N, 3).
     kernel: "numba" (compiled, parallel; the first call compiles it, then it
     is cached on disk), "numpy" (vectorised), or "auto" (numba if
-    installed). Both decide the same rows the same way, exactly.
+    installed). Both give the same codes, exactly; the compiled kernel leaves
+    fewer rows to the exact path (see `_batch_numba`).
     on_invalid="raise" raises InvalidGrasp naming the first bad row;
     "code" returns INVALID (-2) for bad rows and decides the rest.
     return_filter=True also returns a bool array: True where the float

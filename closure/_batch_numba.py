@@ -110,7 +110,10 @@ def _add_probe(probe, x0, x1, x2, s):
 @njit(inline="always", cache=True)
 def _probe_is_interior(H, rho, probe):
     """Is every row certainly of one strict sign at the probe X? Then X, or -X, is a point
-    where every row is > 0: the cone has an interior, force closure. With |H - H*| <= rho |H|
+    where every row is > 0: the cone has an interior, which is force closure by the point
+    test's rule, since the rows have rank 3 (each contact's two rows span its coordinate
+    plane: their minor is non-zero for wedges), so the cone is pointed and its extreme rays,
+    the passing candidates, make every row strict somewhere. With |H - H*| <= rho |H|
     entrywise and two roundings in each row's value, |H* X - fl(H X)| <= (rho + 3u) sum |H X|
     to first order (rho <= 2^-20), bounded by C below."""
     c = (1.01 * rho + 4.0 * U2) * SAFETY

@@ -10,7 +10,7 @@ Workloads (seeded):
 * ``near-degenerate``: exactly marginal 3-D squeezes (planar cone edges
   exactly along the segment between two contacts) with every coordinate
   moved by 0 to 3 ulps, so the float filter is unsure and the exact path runs
-  (100 rows: an exact row costs about half a second here; see `FIXED_ROWS`).
+  (100 rows: an exact row costs tens of milliseconds here; see `FIXED_ROWS`).
 
 Methods: ``check_batch`` (the certified batch kernel), ``plain-float`` (the
 same algorithm in floats with no error bounds: fast, and sometimes wrong),
@@ -99,7 +99,7 @@ def _timed(fn):
     return out, time.perf_counter() - t
 
 
-#: rows of the workloads that the exact path dominates (about half a second a row there)
+#: rows of the workloads that the exact path dominates (tens of milliseconds a row there)
 FIXED_ROWS = {"near-degenerate": 100}
 #: check_batch is timed again (median of up to three runs) while its runs took less than this (s)
 REPEAT_BELOW = 3.0

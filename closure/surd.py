@@ -10,13 +10,20 @@ the nonnegative ones.
 Signs are exact and need no independence of the radicands: write
 ``x = A + B s`` with s the highest root present; if A and B agree in sign
 (or one is zero) that is the sign, otherwise it is
-``sign(A) * sign(A^2 - B^2 D)`` (recursively, in the smaller field).
+``sign(A) * sign(A^2 - B^2 D)`` (recursively, in the smaller field). The
+squarings double the size of the numbers at each level, so an evaluation in
+BITS-bit binary arithmetic with a derived error bound goes first
+(`_float_sign`); only a value it cannot separate from zero (an exact zero, or
+one closer to zero than BITS bits resolve) takes the recursion.
 """
 
 from __future__ import annotations
 
 from fractions import Fraction
 from math import isqrt
+
+#: bits of the binary filter in front of the exact sign
+BITS = 200
 
 __all__ = ["Field", "Surd", "exact_sign", "rational_sqrt"]
 
@@ -139,10 +146,66 @@ class Surd:
         return total
 
     def sign(self) -> int:
+        if len(self.c) > 1:
+            s = _float_sign(self.c, self.f.radicands)
+            if s is not None:
+                return s
         return _sign(self.c, self.f.radicands)
 
     def __repr__(self):
         return f"Surd({self.c}, radicands={self.f.radicands})"
+
+
+def _approx(p: int, q: int, bits: int) -> tuple[int, int]:
+    """(m, e) with m 2^e = p / q (q > 0) rounded toward zero to `bits` bits: relative error < 2^-bits."""
+    if p == 0:
+        return 0, 0
+    s = bits + q.bit_length() - abs(p).bit_length() + 1  # |p| 2^s / q >= 2^bits
+    m = (abs(p) << s) // q if s >= 0 else abs(p) // (q << -s)
+    return (m if p > 0 else -m), -s
+
+
+def _float_sign(c: dict, rad: list) -> int | None:
+    """The sign of sum_m c_m prod_{j in m} sqrt(D_j) in BITS-bit binary arithmetic, or None.
+
+    Integers m 2^e throughout: a coefficient, a square root (isqrt of a
+    2 BITS-bit approximation) and each product truncated to BITS bits are
+    each within 2^-BITS of their value, relatively, so a term of k roots is
+    within (1 + 2k) 2^-BITS after its k products; the terms are then summed
+    exactly. The sign is taken only where the sum exceeds twice that bound.
+    """
+    B = BITS
+    roots: dict = {}
+    terms = []
+    kmax = 0
+    for mask, v in c.items():
+        m, e = _approx(v.numerator, v.denominator, B)
+        j = k = 0
+        while mask:
+            if mask & 1:
+                if j not in roots:
+                    d = rad[j]
+                    dm, de = _approx(d.numerator, d.denominator, 2 * B + 2)
+                    if de % 2:
+                        dm, de = dm << 1, de - 1
+                    roots[j] = (isqrt(dm), de // 2)
+                rm, re = roots[j]
+                m, e = m * rm, e + re
+                extra = abs(m).bit_length() - (B + 1)
+                if extra > 0:  # truncate the magnitude back to B + 1 bits
+                    m = (abs(m) >> extra) * (1 if m > 0 else -1)
+                    e += extra
+                k += 1
+            mask >>= 1
+            j += 1
+        kmax = max(kmax, k)
+        terms.append((m, e))
+    e0 = min(e for _, e in terms)
+    total = sum(m << (e - e0) for m, e in terms)
+    mag = sum(abs(m) << (e - e0) for m, e in terms)
+    if abs(total) << B > (2 + 4 * kmax) * mag:
+        return 1 if total > 0 else -1
+    return None
 
 
 def _sign(c: dict, rad: list) -> int:

@@ -80,7 +80,7 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
   cannot certify; {cube_rest}
 * plain-float, the same algorithm without error bounds, is wrong on {nd} of the 100 near-degenerate
   rows (exactly marginal squeezes moved by a few ulps); check_batch is never wrong there and takes
-  the exact path (about half a second a row).
+  the exact path ({1000 / w['near-degenerate']['methods']['check_batch']['grasps_per_second']:.0f} ms a row).
 * The "x check_batch" column of the slow methods compares a Python loop over a small sample with
   the compiled batch.
 {chr(10).join(lines)}

@@ -135,3 +135,33 @@ def test_parallel_normals_on_a_box():
     # a sign is exactly zero, which floats cannot certify; the kernel's probe point (the sum of
     # the candidates that may pass) is strictly inside every row, which certifies force closure
     assert codes[0] == r.verdict and decided[0]
+
+
+def test_binary_filter_of_surd_signs_never_contradicts_the_exact_sign():
+    # the filter in front of the exact recursion: a sign where it is sure, None where not
+    # (exact zeros, and values closer to zero than its 200 bits resolve)
+    import random
+
+    from closure.surd import Field, Surd, _float_sign, _sign
+
+    f = Field()
+    f.radicands = [Fraction(2), Fraction(3), Fraction(8)]  # sqrt(8) = 2 sqrt(2): independent generators
+    assert _float_sign({4: Fraction(1), 1: Fraction(-2)}, f.radicands) is None  # sqrt(8) - 2 sqrt(2) = 0
+    assert Surd(f, {4: Fraction(1), 1: Fraction(-2)}).sign() == 0
+    # continued-fraction convergents of sqrt(2): p/q - sqrt(2) is about 1/q^2, of alternating sign
+    p, q = 1, 1
+    decided = 0
+    for _ in range(120):
+        p, q = p + 2 * q, p + q
+        c = {0: Fraction(p, q), 1: Fraction(-1)}
+        s = _float_sign(c, f.radicands)
+        assert s in (None, _sign(c, f.radicands))
+        decided += s is not None
+    assert 0 < decided < 120  # the filter settles the coarse ones and hands the fine ones on
+    rng = random.Random(3)
+    for _ in range(300):
+        c = {m: Fraction(rng.randint(-50, 50), rng.randint(1, 9)) for m in range(8) if rng.random() < 0.6}
+        c = {m: v for m, v in c.items() if v}
+        if len(c) > 1:
+            s = _float_sign(c, f.radicands)
+            assert s in (None, _sign(c, f.radicands))

@@ -23,8 +23,9 @@ U2 = 2.0 ** -52
 ETA = 2.0 ** -1074
 SAFETY = 1.0 + 2.0 ** -40
 FC, EQ, NO = 2, 1, 0
-PA = np.array([a for a in range(6) for b in range(a + 1, 6)], dtype=np.int64)
-PB = np.array([b for a in range(6) for b in range(a + 1, 6)], dtype=np.int64)
+PAIRS = [(a, b) for a in range(6) for b in range(a + 1, 6)]  # the point test's 15 candidates
+PA = np.array([a for a, _ in PAIRS], dtype=np.int64)
+PB = np.array([b for _, b in PAIRS], dtype=np.int64)
 # squeeze coordinates of contact i's two coordinates (pair with j, pair with k), j < k the others
 COORD = np.array([[0, 1], [0, 2], [1, 2]], dtype=np.int64)
 
@@ -130,8 +131,9 @@ def _probe_is_interior(H, rho, probe):
 
 
 @njit(cache=True)
-def _point_test(H, He, sg, strict, probe):
-    """The 6-row point test on H (6, 3) with absolute error bounds He. (code, ok).
+def _point_test(H, rho, sg, strict, probe):
+    """The 6-row point test on H (6, 3), its entries within rho of their values
+    relatively (`_relative_bounds`). (code, ok).
 
     Row r belongs to contact r // 2 and is exactly zero at coordinate
     2 - r // 2, so the candidate of two rows of different contacts has single
@@ -148,9 +150,6 @@ def _point_test(H, He, sg, strict, probe):
     into a probe point: if every row is certainly strict there, force closure
     is certain whatever the unsure candidates are.
     """
-    good, rho = _relative_bounds(H, He)
-    if not good:
-        return NO, False
     c3, c2 = 3.02 * rho + 4.0 * U2, 2.02 * rho + 3.0 * U2
     passing = False
     unsure_seen = False
@@ -309,6 +308,16 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     return _squeeze(c, n, zi, W, We, d, de, nz)
 
 
+@njit(inline="always", cache=True)
+def _cone_form(nn, nne, ab, abe, an, ane, bn, bne, w, we):
+    """|n|^2 (a . b) - w (a . n)(b . n), w = 1 + mu^2: the double friction cone's quadratic form
+    (negative inside), from the dot products and their bounds."""
+    x, xe = _mul(nn, nne, ab, abe)
+    y, ye = _mul(an, ane, bn, bne)
+    y, ye = _mul(w, we, y, ye)
+    return _sub(x, xe, y, ye)
+
+
 @njit(cache=True)
 def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     """Three wedges (D > 0 for all, known): the 6-row point test."""
@@ -327,18 +336,9 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
         uu, uue = _dot3(u, ue, u, ue)
         vv, vve = _dot3(v, ve, v, ve)
         uv, uve = _dot3(u, ue, v, ve)
-        x, xe = _mul(nn, nne, uu, uue)
-        y, ye = _mul(un, une, un, une)
-        y, ye = _mul(W[i], We[i], y, ye)
-        A, Ae = _sub(x, xe, y, ye)
-        x, xe = _mul(nn, nne, uv, uve)
-        y, ye = _mul(un, une, vn, vne)
-        y, ye = _mul(W[i], We[i], y, ye)
-        B, Be = _sub(x, xe, y, ye)
-        x, xe = _mul(nn, nne, vv, vve)
-        y, ye = _mul(vn, vne, vn, vne)
-        y, ye = _mul(W[i], We[i], y, ye)
-        C, Ce = _sub(x, xe, y, ye)
+        A, Ae = _cone_form(nn, nne, uu, uue, un, une, un, une, W[i], We[i])
+        B, Be = _cone_form(nn, nne, uv, uve, un, une, vn, vne, W[i], We[i])
+        C, Ce = _cone_form(nn, nne, vv, vve, vn, vne, vn, vne, W[i], We[i])
         x, xe = _mul(B, Be, B, Be)
         y, ye = _mul(A, Ae, C, Ce)
         D, De = _sub(x, xe, y, ye)
@@ -372,7 +372,10 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
             He[row, COORD[i, 0]] = Ae
             H[row, COORD[i, 1]] = L1 * orient
             He[row, COORD[i, 1]] = L1e
-    return _point_test(H, He, sg, strict, u)  # u is free once the rows are built: the probe
+    good, rho = _relative_bounds(H, He)
+    if not good:
+        return NO, False
+    return _point_test(H, rho, sg, strict, u)  # u is free once the rows are built: the probe
 
 
 @njit(inline="always", cache=True)
@@ -389,10 +392,7 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
         fn, fne = _dot3(d, de, nq, nz)
         nn, nne = _dot3(nq, nz, nq, nz)
         ff, ffe = _dot3(d, de, d, de)
-        x, xe = _mul(nn, nne, ff, ffe)
-        y, ye = _mul(fn, fne, fn, fne)
-        y, ye = _mul(W[q], We[q], y, ye)
-        qq, qqe = _sub(x, xe, y, ye)
+        qq, qqe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, W[q], We[q])
         a_, q_ = _sign(fn, fne), _sign(qq, qqe)
         if q_ == 2:
             return NO, False
@@ -544,7 +544,6 @@ def kernel_3d(P, N, M, codes, ok, bad):
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
 LANES = 128
-PAIRS = [(a, b) for a in range(6) for b in range(a + 1, 6)]  # the 15 candidates, as PA, PB
 
 
 def _cross_table():
@@ -750,11 +749,16 @@ def kernel_2d(P, N, M, codes, ok, bad):
                 if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
                     bad[k] = False
                     codes[k], ok[k] = lc[g], lok[g]
-                    if not lok[g] and _rows_2d(P[k], N[k], M[k], H, He):
-                        codes[k], ok[k] = _point_test(H, He, sg, strict, probe)  # unsure: try the probe
+                    if not lok[g]:  # unsure: the scalar test on the same rows, which tries the probe
+                        for r in range(6):
+                            for t in range(3):
+                                H[r, t] = S[r, t, g]
+                        codes[k], ok[k] = _point_test(H, RHO[g], sg, strict, probe)
                     continue
                 bad[k] = _invalid(P[k], N[k], M[k])
                 codes[k], ok[k] = (-2 if bad[k] else NO), False
                 if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
                     if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
-                        codes[k], ok[k] = _point_test(H, He, sg, strict, probe)
+                        fine, rho = _relative_bounds(H, He)
+                        if fine:
+                            codes[k], ok[k] = _point_test(H, rho, sg, strict, probe)

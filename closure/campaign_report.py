@@ -83,6 +83,41 @@ def plots(summary, out):
     return {k: os.path.basename(v) for k, v in paths.items()}
 
 
+CLASS_NOTES = {
+    "certified": "check, batch-numpy: claim exact, certified verdicts; any real disagreement is a bug",
+    "oracle": "optimisation and hull oracles: claim the verdict outside their tolerance band",
+    "plugin": "your own checkers (module:function)",
+    "baseline": "the paper's literal procedure and floats without error bounds: documented to fail on "
+                "degenerate grasps, shown for comparison",
+    "peer": "the GraspIt! and Dex-Net conventions: documented to differ (binary, inscribed pyramids)",
+}
+
+
+def findings_lines(summary):
+    """Real disagreements per class of method: what is a bug apart from documented behaviour."""
+    from .harness import CLASSES, method_class
+
+    f = summary.get("findings")
+    if f is None:  # a summary written before classes: derive them from the relations
+        from .fuzz import findings
+
+        f = findings(summary["params"]["methods"], summary["relations"], summary["verdicts"])
+    present = {method_class(m) for m in summary["params"]["methods"]}
+    out = ["| class | real disagreements | methods | meaning |", "|---|---:|---|---|"]
+    for c in CLASSES:
+        if c in present:
+            ms = ", ".join(m for m in summary["params"]["methods"] if method_class(m) == c)
+            out.append(f"| {c} | {f.get(c, 0)} | {ms} | {CLASS_NOTES[c]} |")
+    if f.get("no_truth"):
+        out += ["", f"{f['no_truth']} cases got no certified verdict from the certified check (counted against "
+                "the certified methods by --fail-on)."]
+    rej = summary.get("rejected_lines") or {}
+    if rej:
+        out += ["", "Log lines not counted (incomplete, of the wrong shape or of another campaign): "
+                + ", ".join(f"{v} {k}" for k, v in rej.items()) + "."]
+    return out
+
+
 def markdown(summary) -> str:
     p = summary["params"]
     methods = list(p["methods"])
@@ -93,6 +128,7 @@ def markdown(summary) -> str:
            + ("" if summary["complete"] else " (INCOMPLETE: resume it with --resume)")
            + f"; the float filter of the certified check fell back to exact arithmetic on "
            f"{100 * summary['filter_fallback_rate']:.2f}% of cases.", ""]
+    out += ["## Findings", ""] + findings_lines(summary) + [""]
     out += ["## Answers against the certified verdict", "",
             "| method | agree | unknown | expected | real | no truth |", "|---|---:|---:|---:|---:|---:|"]
     for m in methods:

@@ -3,13 +3,21 @@
 JSON with ``"format": "closure-case/1"``. Inputs are written as float.hex
 strings so they round-trip bit for bit; the id is a hash of the inputs.
 `replay` re-runs the recorded methods and reports any verdict that changed.
+
+A case file is data: `load_case` reads at most MAX_CASE_BYTES, bounds the
+JSON nesting, checks the type of every field it uses and that the id is
+the hash of the inputs; method names in it are never imported (a plug-in
+runs only when the caller passes it).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import platform
+import re
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +26,7 @@ from .api import check
 from .contact import as_grasp
 from .verdict import InvalidGrasp
 
-__all__ = ["make_case", "load_case", "replay", "FORMAT"]
+__all__ = ["make_case", "load_case", "replay", "replay_report", "hexfloat", "FORMAT"]
 
 FORMAT = "closure-case/1"
 METHODS = ("exact", "paper")
@@ -61,45 +69,222 @@ def make_case(points, normals, mu, *, methods=METHODS, generator=None, note=None
     }
 
 
-def load_case(path) -> dict:
+# ---- reading files that are data: bounded, typed, never executed -------------------------
+
+#: a case file of a three-contact grasp is a few kilobytes (the largest committed one: 40 KB)
+MAX_CASE_BYTES = 1 << 20
+#: deepest JSON nesting any file of closure has (a case's oracle details: about 6)
+MAX_DEPTH = 32
+#: digits of a JSON integer literal: above 2^53 an int is not exactly a float anyway
+MAX_INT_DIGITS = 20
+
+_STRINGS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.S)
+_HEX = re.compile(r"([+-]?)0[xX]([0-9a-fA-F]*)(?:\.([0-9a-fA-F]*))?(?:[pP]([+-]?[0-9]{1,6}))?")
+VERDICTS = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "UNKNOWN", "ERROR", "UNVERIFIED",
+            "EXACTNESS_LIMIT", "INVALID")
+
+
+class FileError(InvalidGrasp):
+    """A file that is not what it claims to be (one-line message naming the file and the field)."""
+
+
+def read_bytes(path, *, what, max_bytes):
+    """At most `max_bytes` of a file (``-``: standard input); longer is an error, read no further."""
+    import sys
+
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidGrasp(f"case file {path}: cannot read it ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidGrasp(f"case file {path}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise InvalidGrasp(f"case file {path}: format is not {FORMAT!r}")
+        if path == "-":
+            data = sys.stdin.buffer.read(max_bytes + 1)
+        else:
+            with open(path, "rb") as fh:
+                data = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise FileError(f"{what} {path}: cannot read it ({exc.strerror or exc})") from None
+    if len(data) > max_bytes:
+        raise FileError(f"{what} {path} is larger than {max_bytes} bytes: not a file closure wrote")
     return data
+
+
+def _depth(text):
+    """Deepest nesting of [ and { outside strings (no recursion: any depth is measured safely)."""
+    b = np.frombuffer(_STRINGS.sub("", text).encode("utf-8"), dtype=np.uint8)
+    step = np.isin(b, (0x5B, 0x7B)).astype(np.int64) - np.isin(b, (0x5D, 0x7D))
+    return int(np.cumsum(step).max()) if step.size else 0
+
+
+def _no_constant(name):
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _int(text):
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise ValueError(f"an integer literal of {len(text.lstrip('-'))} digits (at most {MAX_INT_DIGITS}; "
+                         "write large numbers as floats)")
+    return int(text)
+
+
+def parse_json(data, *, what, name, max_depth=MAX_DEPTH, constants=False):
+    """JSON from bytes, bounded: UTF-8, nesting at most `max_depth`, integer literals of at most
+    MAX_INT_DIGITS digits, NaN/Infinity only if `constants`. Any failure is a one-line FileError."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise FileError(f"{what} {name} is not UTF-8 text") from None
+    if not text.strip():
+        raise FileError(f"{what} {name} is empty: expected a JSON object")
+    if _depth(text) > max_depth:
+        raise FileError(f"{what} {name} nests JSON deeper than {max_depth} levels: not a file closure wrote")
+    try:
+        return json.loads(text, parse_constant=None if constants else _no_constant, parse_int=_int)
+    except json.JSONDecodeError as exc:
+        raise FileError(f"{what} {name} is not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno}); "
+                        "a truncated file?") from None
+    except (ValueError, RecursionError) as exc:
+        raise FileError(f"{what} {name}: {exc}") from None
+
+
+def hexfloat(s, where):
+    """The float that the float.hex string `s` denotes, exactly.
+
+    Only that form is accepted (sign, ``0x``, hex digits, optional binary
+    exponent: ``"0x1.8p+1"``), and only when it denotes a finite float
+    exactly; anything else (a decimal string such as ``"0.5"``, which
+    float.fromhex would read as hex 0.3125; too many digits; beyond the
+    float range) raises InvalidGrasp naming `where`.
+    """
+    m = _HEX.fullmatch(s) if isinstance(s, str) and len(s) <= 64 else None
+    if m is None or not (m.group(2) or m.group(3)):
+        raise InvalidGrasp(f"{where} is {s!r:.70}: a string must be a float.hex number such as '0x1.8p+1' "
+                           "(write decimal numbers as JSON numbers, not strings)")
+    try:
+        x = float.fromhex(s)
+    except OverflowError:
+        raise InvalidGrasp(f"{where} is {s!r}: beyond the float range (largest 0x1.fffffffffffffp+1023)") from None
+    frac = m.group(3) or ""
+    mant = int((m.group(2) or "0") + frac, 16)
+    exact = x == 0 if mant == 0 else (x != 0 and Fraction(x) == Fraction(-mant if m.group(1) == "-" else mant)
+                                      * Fraction(2) ** (int(m.group(4) or 0) - 4 * len(frac)))
+    if not exact:
+        raise InvalidGrasp(f"{where} is {s!r}: not exactly a float (rounded it is {x.hex()}); write that instead")
+    return x
+
+
+def _fail(path, msg):
+    raise FileError(f"case file {path}: {msg}")
+
+
+def _str(v, limit=1000):
+    return isinstance(v, str) and len(v) <= limit
+
+
+def _rows(v, path, key, dims=(2, 3)):
+    if not (isinstance(v, list) and len(v) == 3 and all(isinstance(r, list) for r in v)
+            and len({len(r) for r in v}) == 1 and len(v[0]) in dims):
+        _fail(path, f"{key} must be three rows of 2 or 3 float.hex strings")
+    return [[hexfloat(x, f"{key}[{i}][{j}]") for j, x in enumerate(r)] for i, r in enumerate(v)]
+
+
+def _check_case(data, path):
+    """Type-check every field replay reads or reports; the id must be the hash of the inputs."""
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        _fail(path, f"format is not {FORMAT!r}")
+    inp = data.get("inputs")
+    if not isinstance(inp, dict):
+        _fail(path, "inputs must be an object with points, normals and mu")
+    try:
+        pts = _rows(inp.get("points"), path, "inputs.points")
+        nrm = _rows(inp.get("normals"), path, "inputs.normals", dims=(len(pts[0]),))
+        mu = inp.get("mu")
+        if not (isinstance(mu, list) and len(mu) == 3):
+            _fail(path, "inputs.mu must be three float.hex strings")
+        mu = [hexfloat(x, f"inputs.mu[{i}]") for i, x in enumerate(mu)]
+        grasp = as_grasp(pts, nrm, mu)
+    except FileError:
+        raise
+    except InvalidGrasp as exc:
+        _fail(path, str(exc))
+    if data.get("id") != case_id(grasp):
+        _fail(path, f"id is {data.get('id')!r:.40} but the inputs hash to {case_id(grasp)}: an edited or forged file")
+    res = data.get("results")
+    if not isinstance(res, dict) or not res or len(res) > 64:
+        _fail(path, "results must be an object of 1 to 64 methods")
+    for m, r in res.items():
+        if not (_str(m, 200) and m.strip()):
+            _fail(path, f"results has the method name {m!r:.40}")
+        if not isinstance(r, dict) or r.get("verdict") not in VERDICTS:
+            _fail(path, f"results[{m!r:.80}].verdict must be one of {', '.join(VERDICTS)}")
+        mg = r.get("margin")
+        if mg is not None and (isinstance(mg, bool) or not isinstance(mg, (int, float)) or not math.isfinite(mg)):
+            _fail(path, f"results[{m!r:.80}].margin must be a finite number or null")
+        if "certified" in r and not isinstance(r["certified"], bool):
+            _fail(path, f"results[{m!r:.80}].certified must be true or false")
+    if data.get("truth") is not None and data["truth"] not in VERDICTS:
+        _fail(path, f"truth must be one of {', '.join(VERDICTS)} or null")
+    for key in ("id", "signature", "note"):
+        if data.get(key) is not None and not _str(data[key], 2000):
+            _fail(path, f"{key} must be a string (or null)")
+    for key in ("generator", "versions", "original_inputs"):
+        if data.get(key) is not None and not isinstance(data[key], dict):
+            _fail(path, f"{key} must be an object (or null)")
+    return data
+
+
+def load_case(path) -> dict:
+    """Read and check a case file: at most MAX_CASE_BYTES, JSON nested at most MAX_DEPTH deep,
+    every field replay uses type-checked, the id equal to the inputs' hash. Never imports or
+    runs anything; any problem is a one-line FileError (an InvalidGrasp)."""
+    data = parse_json(read_bytes(path, what="case file", max_bytes=MAX_CASE_BYTES), what="case file", name=path)
+    return _check_case(data, path)
 
 
 def inputs(case: dict):
     try:
         raw = case["inputs"]
-        pts = [[float.fromhex(x) for x in row] for row in raw["points"]]
-        nrm = [[float.fromhex(x) for x in row] for row in raw["normals"]]
-        mu = [float.fromhex(x) for x in raw["mu"]]
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InvalidGrasp(f"case {case.get('id')}: bad inputs ({exc})") from None
+        pts = [[hexfloat(x, "inputs.points") for x in row] for row in raw["points"]]
+        nrm = [[hexfloat(x, "inputs.normals") for x in row] for row in raw["normals"]]
+        mu = [hexfloat(x, "inputs.mu") for x in raw["mu"]]
+    except (KeyError, TypeError) as exc:
+        raise InvalidGrasp(f"case {case.get('id')!r:.40}: bad inputs ({exc})") from None
     return pts, nrm, mu
 
 
-def replay(case: dict) -> dict:
-    """{method: (recorded, now)} for every recorded method whose verdict changed.
+def replay_report(case: dict, *, plugins=None) -> dict:
+    """Re-run the recorded methods of a case: ``{"changed": {method: (recorded, now)},
+    "same": [methods], "skipped": [plug-in names]}``.
 
     Methods are those of the harness (`closure.harness`: check, paper, the
-    oracles, plug-ins as module:function); "exact" is the older name of check.
+    oracles); "exact" is the older name of check. A plug-in (module:function)
+    is run only if it is in `plugins` ({name: callable}, from
+    `closure.harness.load_plugins` of names the user gave); otherwise it is
+    skipped and listed: a case file never makes closure import anything.
     """
-    from .harness import run_method
+    from .harness import is_plugin, run_method
 
     pts, nrm, mu = inputs(case)
     results = case.get("results")
     if not isinstance(results, dict) or not results:
-        raise InvalidGrasp(f"case {case.get('id')}: no recorded results to replay")
-    changed = {}
+        raise InvalidGrasp(f"case {case.get('id')!r:.40}: no recorded results to replay")
+    out = {"changed": {}, "same": [], "skipped": []}
     for m, rec in results.items():
         name = "check" if m == "exact" else m
-        now = run_method(name, np.array(pts), np.array(nrm), np.array(mu))[0]
+        if is_plugin(name) and not (plugins and name in plugins):
+            out["skipped"].append(m)
+            continue
+        now = run_method(name, np.array(pts), np.array(nrm), np.array(mu), plugins=plugins)[0]
         if now != rec.get("verdict"):
-            changed[m] = (rec.get("verdict"), now)
-    return changed
+            out["changed"][m] = (rec.get("verdict"), now)
+        else:
+            out["same"].append(m)
+    return out
+
+
+def replay(case: dict, *, plugins=None) -> dict:
+    """{method: (recorded, now)} for every recorded method whose verdict changed (see
+    `replay_report`; skipped plug-ins are named in a warning)."""
+    rep = replay_report(case, plugins=plugins)
+    if rep["skipped"]:
+        import warnings
+
+        warnings.warn(f"case {case.get('id')}: plug-in results not replayed: {', '.join(rep['skipped'])} "
+                      "(pass them with plugins=, or --method on the command line)", stacklevel=2)
+    return rep["changed"]

@@ -5,10 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 
 from .api import check
 from .verdict import InvalidGrasp
+
+#: the names of closure.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
+FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
 
 CONVENTION = """\
 Input convention: a JSON object {"points": P, "normals": N, "mu": M} with
@@ -24,40 +28,41 @@ class _Fail(Exception):
     pass
 
 
-def _hexfloats(obj, where):
+#: a grasp file holds nine coordinates and three friction coefficients: a few hundred bytes
+MAX_GRASP_BYTES = 1 << 20
+#: integers above 2^53 are not all floats; closure decides for floats (float.hex strings are exact)
+MAX_EXACT_INT = 2 ** 53
+
+
+def _numbers(obj, where):
+    """Lists of numbers as floats: JSON numbers as they are, float.hex strings exactly; anything
+    else (other strings, booleans, null, objects, integers beyond 2^53) is a one-line error."""
+    from .case import hexfloat
+
     if isinstance(obj, list):
-        return [_hexfloats(x, f"{where}[{i}]") for i, x in enumerate(obj)]
+        return [_numbers(x, f"{where}[{i}]") for i, x in enumerate(obj)]
     if isinstance(obj, str):
-        try:
-            return float.fromhex(obj)
-        except ValueError:
-            raise _Fail(f"{where} is the string {obj!r}: give a number or a float.hex string") from None
-    return obj
+        return hexfloat(obj, where)
+    if isinstance(obj, bool) or obj is None or isinstance(obj, dict):
+        raise _Fail(f"{where} is {json.dumps(obj)[:40]}: give a number or a float.hex string")
+    if isinstance(obj, int) and abs(obj) > MAX_EXACT_INT:
+        raise _Fail(f"{where} is an integer of {len(str(abs(obj)))} digits, beyond 2^53: it is not exactly "
+                    "a float; write the float you mean (repr or float.hex)")
+    return float(obj)
 
 
 def _load(path: str) -> dict:
-    try:
-        if path == "-":
-            text = sys.stdin.read()
-        else:
-            with open(path, encoding="utf-8") as fh:
-                text = fh.read()
-    except OSError as exc:
-        raise _Fail(f"cannot read {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise _Fail(f"{path} is not UTF-8 text") from None
-    if not text.strip():
-        raise _Fail(f"{path} is empty: expected a JSON object with points, normals and mu")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise _Fail(f"{path} is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    from .case import parse_json, read_bytes
+
+    name = "standard input" if path == "-" else path
+    data = parse_json(read_bytes(path, what="grasp file", max_bytes=MAX_GRASP_BYTES), what="grasp file",
+                      name=name, constants=True)  # NaN and Infinity: rejected below, naming the contact
     if not isinstance(data, dict):
-        raise _Fail(f"{path} holds a JSON {type(data).__name__}: expected an object with points, normals and mu")
+        raise _Fail(f"{name} holds a JSON {type(data).__name__}: expected an object with points, normals and mu")
     missing = [k for k in ("points", "normals", "mu") if k not in data]
     if missing:
-        raise _Fail(f"{path} lacks {', '.join(missing)}: expected keys points, normals and mu")
-    return {k: _hexfloats(data[k], k) for k in ("points", "normals", "mu")}
+        raise _Fail(f"{name} lacks {', '.join(missing)}: expected keys points, normals and mu")
+    return {k: _numbers(data[k], k) for k in ("points", "normals", "mu")}
 
 
 def _cmd_check(args) -> int:
@@ -124,6 +129,19 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _paragraphs(text):
+    import textwrap
+
+    return "\n\n".join(textwrap.fill(p, 79) for p in text.split("\n\n"))
+
+
+def _prog():
+    """How this command was started, for messages that give a command to run next."""
+    if os.path.basename(sys.argv[0] or "") == "__main__.py":
+        return f"{shlex.quote(sys.executable)} -m closure"
+    return "closure"
+
+
 def _cmd_fuzz(args) -> int:
     from . import fuzz as F
     from . import harness as H
@@ -133,28 +151,48 @@ def _cmd_fuzz(args) -> int:
     methods = args.methods or list(H.METHODS)
     if args.method:
         methods = methods + [m for m in args.method if m not in methods]
-    s = F.campaign(args.out, n=F.DEFAULT_N if args.n is None else args.n, seed=args.seed, families=families, methods=methods,
-                   shard_size=args.shard_size, jobs=args.jobs, resume=args.resume, scheduler=args.scheduler,
-                   progress=not args.quiet)
-    real = sum(d["count"] for d in s["disagreements"])
-    print(f"closure fuzz: {s['cases']} cases, {real} real disagreements in {len(s['disagreements'])} signatures; "
-          f"report: {args.out}/summary.md")
+    try:
+        s = F.campaign(args.out, n=F.DEFAULT_N if args.n is None else args.n, seed=args.seed, families=families,
+                       methods=methods, shard_size=args.shard_size, jobs=args.jobs, resume=args.resume,
+                       scheduler=args.scheduler, progress=not args.quiet)
+    except F.Interrupted as stop:
+        again = " ".join([_prog(), "fuzz", "--out", shlex.quote(args.out), "--resume"]
+                         + [f"--method {shlex.quote(m)}" for m in stop.plugins])
+        print(f"closure fuzz: interrupted after {stop.done} of {stop.total} cases; every finished shard is in "
+              f"{os.path.join(args.out, F.LOG)}. Resume with: {again}", file=sys.stderr)
+        return 130
+    f = s["findings"]
+    total = sum(d["count"] for d in s["disagreements"])
+    no_truth = f" ({f['no_truth']} cases without a certified verdict)" if f["no_truth"] else ""
+    print(f"closure fuzz: {s['cases']} cases; real disagreements: {f['certified']} certified{no_truth}, "
+          f"{f['oracle']} oracle, {f['plugin']} plug-in; {f['baseline']} baseline and {f['peer']} peer convention "
+          f"(documented behaviour); {total} in {len(s['disagreements'])} signatures; "
+          f"report: {os.path.join(args.out, 'summary.md')}")
+    bad = F.failing(s, args.fail_on)
+    if bad:
+        print("closure fuzz: failing (--fail-on " + " ".join(args.fail_on) + "): "
+              + ", ".join(f"{k} {c}" for c, k in bad.items()) + " real disagreements", file=sys.stderr)
+        return 1
     return 0
 
 
 def _cmd_replay(args) -> int:
-    from .case import load_case, replay
+    from .case import load_case, replay_report
+    from .harness import load_plugins
 
+    plugins = load_plugins(args.method or [])
     changed_any = False
     for path in args.cases:
         case = load_case(path)
-        changed = replay(case)
-        if changed:
+        rep = replay_report(case, plugins=plugins)
+        for m, (was, now) in rep["changed"].items():
             changed_any = True
-            for m, (was, now) in changed.items():
-                print(f"CHANGED {case.get('id')} ({path}): {m}: {was} -> {now}")
-        else:
-            print(f"same    {case.get('id')} ({path}): {len(case.get('results', {}))} methods")
+            print(f"CHANGED {case['id']} ({path}): {m}: {was} -> {now}")
+        if not rep["changed"]:
+            print(f"same    {case['id']} ({path}): {len(rep['same'])} methods")
+        for m in rep["skipped"]:
+            print(f"skipped {case['id']} ({path}): {m} is a plug-in: pass --method {m} to replay it "
+                  "(a case file never makes closure import code)")
     return 1 if changed_any else 0
 
 
@@ -165,6 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=CONVENTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"closure {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser(
         "check",
@@ -228,8 +269,19 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run every method on seeded random and degenerate cases, classify each answer against the "
         "certified verdict (agree, unknown, expected, real), shrink real disagreements into case files, and "
         "write OUT/summary.md, summary.json and plots. The log OUT/log.jsonl is appended per shard: a killed "
-        "campaign continues with --resume and ends with the same summary. Without arguments: about a minute "
+        "campaign continues with --resume and ends with the same summary; Ctrl-C stops it within seconds "
+        "(exit status 130) and prints the command that resumes it. Without arguments: about a minute "
         "across all families and methods.",
+        epilog=_paragraphs("Real disagreements are reported per class of method: certified (check, batch-numpy: any is a bug), "
+        "oracle (socp, socp-cvxpy, hull-inner, hull-outer, lp), plugin (module:function), baseline (paper, "
+        "plain-float: documented to fail on degenerate grasps) and peer (graspit, dexnet: documented "
+        "conventions). --fail-on makes some classes fail the run: 'real' is certified, oracle and plugin; "
+        "cases without a certified verdict count as certified findings.\n\n"
+        "Exit status: 0 done; 1 a class named by --fail-on has real disagreements; 2 bad input or a file "
+        "that cannot be read or written; 130 interrupted.\n\n"
+        "A campaign folder is data: --resume never imports the plug-ins named in it; give them again with "
+        "--method. --out must be a new or empty folder, or a campaign folder."),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     z.add_argument("--n", type=int, default=None, help="cases in all (default: a one-minute campaign)")
     z.add_argument("--seed", type=int, default=0)
@@ -243,32 +295,69 @@ def build_parser() -> argparse.ArgumentParser:
     z.add_argument("--out", default="closure-fuzz", help="campaign directory (default ./closure-fuzz)")
     z.add_argument("--resume", action="store_true", help="continue the campaign in --out")
     z.add_argument("--scheduler", metavar="ADDRESS", help="run the shards on a dask.distributed cluster")
-    z.add_argument("--quiet", action="store_true", help="no progress bar")
+    z.add_argument("--quiet", action="store_true", help="no progress bar (there is none unless standard error "
+                   "is a terminal)")
+    z.add_argument("--fail-on", nargs="+", default=["never"], choices=list(FAIL_ON), metavar="CLASS",
+                   help="exit 1 if a method of these classes has a real disagreement: never (default), certified, "
+                   "oracle, plugin, baseline, peer, real (= certified oracle plugin), any")
     z.set_defaults(func=_cmd_fuzz)
     r = sub.add_parser(
         "replay",
         help="re-run the methods of case files; exit 1 if any verdict changed",
         description="Re-run every method recorded in each case file and print what changed; exit status 1 if "
-        "any verdict changed, 0 if all are the same, 2 on bad input.",
+        "any verdict changed, 0 if all are the same, 2 on bad input. A case file is data: plug-in methods "
+        "recorded in it (module:function) are never imported from it; they are skipped and named unless "
+        "given with --method.",
     )
     r.add_argument("cases", nargs="+", metavar="CASE", help="case files (closure-case/1 JSON)")
+    r.add_argument("--method", action="append", metavar="MODULE:FUNCTION",
+                   help="a plug-in checker recorded in the cases to run again (repeatable)")
     r.set_defaults(func=_cmd_replay)
     return parser
 
 
+def _silence_stdout():
+    # what is still buffered for a closed pipe or a full disk cannot be written: send it nowhere,
+    # so the interpreter does not report the same failure again at exit
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _oserror(exc):
+    where = exc.filename if exc.filename is not None else "standard output"
+    return f"cannot write or read {where}: {exc.strerror or exc}"
+
+
 def main(argv=None) -> int:
+    """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on), 2 bad input or
+    an I/O error (one line on standard error, never a traceback), 130 interrupted."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
     try:
-        return args.func(args)
+        rc = args.func(args)
+        sys.stdout.flush()  # here, not at exit: a full disk or closed pipe is reported like any error
+        return rc
     except (_Fail, InvalidGrasp) as exc:
         print(f"closure: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:
+        _silence_stdout()
         return 0
+    except OSError as exc:
+        if exc.filename is None:
+            _silence_stdout()
+        print(f"closure: error: {_oserror(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("closure: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -18,10 +18,15 @@ id (a hash of the inputs), so repeats of one small case are one file.
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
 import math
 import os
 import platform
+import signal
+import sys
+import threading
 import time
 from collections import Counter
 
@@ -30,7 +35,8 @@ import numpy as np
 from . import harness as H
 from .generators import FAMILIES, cases
 
-__all__ = ["plan", "run_shard", "campaign", "summarize", "shrink", "write_case", "DEFAULT_N"]
+__all__ = ["plan", "run_shard", "campaign", "summarize", "shrink", "write_case", "read_params", "findings",
+           "failing", "Interrupted", "DEFAULT_N", "FAIL_ON"]
 
 #: examples of each disagreement signature kept in a shard line and in the summary
 KEEP = 3
@@ -67,8 +73,11 @@ def _key(spec):
     return f"{spec['family']}/{spec['seed']}/{spec['shard']}"
 
 
-def run_shard(spec, methods, threads=None):
-    """Run one shard; returns its log line (a JSON-ready dict). Deterministic but for 'speed'."""
+def run_shard(spec, methods, threads=None, *, plugins=()):
+    """Run one shard; returns its log line (a JSON-ready dict). Deterministic but for 'speed'.
+
+    `plugins`: the plug-in names among `methods` that the caller allows to be imported (the
+    campaign passes those given on its command line)."""
     if threads:
         try:
             import numba
@@ -87,7 +96,8 @@ def run_shard(spec, methods, threads=None):
     P, N, M = cases(fam, spec["seed"], spec["start"], spec["count"])
     timer = H.Timer()
     timer.add("generate", time.perf_counter() - t0)
-    true, decided, answers = H.run_cases(fam, P, N, M, methods, timer)
+    loaded = H.load_plugins(plugins)
+    true, decided, answers = H.run_cases(fam, P, N, M, methods, timer, plugins=loaded)
     verdicts = {"truth": dict(Counter(true))}
     relations, margins, real_counts, examples = {}, {}, Counter(), {}
     for m in methods:
@@ -128,129 +138,441 @@ def run_shard(spec, methods, threads=None):
 _DECIDED = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM")
 
 
-# ---- the log ----------------------------------------------------------------------
+# ---- the campaign folder: settings, log -------------------------------------------------
+#
+# A campaign folder is data someone may send: reading it never imports anything (plug-in names in
+# campaign.json must be given again with --method), every file is read with a size bound, and every
+# log line is checked against the campaign's settings before it counts. campaign.json carries the
+# campaign id (a hash of the settings) and every log line the same id, so a line of another campaign
+# with the same shard key is recognised by content. Lines that fail (torn by a kill, valid JSON of the
+# wrong shape, another campaign's, longer than MAX_LINE) never count: they are skipped and counted, and
+# when the campaign runs again they are moved to OUT/log.rejected (nothing is deleted).
 
-def _read_log(path):
-    """Good lines of a log, and whether a torn line had to be dropped."""
-    good, torn = [], False
-    if not os.path.exists(path):
-        return good, torn
-    with open(path, "rb") as fh:
-        data = fh.read()
-    for raw in data.split(b"\n"):
-        if not raw.strip():
-            continue
-        try:
-            good.append(json.loads(raw))
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            torn = True  # a line cut by a kill: its shard runs again
-    return good, torn
+FORMAT, LEGACY = "closure-campaign/2", "closure-campaign/1"
+SETTINGS = ("n", "seed", "families", "methods", "shard_size")
+REJECTED = "log.rejected"
+#: campaign.json is a few hundred bytes; a shard line a few kilobytes (examples of at most KEEP cases
+#: per signature)
+MAX_PARAMS_BYTES, MAX_LINE = 1 << 16, 1 << 22
+#: a plan is held in memory: at most this many shards
+MAX_SHARDS = 1_000_000
+REJECT_KINDS = ("torn", "oversized", "wrong-shape", "other-campaign")
 
 
-def _append(fh, line):
-    fh.write(json.dumps(line, sort_keys=True) + "\n")
-    fh.flush()
-    os.fsync(fh.fileno())
+def campaign_id(settings):
+    """16 hex digits: the hash of a campaign's settings (n, seed, families, methods, shard_size)."""
+    canon = json.dumps({k: settings[k] for k in SETTINGS}, sort_keys=True)
+    return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
 
 def _params(n, seed, families, methods, shard_size):
-    return {"format": "closure-campaign/1", "n": n, "seed": seed, "families": list(families),
-            "methods": list(methods), "shard_size": shard_size}
+    s = {"n": n, "seed": seed, "families": list(families), "methods": list(methods), "shard_size": shard_size}
+    return {"format": FORMAT, "id": campaign_id(s), **s}
+
+
+def _is_int(x, lo=None):
+    return isinstance(x, int) and not isinstance(x, bool) and (lo is None or x >= lo)
+
+
+def _check_settings(s, where):
+    """FileError unless `s` holds valid settings (also bounds the plan's size)."""
+    from .case import FileError
+
+    def bad(msg):
+        raise FileError(f"{where}: {msg}")
+
+    if not _is_int(s.get("n"), 1) or s["n"] > 10 ** 12:
+        bad(f"n is {s.get('n')!r:.40}: a positive integer")
+    if not _is_int(s.get("seed")) or abs(s["seed"]) > 2 ** 63:
+        bad(f"seed is {s.get('seed')!r:.40}: an integer")
+    if not _is_int(s.get("shard_size"), 1):
+        bad(f"shard_size is {s.get('shard_size')!r:.40}: a positive integer")
+    fams = s.get("families")
+    if not (isinstance(fams, list) and fams and all(isinstance(f, str) and f in FAMILIES for f in fams)
+            and len(set(fams)) == len(fams)):
+        bad(f"families is {fams!r:.80}: distinct names among {', '.join(FAMILIES)}")
+    ms = s.get("methods")
+    if not (isinstance(ms, list) and ms and len(set(map(str, ms))) == len(ms)
+            and all(isinstance(m, str) and (m in H.METHODS or H._PLUGIN_NAME.fullmatch(m)) for m in ms)):
+        bad(f"methods is {ms!r:.80}: distinct names among {', '.join(H.METHODS)} or module:function")
+    if s["n"] // s["shard_size"] + len(fams) > MAX_SHARDS:
+        bad(f"n={s['n']} in shards of {s['shard_size']} is more than {MAX_SHARDS} shards: use a larger shard_size")
+
+
+def read_params(out):
+    """The checked settings of the campaign in folder `out` (with its id; a campaign.json of
+    format closure-campaign/1, written before ids, gets the id of its settings)."""
+    from .case import FileError, parse_json, read_bytes
+
+    path = os.path.join(out, PARAMS)
+    data = parse_json(read_bytes(path, what="campaign settings", max_bytes=MAX_PARAMS_BYTES),
+                      what="campaign settings", name=path)
+    if not isinstance(data, dict) or data.get("format") not in (FORMAT, LEGACY):
+        raise FileError(f"{path} is not the settings of a closure campaign (format {FORMAT!r})")
+    _check_settings(data, path)
+    cid = campaign_id(data)
+    if data["format"] == FORMAT and data.get("id") != cid:
+        raise FileError(f"{path}: id is {data.get('id')!r:.40} but the settings hash to {cid}: an edited file")
+    return {**{k: data[k] for k in SETTINGS}, "format": data["format"], "id": cid}
+
+
+def _write_atomic(path, text):
+    """Write a whole file or nothing: a temporary file, fsynced, renamed over `path`."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    try:
+        fd = os.open(os.path.dirname(os.path.abspath(path)), os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _raw_lines(path):
+    """(bytes of a line or None if longer than MAX_LINE, whether it ended with a newline)."""
+    with open(path, "rb") as fh:
+        while True:
+            raw = fh.readline(MAX_LINE + 1)
+            if not raw:
+                return
+            if len(raw) > MAX_LINE:
+                while raw and not raw.endswith(b"\n"):
+                    raw = fh.readline(1 << 20)
+                yield None, True
+                continue
+            yield raw, raw.endswith(b"\n")
+
+
+def _counts(d, total, keys=None):
+    """A dict of non-negative int counts summing to `total` (keys within `keys`)."""
+    return (isinstance(d, dict) and all(isinstance(k, str) and _is_int(v, 0) for k, v in d.items())
+            and (keys is None or set(d) <= set(keys)) and (total is None or sum(d.values()) == total))
+
+
+def _hex_rows(x):
+    from .case import hexfloat
+
+    try:
+        a = np.array([[hexfloat(v, "x") for v in r] for r in x] if isinstance(x[0], list)
+                     else [hexfloat(v, "x") for v in x], dtype=float)
+    except Exception:  # any shape or value problem: not a line we wrote
+        return None
+    return a
+
+
+def _shape_ok(line, spec, methods):
+    """Whether a log line has exactly the content run_shard writes for `spec` and `methods`."""
+    n = spec["count"]
+    fam = spec["family"]
+    dim = FAMILIES[fam].dim
+    if line.get("spec") != spec or line.get("dim") != dim or line.get("n") != n:
+        return False
+    if not _is_int(line.get("filter_decided"), 0) or line["filter_decided"] > n:
+        return False
+    v = line.get("verdicts")
+    if not (isinstance(v, dict) and set(v) == {"truth", *methods} and all(_counts(c, n) for c in v.values())):
+        return False
+    r = line.get("relations")
+    if not (isinstance(r, dict) and set(r) == set(methods)
+            and all(_counts(c, n, H.RELATIONS + ("no-truth",)) for c in r.values())):
+        return False
+    mg = line.get("margins")
+    if not (isinstance(mg, dict) and set(mg) == set(methods)
+            and all(isinstance(h, list) and len(h) == len(MARGIN_EDGES) - 1 and all(_is_int(x, 0) for x in h)
+                    and sum(h) <= n for h in mg.values())):
+        return False
+    names = ["truth"] + list(methods)
+    want = {f"{names[i]}|{names[j]}" for i in range(len(names)) for j in range(i + 1, len(names))}
+    p = line.get("pairs")
+    if not (isinstance(p, dict) and set(p) == want
+            and all(isinstance(x, list) and len(x) == 2 and _is_int(x[0], 0) and _is_int(x[1], 0)
+                    and x[1] <= x[0] <= n for x in p.values())):
+        return False
+    real = line.get("real")
+    if not (_counts(real, None) and sum(real.values()) <= n * len(methods)):
+        return False
+    ex = line.get("examples")
+    if not (isinstance(ex, dict) and set(ex) <= set(real)):
+        return False
+    for lst in ex.values():
+        if not (isinstance(lst, list) and len(lst) <= KEEP):
+            return False
+        for x in lst:
+            if not (isinstance(x, dict) and _is_int(x.get("index"), 0) and x.get("method") in methods
+                    and isinstance(x.get("truth"), str) and isinstance(x.get("verdict"), str)
+                    and isinstance(x.get("inputs"), dict)):
+                return False
+            P, N, M = (_hex_rows(x["inputs"].get(k) or [None]) for k in ("points", "normals", "mu"))
+            if P is None or N is None or M is None or P.shape != (3, dim) or N.shape != (3, dim) or M.shape != (3,):
+                return False
+    sp = line.get("speed")
+    return isinstance(sp, dict) and all(isinstance(k, str) and isinstance(t, (int, float))
+                                        and not isinstance(t, bool) and math.isfinite(t) for k, t in sp.items())
+
+
+def _read_log(path, params=None):
+    """(good lines, first per shard key, in file order; Counter of rejected lines by kind;
+    the raw rejected lines). Without `params` (old callers): shape is not checked."""
+    good, rejected, raw_rejected, seen = [], Counter(), [], set()
+    if not os.path.exists(path):
+        return good, rejected, raw_rejected
+    specs = methods = cid = None
+    if params is not None:
+        specs = {_key(s): s for s in plan(params["n"], params["seed"], params["families"], params["shard_size"])}
+        methods, cid, legacy = params["methods"], params["id"], params.get("format") == LEGACY
+    for raw, complete in _raw_lines(path):
+        if raw is None:
+            rejected["oversized"] += 1
+            continue
+        if not raw.strip():
+            continue
+        try:
+            line = json.loads(raw)
+        except (ValueError, RecursionError):  # cut by a kill (or not JSON at all): its shard runs again
+            line = None
+        kind = None
+        if line is None or not complete:
+            kind = "torn"  # a line without its newline was never completely written
+        elif params is not None:
+            if not isinstance(line, dict):
+                kind = "wrong-shape"
+            elif not (line["campaign"] == cid if "campaign" in line else legacy):
+                kind = "other-campaign"  # the id of another campaign (or none, in a campaign with ids)
+            elif not isinstance(line.get("key"), str) or line["key"] not in specs:
+                kind = "other-campaign" if legacy else "wrong-shape"
+            elif not _shape_ok(line, specs[line["key"]], methods):
+                kind = "wrong-shape"
+        if kind:
+            rejected[kind] += 1
+            raw_rejected.append(raw if raw.endswith(b"\n") else raw + b"\n")
+        elif line["key"] not in seen:  # a shard logged twice (killed after its write): counted once
+            seen.add(line["key"])
+            good.append(line)
+    return good, rejected, raw_rejected
+
+
+class _SigintDeferred:
+    """While installed, SIGINT raises KeyboardInterrupt as usual, except inside `section()`,
+    where it is held until the section ends: a log line is written whole or not at all."""
+
+    def __init__(self):
+        self.critical = self.pending = False
+        self.old = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self.old = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            signal.signal(signal.SIGINT, self.old)
+
+    def _handler(self, signum, frame):
+        if self.critical:
+            self.pending = True
+        else:
+            raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def section(self):
+        self.critical = True
+        try:
+            yield
+        finally:
+            self.critical = False
+            if self.pending:
+                self.pending = False
+                raise KeyboardInterrupt
+
+
+def _append(fh, line, guard=None):
+    data = json.dumps(line, sort_keys=True) + "\n"
+    with guard.section() if guard else contextlib.nullcontext():
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+class Interrupted(KeyboardInterrupt):
+    """A campaign stopped by Ctrl-C: every finished shard is in the log; resume with --resume."""
+
+    def __init__(self, out, done, total, plugins):
+        super().__init__(f"campaign {out} interrupted after {done} of {total} cases")
+        self.out, self.done, self.total, self.plugins = out, done, total, list(plugins)
+
+
+def _prepare_folder(out, resume):
+    """Settings already in `out` (None for a new campaign); refuses folders that are not ours."""
+    from .case import FileError
+
+    if os.path.lexists(out) and not os.path.isdir(out):
+        raise FileError(f"out {out!r} is a file, not a folder: give a new folder (or a campaign folder) for --out")
+    if not os.path.isdir(out):
+        if resume:
+            raise FileError(f"out {out!r} holds no campaign to resume (no such folder)")
+        return None
+    if not os.path.exists(os.path.join(out, PARAMS)):
+        if resume:
+            raise FileError(f"out {out!r} holds no campaign to resume (no {PARAMS})")
+        if os.listdir(out):
+            raise FileError(f"out {out!r} is a folder that is not a closure campaign (no {PARAMS}) and not empty: "
+                            "nothing was touched; give a new or empty folder for --out")
+        return None
+    return read_params(out)
 
 
 def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_size=25, jobs=1, resume=False,
              scheduler=None, progress=True):
-    """Run (or resume) a campaign into directory `out`; returns the summary dict."""
+    """Run (or resume) a campaign into directory `out`; returns the summary dict.
+
+    Plug-ins (module:function) are imported only from `methods`, the
+    caller's list: a resumed campaign that used one needs it there again.
+    Ctrl-C stops it within seconds (workers ignore SIGINT and are
+    terminated) and raises `Interrupted` (a KeyboardInterrupt).
+    """
+    from .case import FileError
     from .verdict import InvalidGrasp
 
     families = list(families or FAMILIES)
-    methods = list(methods or H.METHODS)
+    given = list(methods or H.METHODS)
     for f in families:
         if f not in FAMILIES:
             raise InvalidGrasp(f"family {f!r}: choose from {', '.join(FAMILIES)}")
-    for m in methods:
-        H.resolve(m)  # unknown names and unimportable plug-ins fail here, before any work
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise InvalidGrasp(f"n is {n!r}: give a positive integer")
-    if shard_size < 1 or jobs < 1:
+    if not _is_int(shard_size, 1) or not _is_int(jobs, 1):
         raise InvalidGrasp("shard_size and jobs must be >= 1")
-    os.makedirs(out, exist_ok=True)
+    old = _prepare_folder(out, resume)
+    params = _params(n, seed, families, given, shard_size)
+    if old is not None and resume:
+        params = old  # --resume continues the campaign as it was started
+        missing = [m for m in old["methods"] if H.is_plugin(m) and m not in given]
+        if missing:
+            raise FileError(f"the campaign in {out!r} used the plug-in {', '.join(missing)}: resume it with "
+                            + " ".join(f"--method {m}" for m in missing)
+                            + " (method names read from campaign.json are never imported)")
+    elif old is not None and old["id"] != params["id"]:
+        raise InvalidGrasp(f"out {out!r} holds a campaign with other settings (n={old['n']}, "
+                           f"seed={old['seed']}, ...): continue it with --resume, or choose a new --out")
+    _check_settings(params, "campaign settings")
+    n, seed, families, methods, shard_size = (params[k] for k in SETTINGS)
+    for m in methods:
+        if not H.is_plugin(m):
+            H.resolve(m)  # unknown names fail here, before any work
+    plugins = H.load_plugins(methods)  # only names the caller gave (checked above for a resume)
     ppath, lpath = os.path.join(out, PARAMS), os.path.join(out, LOG)
-    params = _params(n, seed, families, methods, shard_size)
-    if os.path.exists(ppath):
-        old = json.loads(open(ppath, encoding="utf-8").read())
-        if resume:
-            params = old  # --resume continues the campaign as it was started
-            n, seed, families, methods, shard_size = (old[k] for k in ("n", "seed", "families", "methods",
-                                                                       "shard_size"))
-        elif old != params:
-            raise InvalidGrasp(f"out {out!r} holds a campaign with other settings (n={old['n']}, "
-                               f"seed={old['seed']}, ...): continue it with --resume, or choose a new --out")
-        # the same settings: the same campaign, continued (an append-only log makes this safe)
-    else:
-        if resume:
-            raise InvalidGrasp(f"out {out!r} holds no campaign to resume (no {PARAMS})")
-        with open(ppath, "w", encoding="utf-8") as fh:
-            json.dump(params, fh, indent=1)
-    lines, torn = _read_log(lpath)
-    if torn:  # rewrite without the torn line, atomically, so appends start on a clean line
-        tmp = lpath + ".tmp"
-        with open(tmp, "w", encoding="utf-8") as fh:
-            for line in lines:
-                fh.write(json.dumps(line, sort_keys=True) + "\n")
+    os.makedirs(out, exist_ok=True)
+    if old is None:
+        _write_atomic(ppath, json.dumps(params, indent=1) + "\n")
+    lines, rejected, raw_rejected = _read_log(lpath, params)
+    if rejected:  # set them aside (appended to log.rejected) and rewrite the log atomically without them
+        with open(os.path.join(out, REJECTED), "ab") as fh:
+            fh.writelines(raw_rejected)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, lpath)
+        _write_atomic(lpath, "".join(json.dumps(ln, sort_keys=True) + "\n" for ln in lines))
+        kinds = ", ".join(f"{rejected[k]} {k}" for k in REJECT_KINDS if rejected[k])
+        print(f"closure fuzz: {sum(rejected.values())} log lines did not belong to this campaign or were "
+              f"incomplete ({kinds}): not counted, moved to {os.path.join(out, REJECTED)}", file=sys.stderr)
     done = {line["key"] for line in lines}
     specs = [s for s in plan(n, seed, families, shard_size) if _key(s) not in done]
+    cases_done = n - sum(s["count"] for s in specs)
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n, initial=n - sum(s["count"] for s in specs), unit="case", dynamic_ncols=True,
-                   desc="closure fuzz")
+        # disable=None: no bar unless standard error is a terminal (no bar text in logs or CI output)
+        bar = tqdm(total=n, initial=cases_done, unit="case", dynamic_ncols=True, desc="closure fuzz",
+                   disable=None)
     real_so_far = sum(sum(line["real"].values()) for line in lines)
     t_start = time.perf_counter()
-    with open(lpath, "a", encoding="utf-8") as fh:
-        for line in _execute(specs, methods, jobs, scheduler):
-            _append(fh, line)
-            real_so_far += sum(line["real"].values())
-            if bar is not None:
-                bar.update(line["n"])
-                bar.set_postfix(disagreements=real_so_far)
+    try:
+        with _SigintDeferred() as guard, open(lpath, "a", encoding="utf-8") as fh:
+            gen = _execute(specs, methods, jobs, scheduler, list(plugins))
+            try:
+                for line in gen:
+                    _append(fh, {**line, "campaign": params["id"]}, guard)
+                    cases_done += line["n"]
+                    real_so_far += sum(line["real"].values())
+                    if bar is not None:
+                        bar.update(line["n"])
+                        bar.set_postfix(disagreements=real_so_far)
+            finally:
+                gen.close()  # on Ctrl-C: cancels the queued shards and terminates the workers
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+        raise Interrupted(out, cases_done, n, list(plugins)) from None
     if bar is not None:
         bar.close()
-    summary = summarize(out, wall_seconds=time.perf_counter() - t_start)
+    summary = summarize(out, wall_seconds=time.perf_counter() - t_start, plugins=plugins)
     return summary
 
 
-def _execute(specs, methods, jobs, scheduler):
-    """Yield shard lines as they complete (in any order)."""
+def _worker_init():
+    # Ctrl-C in a terminal signals the whole process group: the workers leave it to the parent,
+    # which cancels the queue and terminates them (no half-finished work, no tracebacks)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _execute(specs, methods, jobs, scheduler, plugins=()):
+    """Yield shard lines as they complete (in any order). Closing the generator early (Ctrl-C)
+    cancels what is queued and stops the workers."""
     if not specs:
         return
     if scheduler is not None:
         from distributed import Client, as_completed
 
         client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        futures = []
         try:
-            futures = client.map(run_shard, specs, methods=methods, pure=False)
+            futures = client.map(run_shard, specs, methods=methods, plugins=plugins, pure=False)
             for fut in as_completed(futures):
                 yield fut.result()
         finally:
+            client.cancel(futures)
             if client is not scheduler:
                 client.close()
         return
     if jobs == 1:
         for s in specs:
-            yield run_shard(s, methods)
+            yield run_shard(s, methods, plugins=plugins)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as ex:
-        futs = [ex.submit(run_shard, s, methods, max(1, (os.cpu_count() or 1) // jobs)) for s in specs]
+    ex = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_worker_init)
+    finished = False
+    futs = []
+    try:
+        threads = max(1, (os.cpu_count() or 1) // jobs)
+        futs = [ex.submit(run_shard, s, methods, threads, plugins=plugins) for s in specs]
         for f in as_completed(futs):
             yield f.result()
+        finished = True
+    finally:
+        if finished:
+            ex.shutdown(wait=True)
+        else:
+            for f in futs:
+                f.cancel()
+            procs = list((getattr(ex, "_processes", None) or {}).values())
+            ex.shutdown(wait=False, cancel_futures=True)
+            for p in procs:
+                p.terminate()
+            for p in procs:
+                p.join(5)
 
 
 # ---- shrinking and case files --------------------------------------------------------
@@ -301,7 +623,7 @@ def _candidates(P, N, M):
 SMALL = 256
 
 
-def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None):
+def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None, plugins=None):
     """A simpler case with the same disagreement (method answers `verdict`, truth is `true`).
 
     Greedy: try the candidates of `_candidates` (simpler mu, a translation to
@@ -311,7 +633,7 @@ def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None):
     """
     from .api import check
 
-    fn = fn or H.resolve(method)
+    fn = fn or H.resolve(method, plugins)
     dim = P.shape[1]
 
     def same(p, q, m):
@@ -359,15 +681,16 @@ def versions():
     return out
 
 
-def write_case(directory, P, N, M, methods, *, generator, signature=None, original=None, note=None):
-    """Run every method on one case and write its case file; returns (id, path)."""
+def write_case(directory, P, N, M, methods, *, generator, signature=None, original=None, note=None, plugins=None):
+    """Run every method on one case and write its case file; returns (id, path). Plug-ins run
+    from `plugins` ({name: callable}) only."""
     from .case import FORMAT, case_id
     from .contact import as_grasp
 
     g = as_grasp(P, N, M)
     results = {}
     for m in methods:
-        v, margin, raw = H.run_method(m, g.points, g.normals, g.mu)
+        v, margin, raw = H.run_method(m, g.points, g.normals, g.mu, plugins=plugins)
         results[m] = {"verdict": v, "margin": margin, "raw": _jsonable(raw)}
     t = H.run_method("check", g.points, g.normals, g.mu)
     cid = case_id(g)
@@ -377,8 +700,7 @@ def write_case(directory, P, N, M, methods, *, generator, signature=None, origin
             "truth": t[0], "results": results, "versions": versions()}
     os.makedirs(directory, exist_ok=True)
     path = os.path.join(directory, f"{cid}.json")
-    with open(path, "w", encoding="utf-8") as fh:
-        json.dump(data, fh, indent=1)
+    _write_atomic(path, json.dumps(data, indent=1))
     return cid, path
 
 
@@ -388,17 +710,27 @@ def _jsonable(x):
 
 # ---- summary ----------------------------------------------------------------------------
 
-def summarize(out, wall_seconds=None, write=True):
-    """Aggregate the log of `out` (in shard order) into summary.json / summary.md, plots and cases."""
-    params = json.loads(open(os.path.join(out, PARAMS), encoding="utf-8").read())
-    lines, _ = _read_log(os.path.join(out, LOG))
+def summarize(out, wall_seconds=None, write=True, plugins=None):
+    """Aggregate the log of `out` (in shard order) into summary.json / summary.md, plots and cases.
+
+    Only log lines that belong to the campaign count (see `_read_log`); the
+    rejected ones are counted under "rejected_lines". Writing runs every
+    method on the shrunk cases, so a campaign with plug-ins needs them in
+    `plugins` ({name: callable}, `closure.harness.load_plugins`); reading
+    (`write=False`) runs nothing.
+    """
+    from .case import FileError
+
+    params = read_params(out)
+    lines, rejected, _ = _read_log(os.path.join(out, LOG), params)
     order = {_key(s): i for i, s in enumerate(plan(params["n"], params["seed"], params["families"],
                                                     params["shard_size"]))}
-    by_key = {}
-    for line in lines:
-        by_key.setdefault(line["key"], line)  # a shard logged twice (killed after its write): once
-    lines = sorted((ln for k, ln in by_key.items() if k in order), key=lambda ln: order[ln["key"]])
+    lines = sorted(lines, key=lambda ln: order[ln["key"]])
     methods = params["methods"]
+    missing = [m for m in methods if H.is_plugin(m) and not (plugins and m in plugins)]
+    if write and missing:
+        raise FileError(f"the campaign in {out!r} used the plug-in {', '.join(missing)}: its summary runs every "
+                        "method on the shrunk cases, so pass " + " ".join(f"--method {m}" for m in missing))
     verdicts, relations, margins, pairs, real, examples = {}, {}, {}, {}, Counter(), {}
     speed, cases_n, decided = Counter(), 0, 0
     for ln in lines:
@@ -432,6 +764,9 @@ def summarize(out, wall_seconds=None, write=True):
         "agreement": {p: {"both_decided": b, "equal": e, "rate": (e / b if b else None)} for p, (b, e) in pairs.items()},
         "margin_bins": MARGIN_EDGES[1:-1], "margins": margins,
         "disagreements": [], "versions": versions(),
+        "classes": {m: H.method_class(m) for m in methods},
+        "findings": findings(methods, relations, verdicts),
+        "rejected_lines": {k: rejected[k] for k in REJECT_KINDS if rejected[k]},
         "speed": {"cases_per_second": {m: (cases_n / t if t > 0 else None) for m, t in speed.items()},
                   "seconds": dict(speed), "wall_seconds": wall_seconds},
     }
@@ -441,19 +776,50 @@ def summarize(out, wall_seconds=None, write=True):
             ids = []
             for x in examples.get(sig, [])[:SHRINK]:
                 P, N, M = (_unhex(x["inputs"][k]) for k in ("points", "normals", "mu"))
-                Ps, Ns, Ms = shrink(x["method"], P, N, M, x["truth"], x["verdict"])
+                Ps, Ns, Ms = shrink(x["method"], P, N, M, x["truth"], x["verdict"], plugins=plugins)
                 cid, _ = write_case(cdir, Ps, Ns, Ms, methods, signature=sig, original=x["inputs"],
-                                    generator={"family": x["family"], "seed": x["seed"], "index": x["index"]})
+                                    generator={"family": x["family"], "seed": x["seed"], "index": x["index"]},
+                                    plugins=plugins)
                 if cid not in ids:
                     ids.append(cid)
-            summary["disagreements"].append({"signature": sig, "count": real[sig], "cases": ids})
+            summary["disagreements"].append({"signature": sig, "count": real[sig], "cases": ids,
+                                             "class": H.method_class(_sig_method(sig))})
         from .campaign_report import markdown, plots
 
         summary["plots"] = plots(summary, out)
-        with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as fh:
-            json.dump(summary, fh, indent=1, sort_keys=True)
-        with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as fh:
-            fh.write(markdown(summary))
+        _write_atomic(os.path.join(out, "summary.json"), json.dumps(summary, indent=1, sort_keys=True))
+        _write_atomic(os.path.join(out, "summary.md"), markdown(summary))
     else:
-        summary["disagreements"] = [{"signature": s, "count": real[s]} for s in sorted(real)]
+        summary["disagreements"] = [{"signature": s, "count": real[s], "class": H.method_class(_sig_method(s))}
+                                    for s in sorted(real)]
     return summary
+
+
+def _sig_method(sig):
+    return sig.split(": ", 1)[0]  # method names hold no ": " (a plug-in is module:function)
+
+
+def findings(methods, relations, verdicts):
+    """Real disagreements per class of method (`closure.harness.CLASSES`), and "no_truth": cases
+    where the certified check gave no certified verdict (a finding against the certified methods)."""
+    out = {c: 0 for c in H.CLASSES}
+    for m in methods:
+        out[H.method_class(m)] += relations.get(m, {}).get("real", 0)
+    out["no_truth"] = sum(c for fam in verdicts.get("truth", {}).values() for v, c in fam.items()
+                          if v not in _DECIDED)
+    return out
+
+
+#: --fail-on names: classes, and "real" for every method that claims to be right
+FAIL_ON = {"never": (), "certified": ("certified",), "oracle": ("oracle",), "plugin": ("plugin",),
+           "baseline": ("baseline",), "peer": ("peer",), "real": ("certified", "oracle", "plugin"),
+           "any": H.CLASSES}
+
+
+def failing(summary, fail_on):
+    """{class: count} of the findings that `fail_on` (names of FAIL_ON) makes a failure; no-truth
+    cases count against the certified methods."""
+    classes = {c for name in fail_on for c in FAIL_ON[name]}
+    f = summary["findings"]
+    out = {c: f.get(c, 0) + (f.get("no_truth", 0) if c == "certified" else 0) for c in H.CLASSES if c in classes}
+    return {c: k for c, k in out.items() if k}

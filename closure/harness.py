@@ -2,7 +2,9 @@
 
 Methods (``METHODS``; any ``module:function`` with the signature of
 `closure.check` is a plug-in that returns a Result, a Verdict, a verdict
-name or a bool):
+name or a bool; plug-ins are imported only by `load_plugin`, for names a
+person gave explicitly: a name read from a case file or a campaign folder
+is data and never imported):
 
 * ``check``: scalar `closure.check`, its certificate re-checked by
   `closure.verify` (a certificate that fails is an answer "UNVERIFIED");
@@ -26,6 +28,7 @@ returning bool) are compared on "force closure or not" only.
 from __future__ import annotations
 
 import importlib
+import re
 import time
 import traceback
 
@@ -34,7 +37,8 @@ import numpy as np
 from .collinear import ExactnessLimit
 from .verdict import InvalidGrasp, Verdict
 
-__all__ = ["METHODS", "RELATIONS", "resolve", "run_method", "relation", "truth"]
+__all__ = ["METHODS", "RELATIONS", "CLASSES", "resolve", "load_plugin", "load_plugins", "method_class", "run_method",
+           "relation", "truth"]
 
 RELATIONS = ("agree", "unknown", "expected", "real")
 ORACLE_METHODS = ("socp", "socp-cvxpy", "hull-inner", "hull-outer", "lp", "graspit", "dexnet")
@@ -59,19 +63,41 @@ def _margin(details):
     return None
 
 
-def _plugin(name):
+_PLUGIN_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*")
+
+
+def is_plugin(name):
+    return isinstance(name, str) and ":" in name
+
+
+def load_plugin(name):
+    """Import the plug-in checker ``module:function`` and return it.
+
+    The one place the harness imports a name. Call it only for names given
+    explicitly by a person (``--method`` on the command line, a test, a
+    script); `resolve` and `closure.case.replay` never call it.
+    """
+    if not isinstance(name, str) or not _PLUGIN_NAME.fullmatch(name):
+        raise InvalidGrasp(f"method is {name!r:.80}: a plug-in is module:function (for example mypkg.checks:is_fc)")
     mod, _, fn = name.partition(":")
     try:
         f = getattr(importlib.import_module(mod), fn)
     except (ImportError, AttributeError) as exc:
-        raise InvalidGrasp(f"method {name!r}: cannot import it ({exc}); give module:function") from None
+        raise InvalidGrasp(f"method {name!r}: cannot import it ({exc}); give module:function of a module "
+                           "on sys.path (PYTHONPATH)") from None
     if not callable(f):
         raise InvalidGrasp(f"method {name!r} is not callable")
     return f
 
 
-def resolve(name):
-    """The scalar callable of a method name (built-in or module:function)."""
+def load_plugins(names):
+    """{name: callable} for the plug-in names among `names` (see `load_plugin`)."""
+    return {m: load_plugin(m) for m in dict.fromkeys(names) if is_plugin(m)}
+
+
+def resolve(name, plugins=None):
+    """The scalar callable of a method name: a built-in, or a plug-in found in `plugins`
+    ({name: callable}, from `load_plugins`). Never imports a plug-in itself."""
     from .api import check
 
     if name == "check":
@@ -85,13 +111,38 @@ def resolve(name):
     if name in VECTOR:
         return lambda p, n, m: _vector(name, np.asarray(p, float)[None], np.asarray(n, float)[None],
                                        np.broadcast_to(np.asarray(m, float), (3,))[None])[0][0]
-    if ":" in name:
-        return _plugin(name)
+    if is_plugin(name):
+        if plugins and name in plugins:
+            return plugins[name]
+        raise InvalidGrasp(f"method {name!r:.80} is a plug-in not given explicitly: pass --method {name:.80} "
+                           "(plug-ins are imported only when named on the command line)")
     raise InvalidGrasp(f"method is {name!r}: choose from {', '.join(METHODS)} or give module:function")
 
 
 def is_binary(name):
-    return name in BINARY or (":" in name)
+    return name in BINARY or is_plugin(name)
+
+
+#: what each kind of method claims, for the report and ``--fail-on``: certified methods claim exact
+#: verdicts; oracles claim correctness outside their tolerance band; the baselines (the paper's literal
+#: procedure, floats without error bounds) and the peer conventions are expected to differ on the
+#: degenerate families: that is what they document; plug-ins are the user's own checkers
+CLASSES = ("certified", "oracle", "plugin", "baseline", "peer")
+CERTIFIED = ("check", "batch-numpy")
+BASELINE = ("paper", "plain-float")
+
+
+def method_class(name):
+    """One of CLASSES."""
+    if name in CERTIFIED:
+        return "certified"
+    if name in BASELINE:
+        return "baseline"
+    if name in BINARY:
+        return "peer"
+    if is_plugin(name):
+        return "plugin"
+    return "oracle"
 
 
 def _vector(name, P, N, M):
@@ -122,10 +173,11 @@ def _answer(name, out):
     return ERROR, None, {"error": f"returned {type(out).__name__} {out!r:.80}: expected a Result, Verdict or bool"}
 
 
-def run_method(name, P, N, M, fn=None):
-    """One method on one case: (verdict name, margin, raw dict). Never raises."""
+def run_method(name, P, N, M, fn=None, plugins=None):
+    """One method on one case: (verdict name, margin, raw dict). Never raises (a plug-in that
+    was not given in `plugins` is an error answer)."""
     try:
-        fn = fn or resolve(name)
+        fn = fn or resolve(name, plugins)
         out = fn(P, N, M)
         if name == "check":
             from .verify import verify
@@ -202,7 +254,7 @@ class Timer:
         self.t[name] = self.t.get(name, 0.0) + dt
 
 
-def run_cases(family, P, N, M, methods, timer=None):
+def run_cases(family, P, N, M, methods, timer=None, plugins=None):
     """Every method on stacked cases. Returns (truth names, filter-decided count, answers), where
     answers[method] is a list of (verdict name, margin) per case."""
     timer = timer or Timer()
@@ -218,7 +270,7 @@ def run_cases(family, P, N, M, methods, timer=None):
             except ExactnessLimit:
                 answers[name] = [run_method(name, P[k], N[k], M[k])[:2] for k in range(len(P))]
         else:
-            fn = resolve(name)  # campaign() resolved every name before any work: this cannot fail here
+            fn = resolve(name, plugins)  # campaign() resolved every name before any work: this cannot fail here
             answers[name] = [run_method(name, P[k], N[k], M[k], fn)[:2] for k in range(len(P))]
         timer.add(name, time.perf_counter() - t)
     return true, decided, answers

@@ -132,7 +132,7 @@ def _cmd_plot(args) -> int:
 def _paragraphs(text):
     import textwrap
 
-    return "\n\n".join(textwrap.fill(p, 79) for p in text.split("\n\n"))
+    return "\n\n".join(textwrap.fill(p, 79, break_on_hyphens=False) for p in text.split("\n\n"))
 
 
 def _prog():
@@ -196,8 +196,15 @@ def _cmd_replay(args) -> int:
     return 1 if changed_any else 0
 
 
+class _Parser(argparse.ArgumentParser):
+    def _print_message(self, message, file=None):
+        # argparse ignores a failed write (help into a full disk would exit 0): let main report it
+        if message:
+            (file or sys.stderr).write(message)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="closure",
         description="Certified three-finger force-closure checks in 2-D and 3-D.",
         epilog=CONVENTION,
@@ -205,7 +212,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     from . import __version__
 
-    parser.add_argument("--version", action="version", version=f"closure {__version__}")
+    # printed by main, not by argparse's version action, which ignores a failed write
+    parser.add_argument("--version", action="store_true", help=f"print the version (closure {__version__}) and exit")
+    parser.set_defaults(func=None)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser(
         "check",
@@ -336,7 +345,20 @@ def main(argv=None) -> int:
     """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on), 2 bad input or
     an I/O error (one line on standard error, never a traceback), 130 interrupted."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit:  # --help or a usage error: their output must reach its file too
+            sys.stdout.flush()
+            raise
+    except OSError as exc:
+        _silence_stdout()
+        print(f"closure: error: {_oserror(exc)}", file=sys.stderr)
+        return 2
+    if args.version:
+        from . import __version__
+
+        args.func = lambda _: print(f"closure {__version__}") or 0
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

@@ -322,8 +322,12 @@ def _read_log(path, params=None):
     """(good lines, first per shard key, in file order; Counter of rejected lines by kind;
     the raw rejected lines). Without `params` (old callers): shape is not checked."""
     good, rejected, raw_rejected, seen = [], Counter(), [], set()
-    if not os.path.exists(path):
+    if not os.path.lexists(path):
         return good, rejected, raw_rejected
+    if not os.path.isfile(path):  # a device or a pipe would never end (and cannot take appends)
+        from .case import FileError
+
+        raise FileError(f"{path} is not a regular file: not the log of a closure campaign")
     specs = methods = cid = None
     if params is not None:
         specs = {_key(s): s for s in plan(params["n"], params["seed"], params["families"], params["shard_size"])}

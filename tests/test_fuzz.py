@@ -81,12 +81,19 @@ def test_relations():
 
 def test_plugin_answers_and_crashes_are_recorded():
     P, N, M = G.case("random-2d", 0, 0)
-    assert H.run_method("wrong_plugin:right", P, N, M)[0] == closure.check(P, N, M).verdict.name
-    assert H.run_method("wrong_plugin:flat_is_fc", P, N, M)[0] in ("FORCE_CLOSURE", "NO_EQUILIBRIUM")  # a bool
-    v, _, raw = H.run_method("math:sqrt", P, N, M)  # wrong signature: a crash is an answer
+    plugins = H.load_plugins(["wrong_plugin:right", "wrong_plugin:flat_is_fc", "math:sqrt", "check"])
+    assert H.run_method("wrong_plugin:right", P, N, M, plugins=plugins)[0] == closure.check(P, N, M).verdict.name
+    v = H.run_method("wrong_plugin:flat_is_fc", P, N, M, plugins=plugins)[0]
+    assert v in ("FORCE_CLOSURE", "NO_EQUILIBRIUM")  # a bool
+    v, _, raw = H.run_method("math:sqrt", P, N, M, plugins=plugins)  # wrong signature: a crash is an answer
     assert v == H.ERROR and "TypeError" in raw["error"]
     with pytest.raises(closure.InvalidGrasp, match="cannot import"):
-        H.resolve("no_such_module_x:f")
+        H.load_plugin("no_such_module_x:f")
+    # a plug-in name that was not loaded explicitly is never imported by resolve or run_method
+    with pytest.raises(closure.InvalidGrasp, match="--method wrong_plugin:right"):
+        H.resolve("wrong_plugin:right")
+    v, _, raw = H.run_method("wrong_plugin:right", P, N, M)
+    assert v == H.ERROR and "not given explicitly" in raw["error"]
 
 
 def test_wrong_plugin_is_caught_classified_and_shrunk(tmp_path):

@@ -156,7 +156,7 @@ REJECTED = "log.rejected"
 MAX_PARAMS_BYTES, MAX_LINE = 1 << 16, 1 << 22
 #: a plan is held in memory: at most this many shards
 MAX_SHARDS = 1_000_000
-REJECT_KINDS = ("torn", "oversized", "wrong-shape", "other-campaign")
+REJECT_KINDS = ("torn", "not-json", "oversized", "wrong-shape", "other-campaign")
 
 
 def campaign_id(settings):
@@ -237,18 +237,39 @@ def _write_atomic(path, text):
 
 
 def _raw_lines(path):
-    """(bytes of a line or None if longer than MAX_LINE, whether it ended with a newline)."""
+    """(bytes of a line or None if longer than MAX_LINE, whether it ended with a newline, its
+    start and end offsets in the file)."""
     with open(path, "rb") as fh:
         while True:
+            start = fh.tell()
             raw = fh.readline(MAX_LINE + 1)
             if not raw:
                 return
             if len(raw) > MAX_LINE:
                 while raw and not raw.endswith(b"\n"):
                     raw = fh.readline(1 << 20)
-                yield None, True
+                yield None, True, start, fh.tell()
                 continue
-            yield raw, raw.endswith(b"\n")
+            yield raw, raw.endswith(b"\n"), start, fh.tell()
+
+
+def _set_aside(src, ranges, dst):
+    """Append the byte ranges of `src` to `dst`, one line each, streaming (any length)."""
+    with open(src, "rb") as fi, open(dst, "ab") as fo:
+        for a, b in ranges:
+            fi.seek(a)
+            last = b""
+            while a < b:
+                chunk = fi.read(min(1 << 20, b - a))
+                if not chunk:
+                    break
+                fo.write(chunk)
+                a += len(chunk)
+                last = chunk
+            if not last.endswith(b"\n"):
+                fo.write(b"\n")
+        fo.flush()
+        os.fsync(fo.fileno())
 
 
 def _counts(d, total, keys=None):
@@ -318,9 +339,12 @@ def _shape_ok(line, spec, methods):
                                         and not isinstance(t, bool) and math.isfinite(t) for k, t in sp.items())
 
 
+_NOT_JSON = object()
+
+
 def _read_log(path, params=None):
     """(good lines, first per shard key, in file order; Counter of rejected lines by kind;
-    the raw rejected lines). Without `params` (old callers): shape is not checked."""
+    their (start, end) byte offsets). Without `params`: only torn and oversized lines are rejected."""
     good, rejected, raw_rejected, seen = [], Counter(), [], set()
     if not os.path.lexists(path):
         return good, rejected, raw_rejected
@@ -332,19 +356,22 @@ def _read_log(path, params=None):
     if params is not None:
         specs = {_key(s): s for s in plan(params["n"], params["seed"], params["families"], params["shard_size"])}
         methods, cid, legacy = params["methods"], params["id"], params.get("format") == LEGACY
-    for raw, complete in _raw_lines(path):
+    for raw, complete, start, end in _raw_lines(path):
         if raw is None:
             rejected["oversized"] += 1
+            raw_rejected.append((start, end))
             continue
         if not raw.strip():
             continue
         try:
             line = json.loads(raw)
         except (ValueError, RecursionError):  # cut by a kill (or not JSON at all): its shard runs again
-            line = None
+            line = _NOT_JSON
         kind = None
-        if line is None or not complete:
+        if not complete:
             kind = "torn"  # a line without its newline was never completely written
+        elif line is _NOT_JSON:
+            kind = "not-json"
         elif params is not None:
             if not isinstance(line, dict):
                 kind = "wrong-shape"
@@ -356,7 +383,7 @@ def _read_log(path, params=None):
                 kind = "wrong-shape"
         if kind:
             rejected[kind] += 1
-            raw_rejected.append(raw if raw.endswith(b"\n") else raw + b"\n")
+            raw_rejected.append((start, end))
         elif line["key"] not in seen:  # a shard logged twice (killed after its write): counted once
             seen.add(line["key"])
             good.append(line)
@@ -480,10 +507,7 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
         _write_atomic(ppath, json.dumps(params, indent=1) + "\n")
     lines, rejected, raw_rejected = _read_log(lpath, params)
     if rejected:  # set them aside (appended to log.rejected) and rewrite the log atomically without them
-        with open(os.path.join(out, REJECTED), "ab") as fh:
-            fh.writelines(raw_rejected)
-            fh.flush()
-            os.fsync(fh.fileno())
+        _set_aside(lpath, raw_rejected, os.path.join(out, REJECTED))
         _write_atomic(lpath, "".join(json.dumps(ln, sort_keys=True) + "\n" for ln in lines))
         kinds = ", ".join(f"{rejected[k]} {k}" for k in REJECT_KINDS if rejected[k])
         print(f"closure fuzz: {sum(rejected.values())} log lines did not belong to this campaign or were "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import shlex
@@ -336,9 +337,24 @@ def _silence_stdout():
         pass
 
 
-def _oserror(exc):
-    where = exc.filename if exc.filename is not None else "standard output"
-    return f"cannot write or read {where}: {exc.strerror or exc}"
+def _oserror(exc, where=None):
+    where = where or exc.filename
+    return f"cannot write or read {where}: {exc.strerror or exc}" if where else f"input/output error: {exc}"
+
+
+def _flush_stdout():
+    """Flush standard output here, not at exit, so a full disk or a closed pipe is reported
+    like any error (None: flushed)."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_stdout()
+        return 0
+    except OSError as exc:
+        _silence_stdout()
+        print(f"closure: error: {_oserror(exc, 'standard output')}", file=sys.stderr)
+        return 2
+    return None
 
 
 def main(argv=None) -> int:
@@ -346,14 +362,15 @@ def main(argv=None) -> int:
     an I/O error (one line on standard error, never a traceback), 130 interrupted."""
     parser = build_parser()
     try:
-        try:
-            args = parser.parse_args(argv)
-        except SystemExit:  # --help or a usage error: their output must reach its file too
-            sys.stdout.flush()
-            raise
-    except OSError as exc:
+        args = parser.parse_args(argv)
+    except SystemExit:  # --help or a usage error: their output must reach its file too
+        rc = _flush_stdout()
+        if rc:
+            return rc
+        raise
+    except OSError as exc:  # the help text itself could not be written
         _silence_stdout()
-        print(f"closure: error: {_oserror(exc)}", file=sys.stderr)
+        print(f"closure: error: {_oserror(exc, 'standard output')}", file=sys.stderr)
         return 2
     if args.version:
         from . import __version__
@@ -364,22 +381,24 @@ def main(argv=None) -> int:
         return 2
     try:
         rc = args.func(args)
-        sys.stdout.flush()  # here, not at exit: a full disk or closed pipe is reported like any error
-        return rc
     except (_Fail, InvalidGrasp) as exc:
+        rc = 2
         print(f"closure: error: {exc}", file=sys.stderr)
-        return 2
     except BrokenPipeError:
         _silence_stdout()
         return 0
     except OSError as exc:
-        if exc.filename is None:
+        rc = 2
+        if exc.filename is None and exc.errno in (errno.ENOSPC, errno.EIO):  # print() into a full stdout
             _silence_stdout()
-        print(f"closure: error: {_oserror(exc)}", file=sys.stderr)
-        return 2
+            print(f"closure: error: {_oserror(exc, 'standard output')}", file=sys.stderr)
+        else:
+            print(f"closure: error: {_oserror(exc)}", file=sys.stderr)
     except KeyboardInterrupt:
+        rc = 130
         print("closure: interrupted", file=sys.stderr)
-        return 130
+    flushed = _flush_stdout()
+    return rc if flushed is None or rc else flushed
 
 
 if __name__ == "__main__":

@@ -219,11 +219,12 @@ def read_params(out):
 def _write_atomic(path, text):
     """Write a whole file or nothing: a temporary file, fsynced, renamed over `path`."""
     tmp = f"{path}.tmp"
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    with _naming(path):
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
     try:
         fd = os.open(os.path.dirname(os.path.abspath(path)), os.O_RDONLY)
     except OSError:
@@ -255,7 +256,7 @@ def _raw_lines(path):
 
 def _set_aside(src, ranges, dst):
     """Append the byte ranges of `src` to `dst`, one line each, streaming (any length)."""
-    with open(src, "rb") as fi, open(dst, "ab") as fo:
+    with _naming(dst), open(src, "rb") as fi, open(dst, "ab") as fo:
         for a, b in ranges:
             fi.seek(a)
             last = b""
@@ -426,6 +427,17 @@ class _SigintDeferred:
                 raise KeyboardInterrupt
 
 
+@contextlib.contextmanager
+def _naming(path):
+    """OSErrors inside name `path` (a failed write or fsync does not say which file it was)."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename is None:
+            raise OSError(exc.errno, exc.strerror or str(exc), path) from None
+        raise
+
+
 def _append(fh, line, guard=None):
     data = json.dumps(line, sort_keys=True) + "\n"
     with guard.section() if guard else contextlib.nullcontext():
@@ -525,7 +537,7 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     real_so_far = sum(sum(line["real"].values()) for line in lines)
     t_start = time.perf_counter()
     try:
-        with _SigintDeferred() as guard, open(lpath, "a", encoding="utf-8") as fh:
+        with _naming(lpath), _SigintDeferred() as guard, open(lpath, "a", encoding="utf-8") as fh:
             gen = _execute(specs, methods, jobs, scheduler, list(plugins))
             try:
                 for line in gen:

@@ -20,8 +20,10 @@ Input convention: a JSON object {"points": P, "normals": N, "mu": M} with
 P and N lists of three rows (one per contact) of 2 or 3 coordinates, and
 M one friction coefficient or a list of three. Normals point INTO the
 object: the direction the finger pushes; any nonzero length. Numbers are
-JSON numbers or float.hex strings ("0x1.8p+1"); closure decides exactly for
-the floats given, so write floats with repr or float.hex to keep them exact.
+JSON numbers or float.hex strings ("0x1.8p+1", with the 0x, denoting a float
+exactly); other strings, "0.5" included, are refused: write decimals as JSON
+numbers. closure decides exactly for the floats given, so write floats with
+repr or float.hex to keep them exact. Grasp files are at most 1 MB.
 """
 
 

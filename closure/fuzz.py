@@ -555,8 +555,10 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
         raise Interrupted(out, cases_done, n, list(plugins)) from None
     if bar is not None:
         bar.close()
-    summary = summarize(out, wall_seconds=time.perf_counter() - t_start, plugins=plugins)
-    return summary
+    try:
+        return summarize(out, wall_seconds=time.perf_counter() - t_start, plugins=plugins)
+    except KeyboardInterrupt:  # while shrinking: the log is complete, a resume writes the summary
+        raise Interrupted(out, cases_done, n, list(plugins)) from None
 
 
 def _worker_init():
@@ -731,6 +733,7 @@ def write_case(directory, P, N, M, methods, *, generator, signature=None, origin
     results = {}
     for m in methods:
         v, margin, raw = H.run_method(m, g.points, g.normals, g.mu, plugins=plugins)
+        margin = margin if margin is not None and math.isfinite(margin) else None
         results[m] = {"verdict": v, "margin": margin, "raw": _jsonable(raw)}
     t = H.run_method("check", g.points, g.normals, g.mu)
     cid = case_id(g)
@@ -745,7 +748,10 @@ def write_case(directory, P, N, M, methods, *, generator, signature=None, origin
 
 
 def _jsonable(x):
-    return json.loads(json.dumps(x, default=lambda o: o.item() if hasattr(o, "item") else str(o)))
+    # NaN and infinities become the strings "NaN", "Infinity": a case file is strict JSON (load_case
+    # refuses those tokens)
+    return json.loads(json.dumps(x, default=lambda o: o.item() if hasattr(o, "item") else str(o)),
+                      parse_constant=str)
 
 
 # ---- summary ----------------------------------------------------------------------------

@@ -57,8 +57,9 @@ def _strip(summary):
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc to find the workers")
-@pytest.mark.parametrize("jobs", ["2", "1"])
-def test_one_sigint_stops_the_campaign_and_it_resumes(tmp_path, jobs):
+@pytest.mark.parametrize("jobs,to", [("2", "group"), ("2", "parent"), ("1", "parent")])
+def test_one_sigint_stops_the_campaign_and_it_resumes(tmp_path, jobs, to):
+    """to="group": Ctrl-C in a terminal (the workers get it too); "parent": kill -INT of the main process."""
     out = tmp_path / "camp"
     log = out / F.LOG
     # start_new_session: the signal goes to this process only, as `kill -INT` would send it
@@ -70,7 +71,10 @@ def test_one_sigint_stops_the_campaign_and_it_resumes(tmp_path, jobs):
         time.sleep(0.05)
     assert proc.poll() is None, proc.communicate()
     workers = _children(proc.pid)
-    proc.send_signal(signal.SIGINT)
+    if to == "group":
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGINT)
     try:
         stdout, stderr = proc.communicate(timeout=20)
     except subprocess.TimeoutExpired:

@@ -84,7 +84,7 @@ def plots(summary, out):
 
 
 CLASS_NOTES = {
-    "certified": "check, batch-numpy: claim exact, certified verdicts; any real disagreement is a bug",
+    "certified": "claim exact, certified verdicts: any real disagreement is a bug",
     "oracle": "optimisation and hull oracles: claim the verdict outside their tolerance band",
     "plugin": "your own checkers (module:function)",
     "baseline": "the paper's literal procedure and floats without error bounds: documented to fail on "

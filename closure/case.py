@@ -18,7 +18,6 @@ import math
 import platform
 import re
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 

@@ -284,7 +284,8 @@ def build_parser() -> argparse.ArgumentParser:
         "campaign continues with --resume and ends with the same summary; Ctrl-C stops it within seconds "
         "(exit status 130) and prints the command that resumes it. Without arguments: about a minute "
         "across all families and methods.",
-        epilog=_paragraphs("Real disagreements are reported per class of method: certified (check, batch-numpy: any is a bug), "
+        epilog=_paragraphs("Real disagreements are reported per class of method: certified (check, batch-numpy: "
+        "any is a bug), "
         "oracle (socp, socp-cvxpy, hull-inner, hull-outer, lp), plugin (module:function), baseline (paper, "
         "plain-float: documented to fail on degenerate grasps) and peer (graspit, dexnet: documented "
         "conventions). --fail-on makes some classes fail the run: 'real' is certified, oracle and plugin; "

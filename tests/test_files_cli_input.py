@@ -17,7 +17,6 @@ from pathlib import Path
 import pytest
 
 import closure
-from closure import fuzz as F
 from closure.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent

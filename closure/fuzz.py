@@ -136,6 +136,8 @@ def run_shard(spec, methods, threads=None, *, plugins=()):
 
 
 _DECIDED = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM")
+#: every answer a method or the truth can have in a log line
+_ANSWERS = _DECIDED + ("UNKNOWN", H.ERROR, H.UNVERIFIED, H.LIMIT, "INVALID")
 
 
 # ---- the campaign folder: settings, log -------------------------------------------------
@@ -182,7 +184,7 @@ def _check_settings(s, where):
         raise FileError(f"{where}: {msg}")
 
     if not _is_int(s.get("n"), 1) or s["n"] > 10 ** 12:
-        bad(f"n is {s.get('n')!r:.40}: a positive integer")
+        bad(f"n is {s.get('n')!r:.40}: a positive integer, at most 10^12")
     if not _is_int(s.get("seed")) or abs(s["seed"]) > 2 ** 63:
         bad(f"seed is {s.get('seed')!r:.40}: an integer")
     if not _is_int(s.get("shard_size"), 1):
@@ -300,7 +302,8 @@ def _shape_ok(line, spec, methods):
     if not _is_int(line.get("filter_decided"), 0) or line["filter_decided"] > n:
         return False
     v = line.get("verdicts")
-    if not (isinstance(v, dict) and set(v) == {"truth", *methods} and all(_counts(c, n) for c in v.values())):
+    if not (isinstance(v, dict) and set(v) == {"truth", *methods}
+            and all(_counts(c, n, _ANSWERS) for c in v.values())):
         return False
     r = line.get("relations")
     if not (isinstance(r, dict) and set(r) == set(methods)
@@ -319,8 +322,9 @@ def _shape_ok(line, spec, methods):
                     and x[1] <= x[0] <= n for x in p.values())):
         return False
     real = line.get("real")
-    if not (_counts(real, None) and sum(real.values()) <= n * len(methods)):
-        return False
+    sigs = {H.signature(m, t, a, fam) for m in methods for t in _DECIDED for a in _ANSWERS}
+    if not (_counts(real, None, sigs) and sum(real.values()) <= n * len(methods)):
+        return False  # the signatures are those run_shard can write (they reach summary.md)
     ex = line.get("examples")
     if not (isinstance(ex, dict) and set(ex) <= set(real)):
         return False
@@ -328,15 +332,16 @@ def _shape_ok(line, spec, methods):
         if not (isinstance(lst, list) and len(lst) <= KEEP):
             return False
         for x in lst:
-            if not (isinstance(x, dict) and _is_int(x.get("index"), 0) and x.get("method") in methods
-                    and isinstance(x.get("truth"), str) and isinstance(x.get("verdict"), str)
+            if not (isinstance(x, dict) and _is_int(x.get("index"), spec["start"])
+                    and x["index"] < spec["start"] + n and x.get("method") in methods
+                    and x.get("truth") in _DECIDED and x.get("verdict") in _ANSWERS
                     and isinstance(x.get("inputs"), dict)):
                 return False
             P, N, M = (_hex_rows(x["inputs"].get(k) or [None]) for k in ("points", "normals", "mu"))
             if P is None or N is None or M is None or P.shape != (3, dim) or N.shape != (3, dim) or M.shape != (3,):
                 return False
     sp = line.get("speed")
-    return isinstance(sp, dict) and all(isinstance(k, str) and isinstance(t, (int, float))
+    return isinstance(sp, dict) and set(sp) <= {"generate", "truth", *methods} and all(isinstance(t, (int, float))
                                         and not isinstance(t, bool) and math.isfinite(t) for k, t in sp.items())
 
 
@@ -573,9 +578,19 @@ def _execute(specs, methods, jobs, scheduler, plugins=()):
     if not specs:
         return
     if scheduler is not None:
-        from distributed import Client, as_completed
+        try:
+            from distributed import Client, as_completed
+        except ImportError:
+            from .verdict import InvalidGrasp
 
-        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+            raise InvalidGrasp("--scheduler needs dask.distributed: pip install 'closure[dask]'") from None
+
+        from .verdict import InvalidGrasp
+
+        try:
+            client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        except (OSError, ValueError, TypeError) as exc:  # TimeoutError is an OSError
+            raise InvalidGrasp(f"--scheduler {scheduler!r:.80}: cannot connect ({exc})") from None
         futures = []
         try:
             futures = client.map(run_shard, specs, methods=methods, plugins=plugins, pure=False)

@@ -103,6 +103,9 @@ def test_foreign_and_malformed_log_lines_are_not_counted(whole, tmp_path, capsys
              json.dumps({**mine, "verdicts": {"truth": {}}}).encode() + b"\n",
              json.dumps({**mine, "key": "random-2d/2/99"}).encode() + b"\n",         # a shard not in the plan
              json.dumps({**mine, "examples": {"x": [{"inputs": 1}]}}).encode() + b"\n",
+             json.dumps({**mine, "real": {"<img src=x onerror=alert(1)>": 1}}).encode() + b"\n",  # reaches the md
+             json.dumps({**mine, "speed": {"| injected |": 1.0}}).encode() + b"\n",
+             json.dumps({**mine, "verdicts": {**mine["verdicts"], "truth": {"MAYBE": mine["n"]}}}).encode() + b"\n",
              b'{"deep": ' + b"[" * 50000 + b"]" * 50000 + b"}\n",
              b'{"big": "' + b"x" * (F.MAX_LINE + 10) + b'"}\n']
     # the foreign lines first: if they were merged they would win (first line per shard counts)

@@ -207,9 +207,12 @@ def _check_case(data, path):
     res = data.get("results")
     if not isinstance(res, dict) or not res or len(res) > 64:
         _fail(path, "results must be an object of 1 to 64 methods")
+    from .harness import METHODS, _PLUGIN_NAME
+
     for m, r in res.items():
-        if not (_str(m, 200) and m.strip()):
-            _fail(path, f"results has the method name {m!r:.40}")
+        # names are printed by replay: only the harness's names or module:function (no control characters)
+        if not (_str(m, 200) and (m in METHODS or m == "exact" or _PLUGIN_NAME.fullmatch(m))):
+            _fail(path, f"results has the method name {m!r:.40}: not a method of closure nor module:function")
         if not isinstance(r, dict) or r.get("verdict") not in VERDICTS:
             _fail(path, f"results[{m!r:.80}].verdict must be one of {', '.join(VERDICTS)}")
         mg = r.get("margin")

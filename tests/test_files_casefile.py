@@ -82,6 +82,7 @@ def test_unreadable_files(tmp_path, data, needle):
     ({"results": {"check": {"verdict": "EQUILIBRIUM", "margin": "1"}}}, "margin"),
     ({"results": {"check": {"verdict": "EQUILIBRIUM", "certified": 1}}}, "certified"),
     ({"results": {"x" * 300: {"verdict": "EQUILIBRIUM"}}}, "method name"),
+    ({"results": {"\x1b[2Jcheck": {"verdict": "EQUILIBRIUM"}}}, "method name"),  # printed by replay
     ({"truth": 3}, "truth"),
     ({"note": ["x"]}, "note"),
     ({"generator": "x"}, "generator"),

@@ -500,6 +500,9 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
         raise InvalidGrasp(f"n is {n!r}: give a positive integer")
     if not _is_int(shard_size, 1) or not _is_int(jobs, 1):
         raise InvalidGrasp("shard_size and jobs must be >= 1")
+    for m in given:
+        if not H.is_plugin(m):
+            H.resolve(m)  # unknown names fail here, before any work
     old = _prepare_folder(out, resume)
     params = _params(n, seed, families, given, shard_size)
     if old is not None and resume:
@@ -514,9 +517,6 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
                            f"seed={old['seed']}, ...): continue it with --resume, or choose a new --out")
     _check_settings(params, "campaign settings")
     n, seed, families, methods, shard_size = (params[k] for k in SETTINGS)
-    for m in methods:
-        if not H.is_plugin(m):
-            H.resolve(m)  # unknown names fail here, before any work
     plugins = H.load_plugins(methods)  # only names the caller gave (checked above for a resume)
     ppath, lpath = os.path.join(out, PARAMS), os.path.join(out, LOG)
     os.makedirs(out, exist_ok=True)

@@ -5,10 +5,17 @@ split into shards ``(f, seed, shard)`` of ``shard_size`` consecutive indices.
 Each shard runs every method (`closure.harness`) and appends one JSON line
 to ``OUT/log.jsonl``, flushed and fsynced, so a campaign killed at any
 moment (``kill -9`` included) loses at most the shards in flight; ``resume``
-drops a torn last line, skips the shards already logged and runs the rest.
-The summary is computed from the log alone, in shard order, so a resumed
-campaign ends with exactly the summary of an uninterrupted one (timings,
-kept apart under ``"speed"``, excepted).
+sets a torn last line aside, skips the shards already logged and runs the
+rest. Ctrl-C stops a campaign within seconds (`Interrupted`). The summary
+is computed from the log alone, in shard order, so a resumed campaign ends
+with exactly the summary of an uninterrupted one (timings, kept apart under
+``"speed"``, excepted). Findings are counted per class of method
+(`closure.harness.method_class`) for the report and ``--fail-on``.
+
+A campaign folder is data (see the section "the campaign folder" below):
+reading it imports nothing, every file is read with a bound, and a log line
+counts only if it carries the campaign's id and the exact shape
+`run_shard` writes.
 
 Real disagreements are counted per signature (method, truth, answer,
 family); the first ``KEEP`` examples of each, in shard order, are shrunk

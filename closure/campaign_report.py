@@ -109,8 +109,9 @@ def findings_lines(summary):
             ms = ", ".join(m for m in summary["params"]["methods"] if method_class(m) == c)
             out.append(f"| {c} | {f.get(c, 0)} | {ms} | {CLASS_NOTES[c]} |")
     if f.get("no_truth"):
-        out += ["", f"{f['no_truth']} cases got no certified verdict from the certified check (counted against "
-                "the certified methods by --fail-on)."]
+        k = f["no_truth"]
+        out += ["", f"{k} case{'s' if k != 1 else ''} got no certified verdict from the certified check (counted "
+                "against the certified methods by --fail-on)."]
     rej = summary.get("rejected_lines") or {}
     if rej:
         out += ["", "Log lines not counted (incomplete, of the wrong shape or of another campaign): "

@@ -166,7 +166,8 @@ def _cmd_fuzz(args) -> int:
         return 130
     f = s["findings"]
     total = sum(d["count"] for d in s["disagreements"])
-    no_truth = f" ({f['no_truth']} cases without a certified verdict)" if f["no_truth"] else ""
+    k = f["no_truth"]
+    no_truth = f" ({k} case{'s' if k != 1 else ''} without a certified verdict)" if k else ""
     print(f"closure fuzz: {s['cases']} cases; real disagreements: {f['certified']} certified{no_truth}, "
           f"{f['oracle']} oracle, {f['plugin']} plug-in; {f['baseline']} baseline and {f['peer']} peer convention "
           f"(documented behaviour); {total} in {len(s['disagreements'])} signatures; "

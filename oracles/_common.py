@@ -18,43 +18,90 @@ from closure.contact import as_grasp
 from closure.result import Result
 from closure.verdict import InvalidGrasp, Verdict
 
-__all__ = ["prepare", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option"]
+__all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option"]
+
+
+def unit_rows(a):
+    """Rows of a scaled to unit length; nonzero rows of any finite size.
+
+    Each row is first scaled by a power of two (exact) so its largest entry
+    is in [1/2, 1): squaring then neither overflows nor underflows to zero
+    (``np.linalg.norm`` of (0, 1e-184) is 0), and the length is math.hypot of
+    Python floats, which rounds the same way on every CPU (no BLAS).
+    """
+    out = np.empty_like(a, dtype=float)
+    for k, row in enumerate(np.asarray(a, dtype=float)):
+        s = np.ldexp(row, -math.frexp(float(np.max(np.abs(row))))[1])
+        out[k] = s / math.hypot(*(float(x) for x in s))
+    return out
+
+
+def _cross(c, f):
+    """c x f without BLAS (2-D: the scalar c0 f1 - c1 f0), so every CPU rounds it alike."""
+    if len(c) == 2:
+        return np.array([c[0] * f[1] - c[1] * f[0]])
+    return np.array([c[1] * f[2] - c[2] * f[1], c[2] * f[0] - c[0] * f[2], c[0] * f[1] - c[1] * f[0]])
 
 
 class Prepared:
-    __slots__ = ("grasp", "dim", "units", "origin", "length")
+    """A validated grasp in the oracles' frame.
+
+    ``units`` are the unit normals; torques are taken about the contacts'
+    centroid and divided by their largest distance from it. The points are
+    first scaled by a power of two (exact) so that centroid and distances
+    neither overflow nor underflow; ``origin`` and ``length`` are reported
+    in the caller's units (inf if they do not fit a float).
+    """
+
+    __slots__ = ("grasp", "dim", "units", "origin", "length", "_rel")
 
     def __init__(self, grasp):
         self.grasp = grasp
         self.dim = grasp.dim
-        n = grasp.normals
-        self.units = n / np.linalg.norm(n, axis=1)[:, None]
-        self.origin = grasp.points.mean(axis=0)
-        r = float(np.max(np.linalg.norm(grasp.points - self.origin, axis=1)))
-        self.length = r if r > 0 and math.isfinite(r) else 1.0
+        self.units = unit_rows(grasp.normals)
+        p = np.asarray(grasp.points, dtype=float)
+        top = float(np.max(np.abs(p)))
+        k = math.frexp(top)[1] if top > 0 else 0
+        ps = np.ldexp(p, -k)
+        o = ps.mean(axis=0)
+        rel = ps - o
+        r = max(math.hypot(*(float(x) for x in row)) for row in rel)
+        if not r > 0:  # one point: every torque is zero whatever the length
+            r = 1.0
+        self._rel = rel / r  # (3, d): (c_i - origin) / length, exact up to one rounding each
+        with np.errstate(over="ignore"):
+            self.origin = np.ldexp(o, k)
+            self.length = float(np.ldexp(r, k))
 
     @property
     def moment_dim(self):
         return 1 if self.dim == 2 else 3
 
+    def torque(self, i, f):
+        """(c_i - origin) x f / length, (moment_dim,), without BLAS."""
+        return _cross(self._rel[i], f)
+
     def torque_rows(self, i):
         """(moment_dim, dim) matrix M with M f = (c_i - origin) x f / length."""
-        c = (self.grasp.points[i] - self.origin) / self.length
+        c = self._rel[i]
         if self.dim == 2:
             return np.array([[-c[1], c[0]]])
         return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
 
     def frame(self, i):
-        """Unit tangent vectors at contact i (rows), orthogonal to the unit normal."""
+        """Unit tangent vectors at contact i (rows), orthogonal to the unit normal.
+
+        2-D: t = (-n1, n0), exactly perpendicular. 3-D: (t1, t2) with
+        t2 = n x t1, a right-handed frame (t1 x t2 = n).
+        """
         nh = self.units[i]
         if self.dim == 2:
             return np.array([[-nh[1], nh[0]]])
         k = int(np.argmin(np.abs(nh)))
         e = np.zeros(3)
         e[k] = 1.0
-        t1 = np.cross(nh, e)
-        t1 /= np.linalg.norm(t1)
-        return np.array([t1, np.cross(nh, t1)])
+        t1 = unit_rows(_cross(nh, e)[None, :])[0]
+        return np.array([t1, _cross(nh, t1)])
 
     def settings(self) -> dict:
         return {"moments_about": "centroid of the contacts", "torque_length": self.length}
@@ -106,9 +153,8 @@ def cone_edges(P: Prepared, edges: int, approximation: str):
 def wrench_rows(P: Prepared, edges_per_contact):
     rows, owner = [], []
     for i, E in enumerate(edges_per_contact):
-        M = P.torque_rows(i)
         for e in E:
-            rows.append(np.r_[e, M @ e])
+            rows.append(np.r_[e, P.torque(i, e)])
             owner.append(i)
     return np.array(rows), owner
 

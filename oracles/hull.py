@@ -30,11 +30,14 @@ from closure.verdict import Verdict
 
 from ._common import cone_edges, option, prepare, result, wrench_rows
 
-__all__ = ["check", "BAND", "QHULL_OPTIONS"]
+__all__ = ["check", "BAND", "QHULL_OPTIONS", "band_scale"]
 
-#: Facet offsets within this distance of zero are UNKNOWN. Wrenches are
-#: O(1) (unit normals, torques over the contacts' radius); qhull's own
-#: roundoff on such data is about 1e-15 times the number of points.
+#: Facet offsets within this distance of zero are UNKNOWN, times
+#: max(1, the largest wrench entry) (`band_scale`): wrenches are O(1) for
+#: mu <= 1 (unit normals, torques over the contacts' radius), where qhull's
+#: roundoff is about 1e-15 times the number of points, but they grow with mu
+#: and offsets (and their rounding) grow with them. An origin exactly on the
+#: hull has offset 0 in exact arithmetic; its float sign is never used.
 BAND = 1e-9
 #: "Qt": triangulated output, so every facet has a unit normal and offset.
 #: No "QJ": joggling perturbs the input and manufactures force closure.
@@ -45,6 +48,11 @@ RANK_TOL = 1e-10
 
 _FLAT = ("the wrenches are flat to within the rank tolerance and the origin is inside their relative hull: "
          "force closure if they are not exactly flat, equilibrium if they are")
+
+
+def band_scale(W) -> float:
+    """The factor the band is multiplied by: max(1, largest |entry| of the wrenches)."""
+    return max(1.0, float(np.max(np.abs(W))))
 
 
 def _hull_offsets(points, options):
@@ -65,6 +73,9 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhu
     name = f"hull-{approximation}"
     W, _ = wrench_rows(P, cone_edges(P, edges, approximation))
     D = W.shape[1]
+    scale = band_scale(W)
+    settings["band_scale"] = scale
+    band = band * scale
     sv = np.linalg.svd(W, compute_uv=False)
     rank = int(np.sum(sv > RANK_TOL * sv[0])) if sv.size and sv[0] > 0 else 0
     details = {"rank": rank, "wrench_space": D, "wrenches": int(W.shape[0]),

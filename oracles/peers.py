@@ -6,7 +6,12 @@ conventions and certified truth part.
   8-edge inscribed pyramid per contact, where an origin *on* the hull
   (offset 0) counts as force closure and a qhull failure counts as "not
   force closure" (GraspIt!'s epsilon-quality convention: a grasp is force
-  closure when the quality is not negative).
+  closure when the quality is not negative). Both are questions about exact
+  zeros, so they are asked with the hull oracle's tolerances, the same way
+  on every CPU: an offset within ``ON_HULL`` (times `hull.band_scale`) of 0
+  is on the hull, and a wrench set flat to within `hull.RANK_TOL` is one
+  qhull cannot build a hull of (GraspIt!'s qhull call fails on it), so it
+  is "not force closure" before qhull sees rounding noise as a dimension.
 * ``dexnet``: force closure when the minimum-norm point of the convex hull
   of the wrenches (8-edge pyramids) is closer to the origin than 1e-3
   (Dex-Net's wrench-in-positive-span test with its default threshold).
@@ -24,28 +29,39 @@ from scipy.spatial import ConvexHull, QhullError
 
 from closure.verdict import Verdict
 
+from . import hull
 from ._common import cone_edges, prepare, result, wrench_rows
 
-__all__ = ["graspit", "dexnet", "DEXNET_THRESHOLD"]
+__all__ = ["graspit", "dexnet", "DEXNET_THRESHOLD", "ON_HULL"]
 
 EDGES = 8
 DEXNET_THRESHOLD = 1e-3
+#: |offset| within this (times hull.band_scale) is "on the hull": the hull oracle's band.
+ON_HULL = hull.BAND
 
 
 def graspit(points, normals, mu):
     P = prepare(points, normals, mu)
     W, _ = wrench_rows(P, cone_edges(P, EDGES, "inner"))
+    scale = hull.band_scale(W)
     settings = {"edges": EDGES, "approximation": "inner", "on_hull_counts_as_fc": True,
+                "on_hull_within": ON_HULL * scale, "rank_tol": hull.RANK_TOL,
                 "qhull_error_means": "not force closure", "qhull_options": "Qt", **P.settings()}
     details = {"binary": True}
+    sv = np.linalg.svd(W, compute_uv=False)
+    rank = int(np.sum(sv > hull.RANK_TOL * sv[0])) if sv[0] > 0 else 0
+    if rank < W.shape[1]:
+        details["qhull_error"] = f"flat wrench set (rank {rank} of {W.shape[1]}): qhull cannot build its hull"
+        return result(Verdict.NO_EQUILIBRIUM, "graspit", details, settings)
     try:
-        hull = ConvexHull(W, qhull_options="Qt")
+        hull_ = ConvexHull(W, qhull_options="Qt")
     except (QhullError, ValueError) as exc:
         details["qhull_error"] = " ".join(str(exc).split())[:200]
         return result(Verdict.NO_EQUILIBRIUM, "graspit", details, settings)
-    top = float(hull.equations[:, -1].max())
+    top = float(hull_.equations[:, -1].max())
     details["max_offset"] = top
-    return result(Verdict.FORCE_CLOSURE if top <= 0.0 else Verdict.NO_EQUILIBRIUM, "graspit", details, settings)
+    fc = top <= ON_HULL * scale
+    return result(Verdict.FORCE_CLOSURE if fc else Verdict.NO_EQUILIBRIUM, "graspit", details, settings)
 
 
 def _min_norm(W):

@@ -55,9 +55,8 @@ def _span_rank(P) -> int:
     d = P.dim
     for i in range(3):
         basis = [P.units[i]] if float(P.grasp.mu[i]) == 0.0 else list(np.eye(d))
-        M = P.torque_rows(i)
         for f in basis:
-            rows.append(np.r_[f, M @ f])
+            rows.append(np.r_[f, P.torque(i, f)])
     sv = np.linalg.svd(np.array(rows), compute_uv=False)
     return int(np.sum(sv > RANK_TOL * sv[0]))
 

@@ -131,3 +131,127 @@ def test_lp_2d_agrees_with_closure_on_random_grasps():
         if v != closure.Verdict.UNKNOWN and v != closure.check(P[k], N[k], 0.5).verdict:
             wrong.append(k)
     assert wrong == []
+
+
+# ---- rank tests and hull decisions against exact ranks and exact verdicts ----
+#
+# Normals from Pythagorean triples have rational unit vectors, so with dyadic
+# points and friction the ideal 2-D cone edges n +- mu perp(n) and their
+# wrenches are exact rationals: their ranks, and whether the origin is
+# inside, on or outside their hull (closure.check's exact verdict), are
+# known exactly, while the oracles see them rounded. Exact degeneracies
+# (collinear or coincident contacts, frictionless ones, edges exactly on the
+# line between contacts, origin exactly on the hull) are frequent here.
+
+PYTH = [(1, 0), (0, 1), (-1, 0), (0, -1), (3, 4), (4, 3), (-3, 4), (4, -3), (-4, -3), (3, -4),
+        (5, 12), (-12, 5), (8, 15), (-15, -8), (1, 1)]  # (1, 1): irrational unit, kept out of exact checks
+PYTH_EXACT = PYTH[:-1]
+COORD = st.integers(-8, 8).map(lambda k: k / 4)
+MU2 = st.sampled_from([0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0])
+
+
+def _frank(rows):
+    """Rank of a list of Fraction rows (Gaussian elimination)."""
+    M = [list(r) for r in rows]
+    rank, ncol = 0, len(M[0]) if M else 0
+    for c in range(ncol):
+        piv = next((r for r in range(rank, len(M)) if M[r][c] != 0), None)
+        if piv is None:
+            continue
+        M[rank], M[piv] = M[piv], M[rank]
+        for r in range(len(M)):
+            if r != rank and M[r][c] != 0:
+                k = M[r][c] / M[rank][c]
+                M[r] = [a - k * b for a, b in zip(M[r], M[rank])]
+        rank += 1
+    return rank
+
+
+@st.composite
+def pyth_grasps(draw):
+    kind = draw(st.sampled_from(["general", "collinear", "coincident"]))
+    if kind == "general":
+        pts = [[draw(COORD), draw(COORD)] for _ in range(3)]
+    elif kind == "collinear":
+        base, dirn = [draw(COORD), draw(COORD)], draw(st.sampled_from(PYTH_EXACT))
+        pts = [[base[0] + t * dirn[0] / 4, base[1] + t * dirn[1] / 4] for t in draw(st.lists(st.integers(-3, 3), min_size=3, max_size=3))]
+    else:
+        pts = [[draw(COORD), draw(COORD)]] * 3
+    normals = [list(draw(st.sampled_from(PYTH_EXACT))) for _ in range(3)]
+    mu = draw(st.one_of(MU2, st.lists(MU2, min_size=3, max_size=3)))
+    return np.array(pts, dtype=float), np.array(normals, dtype=float), mu
+
+
+def _ideal_wrenches(points, normals, mu):
+    """Exact 2-D edge wrenches (f, c x f) with unit normals n = raw / |raw| rational."""
+    mus = mu if isinstance(mu, list) else [mu] * 3
+    rows = []
+    for c, nr, m in zip(points, normals, mus):
+        length = {(3, 4): 5, (4, 3): 5, (5, 12): 13, (12, 5): 13, (8, 15): 17, (15, 8): 17}.get(
+            (abs(int(nr[0])), abs(int(nr[1]))), 1)
+        n = [F(int(nr[0]), length), F(int(nr[1]), length)]
+        t = [-n[1], n[0]]
+        m = F(m)
+        es = [n] if m == 0 else [[n[0] + m * t[0], n[1] + m * t[1]], [n[0] - m * t[0], n[1] - m * t[1]]]
+        cx, cy = F(float(c[0])), F(float(c[1]))
+        rows += [[e[0], e[1], cx * e[1] - cy * e[0]] for e in es]
+    return rows
+
+
+@settings(max_examples=150, deadline=None)
+@given(pyth_grasps())
+def test_rank_decisions_equal_exact_ranks(g):
+    from oracles.socp import _span_rank
+
+    p, n, mu = g
+    W = _ideal_wrenches(p, n, mu)
+    r = oracles.hull.check(p, n, mu)
+    assert r.details["rank"] == _frank(W)
+    if "affine_rank" in r.details and not r.details.get("flat"):
+        assert r.details["affine_rank"] == _frank([[a - b for a, b in zip(w, W[0])] for w in W[1:]])
+    # the span of the cones' wrenches (socp, lp): full for a frictional contact, the ray for mu = 0
+    mus = mu if isinstance(mu, list) else [mu] * 3
+    span = []
+    for c, nr, m in zip(p, n, mus):
+        cx, cy = F(float(c[0])), F(float(c[1]))
+        for f in ([[F(float(nr[0])), F(float(nr[1]))]] if m == 0 else [[F(1), F(0)], [F(0), F(1)]]):
+            span.append([f[0], f[1], cx * f[1] - cy * f[0]])
+    assert _span_rank(_common.prepare(p, n, mu)) == _frank(span)
+
+
+def _graspit_exact(truth, W):
+    """GraspIt!'s convention in exact arithmetic: the origin in the closed hull of a full-rank wrench set."""
+    return truth != closure.Verdict.NO_EQUILIBRIUM and _frank(W) == len(W[0])
+
+
+@settings(max_examples=150, deadline=None)
+@given(pyth_grasps())
+def test_planar_decisions_equal_exact_ones(g):
+    # 2-D cones are exact in hull, lp and socp: a decided verdict is the exact one;
+    # GraspIt!'s convention is exact-zero sensitive (origin on the hull counts):
+    # it must give its exact answer, not the sign of a rounded offset
+    p, n, mu = g
+    truth = closure.check(p, n, mu).verdict
+    for name in ("hull-inner", "hull-outer", "lp", "socp"):
+        v = oracles.get(name)(p, n, mu).verdict
+        assert v in (truth, closure.Verdict.UNKNOWN), (name, v, truth)
+    fc = oracles.get("graspit")(p, n, mu).verdict == closure.Verdict.FORCE_CLOSURE
+    assert fc == _graspit_exact(truth, _ideal_wrenches(p, n, mu)), (truth, oracles.get("graspit")(p, n, mu).details)
+
+
+def test_lp_refuses_friction_it_cannot_resolve():
+    p, n = [[0, 0], [1, 0], [0, 1]], [[1, 0], [-1, 0], [0, -1]]
+    for mu in (1e-12, 1e12):
+        r = oracles.lp.check(p, n, mu)
+        assert r.verdict == closure.Verdict.UNKNOWN and "mu[0]" in r.reason
+    assert oracles.lp.check(p, n, [0.0, 0.5, 0.5]).reason is None or "mu" not in oracles.lp.check(p, n, [0.0, 0.5, 0.5]).reason
+
+
+def test_tiny_and_huge_inputs_keep_their_geometry():
+    # np.linalg.norm((0, 1e-184)) underflows to 0 (nan unit normals) and centroid
+    # distances of 1e200 overflow: both are scaled by powers of two first
+    P = _common.prepare([[0, 0], [1e200, 0], [0, 1e200]], [[0, 1e-184], [-1, 0], [1e-300, -1e-300]], 0.5)
+    assert np.all(np.isfinite(P.units)) and np.allclose(P.units[0], [0, 1])
+    assert np.allclose(P.units[2], [2 ** -0.5, -(2 ** -0.5)])
+    Q = _common.prepare([[0, 0], [1, 0], [0, 1]], [[0, 1], [-1, 0], [1, -1]], 0.5)
+    assert np.allclose(P._rel, Q._rel)

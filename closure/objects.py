@@ -286,37 +286,134 @@ class Polygon(_Object):
                                   for k in range(len(V))])
 
 
+def _face_components(nf, adjacency):
+    """Label of the connected body of each of nf faces (faces joined when they share an edge)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    a = np.asarray(adjacency, dtype=np.int64).reshape(-1, 2)
+    g = coo_matrix((np.ones(len(a)), (a[:, 0], a[:, 1])), shape=(nf, nf))
+    return connected_components(g, directed=False)
+
+
+def _runs_forward(faces, which, edges):
+    """Whether face faces[which[k]] traverses its edge edges[k] from edges[k, 0] to edges[k, 1]."""
+    f = faces[which]
+    nxt = np.roll(f, -1, axis=1)
+    return ((f == edges[:, :1]) & (nxt == edges[:, 1:])).any(axis=1)
+
+
+def _orient(faces, adjacency, adjacency_edges):
+    """Faces re-wound so every two faces sharing an edge run it in opposite directions.
+
+    Breadth-first over the faces (scipy, not networkx): a face is flipped
+    relative to its parent when the two run their shared edge the same way.
+    None if no choice works (a non-orientable surface, or an edge shared by
+    more than two faces).
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order
+
+    faces = np.array(faces, dtype=np.int64)
+    adj = np.asarray(adjacency, dtype=np.int64).reshape(-1, 2)
+    edges = np.asarray(adjacency_edges, dtype=np.int64).reshape(-1, 2)
+    nf = len(faces)
+    same = _runs_forward(faces, adj[:, 0], edges) == _runs_forward(faces, adj[:, 1], edges)
+    rel = {}
+    for (x, y), s in zip(adj.tolist(), same.tolist()):
+        rel[(x, y)] = rel[(y, x)] = s
+    g = coo_matrix((np.ones(len(adj)), (adj[:, 0], adj[:, 1])), shape=(nf, nf)).tocsr()
+    flip = np.zeros(nf, dtype=bool)
+    done = np.zeros(nf, dtype=bool)
+    for root in range(nf):
+        if done[root]:
+            continue
+        order, pred = breadth_first_order(g, root, directed=False)
+        done[order] = True
+        for node in order[1:].tolist():
+            parent = int(pred[node])
+            flip[node] = flip[parent] ^ rel[(parent, node)]
+    if np.any((flip[adj[:, 0]] ^ flip[adj[:, 1]]) != same):
+        return None
+    faces[flip] = faces[flip][:, ::-1]
+    return faces
+
+
+def _body_volumes(triangles, labels, count):
+    """Signed volume of each body: sum of det(v0, v1, v2) / 6 over its triangles."""
+    t = np.asarray(triangles, dtype=float)
+    det = np.einsum("ij,ij->i", t[:, 0], np.cross(t[:, 1], t[:, 2])) / 6.0
+    return np.bincount(labels, weights=det, minlength=count)
+
+
 class Mesh(_Object):
     """A closed triangle mesh (a ``trimesh.Trimesh``); surfaces are its triangles.
 
-    The mesh must be watertight with consistent winding, so "inward" is
-    defined. ``repair=True`` first runs trimesh's documented repairs
-    (merge duplicate vertices, fix winding and normals so the volume is
-    positive, fill holes) and then checks again; without it, a bad mesh is
-    rejected with InvalidGrasp saying what is wrong.
+    The mesh must be watertight with consistent winding and positive volume,
+    so "inward" is defined, and one connected body. A mesh of several
+    disconnected bodies (a convex decomposition such as VHACD's, or parts
+    exported together) is rejected: where bodies overlap, a point sampled
+    on one body's surface can lie inside another, where no finger can touch
+    it, and its normal is not the object's. ``multibody=True`` accepts it
+    anyway, each body checked closed and positively wound on its own, and
+    samples every body's whole surface: the bodies are treated as one rigid
+    object and contacts inside another body are *not* removed (right for
+    disjoint rigidly joined parts; for overlapping ones, drop such contacts
+    yourself, e.g. with ``trimesh``'s ``contains``).
+
+    ``repair=True`` first merges duplicate vertices, re-winds the faces
+    consistently and turns inside-out bodies outward, then checks again; it
+    does not fill holes (an open mesh has no unique closing). Without it, a
+    bad mesh is rejected with InvalidGrasp saying what is wrong.
     """
 
-    def __init__(self, mesh, *, repair=False):
+    def __init__(self, mesh, *, repair=False, multibody=False):
         import trimesh
 
         if not isinstance(mesh, trimesh.Trimesh):
             raise InvalidGrasp(f"mesh is a {type(mesh).__name__}: give a trimesh.Trimesh (or use load_mesh)")
         if len(mesh.faces) == 0:
             raise InvalidGrasp("mesh has no faces")
+        if not isinstance(repair, bool) or not isinstance(multibody, bool):
+            raise InvalidGrasp(f"repair is {repair!r}, multibody is {multibody!r}: give True or False")
         if repair:
             mesh = mesh.copy()
             mesh.merge_vertices()
-            trimesh.repair.fix_winding(mesh)
-            trimesh.repair.fix_normals(mesh)
-            trimesh.repair.fill_holes(mesh)
         if not mesh.is_watertight:
-            raise InvalidGrasp("mesh is not watertight (it has open edges), so inward is undefined: "
-                               "close it, or pass repair=True to try trimesh's repairs")
+            raise InvalidGrasp("mesh is not watertight (it has open edges, or edges shared by more than two faces), "
+                               "so inward is undefined: close it in a mesh editor"
+                               + (" (repair=True merged duplicate vertices; it does not fill holes)" if repair else ""))
+        nbodies, labels = _face_components(len(mesh.faces), mesh.face_adjacency)
+        if nbodies > 1 and not multibody:
+            sizes = np.bincount(labels, minlength=nbodies)
+            raise InvalidGrasp(
+                f"mesh has {nbodies} disconnected bodies (faces per body: {', '.join(map(str, sizes[:8]))}"
+                f"{', ...' if nbodies > 8 else ''}): a contact sampled on one body can lie inside another, "
+                "so sampled grasps would be wrong; give one closed body (e.g. a boolean union of the parts), "
+                "or pass multibody=True to sample every body's surface as one rigid object, contacts inside "
+                "other bodies included")
+        if repair and not mesh.is_winding_consistent:
+            faces = _orient(mesh.faces, mesh.face_adjacency, mesh.face_adjacency_edges)
+            if faces is None:
+                raise InvalidGrasp("mesh winding cannot be made consistent (repair=True tried): the surface is "
+                                   "not orientable, so inward is undefined")
+            mesh.faces = faces
         if not mesh.is_winding_consistent:
-            raise InvalidGrasp("mesh has inconsistent winding: pass repair=True to fix it with trimesh.repair")
-        if not mesh.volume > 0:
-            raise InvalidGrasp("mesh is wound inside out (negative volume): pass repair=True to invert it")
+            raise InvalidGrasp("mesh has inconsistent winding: pass repair=True to re-wind it")
+        vol = _body_volumes(mesh.triangles, labels, nbodies)
+        if repair and (vol < 0).any():
+            faces = np.array(mesh.faces)
+            inside_out = (vol < 0)[labels]
+            faces[inside_out] = faces[inside_out][:, ::-1]
+            mesh.faces = faces
+            vol = _body_volumes(mesh.triangles, labels, nbodies)
+        if not (vol > 0).all():
+            k = int(np.flatnonzero(~(vol > 0))[0])
+            which = f"body {k} of {nbodies}" if nbodies > 1 else "mesh"
+            hint = "pass repair=True to turn it outward" if not repair else "its volume is zero (a flat body)"
+            raise InvalidGrasp(f"{which} is wound inside out or flat (volume {float(vol[k]):.3g}): {hint}")
         self.mesh = mesh
+        self.bodies = int(nbodies)
         self._areas = np.asarray(mesh.area_faces, dtype=float)
         if not (self._areas > 0).any():
             raise InvalidGrasp("mesh has zero surface area")
@@ -344,8 +441,8 @@ class Mesh(_Object):
         return d.reshape(np.shape(pts)[:-1])
 
 
-def load_mesh(path, *, repair=False) -> Mesh:
-    """Load an STL, OBJ or PLY file with trimesh as a `Mesh` (see Mesh for repair)."""
+def load_mesh(path, *, repair=False, multibody=False) -> Mesh:
+    """Load an STL, OBJ or PLY file with trimesh as a `Mesh` (see Mesh for repair and multibody)."""
     import trimesh
 
     try:
@@ -354,4 +451,4 @@ def load_mesh(path, *, repair=False) -> Mesh:
         raise InvalidGrasp(f"path {str(path)!r} could not be read as a mesh: {exc}") from None
     if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
         raise InvalidGrasp(f"path {str(path)!r} holds no triangles")
-    return Mesh(m, repair=repair)
+    return Mesh(m, repair=repair, multibody=multibody)

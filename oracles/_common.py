@@ -37,10 +37,16 @@ def unit_rows(a):
 
 
 def _cross(c, f):
-    """c x f without BLAS (2-D: the scalar c0 f1 - c1 f0), so every CPU rounds it alike."""
+    """c x f for a (d,) c and f of shape (d,) or (k, d), without BLAS, so every CPU rounds it alike.
+
+    2-D: the scalar c0 f1 - c1 f0, shape (1,) or (k, 1).
+    """
+    f = np.asarray(f, dtype=float)
+    x = f[..., 0], f[..., 1]
     if len(c) == 2:
-        return np.array([c[0] * f[1] - c[1] * f[0]])
-    return np.array([c[1] * f[2] - c[2] * f[1], c[2] * f[0] - c[0] * f[2], c[0] * f[1] - c[1] * f[0]])
+        return np.stack([c[0] * x[1] - c[1] * x[0]], axis=-1)
+    z = f[..., 2]
+    return np.stack([c[1] * z - c[2] * x[1], c[2] * x[0] - c[0] * z, c[0] * x[1] - c[1] * x[0]], axis=-1)
 
 
 class Prepared:
@@ -78,7 +84,7 @@ class Prepared:
         return 1 if self.dim == 2 else 3
 
     def torque(self, i, f):
-        """(c_i - origin) x f / length, (moment_dim,), without BLAS."""
+        """(c_i - origin) x f / length for f (d,) or (k, d), without BLAS."""
         return _cross(self._rel[i], f)
 
     def torque_rows(self, i):
@@ -153,9 +159,9 @@ def cone_edges(P: Prepared, edges: int, approximation: str):
 def wrench_rows(P: Prepared, edges_per_contact):
     rows, owner = [], []
     for i, E in enumerate(edges_per_contact):
-        for e in E:
-            rows.append(np.r_[e, P.torque(i, e)])
-            owner.append(i)
+        E = np.asarray(E, dtype=float)
+        rows.extend(np.hstack([E, P.torque(i, E)]))
+        owner.extend([i] * len(E))
     return np.array(rows), owner
 
 

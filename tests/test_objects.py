@@ -137,3 +137,106 @@ def test_meshes(tmp_path):
     (tmp_path / "empty.stl").write_text("")
     with pytest.raises(closure.InvalidGrasp, match="empty.stl"):
         load_mesh(tmp_path / "empty.stl")
+
+
+class _NoNetworkx:
+    """Stands in for networkx, which closure does not depend on: any use fails."""
+
+    def __getattr__(self, name):
+        raise ModuleNotFoundError("No module named 'networkx'")
+
+
+def test_mesh_repair_needs_no_networkx(monkeypatch):
+    # trimesh's fix_winding and fill_holes use networkx, which is not a dependency:
+    # repair=True on a mis-wound mesh raised ModuleNotFoundError
+    trimesh = pytest.importorskip("trimesh")
+    for mod in (trimesh.repair, trimesh.graph):
+        monkeypatch.setattr(mod, "nx", _NoNetworkx(), raising=False)
+    box = trimesh.creation.box(extents=(1.0, 2.0, 3.0))
+    faces = np.array(box.faces)
+    faces[[0, 3, 7]] = faces[[0, 3, 7]][:, ::-1]  # three faces wound against their neighbours
+    bad = trimesh.Trimesh(box.vertices, faces, process=False)
+    assert not bad.is_winding_consistent
+    with pytest.raises(closure.InvalidGrasp, match="inconsistent winding: pass repair=True"):
+        Mesh(bad)
+    for mesh in (bad, trimesh.Trimesh(box.vertices, faces[:, ::-1], process=False)):  # and inside out
+        fixed = Mesh(mesh, repair=True)
+        assert fixed.mesh.is_winding_consistent and fixed.mesh.volume > 0
+        pts, nrm, _ = fixed.sample(200, 0)
+        assert np.all(np.einsum("ij,ij->i", -pts, nrm) > 0)  # inward, towards the centre
+
+
+def test_failed_repair_does_not_say_pass_repair():
+    trimesh = pytest.importorskip("trimesh")
+    box = trimesh.creation.box(extents=(1.0, 2.0, 3.0))
+    open_mesh = box.copy()
+    open_mesh.update_faces(np.arange(len(box.faces)) != 0)
+    with pytest.raises(closure.InvalidGrasp, match="not watertight") as info:
+        Mesh(open_mesh, repair=True)
+    assert "pass repair=True" not in str(info.value) and "does not fill holes" in str(info.value)
+    with pytest.raises(closure.InvalidGrasp) as info:
+        Mesh(open_mesh)
+    assert "pass repair=True" not in str(info.value)  # repair would not close it either
+
+
+def test_orient_refuses_a_non_orientable_surface():
+    from closure.objects import _orient
+
+    # a Moebius strip of 6 triangles: no winding makes every shared edge run both ways
+    n = 3
+    top, bot = list(range(n)), list(range(n, 2 * n))
+    faces = []
+    for k in range(n):
+        a, b = top[k], top[(k + 1) % n] if k < n - 1 else bot[0]
+        c, d = bot[k], bot[(k + 1) % n] if k < n - 1 else top[0]
+        faces += [[a, b, c], [b, d, c]]
+    faces = np.array(faces)
+    edges = {}
+    for f, tri in enumerate(faces):
+        for j in range(3):
+            edges.setdefault(tuple(sorted((tri[j], tri[(j + 1) % 3]))), []).append(f)
+    shared = [(e, fs) for e, fs in edges.items() if len(fs) == 2]
+    adjacency = np.array([fs for _, fs in shared])
+    adjacency_edges = np.array([e for e, _ in shared])
+    assert _orient(faces, adjacency, adjacency_edges) is None
+    # while an orientable strip (no half twist) is re-wound
+    ring = np.array([[0, 1, 3], [1, 4, 3], [1, 2, 4], [2, 5, 4], [2, 0, 5], [3, 0, 5][::-1]])
+    edges = {}
+    for f, tri in enumerate(ring):
+        for j in range(3):
+            edges.setdefault(tuple(sorted((tri[j], tri[(j + 1) % 3]))), []).append(f)
+    shared = [(e, fs) for e, fs in edges.items() if len(fs) == 2]
+    out = _orient(ring, np.array([fs for _, fs in shared]), np.array([e for e, _ in shared]))
+    assert out is not None
+
+
+def test_multibody_meshes_are_rejected_unless_asked(tmp_path):
+    # a convex decomposition (VHACD-style): two overlapping boxes as one mesh. A contact sampled
+    # on one box's surface can lie inside the other, where no finger can touch it
+    trimesh = pytest.importorskip("trimesh")
+    a = trimesh.creation.box(extents=(2.0, 1.0, 1.0))
+    b = trimesh.creation.box(extents=(1.0, 1.0, 2.0))
+    b.apply_translation([0.5, 0.0, 0.0])
+    both = trimesh.util.concatenate([a, b])
+    assert both.is_watertight and both.volume > 0  # every mesh-level check passed before
+    with pytest.raises(closure.InvalidGrasp, match="2 disconnected bodies.*multibody=True"):
+        Mesh(both)
+    path = tmp_path / "parts.stl"
+    both.export(path)
+    with pytest.raises(closure.InvalidGrasp, match="2 disconnected bodies"):
+        load_mesh(path)
+    m = load_mesh(path, multibody=True)
+    assert m.bodies == 2
+    pts, nrm, _ = m.sample(4000, np.random.default_rng(14))
+    # the documented consequence: some contacts lie strictly inside the other body
+    inside = np.all(np.abs(pts - [0.5, 0, 0]) < [0.5 - 1e-9, 0.5 - 1e-9, 1.0 - 1e-9], axis=1) | \
+        np.all(np.abs(pts) < [1.0 - 1e-9, 0.5 - 1e-9, 0.5 - 1e-9], axis=1)
+    assert inside.any()
+    # each body must be closed and outward on its own: an inside-out part is not hidden by the total volume
+    flipped = b.copy()
+    flipped.invert()
+    mixed = trimesh.util.concatenate([trimesh.creation.box(extents=(3.0, 3.0, 3.0)), flipped.apply_translation([5, 0, 0])])
+    assert mixed.volume > 0
+    with pytest.raises(closure.InvalidGrasp, match="body 1 of 2 is wound inside out"):
+        Mesh(mixed, multibody=True)
+    assert Mesh(mixed, multibody=True, repair=True).bodies == 2

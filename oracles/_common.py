@@ -21,19 +21,33 @@ from closure.verdict import InvalidGrasp, Verdict
 __all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option"]
 
 
+def _sq_norms(a):
+    """Squared row lengths of a (k, d) array, summed in a fixed order with elementwise
+    operations (no BLAS, no reduction whose order depends on the CPU)."""
+    out = a[:, 0] * a[:, 0]
+    for j in range(1, a.shape[1]):
+        out = out + a[:, j] * a[:, j]
+    return out
+
+
+def _exponent(a) -> int:
+    """e with max |a| in [2^(e-1), 2^e) (0 for an all-zero a): scaling by 2^-e is exact."""
+    top = float(np.max(np.abs(a)))
+    return math.frexp(top)[1] if top > 0 else 0
+
+
 def unit_rows(a):
     """Rows of a scaled to unit length; nonzero rows of any finite size.
 
     Each row is first scaled by a power of two (exact) so its largest entry
     is in [1/2, 1): squaring then neither overflows nor underflows to zero
-    (``np.linalg.norm`` of (0, 1e-184) is 0), and the length is math.hypot of
-    Python floats, which rounds the same way on every CPU (no BLAS).
+    (``np.linalg.norm`` of (0, 1e-184) is 0), and the length is summed
+    elementwise (`_sq_norms`), which rounds the same way on every CPU.
     """
-    out = np.empty_like(a, dtype=float)
-    for k, row in enumerate(np.asarray(a, dtype=float)):
-        s = np.ldexp(row, -math.frexp(float(np.max(np.abs(row))))[1])
-        out[k] = s / math.hypot(*(float(x) for x in s))
-    return out
+    a = np.asarray(a, dtype=float)
+    _, e = np.frexp(np.max(np.abs(a), axis=1))
+    s = np.ldexp(a, -e[:, None])
+    return s / np.sqrt(_sq_norms(s))[:, None]
 
 
 def _cross(c, f):
@@ -66,18 +80,19 @@ class Prepared:
         self.dim = grasp.dim
         self.units = unit_rows(grasp.normals)
         p = np.asarray(grasp.points, dtype=float)
-        top = float(np.max(np.abs(p)))
-        k = math.frexp(top)[1] if top > 0 else 0
-        ps = np.ldexp(p, -k)
+        k = _exponent(p)
+        ps = np.ldexp(p, -k)  # |ps| < 1: the centroid and differences cannot overflow
         o = ps.mean(axis=0)
         rel = ps - o
-        r = max(math.hypot(*(float(x) for x in row)) for row in rel)
+        j = _exponent(rel)
+        rel = np.ldexp(rel, -j)  # the largest difference in [1/2, 1): squares cannot underflow to 0
+        r = float(np.sqrt(np.max(_sq_norms(rel))))
         if not r > 0:  # one point: every torque is zero whatever the length
-            r = 1.0
-        self._rel = rel / r  # (3, d): (c_i - origin) / length, exact up to one rounding each
+            r, j = 1.0, 0
+        self._rel = rel / r  # (3, d): (c_i - origin) / length
         with np.errstate(over="ignore"):
             self.origin = np.ldexp(o, k)
-            self.length = float(np.ldexp(r, k))
+            self.length = float(np.ldexp(r, k + j))
 
     @property
     def moment_dim(self):

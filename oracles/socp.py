@@ -45,6 +45,9 @@ SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8, "max_ite
 #: |t| below this is UNKNOWN: 100 times the feasibility and gap tolerances,
 #: so a margin the solver could have produced by its own slack never decides.
 BAND = 1e-6
+#: Relative singular-value threshold of `_span_rank`: an exactly rank-deficient span has
+#: relative singular values near 1e-16; 1e-10 leaves six orders for rounding, and a span
+#: nearer to flat than that is UNKNOWN (`_RANK`), never decided.
 RANK_TOL = 1e-10
 _RANK = ("an interior internal force exists but the cones' wrenches span fewer dimensions than the wrench space "
          "to within the rank tolerance: equilibrium if exactly so, possibly force closure if not")

@@ -255,3 +255,15 @@ def test_tiny_and_huge_inputs_keep_their_geometry():
     assert np.allclose(P.units[2], [2 ** -0.5, -(2 ** -0.5)])
     Q = _common.prepare([[0, 0], [1, 0], [0, 1]], [[0, 1], [-1, 0], [1, -1]], 0.5)
     assert np.allclose(P._rel, Q._rel)
+
+
+def test_every_tolerance_is_in_one_documented_place():
+    # a decision near an exact zero is taken against a named tolerance, and every one is listed
+    found = {}
+    for mod in (oracles.socp, oracles.lp, oracles.hull, oracles.peers):
+        for name in dir(mod):
+            if name.isupper() and any(k in name for k in ("BAND", "TOL", "THRESHOLD", "ON_HULL", "RESOLVED")):
+                found[f"{mod.__name__.split('.')[-1]}.{name}"] = getattr(mod, name)
+    assert found == {k: v for k, (v, _) in oracles.TOLERANCES.items()}
+    for key in found:
+        assert key.split(".")[1] in oracles.__doc__

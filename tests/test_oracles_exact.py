@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 import closure
 import oracles
+import strategies as grasp_strategies
 from oracles import _common, lp
 
 F = Fraction
@@ -267,3 +268,40 @@ def test_every_tolerance_is_in_one_documented_place():
     assert found == {k: v for k, (v, _) in oracles.TOLERANCES.items()}
     for key in found:
         assert key.split(".")[1] in oracles.__doc__
+
+
+@settings(max_examples=100, deadline=None)
+@given(grasp_strategies.grasps(d=3) | grasp_strategies.grasps(d=3, collinear=True))
+def test_span_rank_3d_equals_exact_rank(g):
+    # socp and lp call force closure only at full span rank: the float rank must be the exact one
+    from oracles.socp import _span_rank
+
+    p, n, mu = g
+    mus = mu if isinstance(mu, list) else [mu] * 3
+    rows = []
+    for c, nr, m in zip(p, n, mus):
+        c = [F(float(x)) for x in c]
+        for f in ([[F(float(x)) for x in nr]] if m == 0 else [[F(int(i == j)) for j in range(3)] for i in range(3)]):
+            rows.append(f + [c[1] * f[2] - c[2] * f[1], c[2] * f[0] - c[0] * f[2], c[0] * f[1] - c[1] * f[0]])
+    assert _span_rank(_common.prepare(p, n, mu)) == _frank(rows)
+
+
+def test_graspit_does_not_depend_on_rounding():
+    # A dyadic translation and scaling the normals by a small odd integer are exact and leave the
+    # grasp (its cones, its pyramids) the same; they only change how unit normals, edges and
+    # centroid-relative torques round. On exact equilibria GraspIt!'s on-hull test read the sign
+    # of an offset that is 0 in exact arithmetic: 20 of 46 such grasps here flipped with the rounding.
+    rng = np.random.default_rng(1)
+    equilibria = 0
+    for it in range(1500):
+        d = 2 if it % 2 else 3
+        p = rng.integers(-6, 7, (3, d)) / 4
+        n = rng.integers(-4, 5, (3, d)).astype(float)
+        mu = float(rng.choice([0.25, 0.5, 1.0, 0.0]))
+        shift, k = rng.integers(-64, 65, d) / 8, float(rng.choice([3.0, 5.0, 7.0]))
+        if (np.abs(n).sum(axis=1) == 0).any() or closure.check(p, n, mu).verdict != closure.Verdict.EQUILIBRIUM:
+            continue
+        equilibria += 1
+        a, b = oracles.peers.graspit(p, n, mu), oracles.peers.graspit(p + shift, k * n, mu)
+        assert a.verdict == b.verdict, (p.tolist(), n.tolist(), mu, shift.tolist(), k, a.details, b.details)
+    assert equilibria >= 15

@@ -286,11 +286,12 @@ def test_span_rank_3d_equals_exact_rank(g):
     assert _span_rank(_common.prepare(p, n, mu)) == _frank(rows)
 
 
-def test_graspit_does_not_depend_on_rounding():
+def test_answers_on_exact_equilibria_do_not_depend_on_rounding():
     # A dyadic translation and scaling the normals by a small odd integer are exact and leave the
     # grasp (its cones, its pyramids) the same; they only change how unit normals, edges and
     # centroid-relative torques round. On exact equilibria GraspIt!'s on-hull test read the sign
-    # of an offset that is 0 in exact arithmetic: 20 of 46 such grasps here flipped with the rounding.
+    # of an offset that is 0 in exact arithmetic (6 of the 28 grasps here flipped with the rounding,
+    # and the LP one); every oracle must answer the same for both.
     rng = np.random.default_rng(1)
     equilibria = 0
     for it in range(1500):
@@ -302,6 +303,7 @@ def test_graspit_does_not_depend_on_rounding():
         if (np.abs(n).sum(axis=1) == 0).any() or closure.check(p, n, mu).verdict != closure.Verdict.EQUILIBRIUM:
             continue
         equilibria += 1
-        a, b = oracles.peers.graspit(p, n, mu), oracles.peers.graspit(p + shift, k * n, mu)
-        assert a.verdict == b.verdict, (p.tolist(), n.tolist(), mu, shift.tolist(), k, a.details, b.details)
+        for name in oracles.available():
+            a, b = oracles.get(name)(p, n, mu), oracles.get(name)(p + shift, k * n, mu)
+            assert a.verdict == b.verdict, (name, p.tolist(), n.tolist(), mu, shift.tolist(), k, a.details, b.details)
     assert equilibria >= 15

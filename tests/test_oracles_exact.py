@@ -92,9 +92,12 @@ def test_lp_facets_2d_face_the_other_edge_exactly(mu):
 @pytest.mark.parametrize("approximation", ["inner", "outer"])
 @pytest.mark.parametrize("edges", [3, 4, 8, 17, 64])
 def test_lp_facets_3d_face_every_other_edge_exactly(edges, approximation):
-    mus = [m for m in MUS if m <= 1e3] if edges < 64 else [m for m in MUS if 1e-3 <= m <= 10]
+    # every edge against every facet: m^2 exact dot products per cone, so fewer cones for m = 64
+    many = edges >= 64
+    mus = [1e-3, 0.5, 10.0] if many else [m for m in MUS if m <= 1e3]
+    normals = AXES3[:5] + _random_normals(3, 2, edges) if many else AXES3 + _random_normals(3, 12, edges)
     for mu in mus:
-        for normal in AXES3 + _random_normals(3, 12, edges):
+        for normal in normals:
             _check_3d(normal, mu, edges, approximation)
 
 

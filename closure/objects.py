@@ -399,7 +399,8 @@ class Mesh(_Object):
                                    "not orientable, so inward is undefined")
             mesh.faces = faces
         if not mesh.is_winding_consistent:
-            raise InvalidGrasp("mesh has inconsistent winding: pass repair=True to re-wind it")
+            raise InvalidGrasp("mesh has inconsistent winding: " + (
+                "repair=True could not re-wind it consistently" if repair else "pass repair=True to re-wind it"))
         vol = _body_volumes(mesh.triangles, labels, nbodies)
         if repair and (vol < 0).any():
             faces = np.array(mesh.faces)

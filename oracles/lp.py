@@ -54,7 +54,9 @@ def _facets(P, i, edges, approximation):
       th = 2 pi / m; the facet through e_a, e_(a+1) has the inward normal
       e_a x e_(a+1) = r (n x (u_(a+1) - u_a) + r sin(th) n), positive on
       n and on every other edge since 0 < th < pi. It is evaluated in that
-      form: its n-component r sin(th) keeps its sign however small r is.
+      form, with no cancellation in its n-component r sin(th), which stays
+      positive as long as it exceeds the rounding of the tangential part
+      (about 1e-16): `MU_RESOLVED` keeps mu well inside that.
 
     A frictionless contact (mu = 0) is a ray, not a cone with facets: the
     caller writes ``T f = 0, n . f >= t`` for it instead.

@@ -11,12 +11,14 @@ __all__ = ["check"]
 METHODS = ("exact", "paper")
 
 
-def check(points, normals, mu, *, method: str = "exact") -> Result:
+def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     """Decide force closure of a three-finger grasp, exactly, with a certificate.
 
     points, normals: (3, d) with d = 2 or 3, lists or arrays; normals point
     inward (the direction a finger pushes), any nonzero length. mu: one
-    friction coefficient, or one per contact (>= 0).
+    friction coefficient, or one per contact (>= 0). Or ``check(grasp)``
+    with one `closure.Grasp` (validated when it was made) and normals and mu
+    omitted: giving them beside a Grasp raises InvalidGrasp.
 
     method="exact" (default): the completed geometric algorithm; exact for
     the floats given, every result certified. method="paper": the paper's

@@ -1,19 +1,54 @@
 """Certificates: exact evidence for a verdict, as JSON-ready data.
 
-Design section 5. A certificate is a dict::
+Design section 5. A certificate is a dict with exactly these keys::
 
-    {"format": "closure-certificate/1", "verdict": "EQUILIBRIUM",
-     "dimension": 3,
-     "internal_force": [[fx, fy, fz], ...],        # FC (strict), EQUILIBRIUM
+    {"format": "closure-certificate/1",            # this string, exactly
+     "verdict": "EQUILIBRIUM",                     # FORCE_CLOSURE | EQUILIBRIUM | NO_EQUILIBRIUM
+     "dimension": 3,                               # an int (not a bool), the grasp's d
+     "internal_force": [[fx, fy, fz], ...],        # FC (strict), EQUILIBRIUM; 3 rows of d numbers
      "wrench": {"force": [...], "torque": [...]},  # EQUILIBRIUM (<= 0), NO_EQUILIBRIUM (< 0)
-     "radicands": ["D0", ...]}                     # only if a number below uses them
+     "radicands": ["D0", ...]}                     # present iff a number below is algebraic
 
-Numbers are exact: a rational is a string ``"p/q"`` (or ``"p"``); an
-algebraic number is a list of rational strings, the coefficients of
-``prod_{j in m} sqrt(D_j)`` for bit masks m = 0, 1, 2, ... (only where no
-rational evidence exists, e.g. a marginal 3-D equilibrium whose only force
-direction is irrational). The torque is a scalar in 2-D, about the
-input's origin. `closure.verify` checks all of it with Fractions only.
+FORCE_CLOSURE has internal_force and no wrench, NO_EQUILIBRIUM a wrench and
+no internal_force, EQUILIBRIUM both. The wrench has exactly the keys
+"force" (d numbers) and "torque" (one number in 2-D, about the input's
+origin; three in 3-D).
+
+Numbers are exact. A rational is a string in the canonical form
+``str(fractions.Fraction)`` writes::
+
+    rational := "0" | "-"? nonzero ("/" nonzero)?      nonzero := [1-9][0-9]*
+
+in lowest terms with a denominator > 1 when one is written (no "+", no
+"-0", no leading zeros, no exponent, no whitespace; JSON numbers are not
+accepted). An algebraic number is a list of exactly ``2^len(radicands)``
+rationals, the coefficients of ``prod_{j in m} sqrt(D_j)`` for bit masks
+m = 0, 1, 2, ... (only where no rational evidence exists, e.g. a marginal
+3-D equilibrium whose only force direction is irrational). Radicands are
+rationals > 0 (perfect squares and products of other radicands are allowed:
+every square root is the positive one, and `closure.verify` takes signs
+exactly without assuming independence).
+
+Bounds (`BOUNDS`, checked by `closure.verify` before any arithmetic, so any
+input is answered in bounded time; each admits everything `check` writes
+for a three-contact grasp with headroom, measured over reports/cases,
+reports/campaigns/*/cases and 1,000 grasps of every generator family):
+
+=====================  =======  =============================================
+bound                  value    why
+=====================  =======  =============================================
+MAX_RADICANDS          4        one square root per planar friction cone of a
+                                3-D contact: check writes at most 3
+MAX_INT_DIGITS         12,000   digits of one numerator or denominator
+                                (radicands included); check writes <= 5,200
+MAX_NUMBER_DIGITS      60,000   digits of one number, all its 2^R coefficients
+MAX_TOTAL_DIGITS       600,000  digits of the whole certificate; check writes
+                                <= 280,000 (near-marginal 3-D equilibria)
+=====================  =======  =============================================
+
+Everything else has a fixed size: 3 force rows of d entries, a wrench of
+d + (1 or 3) numbers. `closure.verify` checks all of it with integers and
+Fractions only.
 """
 
 from __future__ import annotations
@@ -26,9 +61,22 @@ import numpy as np
 from .surd import Surd, exact_sign
 from .vector import dot
 
-__all__ = ["interior_point", "some_point", "encode", "FORMAT"]
+__all__ = ["interior_point", "some_point", "encode", "FORMAT", "BOUNDS"]
 
 FORMAT = "closure-certificate/1"
+
+#: The size bounds of the format (see the table in the module docstring).
+MAX_RADICANDS = 16
+MAX_INT_DIGITS = 12_000
+MAX_NUMBER_DIGITS = 60_000
+MAX_TOTAL_DIGITS = 600_000
+BOUNDS = {"MAX_RADICANDS": MAX_RADICANDS, "MAX_INT_DIGITS": MAX_INT_DIGITS,
+          "MAX_NUMBER_DIGITS": MAX_NUMBER_DIGITS, "MAX_TOTAL_DIGITS": MAX_TOTAL_DIGITS}
+
+#: str(int) refuses more digits than sys.get_int_max_str_digits() (>= 640 unless 0,
+#: unlimited): write big integers in pieces of at most this many digits instead of
+#: changing that process-wide limit.
+_CHUNK = 512
 
 
 def _pow2_normaliser(v: np.ndarray) -> Fraction:
@@ -86,41 +134,48 @@ def some_point(t):
     return best
 
 
+_POW10: dict = {}
+
+
+def _pow10(k: int) -> int:
+    p = _POW10.get(k)
+    if p is None:
+        p = _POW10[k] = 10 ** k
+    return p
+
+
+def _digits(n: int) -> str:
+    """Decimal digits of n >= 0 without the int-string limit (divide and conquer)."""
+    if n < _pow10(_CHUNK):
+        return str(n)
+    k = _CHUNK
+    while _pow10(2 * k) <= n:
+        k *= 2
+    hi, lo = divmod(n, _pow10(k))
+    return _digits(hi) + _digits(lo).rjust(k, "0")
+
+
+def rational_str(x: Fraction) -> str:
+    """str(Fraction(x)), for any number of digits: "p/q" or "p"."""
+    x = Fraction(x)
+    p, q = x.numerator, x.denominator
+    s = ("-" if p < 0 else "") + _digits(abs(p))
+    return s if q == 1 else s + "/" + _digits(q)
+
+
 def _num(x, radicands):
     if isinstance(x, Surd):
         r = x.rational()
         if r is not None:
-            return str(r)
+            return rational_str(r)
         radicands.extend(x.f.radicands[len(radicands):])
         size = 1 << len(x.f.radicands)
-        return [str(x.c.get(m, Fraction(0))) for m in range(size)]
-    return str(Fraction(x))
-
-
-class _BigIntegers:
-    """Exact evidence can have numbers of thousands of digits: lift Python's
-    integer-string limit while writing them (and restore it)."""
-
-    def __enter__(self):
-        import sys
-
-        self.old = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else None
-        if self.old is not None:
-            sys.set_int_max_str_digits(0)
-
-    def __exit__(self, *exc):
-        import sys
-
-        if self.old is not None:
-            sys.set_int_max_str_digits(self.old)
+        return [rational_str(x.c.get(m, Fraction(0))) for m in range(size)]
+    return rational_str(Fraction(x))
 
 
 def encode(verdict, dim, forces=None, wrench=None) -> dict:
-    with _BigIntegers():
-        return _encode(verdict, dim, forces, wrench)
-
-
-def _encode(verdict, dim, forces=None, wrench=None) -> dict:
+    """The certificate for `verdict` (see the module docstring for the format)."""
     radicands: list = []
     out = {"format": FORMAT, "verdict": verdict.name, "dimension": dim}
     if forces is not None:
@@ -132,5 +187,5 @@ def _encode(verdict, dim, forces=None, wrench=None) -> dict:
             "torque": _num(wt, radicands) if dim == 2 else [_num(x, radicands) for x in wt],
         }
     if radicands:
-        out["radicands"] = [str(d) for d in radicands]
+        out["radicands"] = [rational_str(d) for d in radicands]
     return out

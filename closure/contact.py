@@ -22,13 +22,24 @@ __all__ = ["Grasp", "as_grasp"]
 N_CONTACTS = 3
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Grasp:
-    """Validated input. Arrays are float64 and read-only."""
+    """Validated input. Arrays are float64 and read-only.
+
+    ``Grasp(points, normals, mu)`` validates like `closure.check` (it raises
+    InvalidGrasp for anything check rejects) and stores read-only float64
+    copies: points and normals (3, d), mu (3,) (one coefficient is broadcast).
+    """
 
     points: np.ndarray  # (3, d)
     normals: np.ndarray  # (3, d)
     mu: np.ndarray  # (3,)
+
+    def __post_init__(self):
+        p, n, m = _validate(self.points, self.normals, self.mu)
+        object.__setattr__(self, "points", p)
+        object.__setattr__(self, "normals", n)
+        object.__setattr__(self, "mu", m)
 
     @property
     def dim(self) -> int:
@@ -53,7 +64,13 @@ def _scalar(value, where: str) -> float:
     if isinstance(value, (bool, np.bool_)):
         raise InvalidGrasp(f"{where} is {value!r}, a boolean: give a number")
     if isinstance(value, (float, np.floating)):
-        return float(value)
+        x = float(value)
+        if x != value and not np.isnan(value):  # np.longdouble: rounding would be silent
+            raise InvalidGrasp(
+                f"{where} is {_describe(value)} of type {type(value).__name__}, which no "
+                "float64 holds exactly: closure decides exactly for float64 inputs, give a float"
+            )
+        return x
     if isinstance(value, (int, np.integer)):
         x = float(value)
         if not np.isfinite(x) or int(x) != int(value):
@@ -82,6 +99,11 @@ def _array(value, name: str) -> np.ndarray:
             out = value.astype(np.float64)
             if value.dtype.kind in "iu" and not np.array_equal(out.astype(value.dtype), value):
                 raise InvalidGrasp(f"{name} holds integers that no float holds exactly")
+            if value.dtype.kind == "f" and not np.array_equal(out.astype(value.dtype), value, equal_nan=True):
+                raise InvalidGrasp(
+                    f"{name} has dtype {value.dtype} with values no float64 holds exactly: "
+                    "closure decides exactly for float64 inputs, give float64"
+                )
             return out
         if value.dtype.kind != "O":
             raise InvalidGrasp(f"{name} has dtype {value.dtype}: give real numbers")
@@ -158,10 +180,9 @@ def _mu(value) -> np.ndarray:
     return mu + 0.0  # -0.0 becomes 0.0
 
 
-def as_grasp(points, normals, mu) -> Grasp:
-    """Validate and convert; raises InvalidGrasp naming argument, contact and value."""
-    if isinstance(points, Grasp):
-        return points
+def _validate(points, normals, mu):
+    """(points, normals, mu) as read-only float64 arrays, or InvalidGrasp naming
+    argument, contact and value."""
     p = _array(points, "points")
     _check_rows(p, "points")
     n = _array(normals, "normals")
@@ -180,4 +201,23 @@ def as_grasp(points, normals, mu) -> Grasp:
     m = _mu(mu)
     for a in (p, n, m):
         a.setflags(write=False)
-    return Grasp(p, n, m)
+    return p, n, m
+
+
+def as_grasp(points, normals=None, mu=None) -> Grasp:
+    """Validate and convert; raises InvalidGrasp naming argument, contact and value.
+
+    Either points, normals and mu, or one `Grasp` alone (it is validated
+    already; giving normals or mu beside it is an error, not ignored).
+    """
+    if isinstance(points, Grasp):
+        if normals is not None or mu is not None:
+            raise InvalidGrasp(
+                "a Grasp holds its own normals and mu: pass the Grasp alone "
+                "(check(grasp)), or points, normals and mu"
+            )
+        return points
+    if normals is None or mu is None:
+        missing = "normals" if normals is None else "mu"
+        raise InvalidGrasp(f"{missing} is missing: give points, normals and mu (or one Grasp)")
+    return Grasp(points, normals, mu)

@@ -1,9 +1,9 @@
 """Independent exact checker for certificates (design section 5).
 
-Uses only `fractions.Fraction` (and, for algebraic certificate numbers, a
-few lines of arithmetic in Q(sqrt D_0, sqrt D_1, ...) written here). It
-shares no decision code with the algorithm: it reads the input floats
-exactly and checks the certificate's claims directly.
+Uses only integers and `fractions.Fraction` (and, for algebraic certificate
+numbers, a few lines of arithmetic in Q(sqrt D_0, sqrt D_1, ...) written
+here). It shares no decision code with the algorithm: it reads the input
+floats exactly and checks the certificate's claims directly.
 
 * FORCE_CLOSURE: G maps the span of the cones onto the wrench space (rank
   of the wrenches of a basis of each cone's span: all directions if
@@ -18,167 +18,484 @@ exactly and checks the certificate's claims directly.
   ``w . G f <= 0`` on every admissible f, so G(K) misses an open half-space.
 * NO_EQUILIBRIUM: a wrench with the strict dual conditions, so
   ``w . G f < 0`` for every nonzero admissible f.
+
+Inputs. The grasp goes through `closure.contact.as_grasp`, the validation
+`check` uses: a grasp `check` rejects raises the same `InvalidGrasp` here.
+The certificate is untrusted data, read in two passes: first its shape
+(exact keys and types, list lengths before any list is read, canonical
+rational strings within `closure.certificate.BOUNDS`), with no arithmetic;
+then the numbers, with every big-integer product, division and gcd charged
+to a work budget (`work_budget`, far above what any certificate `check`
+writes needs). Anything malformed, beyond the bounds or over the budget
+gives False; nothing in a certificate makes `verify` raise. Nothing
+process-wide is changed: big integers are read in pieces below Python's
+int-string limit.
+
+Signs of algebraic numbers are exact for any radicands D_j > 0 (squares and
+products of other radicands included, every root the positive one): write
+``x = A + B sqrt(D)`` with D the highest radicand present; if B = 0 or A and
+B agree in sign (A = 0 included) that is the sign (sqrt(D) > 0), otherwise
+it is ``sign(A) sign(A^2 - B^2 D)``, recursively in the smaller field. A
+binary evaluation with a proven error bound (`_Arith.filter_sign`) goes
+first and settles every sign it can separate from zero.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from fractions import Fraction
 
-import numpy as np
+from .certificate import FORMAT, MAX_INT_DIGITS, MAX_NUMBER_DIGITS, MAX_RADICANDS, MAX_TOTAL_DIGITS
+from .contact import as_grasp
 
-__all__ = ["verify"]
+__all__ = ["verify", "work_budget"]
 
-_VERDICTS = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM")
+_NEEDS = {"FORCE_CLOSURE": ("internal_force",), "EQUILIBRIUM": ("internal_force", "wrench"),
+          "NO_EQUILIBRIUM": ("wrench",)}
+_BASE_KEYS = frozenset(("format", "verdict", "dimension", "radicands"))
+
+#: The work budget, in 64x64-bit limb products (a few ns each; a gcd counts
+#: GCD_FACTOR products, each product _OVERHEAD more for the interpreter).
+#: check's certificates need at most 0.0013 digits^2 (near-marginal 3-D
+#: equilibria of ~280,000 digits) and 1.6 million units below 64 KB (measured
+#: over the corpus and 200-1,000 grasps of every generator family): WORK_QUAD
+#: gives the big ones 3x, WORK_MIN the small ones more; a certificate under
+#: 64 KB gets at most about 17 million units, some tens of milliseconds.
+WORK_MIN = 4_000_000
+WORK_QUAD = 0.004
+_OVERHEAD = 16
+GCD_FACTOR = 4
 
 
-class _Alg:
-    """sum_m c[m] prod_{j in m} sqrt(rad[j]), exact."""
+def work_budget(digits: int) -> int:
+    """The work a certificate of this many digits may take: WORK_MIN, or
+    WORK_QUAD digits^2 for big ones (the products of its numbers)."""
+    return max(WORK_MIN, int(WORK_QUAD * digits * digits))
 
-    __slots__ = ("c", "rad")
 
-    def __init__(self, c, rad):
-        self.c = {m: v for m, v in c.items() if v != 0}
-        self.rad = rad
+#: int(str) refuses more digits than sys.get_int_max_str_digits() (>= 640 unless
+#: 0, unlimited): read big integers in pieces of at most this many digits.
+_CHUNK = 512
 
-    def _w(self, o):
-        return o if isinstance(o, _Alg) else _Alg({0: Fraction(o)}, self.rad)
+_RATIONAL = re.compile(r"0|-?[1-9][0-9]*(?:/[1-9][0-9]*)?")
 
-    def __add__(self, o):
-        o = self._w(o)
-        c = dict(self.c)
-        for m, v in o.c.items():
-            c[m] = c.get(m, 0) + v
-        return _Alg(c, self.rad)
 
-    __radd__ = __add__
+class _Reject(Exception):
+    """The certificate is malformed, beyond the bounds, or over the work budget."""
 
-    def __neg__(self):
-        return _Alg({m: -v for m, v in self.c.items()}, self.rad)
 
-    def __sub__(self, o):
-        return self + (-self._w(o))
+# -- pass 1: the shape, no arithmetic --------------------------------------------------
 
-    def __rsub__(self, o):
-        return self._w(o) + (-self)
 
-    def __mul__(self, o):
-        o = self._w(o)
-        c: dict = {}
-        for m1, v1 in self.c.items():
-            for m2, v2 in o.c.items():
+class _Shape:
+    """Checks types, keys, lengths and the rational grammar; counts digits."""
+
+    def __init__(self, R: int):
+        self.R = R
+        self.total = 0
+
+    def rational(self, s) -> None:
+        if type(s) is not str or len(s) > 2 * MAX_INT_DIGITS + 2 or not _RATIONAL.fullmatch(s):
+            raise _Reject
+        num, _, den = s.lstrip("-").partition("/")
+        if len(num) > MAX_INT_DIGITS or len(den) > MAX_INT_DIGITS:
+            raise _Reject
+        self.total += len(num) + len(den)
+        if self.total > MAX_TOTAL_DIGITS:
+            raise _Reject
+
+    def number(self, x) -> bool:
+        """Checks one number; True if it is algebraic (a list)."""
+        if type(x) is str:
+            self.rational(x)
+            return False
+        if type(x) is not list or not self.R or len(x) != 1 << self.R:
+            raise _Reject
+        limit = self.total + MAX_NUMBER_DIGITS
+        for s in x:
+            self.rational(s)
+            if self.total > limit:
+                raise _Reject
+        return True
+
+    def vector(self, row, d: int) -> bool:
+        if type(row) is not list or len(row) != d:
+            raise _Reject
+        return any([self.number(x) for x in row])
+
+
+def _shape(cert, d: int):
+    """(verdict, radicands, forces, wrench, digits) of a well-formed certificate, else _Reject."""
+    if type(cert) is not dict or len(cert) > 6:
+        raise _Reject
+    verdict = cert.get("verdict")
+    if type(verdict) is not str or verdict not in _NEEDS:
+        raise _Reject
+    if set(cert) - _BASE_KEYS != set(_NEEDS[verdict]):
+        raise _Reject
+    if type(cert.get("format")) is not str or cert["format"] != FORMAT:
+        raise _Reject
+    if type(cert.get("dimension")) is not int or cert["dimension"] != d:
+        raise _Reject
+    rads = cert.get("radicands", [])
+    if "radicands" in cert and (type(rads) is not list or not 1 <= len(rads) <= MAX_RADICANDS):
+        raise _Reject
+    if (1 << len(rads)) > MAX_NUMBER_DIGITS:
+        raise _Reject
+    sh = _Shape(len(rads))
+    for s in rads:
+        sh.rational(s)
+        if s.startswith("-") or s == "0":
+            raise _Reject  # sqrt(D) for D <= 0 is not a positive real number
+    used = False
+    forces = wrench = None
+    if "internal_force" in cert:
+        forces = cert["internal_force"]
+        if type(forces) is not list or len(forces) != 3:
+            raise _Reject
+        used = any([sh.vector(r, d) for r in forces])
+    if "wrench" in cert:
+        wrench = cert["wrench"]
+        if type(wrench) is not dict or len(wrench) != 2 or set(wrench) != {"force", "torque"}:
+            raise _Reject
+        used |= sh.vector(wrench["force"], d)
+        used |= sh.number(wrench["torque"]) if d == 2 else sh.vector(wrench["torque"], 3)
+    if rads and not used:
+        raise _Reject  # radicands are present only if a number uses them
+    return verdict, rads, forces, wrench, sh.total
+
+
+# -- pass 2: exact arithmetic, charged to the budget ----------------------------------
+
+
+def _int(s: str, pow10: dict) -> int:
+    """int(s) for a string of decimal digits, without the int-string limit
+    (divide and conquer)."""
+    n = len(s)
+    if n <= _CHUNK:
+        return int(s)
+    k = _CHUNK
+    while 2 * k < n:
+        k *= 2
+    p = pow10.get(k)
+    if p is None:
+        p = pow10[k] = 10 ** k
+    return _int(s[:-k], pow10) * p + _int(s[-k:], pow10)
+
+
+def _limbs(v: int) -> int:
+    return (abs(v).bit_length() >> 6) + 1
+
+
+def _pow2(q: int) -> bool:
+    return q & (q - 1) == 0
+
+
+_BITS = 128  # the filter's working precision
+
+
+class _Arith:
+    """Exact arithmetic for one certificate, with its work budget.
+
+    An algebraic number is a dict {mask: nonzero int}, the value
+    ``sum_m c[m] prod_{j in m} sqrt(E_j)`` with integers E_j >= 1; a radicand
+    D_j = p/q is kept as sqrt(D_j) = sqrt(E_j) / S_j with E_j = p q' 2^(e mod 2),
+    S_j = q' 2^ceil(e/2), q = q' 2^e, q' odd (a float-like denominator 2^e
+    then costs half its digits). A certificate number is (dict, L): dict / L.
+    """
+
+    def __init__(self, budget: int):
+        self.work = 0
+        self.budget = budget
+        self.pow10: dict = {}
+        self.E: list = []
+        self.S: list = []
+        self.roots: dict = {}
+
+    def spend(self, units: int) -> None:
+        self.work += units
+        if self.work > self.budget:
+            raise _Reject
+
+    # -- integers
+    def imul(self, a: int, b: int) -> int:
+        self.spend(_limbs(a) * _limbs(b) + _OVERHEAD)
+        return a * b
+
+    def idiv(self, a: int, b: int) -> int:
+        self.spend(_limbs(a) * _limbs(b) + _OVERHEAD)
+        return a // b
+
+    def lcm(self, a: int, b: int) -> int:
+        if a == b:
+            return a
+        if _pow2(a) and _pow2(b):
+            return max(a, b)
+        self.spend(GCD_FACTOR * _limbs(a) * _limbs(b) + _OVERHEAD)
+        return a // math.gcd(a, b) * b
+
+    def rational(self, s: str) -> tuple[int, int]:
+        neg = s.startswith("-")
+        num, _, den = s[neg:].partition("/")
+        p = _int(num, self.pow10)
+        q = _int(den, self.pow10) if den else 1
+        if den:  # lowest terms, denominator > 1
+            if q == 1:
+                raise _Reject
+            if _pow2(q):
+                if not p & 1:
+                    raise _Reject
+            else:
+                self.spend(GCD_FACTOR * _limbs(p) * _limbs(q) + _OVERHEAD)
+                if math.gcd(p, q) != 1:
+                    raise _Reject
+        return (-p if neg else p), q
+
+    def set_radicands(self, rads: list) -> None:
+        for s in rads:
+            p, q = self.rational(s)
+            e = (q & -q).bit_length() - 1
+            odd = q >> e
+            self.E.append(self.imul(p, odd) << (e & 1))
+            self.S.append(odd << ((e + 1) >> 1))
+
+    def number(self, x) -> tuple[dict, int]:
+        if type(x) is str:
+            p, q = self.rational(x)
+            return ({0: p} if p else {}), q
+        parts = []
+        for m, s in enumerate(x):
+            p, q = self.rational(s)
+            if p:
+                for j in range(len(self.S)):
+                    if m >> j & 1:
+                        q = self.imul(q, self.S[j])
+                parts.append((m, p, q))
+        L = 1
+        for _, _, q in parts:
+            L = self.lcm(L, q)
+        return {m: self.imul(p, self.idiv(L, q)) for m, p, q in parts}, L
+
+    def vector(self, row) -> tuple[list, int]:
+        """(C, L): the vector is C / L with C a list of algebraic integers."""
+        nums = [self.number(x) for x in row]
+        L = 1
+        for _, q in nums:
+            L = self.lcm(L, q)
+        return [self.scale(c, self.idiv(L, q)) for c, q in nums], L
+
+    # -- algebraic numbers
+    def scale(self, x: dict, k: int) -> dict:
+        if k == 1:
+            return x
+        if not k:
+            return {}
+        self.spend(sum(map(_limbs, x.values())) * _limbs(k) + _OVERHEAD * len(x))
+        return {m: v * k for m, v in x.items()}
+
+    def add(self, x: dict, y: dict, kx: int = 1, ky: int = 1) -> dict:
+        """kx x + ky y."""
+        out = dict(self.scale(x, kx))
+        for m, v in self.scale(y, ky).items():
+            s = out.get(m, 0) + v
+            if s:
+                out[m] = s
+            else:
+                out.pop(m, None)
+        return out
+
+    def mul(self, x: dict, y: dict) -> dict:
+        self.spend(sum(map(_limbs, x.values())) * sum(map(_limbs, y.values()))
+                   + _OVERHEAD * len(x) * len(y))
+        E = self.E
+        out: dict = {}
+        for m1, v1 in x.items():
+            for m2, v2 in y.items():
                 v = v1 * v2
-                for j, d in enumerate(self.rad):
-                    if (m1 >> j) & 1 and (m2 >> j) & 1:
-                        v *= d
-                c[m1 ^ m2] = c.get(m1 ^ m2, 0) + v
-        return _Alg(c, self.rad)
+                both, j = m1 & m2, 0
+                while both:
+                    if both & 1:
+                        v *= E[j]
+                    both >>= 1
+                    j += 1
+                m = m1 ^ m2
+                s = out.get(m, 0) + v
+                if s:
+                    out[m] = s
+                else:
+                    out.pop(m, None)
+        return out
 
-    __rmul__ = __mul__
+    def filter_sign(self, c: dict) -> int:
+        """sign of the value if a BITS-bit evaluation separates it from zero, else 0.
 
-    def sign(self):
-        c = self.c
+        Each root is R_j = floor(sqrt(E_j) 2^P) with E_j >= 1, so
+        R_j / (sqrt(E_j) 2^P) is in [1 - 2^-P, 1]; a term of k roots, computed
+        exactly from the R_j, is within k 2^-P of its value relatively, so the
+        sum T of the terms (scaled alike) is within 2K 2^-P sum|T_m| of the true
+        (scaled) value (K 2^-P <= 1/2). The sign is taken only beyond that bound.
+        """
+        P = _BITS
+        K = max(m.bit_count() for m in c)
+        self.spend(sum(map(_limbs, c.values())) * (K * (P >> 6) + K + 1) + _OVERHEAD * K * len(c))
+        terms = []
+        for m, v in c.items():
+            t, j, k = v, 0, 0
+            while m:
+                if m & 1:
+                    r = self.roots.get(j)
+                    if r is None:
+                        self.spend(4 * _limbs(self.E[j]) ** 2)
+                        r = self.roots[j] = math.isqrt(self.E[j] << (2 * P))
+                    t *= r
+                    k += 1
+                m >>= 1
+                j += 1
+            terms.append(t << (P * (K - k)))
+        total = sum(terms)
+        mag = sum(map(abs, terms))
+        if abs(total) << P > 2 * K * mag:
+            return 1 if total > 0 else -1
+        return 0
+
+    def sign(self, c: dict) -> int:
         if not c:
             return 0
+        if len(c) == 1:  # one term: an integer times a product of positive roots
+            return 1 if next(iter(c.values())) > 0 else -1
+        s = self.filter_sign(c)
+        if s:
+            return s
         top = max(c).bit_length() - 1
-        if top < 0:
-            return (c[0] > 0) - (c[0] < 0)
         bit = 1 << top
-        a = _Alg({m: v for m, v in c.items() if not m & bit}, self.rad)
-        b = _Alg({m ^ bit: v for m, v in c.items() if m & bit}, self.rad)
-        sa, sb = a.sign(), b.sign()
+        a = {m: v for m, v in c.items() if not m & bit}
+        b = {m ^ bit: v for m, v in c.items() if m & bit}
+        sa, sb = self.sign(a), self.sign(b)
         if sb == 0:
             return sa
         if sa == 0 or sa == sb:
             return sb
-        return sa * (a * a - b * b * self.rad[top]).sign()
+        # A + B sqrt(E) with sign(A) = -sign(B): compare A^2 with B^2 E
+        return sa * self.sign(self.add(self.mul(a, a), self.mul(b, b), 1, -self.E[top]))
 
 
-def _sign(x):
-    if isinstance(x, _Alg):
-        return x.sign()
-    return (x > 0) - (x < 0)
+# -- the grasp, exactly --------------------------------------------------------------
 
 
-def _number(v, rad):
-    if isinstance(v, bool):
-        raise ValueError("boolean")
-    if isinstance(v, (int, float, str)):
-        return Fraction(v)
-    if isinstance(v, list):
-        if rad is None or len(v) != 1 << len(rad):
-            raise ValueError("algebraic number without matching radicands")
-        return _Alg({m: Fraction(s) for m, s in enumerate(v)}, rad)
-    raise ValueError(f"not a number: {v!r}")
-
-
-def _dot(a, b):
-    s = Fraction(0)
-    for x, y in zip(a, b):
-        s = s + x * y
-    return s
+def _int_vector(row) -> tuple[list, int]:
+    """A row of floats as (integers C, L > 0) with row = C / L."""
+    fr = [Fraction(float(x)) for x in row]
+    L = math.lcm(*(f.denominator for f in fr))
+    return [f.numerator * (L // f.denominator) for f in fr], L
 
 
 def _cross(a, b):
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
-def _moment(c, f):
-    if len(c) == 2:
-        return [c[0] * f[1] - c[1] * f[0]]
-    return _cross(c, f)
+# -- the checks -------------------------------------------------------------------
 
 
-def _in_cone(f, n, mu, strict):
-    fn = _dot(f, n)
-    q = _dot(n, n) * _dot(f, f) - (1 + mu * mu) * fn * fn
-    if strict:  # relative interior
-        if mu == 0:
-            return _sign(fn) > 0 and _sign(q) == 0
-        return _sign(fn) > 0 and _sign(q) < 0
-    return _sign(fn) >= 0 and _sign(q) <= 0
+def _dot_int(A: _Arith, X: list, N: list) -> dict:
+    """sum_k X[k] N[k] for algebraic X and integer N."""
+    out: dict = {}
+    for x, n in zip(X, N):
+        if n:
+            out = A.add(out, x, 1, n)
+    return out
 
 
-def _in_dual(h, n, mu, strict):
-    hn = _dot(h, n)
-    q = mu * mu * _dot(n, n) * _dot(h, h) - (1 + mu * mu) * hn * hn
+def _norm2(A: _Arith, X: list) -> dict:
+    out: dict = {}
+    for x in X:
+        out = A.add(out, A.mul(x, x))
+    return out
+
+
+def _in_cone(A: _Arith, X, N, mu: Fraction, strict: bool) -> bool:
+    """X in the friction cone of (N, mu) (relative interior if strict); X, N up to positive scale."""
+    a, b = mu.numerator, mu.denominator
+    xn = _dot_int(A, X, N)
+    s = A.sign(xn)
+    if s < 0 or (strict and s == 0):
+        return False
+    nn = sum(n * n for n in N)
+    # b^2 (|n|^2 |x|^2 - (1 + mu^2)(x.n)^2)
+    q = A.sign(A.add(_norm2(A, X), A.mul(xn, xn), b * b * nn, -(a * a + b * b)))
     if strict:
-        return _sign(hn) > 0 and _sign(q) < 0
-    return _sign(hn) >= 0 and _sign(q) <= 0
+        return q == 0 if a == 0 else q < 0
+    return q <= 0
 
 
-def _check_forces(c, n, mu, forces, strict):
-    d = len(c[0])
-    if len(forces) != 3 or any(len(f) != d for f in forces):
+def _in_dual(A: _Arith, H, N, mu: Fraction, strict: bool) -> bool:
+    """H in the dual cone of (N, mu) (its interior if strict); H, N up to positive scale."""
+    a, b = mu.numerator, mu.denominator
+    hn = _dot_int(A, H, N)
+    s = A.sign(hn)
+    if s < 0 or (strict and s == 0):
         return False
-    total = [sum((f[j] for f in forces), Fraction(0)) for j in range(d)]
-    moments = [_moment(ci, f) for ci, f in zip(c, forces)]
-    mom = [sum((m[j] for m in moments), Fraction(0)) for j in range(len(moments[0]))]
-    if any(_sign(x) != 0 for x in total + mom):
-        return False
-    if not any(_sign(x) != 0 for f in forces for x in f):
-        return False
-    return all(_in_cone(f, ni, mi, strict) for f, ni, mi in zip(forces, n, mu))
+    nn = sum(n * n for n in N)
+    # b^2 (mu^2 |n|^2 |h|^2 - (1 + mu^2)(h.n)^2)
+    q = A.sign(A.add(_norm2(A, H), A.mul(hn, hn), a * a * nn, -(a * a + b * b)))
+    return q < 0 if strict else q <= 0
 
 
-def _check_wrench(c, n, mu, wrench, strict, rad):
-    d = len(c[0])
-    wf = [_number(x, rad) for x in wrench["force"]]
-    wt_raw = wrench["torque"]
-    if d == 2:
-        wt = _number(wt_raw, rad)
-        if len(wf) != 2:
+def _moment_int(A: _Arith, C: list, X: list) -> list:
+    """C x X (2-D: the scalar C0 X1 - C1 X0) for integer C and algebraic X."""
+    if len(C) == 2:
+        return [A.add(X[1], X[0], C[0], -C[1])]
+    return [A.add(X[2], X[1], C[1], -C[2]),
+            A.add(X[0], X[2], C[2], -C[0]),
+            A.add(X[1], X[0], C[0], -C[1])]
+
+
+def _check_forces(A: _Arith, cs, ns, mus, forces, strict: bool) -> bool:
+    d = len(ns[0])
+    L = 1
+    for _, Lf in forces:
+        L = A.lcm(L, Lf)
+    for j in range(d):  # sum f = 0
+        total: dict = {}
+        for X, Lf in forces:
+            total = A.add(total, X[j], 1, A.idiv(L, Lf))
+        if A.sign(total):
             return False
-        g = [[wf[0] - wt * ci[1], wf[1] + wt * ci[0]] for ci in c]
-        nonzero = any(_sign(x) != 0 for x in wf + [wt])
-    else:
-        wt = [_number(x, rad) for x in wt_raw]
-        if len(wf) != 3 or len(wt) != 3:
+    # sum c x f = 0, over a common denominator of the c_i and f_i
+    dens = [A.imul(Lc, Lf) for (_, Lc), (_, Lf) in zip(cs, forces)]
+    M = 1
+    for q in dens:
+        M = A.lcm(M, q)
+    moments = [(_moment_int(A, C, X), A.idiv(M, q)) for (C, _), (X, _), q in zip(cs, forces, dens)]
+    for j in range(len(moments[0][0])):
+        total = {}
+        for mom, k in moments:
+            total = A.add(total, mom[j], 1, k)
+        if A.sign(total):
             return False
-        g = [[a + b for a, b in zip(wf, _cross(wt, ci))] for ci in c]
-        nonzero = any(_sign(x) != 0 for x in wf + wt)
-    if not nonzero:
+    if not any(A.sign(x) for X, _ in forces for x in X):
         return False
-    return all(_in_dual([-x for x in gi], ni, mi, strict) for gi, ni, mi in zip(g, n, mu))
+    return all(_in_cone(A, X, N, mu, strict) for (X, _), N, mu in zip(forces, ns, mus))
+
+
+def _check_wrench(A: _Arith, cs, ns, mus, wrench, strict: bool) -> bool:
+    (Wf, Lf), (Wt, Lt) = wrench
+    if not any(A.sign(x) for x in Wf + Wt):
+        return False
+    for (C, Lc), N, mu in zip(cs, ns, mus):
+        # g = w_f + w_t x c (2-D: w_f + w_t perp(c)), times Lf Lt Lc > 0; h = -g
+        k = A.imul(Lt, Lc)
+        if len(C) == 2:
+            t = Wt[0]
+            G = [A.add(Wf[0], t, k, -A.imul(C[1], Lf)), A.add(Wf[1], t, k, A.imul(C[0], Lf))]
+        else:
+            txc = [A.add(Wt[1], Wt[2], C[2], -C[1]),
+                   A.add(Wt[2], Wt[0], C[0], -C[2]),
+                   A.add(Wt[0], Wt[1], C[1], -C[0])]
+            G = [A.add(w, x, k, Lf) for w, x in zip(Wf, txc)]
+        if not _in_dual(A, [A.scale(g, -1) for g in G], N, mu, strict):
+            return False
+    return True
 
 
 def _rank(rows):
@@ -197,76 +514,59 @@ def _rank(rows):
     return rank
 
 
-def _span_rank(c, n, mu):
+def _span_rank(grasp) -> int:
     """Rank of the wrenches (f, c x f) over a basis f of each cone's span."""
-    d = len(c[0])
+    d = grasp.dim
     rows = []
-    for ci, ni, mi in zip(c, n, mu):
-        basis = [ni] if mi == 0 else [[Fraction(int(j == k)) for k in range(d)] for j in range(d)]
+    for ci, ni, mi in zip(grasp.points, grasp.normals, grasp.mu):
+        c = [Fraction(float(x)) for x in ci]
+        basis = [[Fraction(float(x)) for x in ni]] if mi == 0 else [
+            [Fraction(int(j == k)) for k in range(d)] for j in range(d)]
         for f in basis:
-            rows.append(list(f) + _moment(ci, f))
+            m = [c[0] * f[1] - c[1] * f[0]] if d == 2 else _cross(c, f)
+            rows.append(f + m)
     return _rank(rows)
 
 
-def _exact_input(points, normals, mu):
-    p = np.asarray(points, dtype=np.float64)
-    nn = np.asarray(normals, dtype=np.float64)
-    m = np.broadcast_to(np.asarray(mu, dtype=np.float64), (3,))
-    if p.shape != nn.shape or p.ndim != 2 or p.shape[0] != 3 or p.shape[1] not in (2, 3):
-        raise ValueError("shape")
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(nn)) and np.all(np.isfinite(m))):
-        raise ValueError("non-finite")
-    if np.any(m < 0) or any(not np.any(row) for row in nn):
-        raise ValueError("invalid")
-    c = [[Fraction(float(x)) for x in row] for row in p]
-    n = [[Fraction(float(x)) for x in row] for row in nn]
-    return c, n, [Fraction(float(x)) for x in m]
+_MISSING = object()
 
 
-def verify(points, normals, mu, certificate) -> bool:
-    """True iff `certificate` proves its verdict for this grasp, exactly."""
-    import sys
+def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
+    """True iff `certificate` proves its verdict for this grasp, exactly.
 
-    old = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else None
-    if old is not None:  # exact evidence may have numbers of thousands of digits
-        sys.set_int_max_str_digits(0)
+    The grasp is given as for `closure.check`: points, normals, mu, or one
+    `closure.Grasp` (then normals and mu are omitted, e.g.
+    ``verify(grasp, certificate=cert)``). A grasp that `check` rejects raises
+    the same `closure.InvalidGrasp`; a certificate that is not well formed,
+    is beyond `closure.certificate.BOUNDS` or over `work_budget` gives False,
+    never an error.
+    """
+    if certificate is _MISSING:
+        raise TypeError("verify() needs the certificate: verify(points, normals, mu, certificate)")
+    grasp = as_grasp(points, normals, mu)
+    d = grasp.dim
     try:
-        return _verify(points, normals, mu, certificate)
-    finally:
-        if old is not None:
-            sys.set_int_max_str_digits(old)
-
-
-def _verify(points, normals, mu, certificate) -> bool:
-    try:
-        c, n, mus = _exact_input(points, normals, mu)
-        if not isinstance(certificate, dict):
-            return False
-        verdict = certificate.get("verdict")
-        if verdict not in _VERDICTS or certificate.get("dimension") != len(c[0]):
-            return False
-        rad = certificate.get("radicands")
-        if rad is not None:
-            rad = [Fraction(x) for x in rad]
-            if any(x < 0 for x in rad):
-                return False
-        forces = certificate.get("internal_force")
-        wrench = certificate.get("wrench")
+        verdict, rads, forces, wrench, digits = _shape(certificate, d)
+        A = _Arith(work_budget(digits))
+        A.set_radicands(rads)
         if forces is not None:
-            forces = [[_number(x, rad) for x in f] for f in forces]
+            forces = [A.vector(r) for r in forces]
+        if wrench is not None:
+            wf = A.vector(wrench["force"])
+            if d == 2:
+                t, Lt = A.number(wrench["torque"])
+                wrench = (wf, ([t], Lt))
+            else:
+                wrench = (wf, A.vector(wrench["torque"]))
+        cs = [_int_vector(c) for c in grasp.points]
+        ns = [_int_vector(n)[0] for n in grasp.normals]
+        mus = [Fraction(float(m)) for m in grasp.mu]
         if verdict == "FORCE_CLOSURE":
-            if wrench is not None or forces is None:
+            if _span_rank(grasp) != (3 if d == 2 else 6):
                 return False
-            if _span_rank(c, n, mus) != (3 if len(c[0]) == 2 else 6):
-                return False
-            return _check_forces(c, n, mus, forces, strict=True)
+            return _check_forces(A, cs, ns, mus, forces, True)
         if verdict == "EQUILIBRIUM":
-            if forces is None or wrench is None:
-                return False
-            return _check_forces(c, n, mus, forces, strict=False) and _check_wrench(
-                c, n, mus, wrench, strict=False, rad=rad)
-        if forces is not None or wrench is None:
-            return False
-        return _check_wrench(c, n, mus, wrench, strict=True, rad=rad)
-    except (ValueError, TypeError, KeyError, ZeroDivisionError, IndexError, AttributeError):
+            return _check_forces(A, cs, ns, mus, forces, False) and _check_wrench(A, cs, ns, mus, wrench, False)
+        return _check_wrench(A, cs, ns, mus, wrench, True)
+    except _Reject:
         return False

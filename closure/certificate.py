@@ -29,23 +29,26 @@ rationals > 0 (perfect squares and products of other radicands are allowed:
 every square root is the positive one, and `closure.verify` takes signs
 exactly without assuming independence).
 
-Bounds (`BOUNDS`, checked by `closure.verify` before any arithmetic, so any
-input is answered in bounded time; each admits everything `check` writes
-for a three-contact grasp with headroom, measured over reports/cases,
-reports/campaigns/*/cases and 1,000 grasps of every generator family):
+Bounds (`BOUNDS`, checked by `closure.verify` before any arithmetic; each
+admits everything `check` writes for a three-contact grasp with headroom,
+measured over reports/cases, reports/campaigns/*/cases and 300-1,000 grasps
+of every generator family):
 
-=====================  =======  =============================================
-bound                  value    why
-=====================  =======  =============================================
-MAX_RADICANDS          4        one square root per planar friction cone of a
-                                3-D contact: check writes at most 3
-MAX_INT_DIGITS         12,000   digits of one numerator or denominator
-                                (radicands included); check writes <= 5,200
-MAX_NUMBER_DIGITS      60,000   digits of one number, all its 2^R coefficients
-MAX_TOTAL_DIGITS       600,000  digits of the whole certificate; check writes
-                                <= 280,000 (near-marginal 3-D equilibria)
-=====================  =======  =============================================
+=================  =========  ================================================
+bound              value      why
+=================  =========  ================================================
+MAX_RADICANDS      16         check writes <= 3 for a planar cone per contact,
+                              and up to 12 for collinear 3-D equilibria
+MAX_INT_DIGITS     16,000     digits of one numerator or denominator
+                              (radicands included); check writes <= 5,800
+MAX_NUMBER_DIGITS  150,000    digits of one number, all its 2^R coefficients;
+                              check writes <= 56,200 (near-marginal 3-D)
+MAX_TOTAL_DIGITS   1,000,000  digits of the whole certificate; check writes
+                              <= 320,000 (near-marginal 3-D)
+=================  =========  ================================================
 
+A list is rejected by its length before it is read. The exact arithmetic
+then has a work budget growing with the digits (`closure.verify.work_budget`).
 Everything else has a fixed size: 3 force rows of d entries, a wrench of
 d + (1 or 3) numbers. `closure.verify` checks all of it with integers and
 Fractions only.
@@ -67,9 +70,9 @@ FORMAT = "closure-certificate/1"
 
 #: The size bounds of the format (see the table in the module docstring).
 MAX_RADICANDS = 16
-MAX_INT_DIGITS = 12_000
-MAX_NUMBER_DIGITS = 60_000
-MAX_TOTAL_DIGITS = 600_000
+MAX_INT_DIGITS = 16_000
+MAX_NUMBER_DIGITS = 150_000
+MAX_TOTAL_DIGITS = 1_000_000
 BOUNDS = {"MAX_RADICANDS": MAX_RADICANDS, "MAX_INT_DIGITS": MAX_INT_DIGITS,
           "MAX_NUMBER_DIGITS": MAX_NUMBER_DIGITS, "MAX_TOTAL_DIGITS": MAX_TOTAL_DIGITS}
 

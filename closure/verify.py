@@ -57,13 +57,13 @@ _BASE_KEYS = frozenset(("format", "verdict", "dimension", "radicands"))
 
 #: The work budget, in 64x64-bit limb products (a few ns each; a gcd counts
 #: GCD_FACTOR products, each product _OVERHEAD more for the interpreter).
-#: check's certificates need at most 0.0013 digits^2 (near-marginal 3-D
-#: equilibria of ~280,000 digits) and 1.6 million units below 64 KB (measured
-#: over the corpus and 200-1,000 grasps of every generator family): WORK_QUAD
-#: gives the big ones 3x, WORK_MIN the small ones more; a certificate under
-#: 64 KB gets at most about 17 million units, some tens of milliseconds.
-WORK_MIN = 4_000_000
-WORK_QUAD = 0.004
+#: check's certificates need at most 0.0017 digits^2 (near-marginal 3-D
+#: equilibria of ~280,000 digits) and 3.0 million units below 64,000 digits
+#: (measured over the corpus and 300 grasps of every generator family):
+#: WORK_QUAD and WORK_MIN give them about 3x; a certificate under 64 KB gets at
+#: most about 20 million units.
+WORK_MIN = 8_000_000
+WORK_QUAD = 0.005
 _OVERHEAD = 16
 GCD_FACTOR = 4
 

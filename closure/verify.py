@@ -64,13 +64,17 @@ _BASE_KEYS = frozenset(("format", "verdict", "dimension", "radicands"))
 #: most about 20 million units.
 WORK_MIN = 8_000_000
 WORK_QUAD = 0.005
-_OVERHEAD = 16
+SMALL_DIGITS = 64_000
+_OVERHEAD = 64
 GCD_FACTOR = 4
 
 
 def work_budget(digits: int) -> int:
-    """The work a certificate of this many digits may take: WORK_MIN, or
-    WORK_QUAD digits^2 for big ones (the products of its numbers)."""
+    """The work a certificate of this many digits may take: WORK_MIN up to
+    SMALL_DIGITS (so any input under 64 KB is answered in tens of ms), then
+    WORK_QUAD digits^2 (the products of its numbers)."""
+    if digits <= SMALL_DIGITS:
+        return WORK_MIN
     return max(WORK_MIN, int(WORK_QUAD * digits * digits))
 
 
@@ -188,6 +192,25 @@ def _limbs(v: int) -> int:
     return (abs(v).bit_length() >> 6) + 1
 
 
+def _kara(a: int, b: int) -> int:
+    """Work of one product of a- and b-limb integers: schoolbook below 32 limbs,
+    then Karatsuba on pieces of the shorter one (as CPython does)."""
+    if a > b:
+        a, b = b, a
+    return a * b if a <= 32 else int(4.2 * b * a ** 0.585)
+
+
+def _mul_cost(x: dict, y: dict) -> int:
+    """Work of all coefficient products of x y (an upper bound of the model above)."""
+    la = [_limbs(v) for v in x.values()]
+    lb = [_limbs(v) for v in y.values()]
+    cost = sum(la) * sum(lb)
+    ma, mb = max(la, default=0), max(lb, default=0)
+    if min(ma, mb) > 32:
+        cost = min(cost, len(la) * len(lb) * _kara(ma, mb))
+    return cost + _OVERHEAD * len(la) * len(lb)
+
+
 def _pow2(q: int) -> bool:
     return q & (q - 1) == 0
 
@@ -212,6 +235,7 @@ class _Arith:
         self.E: list = []
         self.S: list = []
         self.roots: dict = {}
+        self.squares: dict = {}
 
     def spend(self, units: int) -> None:
         self.work += units
@@ -220,7 +244,7 @@ class _Arith:
 
     # -- integers
     def imul(self, a: int, b: int) -> int:
-        self.spend(_limbs(a) * _limbs(b) + _OVERHEAD)
+        self.spend(_kara(_limbs(a), _limbs(b)) + _OVERHEAD)
         return a * b
 
     def idiv(self, a: int, b: int) -> int:
@@ -291,7 +315,8 @@ class _Arith:
             return x
         if not k:
             return {}
-        self.spend(sum(map(_limbs, x.values())) * _limbs(k) + _OVERHEAD * len(x))
+        lk = _limbs(k)
+        self.spend(sum(_kara(_limbs(v), lk) for v in x.values()) + _OVERHEAD * len(x))
         return {m: v * k for m, v in x.items()}
 
     def add(self, x: dict, y: dict, kx: int = 1, ky: int = 1) -> dict:
@@ -306,26 +331,32 @@ class _Arith:
         return out
 
     def mul(self, x: dict, y: dict) -> dict:
-        self.spend(sum(map(_limbs, x.values())) * sum(map(_limbs, y.values()))
-                   + _OVERHEAD * len(x) * len(y))
-        E = self.E
+        self.spend(_mul_cost(x, y))
         out: dict = {}
+        get = out.get
         for m1, v1 in x.items():
             for m2, v2 in y.items():
                 v = v1 * v2
-                both, j = m1 & m2, 0
-                while both:
-                    if both & 1:
-                        v *= E[j]
-                    both >>= 1
-                    j += 1
+                both = m1 & m2
+                if both:  # sqrt(E_j)^2 = E_j for the roots in both
+                    v *= self.square(both)
                 m = m1 ^ m2
-                s = out.get(m, 0) + v
+                s = get(m, 0) + v
                 if s:
                     out[m] = s
                 else:
-                    out.pop(m, None)
+                    del out[m]
         return out
+
+    def square(self, mask: int) -> int:
+        """prod_{j in mask} E_j."""
+        p = self.squares.get(mask)
+        if p is None:
+            low = mask & -mask
+            j = low.bit_length() - 1
+            p = self.E[j] if mask == low else self.imul(self.E[j], self.square(mask ^ low))
+            self.squares[mask] = p
+        return p
 
     def filter_sign(self, c: dict) -> int:
         """sign of the value if a BITS-bit evaluation separates it from zero, else 0.

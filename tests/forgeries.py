@@ -120,14 +120,25 @@ def zero_root_fc_forgery(points, normals, mu, cert):
     a = [[Fraction(x) for x in f] for f in cert["internal_force"]]
     cols = [_squeezes(c, e) for e in ([1, 0, 0], [0, 1, 0], [0, 0, 1])]
     rows, rhs = [], []
+
+    def B(i):  # the sqrt(0)-part of |n|^2 |f|^2 - (1 + mu^2)(f.n)^2, linear in the squeezes
+        an = _dot(a[i], n[i])
+        return [2 * (_dot(n[i], n[i]) * _dot(a[i], col[i]) - (1 + m[i] ** 2) * an * _dot(col[i], n[i]))
+                for col in cols]
+
     for i in range(3):
         an = _dot(a[i], n[i])
-        if an <= 0:
-            return None  # a zero force cannot be made to look strict
+        if an < 0:
+            return None
         A = _dot(n[i], n[i]) * _dot(a[i], a[i]) - (1 + m[i] ** 2) * an * an
-        if A == 0:  # on the boundary: B_i(s) = -1
-            rows.append([2 * (_dot(n[i], n[i]) * _dot(a[i], col[i]) - (1 + m[i] ** 2) * an * _dot(col[i], n[i]))
-                         for col in cols])
+        if m[i] == 0:  # a ray: the strict test asks f.n > 0 and the quadratic form = 0
+            if an == 0:  # (for a nonzero a on the ray, B = 0 whatever b is)
+                rows.append([_dot(col[i], n[i]) for col in cols])
+                rhs.append(1)
+        elif an == 0:
+            return None  # a zero force cannot be made to look strict in a proper cone
+        elif A == 0:  # on the boundary: make the sqrt(0)-part negative
+            rows.append(B(i))
             rhs.append(-1)
     if not rows:
         return None

@@ -64,7 +64,7 @@ import numpy as np
 from .surd import Surd, exact_sign
 from .vector import dot
 
-__all__ = ["interior_point", "some_point", "encode", "FORMAT", "BOUNDS"]
+__all__ = ["interior_point", "some_point", "encode", "rational_str", "FORMAT", "BOUNDS"]
 
 FORMAT = "closure-certificate/1"
 

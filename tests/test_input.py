@@ -91,3 +91,69 @@ def test_accepted_input_forms(points, normals, mu):
 
 def test_negative_zero_mu_is_zero():
     assert closure.check(P2, N2, -0.0).verdict == closure.check(P2, N2, 0.0).verdict
+
+
+# -- one validation path (issue 11, items 5 and 11) ------------------------------------------
+
+CERT2 = closure.check(P2, N2, 0.5).certificate
+
+
+@pytest.mark.parametrize("kind,points,normals,mu,needles", BAD, ids=[b[0] for b in BAD])
+def test_verify_rejects_what_check_rejects(kind, points, normals, mu, needles):
+    # verify validates the grasp exactly as check does (closure.contact.as_grasp), and
+    # raises the same InvalidGrasp: it used to round 2^53 + 1, strings, Fractions, ...
+    with pytest.raises(closure.InvalidGrasp) as from_check:
+        closure.check(points, normals, mu)
+    with pytest.raises(closure.InvalidGrasp) as from_verify:
+        closure.verify(points, normals, mu, CERT2)
+    assert str(from_verify.value) == str(from_check.value)
+
+
+@pytest.mark.parametrize("mu", [np.array([0.5]), [0.5], np.array([[0.5, 0.5, 0.5]])])
+def test_mu_of_the_wrong_shape(mu):
+    for fn in (lambda: closure.check(P2, N2, mu), lambda: closure.verify(P2, N2, mu, CERT2)):
+        with pytest.raises(closure.InvalidGrasp, match="mu"):
+            fn()
+
+
+def test_longdouble_is_not_rounded_silently():
+    third = np.longdouble(1) / np.longdouble(3)
+    if float(third) == third:
+        pytest.skip("longdouble is float64 on this platform")
+    pts = np.array(P2, dtype=np.longdouble)
+    pts[2, 0] = third
+    for fn in (lambda: closure.check(pts, N2, 0.5), lambda: closure.verify(pts, N2, 0.5, CERT2),
+               lambda: closure.check(P2, N2, third), lambda: closure.check(with_(P2, 0, 0, third), N2, 0.5)):
+        with pytest.raises(closure.InvalidGrasp, match="exactly"):
+            fn()
+    # a longdouble that a float holds is fine
+    assert closure.check(np.array(P2, dtype=np.longdouble), N2, np.longdouble(0.5)).certified
+
+
+def test_grasp_constructor_validates():
+    # closure.Grasp(...) used to skip validation: mu = -0.5 gave a "certified" FORCE_CLOSURE
+    with pytest.raises(closure.InvalidGrasp, match="mu"):
+        closure.Grasp(P2, N2, -0.5)
+    with pytest.raises(closure.InvalidGrasp, match="normals\\[1\\]"):
+        closure.Grasp(P2, [[1.0, 0.0], [0.0, 0.0], [0.0, -1.0]], 0.5)
+    g = closure.Grasp(P2, N2, 0.5)
+    assert g.points.dtype == np.float64 and not g.points.flags.writeable and g.mu.shape == (3,)
+
+
+def test_check_takes_a_grasp_alone():
+    # check(grasp) with normals and mu omitted; giving them beside a Grasp is an error, not
+    # silently ignored
+    g = closure.Grasp(P2, N2, 0.5)
+    r = closure.check(g)
+    assert r.verdict == closure.check(P2, N2, 0.5).verdict
+    assert closure.verify(g, certificate=r.certificate)
+    with pytest.raises(closure.InvalidGrasp, match="Grasp"):
+        closure.check(g, N2, 0.0)
+    with pytest.raises(closure.InvalidGrasp, match="Grasp"):
+        closure.check(g, None, 0.0)
+    with pytest.raises(closure.InvalidGrasp, match="Grasp"):
+        closure.verify(g, N2, 0.5, r.certificate)
+    with pytest.raises(closure.InvalidGrasp, match="normals is missing"):
+        closure.check(P2)
+    with pytest.raises(TypeError, match="certificate"):
+        closure.verify(P2, N2, 0.5)

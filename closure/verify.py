@@ -55,26 +55,26 @@ _NEEDS = {"FORCE_CLOSURE": ("internal_force",), "EQUILIBRIUM": ("internal_force"
           "NO_EQUILIBRIUM": ("wrench",)}
 _BASE_KEYS = frozenset(("format", "verdict", "dimension", "radicands"))
 
-#: The work budget, in 64x64-bit limb products (a few ns each; a gcd counts
-#: GCD_FACTOR products, each product _OVERHEAD more for the interpreter).
-#: check's certificates need at most 0.0017 digits^2 (near-marginal 3-D
-#: equilibria of ~280,000 digits) and 3.0 million units below 64,000 digits
-#: (measured over the corpus and 300 grasps of every generator family):
-#: WORK_QUAD and WORK_MIN give them about 3x; a certificate under 64 KB gets at
-#: most about 20 million units.
-WORK_MIN = 8_000_000
-WORK_QUAD = 0.005
-SMALL_DIGITS = 64_000
+#: The work budget, in 64x64-bit limb products (schoolbook below 32 limbs,
+#: Karatsuba above, as CPython multiplies; a gcd counts GCD_FACTOR products,
+#: and every coefficient product _OVERHEAD more for the interpreter): 3-4.5 ns
+#: of CPU each here. Measured over the corpus and 300-1,000 grasps of every
+#: generator family, check's certificates need at most 0.0014 digits^2
+#: (rational near-marginal 3-D wrenches of ~34,000 digits; 0.0009 for the
+#: biggest, ~320,000 digits) and 1.4 million units where WORK_MIN applies:
+#: the budget gives them 2x or more. A certificate under 64 KB (< 64,000
+#: digits) gets at most 12.3 million units, about 45 ms of CPU here; the
+#: worst found (a valid certificate times a positive number over 7 dependent
+#: radicands, so that every exact zero takes the recursion) took 42 ms.
+WORK_MIN = 3_000_000
+WORK_QUAD = 0.003
 _OVERHEAD = 64
 GCD_FACTOR = 4
 
 
 def work_budget(digits: int) -> int:
-    """The work a certificate of this many digits may take: WORK_MIN up to
-    SMALL_DIGITS (so any input under 64 KB is answered in tens of ms), then
-    WORK_QUAD digits^2 (the products of its numbers)."""
-    if digits <= SMALL_DIGITS:
-        return WORK_MIN
+    """The work a certificate of this many digits may take: WORK_QUAD digits^2
+    (the products of its numbers), at least WORK_MIN."""
     return max(WORK_MIN, int(WORK_QUAD * digits * digits))
 
 
@@ -331,15 +331,45 @@ class _Arith:
         return out
 
     def mul(self, x: dict, y: dict) -> dict:
+        if x is y:
+            return self.sqr(x)
         self.spend(_mul_cost(x, y))
         out: dict = {}
-        get = out.get
+        get, squares = out.get, self.squares
         for m1, v1 in x.items():
             for m2, v2 in y.items():
                 v = v1 * v2
                 both = m1 & m2
                 if both:  # sqrt(E_j)^2 = E_j for the roots in both
-                    v *= self.square(both)
+                    v *= squares.get(both) or self.square(both)
+                m = m1 ^ m2
+                s = get(m, 0) + v
+                if s:
+                    out[m] = s
+                else:
+                    del out[m]
+        return out
+
+    def sqr(self, x: dict) -> dict:
+        """x * x: each product of two different terms once, doubled."""
+        self.spend((_mul_cost(x, x) + _OVERHEAD * len(x)) // 2)
+        items = list(x.items())
+        out: dict = {}
+        get, squares = out.get, self.squares
+        for i, (m1, v1) in enumerate(items):
+            v = v1 * v1
+            if m1:
+                v *= squares.get(m1) or self.square(m1)
+            s = get(0, 0) + v
+            if s:
+                out[0] = s
+            else:
+                del out[0]
+            for m2, v2 in items[i + 1:]:
+                v = v1 * v2 << 1
+                both = m1 & m2
+                if both:
+                    v *= squares.get(both) or self.square(both)
                 m = m1 ^ m2
                 s = get(m, 0) + v
                 if s:
@@ -428,6 +458,13 @@ def _cross(a, b):
 # -- the checks -------------------------------------------------------------------
 
 
+def _strip2(X: list) -> list:
+    """X / 2^k for the largest k that keeps it integral (the cone tests are scale-free,
+    and common denominators of dyadic data leave such factors)."""
+    k = min(((v & -v).bit_length() - 1 for x in X for v in x.values()), default=0)
+    return [{m: v >> k for m, v in x.items()} for x in X] if k else X
+
+
 def _dot_int(A: _Arith, X: list, N: list) -> dict:
     """sum_k X[k] N[k] for algebraic X and integer N."""
     out: dict = {}
@@ -447,6 +484,7 @@ def _norm2(A: _Arith, X: list) -> dict:
 def _in_cone(A: _Arith, X, N, mu: Fraction, strict: bool) -> bool:
     """X in the friction cone of (N, mu) (relative interior if strict); X, N up to positive scale."""
     a, b = mu.numerator, mu.denominator
+    X = _strip2(X)
     xn = _dot_int(A, X, N)
     s = A.sign(xn)
     if s < 0 or (strict and s == 0):
@@ -462,6 +500,7 @@ def _in_cone(A: _Arith, X, N, mu: Fraction, strict: bool) -> bool:
 def _in_dual(A: _Arith, H, N, mu: Fraction, strict: bool) -> bool:
     """H in the dual cone of (N, mu) (its interior if strict); H, N up to positive scale."""
     a, b = mu.numerator, mu.denominator
+    H = _strip2(H)
     hn = _dot_int(A, H, N)
     s = A.sign(hn)
     if s < 0 or (strict and s == 0):

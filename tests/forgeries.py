@@ -8,6 +8,7 @@ makes, so it claims any verdict: used to test that `closure.verify` rejects
 them (and, run against the old checker, that it accepted them).
 """
 
+import itertools
 from fractions import Fraction
 
 
@@ -88,8 +89,6 @@ def zero_root_forgery(points, normals, verdict):
                 row.append(-_dot(_g(c, wf, wt, i), n[i]))
             rows.append(row)
         # three equations in k unknowns: solve on the first three columns that work
-        import itertools
-
         for cols_ in itertools.combinations(range(k), 3):
             s = _solve([[r[j] for j in cols_] for r in rows], [1, 1, 1])
             if s is not None:
@@ -142,8 +141,6 @@ def zero_root_fc_forgery(points, normals, mu, cert):
             rhs.append(-1)
     if not rows:
         return None
-    import itertools
-
     for keep in itertools.combinations(range(3), len(rows)):
         s = _solve([[r[k] for k in keep] for r in rows], rhs)
         if s is not None:

@@ -5,7 +5,7 @@ closure.strategies) take check's certificate, mutate it (radicands, signs,
 verdict, dimension, forces, wrench, sizes, types, extra keys, nesting) and
 claim any verdict: `verify` may accept only the verdict check found, and
 answers every input under 64 KB quickly (issue 11: a generous 0.5 s bound
-per call here; measured worst about 30 ms).
+per call here; the measured worst in this suite is about 12 ms).
 """
 
 import copy

@@ -188,9 +188,10 @@ def test_issue_small_hostile_inputs_are_rejected_fast():
 
 
 def test_valid_but_oversized_evidence_is_bounded():
-    # a valid certificate times a positive algebraic number over 7 dependent radicands:
-    # every test passes and every exact zero takes the recursion; under 64 KB it is
-    # answered within the work budget (False here: beyond anything check writes)
+    # a valid certificate times a positive algebraic number over 6-8 dependent radicands:
+    # every test passes and every exact zero takes the recursion, the costliest input
+    # found; under 64 KB it is answered within the work budget (True while the budget
+    # lasts, False beyond it; 42 ms of CPU at worst here)
     p, n, mu, cert = cert_of("edge-on-both-cone-boundaries")
     rng = random.Random(5)
     for R, digits in ((6, 200), (7, 50), (8, 10)):

@@ -206,3 +206,26 @@ def test_a_certificate_proves_only_its_own_verdict(g, claim):
     # wrench verdict, and so on
     p, n, mu, r = certified(g)
     check_claim(p, n, mu, dict(r.certificate, verdict=claim), r.verdict.name)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(g=st.sampled_from(FAMILIES).flatmap(grasps), data=st.data())
+def test_infinitesimal_perturbations_never_verify(g, data):
+    # forces a + e1 b + e2 c with b, c internal (squeezes) and radicands whose roots a
+    # checker could take for positive infinitesimals (0) or that have none (< 0): the
+    # trick that forged FORCE_CLOSURE on 3-D equilibria
+    from forgeries import _squeezes
+
+    p, n, mu, r = certified(g)
+    cert = r.certificate
+    if "internal_force" not in cert or "radicands" in cert:
+        return
+    c = [[Fraction(float(x)) for x in row] for row in p]
+    coeffs = st.lists(st.integers(-4, 4).map(Fraction), min_size=3, max_size=3)
+    b, e = _squeezes(c, data.draw(coeffs)), _squeezes(c, data.draw(coeffs))
+    forces = [[[str(Fraction(x)), str(y), str(z), "0"] for x, y, z in zip(fa, fb, fe)]
+              for fa, fb, fe in zip(cert["internal_force"], b, e)]
+    rads = data.draw(st.sampled_from([["0", "0"], ["0", "-1"], ["-1", "0"], ["0", "4"]]))
+    forged = {"format": cert["format"], "verdict": "FORCE_CLOSURE", "dimension": cert["dimension"],
+              "radicands": rads, "internal_force": forces}
+    check_claim(p, n, mu, forged, r.verdict.name)

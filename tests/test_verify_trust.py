@@ -94,6 +94,30 @@ def test_zero_root_force_closure_on_equilibrium(name):
     assert closure.verify(p, n, mu, forged) is False
 
 
+# FORCE_CLOSURE on 3-D EQUILIBRIUM grasps, accepted by the old checker: two radicands "0"
+# act as nested positive infinitesimals, so the forces a + e1 b + e2 c (a the true
+# equilibrium squeeze, b and c squeezes) looked strictly inside every cone
+FC_ON_EQ_3D = {
+    "tangent-plane": [[["45/131072", "10", "-20", "0"], ["0", "6", "-4", "0"], ["0", "0", "0", "0"]],
+                      [["-45/131072", "-10", "8", "0"], ["0", "6", "8", "0"], ["0", "0", "0", "0"]],
+                      [["0", "0", "12", "0"], ["0", "-12", "-4", "0"], ["0", "0", "0", "0"]]],
+    "plane-misses-cone-squeeze": [[["0", "-6", "12", "0"], ["0", "6", "0", "0"], ["0", "0", "0", "0"]],
+                                  [["-1/2", "10", "-2", "0"], ["0", "-6", "6", "0"], ["0", "0", "0", "0"]],
+                                  [["1/2", "-4", "-10", "0"], ["0", "0", "-6", "0"], ["0", "0", "0", "0"]]],
+}
+
+
+@pytest.mark.parametrize("name", sorted(FC_ON_EQ_3D))
+def test_issue_force_closure_forged_on_a_3d_equilibrium(name):
+    p, n, mu, truth = grasp(name)
+    assert truth == closure.Verdict.EQUILIBRIUM
+    forged = {"format": "closure-certificate/1", "verdict": "FORCE_CLOSURE", "dimension": 3,
+              "radicands": ["0", "0"], "internal_force": FC_ON_EQ_3D[name]}
+    assert closure.verify(p, n, mu, forged) is False
+    for rads in (["0", "1"], ["1", "0"], ["-1", "-1"]):
+        assert closure.verify(p, n, mu, dict(forged, radicands=rads)) is False
+
+
 def test_squares_and_dependent_radicands_are_exact():
     # every root is the positive one: a valid certificate times a positive algebraic
     # number over a perfect square and dependent radicands (sqrt 8 = 2 sqrt 2,

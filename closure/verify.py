@@ -68,7 +68,8 @@ _BASE_KEYS = frozenset(("format", "verdict", "dimension", "radicands"))
 #: radicands, so that every exact zero takes the recursion) took 42 ms.
 WORK_MIN = 3_000_000
 WORK_QUAD = 0.003
-_OVERHEAD = 64
+_OVERHEAD = 100
+_DICT_OP = 16
 GCD_FACTOR = 4
 
 
@@ -200,15 +201,19 @@ def _kara(a: int, b: int) -> int:
     return a * b if a <= 32 else int(4.2 * b * a ** 0.585)
 
 
+def _size(x: dict) -> tuple[int, int]:
+    """(total limbs, largest limbs) of the coefficients of x."""
+    bits = list(map(int.bit_length, x.values()))
+    return sum(bits) // 64 + len(bits), max(bits, default=0) // 64 + 1
+
+
 def _mul_cost(x: dict, y: dict) -> int:
     """Work of all coefficient products of x y (an upper bound of the model above)."""
-    la = [_limbs(v) for v in x.values()]
-    lb = [_limbs(v) for v in y.values()]
-    cost = sum(la) * sum(lb)
-    ma, mb = max(la, default=0), max(lb, default=0)
+    (sa, ma), (sb, mb) = _size(x), _size(y)
+    cost = sa * sb
     if min(ma, mb) > 32:
-        cost = min(cost, len(la) * len(lb) * _kara(ma, mb))
-    return cost + _OVERHEAD * len(la) * len(lb)
+        cost = min(cost, len(x) * len(y) * _kara(ma, mb))
+    return cost + _OVERHEAD * len(x) * len(y)
 
 
 def _pow2(q: int) -> bool:
@@ -315,19 +320,34 @@ class _Arith:
             return x
         if not k:
             return {}
+        if k == -1:
+            self.spend(len(x))
+            return {m: -v for m, v in x.items()}
         lk = _limbs(k)
-        self.spend(sum(_kara(_limbs(v), lk) for v in x.values()) + _OVERHEAD * len(x))
+        total, big = _size(x)
+        cost = total * lk if min(big, lk) <= 32 else len(x) * _kara(big, lk)
+        self.spend(cost + _OVERHEAD * len(x))
         return {m: v * k for m, v in x.items()}
 
     def add(self, x: dict, y: dict, kx: int = 1, ky: int = 1) -> dict:
         """kx x + ky y."""
+        self.spend(_DICT_OP * (len(x) + len(y)))
         out = dict(self.scale(x, kx))
+        get = out.get
+        if ky == -1:
+            for m, v in y.items():
+                s = get(m, 0) - v
+                if s:
+                    out[m] = s
+                else:
+                    del out[m]
+            return out
         for m, v in self.scale(y, ky).items():
-            s = out.get(m, 0) + v
+            s = get(m, 0) + v
             if s:
                 out[m] = s
             else:
-                out.pop(m, None)
+                del out[m]
         return out
 
     def mul(self, x: dict, y: dict) -> dict:
@@ -351,6 +371,26 @@ class _Arith:
         return out
 
     def sqr(self, x: dict) -> dict:
+        """x * x. Split on the highest root s present, x = A + B s:
+        x^2 = A^2 + E B^2 + ((A + B)^2 - A^2 - B^2) s, three squares of half the
+        terms (3^R coefficient products for a dense x over R roots, not 4^R / 2)."""
+        if len(x) <= 8:
+            return self._sqr_direct(x)
+        self.spend(3 * _DICT_OP * len(x))
+        top = max(x).bit_length() - 1
+        bit = 1 << top
+        a = {m: v for m, v in x.items() if not m & bit}
+        b = {m ^ bit: v for m, v in x.items() if m & bit}
+        if not a or not b:  # (B s)^2 = E B^2
+            return self.scale(self.sqr(b), self.E[top]) if b else self.sqr(a)
+        a2, b2 = self.sqr(a), self.sqr(b)
+        cross = self.add(self.add(self.sqr(self.add(a, b)), a2, 1, -1), b2, 1, -1)  # 2 A B
+        out = self.add(a2, b2, 1, self.E[top])
+        for m, v in cross.items():
+            out[m | bit] = v
+        return out
+
+    def _sqr_direct(self, x: dict) -> dict:
         """x * x: each product of two different terms once, doubled."""
         self.spend((_mul_cost(x, x) + _OVERHEAD * len(x)) // 2)
         items = list(x.items())

@@ -57,15 +57,15 @@ _BASE_KEYS = frozenset(("format", "verdict", "dimension", "radicands"))
 
 #: The work budget, in 64x64-bit limb products (schoolbook below 32 limbs,
 #: Karatsuba above, as CPython multiplies; a gcd counts GCD_FACTOR products,
-#: and every coefficient product _OVERHEAD more for the interpreter): 3-4.5 ns
-#: of CPU each here. Measured over the corpus and 300-1,000 grasps of every
-#: generator family, check's certificates need at most 0.0014 digits^2
-#: (rational near-marginal 3-D wrenches of ~34,000 digits; 0.0009 for the
-#: biggest, ~320,000 digits) and 1.4 million units where WORK_MIN applies:
-#: the budget gives them 2x or more. A certificate under 64 KB (< 64,000
-#: digits) gets at most 12.3 million units, about 45 ms of CPU here; the
-#: worst found (a valid certificate times a positive number over 7 dependent
-#: radicands, so that every exact zero takes the recursion) took 42 ms.
+#: a coefficient product _OVERHEAD more and a dict operation _DICT_OP for the
+#: interpreter): 3-4 ns of CPU each here. Measured over the corpus, 300
+#: grasps of every generator family and 1,000 of the heaviest ten, check's
+#: certificates need at most 0.46 of their budget (rational near-marginal 3-D
+#: wrenches of ~34,000 digits, 0.0014 digits^2; the biggest, ~320,000 digits,
+#: 0.0008 digits^2). A certificate under 64 KB (< 64,000 digits) gets at most
+#: 12.3 million units; the worst found (a valid certificate times a positive
+#: number over 7-8 dependent radicands, so that every exact zero takes the
+#: recursion) stops at its budget after about 32 ms of CPU.
 WORK_MIN = 3_000_000
 WORK_QUAD = 0.003
 _OVERHEAD = 100

@@ -215,7 +215,7 @@ def test_valid_but_oversized_evidence_is_bounded():
     # a valid certificate times a positive algebraic number over 6-8 dependent radicands:
     # every test passes and every exact zero takes the recursion, the costliest input
     # found; under 64 KB it is answered within the work budget (True while the budget
-    # lasts, False beyond it; 42 ms of CPU at worst here)
+    # lasts, False beyond it; about 32 ms of CPU at worst here)
     p, n, mu, cert = cert_of("edge-on-both-cone-boundaries")
     rng = random.Random(5)
     for R, digits in ((6, 200), (7, 50), (8, 10)):

@@ -23,19 +23,36 @@ __all__ = ["Ctx", "STATS"]
 STATS = Stats()
 
 
-def _pow2_scale(a: np.ndarray) -> tuple[np.ndarray, float]:
-    """a * 2**k with max |a| in [0.5, 1), if exact; else (a, 1.0)."""
-    m = float(np.max(np.abs(a)))
+def _pow2_scale(a: np.ndarray) -> tuple[np.ndarray, Fraction]:
+    """(a * 2**k, 2**k) with max |a * 2**k| as close to [0.5, 1) as an exact scaling allows.
+
+    Exponents are applied with ldexp, never as a float 2**k: for subnormal
+    inputs 2**k itself is not a float (k up to 1074 + 52). Scaling up is
+    exact while nothing overflows; scaling down is exact while no entry
+    loses a low bit, so k stops at the smallest entry's last bit (a row
+    holding 1e160 and 1e-160 is scaled only as far as 1e-160 allows).
+    The scale is returned as a Fraction (2**k need not be a float).
+    """
+    m = float(np.max(np.abs(a))) if a.size else 0.0
     if m == 0.0:
-        return a, 1.0
+        return a, Fraction(1)
     k = -math.frexp(m)[1]
-    s = math.ldexp(1.0, k)
-    if not math.isfinite(s):
-        return a, 1.0
-    b = a * s
-    if np.all(np.isfinite(b)) and np.array_equal(b / s, a):
-        return b, s
-    return a, 1.0
+    if k < 0:
+        # lowest set bit of each nonzero entry: x = mant * 2**(e - 53), mant odd after trimming
+        low = min(_lowest_bit(float(x)) for x in np.abs(a).ravel() if x != 0.0)
+        k = max(k, -1074 - low)
+    if k == 0:
+        return a, Fraction(1)
+    b = np.ldexp(a, k)
+    if not (np.all(np.isfinite(b)) and np.array_equal(np.ldexp(b, -k), a)):  # pragma: no cover (exact by construction)
+        return a, Fraction(1)
+    return b, Fraction(2) ** k
+
+
+def _lowest_bit(x: float) -> int:
+    """The exponent of the lowest set bit of a nonzero finite float x."""
+    num, den = x.as_integer_ratio()  # den is a power of two
+    return (num & -num).bit_length() - den.bit_length()
 
 
 class Ctx:

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+import numpy as np
+
 from .point_test import test_cone
 from .surd import exact_sign
 from .vector import cross3, dot, sub
@@ -83,9 +85,8 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
             if not t2.strict:
                 return None
             if accept is not None:  # a float point of the span, checked exactly by `accept`
-                ab = sum((t2.approx[p] * o / max(abs(t2.approx[p]).max(), 1e-300) for p, o in t2.passing))
-                w = [Fraction(float(ab[0] * basis_af[0][j].v + ab[1] * basis_af[1][j].v)) for j in range(3)]
-                if accept(w):
+                w = _float_span_point(t2, basis_af)
+                if w is not None and accept(w):
                     return w
             ab = interior_point(t2)
         else:
@@ -108,6 +109,26 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
         if any(exact_sign(x) != 0 for x in w):
             return w
     return None
+
+
+def _float_span_point(t2, basis_af):
+    """The rounded float sum of t2's passing candidates mapped through the basis, or None.
+
+    Only a guess for `accept` to check exactly: with huge or tiny rows the
+    float values overflow or underflow (inf, NaN, all zero), and then the
+    exact interior point serves instead.
+    """
+    with np.errstate(all="ignore"):
+        ab = np.zeros(2)
+        for p, o in t2.passing:
+            v = t2.approx[p] * o
+            m = np.max(np.abs(v))
+            if np.isfinite(m) and m > 0:
+                ab += v / m
+        w = [ab[0] * basis_af[0][j].v + ab[1] * basis_af[1][j].v for j in range(3)]
+    if not (all(np.isfinite(w)) and any(w)):
+        return None
+    return [Fraction(float(x)) for x in w]
 
 
 def _dual_quadratic(h0, nu, n, mu):

@@ -194,18 +194,39 @@ def lift_3d(c, n, mu, kinds, wt, strict: bool):
 
 
 def _far_offset(h0, nu, n, mu, strict):
-    """An offset s putting h0 - s nu in K* (strictly if asked), for a cone the plane misses."""
+    """An offset s putting h0 - s nu in K* (strictly if asked), for a cone the plane misses
+    or only touches (exact; h0 may be a Surd).
+
+    With s = -sign(nu.n) 2^k, h.n grows like 2^k |nu.n| and the dual form
+    ``q = a s^2 + b s + c`` (`_dual_quadratic`) ends up negative: a < 0 for a
+    cone the plane misses (nu strictly inside K*), and for one it touches
+    along a ray r (a = 0) the linear term wins, as h0 . r > 0. How large 2^k
+    must be depends on the ratios of the inputs, 2^5000 and more where huge
+    and tiny values meet, so k gallops (0, 1, 2, 4, 8, ...) to a power that
+    works, then bisects back to a small one: a few dozen exact tests.
+    """
     sv = exact_sign(dot(nu, n))
     if sv == 0:
         return 0
-    step = Fraction(1)
-    for _ in range(4000):
-        s = -sv * step
-        h = [a - s * b for a, b in zip(h0, nu)]
-        if _in_dual(h, n, mu, strict):
-            return s
-        step *= 2
-    raise AssertionError("no offset found")  # unreachable: K* contains -sv nu in its interior
+
+    def works(k):
+        s = -sv * Fraction(2) ** k
+        return _in_dual([a - s * b for a, b in zip(h0, nu)], n, mu, strict)
+
+    if works(0):
+        return Fraction(-sv)
+    lo, hi = 0, 1
+    while not works(hi):
+        lo, hi = hi, 2 * hi
+        if hi > 1 << 24:  # unreachable: a power of two beyond every root works
+            raise AssertionError("no offset found")
+    while hi - lo > 1:  # works(hi) holds throughout
+        mid = (lo + hi) // 2
+        if works(mid):
+            hi = mid
+        else:
+            lo = mid
+    return -sv * Fraction(2) ** hi
 
 
 def to_input_frame(dim, c0, scale, wf, wt):

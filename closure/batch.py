@@ -33,6 +33,7 @@ products.
 
 from __future__ import annotations
 
+import sys
 from itertools import combinations
 
 import numpy as np
@@ -255,6 +256,8 @@ def plain_float(P, N, M):
 
 
 def _as_batch(points, normals, mu):
+    """The inputs as arrays of their own dtype (no float64 copy: chunks convert, see `_chunk`),
+    shapes and dtypes checked; mu broadcast to (N, 3) as a view."""
     try:
         P = np.asarray(points)
         Nn = np.asarray(normals)
@@ -262,25 +265,68 @@ def _as_batch(points, normals, mu):
         raise InvalidGrasp("points or normals are ragged (rows of different lengths, or 2-D and 3-D mixed): "
                            "give (N, 3, d) arrays") from None
     for name, a in (("points", P), ("normals", Nn)):
-        if a.dtype.kind not in "fiu":
-            raise InvalidGrasp(f"{name} has dtype {a.dtype}: give real numbers (mixed 2-D and 3-D rows are ragged)")
+        _check_dtype(name, a)
         if a.ndim != 3 or a.shape[1] != 3 or a.shape[2] not in (2, 3):
             raise InvalidGrasp(f"{name} has shape {a.shape}: expected (N, 3, 2) or (N, 3, 3)")
     if P.shape != Nn.shape:
         raise InvalidGrasp(f"normals has shape {Nn.shape} but points has shape {P.shape}")
     M = np.asarray(mu)
-    if M.dtype.kind not in "fiu":
-        raise InvalidGrasp(f"mu has dtype {M.dtype}: give real numbers")
+    _check_dtype("mu", M)
     N = P.shape[0]
-    M = M.astype(np.float64, copy=False)
     if M.ndim == 0:
         M = np.broadcast_to(M, (N, 3))
     elif M.shape == (N,):
         M = np.broadcast_to(M[:, None], (N, 3))
     elif M.shape != (N, 3):
         raise InvalidGrasp(f"mu has shape {M.shape}: give a scalar, (N,) or (N, 3) for N = {N}")
-    # mu stays a broadcast view (no (N, 3) copy of a scalar): check_batch copies it chunk by chunk
-    return np.asarray(P, dtype=np.float64), np.asarray(Nn, dtype=np.float64), M
+    return P, Nn, M
+
+
+def _check_dtype(name, a):
+    if a.dtype.kind not in "fiu":
+        hint = (" (mixed 2-D and 3-D rows are ragged; Python ints beyond 2^63 or mixed types make an object "
+                "array: convert them to floats, or check such grasps one by one with closure.check)"
+                if a.dtype.kind == "O" else "")
+        raise InvalidGrasp(f"{name} has dtype {a.dtype}: give real numbers{hint}")
+
+
+#: numba compiles one machine-code version per argument type: every chunk reaches the
+#: kernel as C-contiguous, aligned, writable float64, whatever the caller passed
+_KERNEL_LAYOUT = ("C", "A", "W")
+
+
+def _chunk(a, buf):
+    """a (a slice of the caller's array) as float64 for the kernels, and the rows it
+    cannot give exactly (bool, one per row).
+
+    float64 C-contiguous writable slices pass through as views; anything else (float32,
+    ints, longdouble, read-only or strided memory) is copied into `buf`, one chunk at a
+    time, so memory stays bounded by the chunk size. Integers above 2^53 and longdouble
+    values that float64 does not hold are flagged, not rounded (closure.check rejects them).
+    """
+    if a.dtype == np.float64:
+        if all(a.flags[f] for f in ("C_CONTIGUOUS", "ALIGNED", "WRITEABLE")):
+            return a, None
+        out = buf[: len(a)]
+        np.copyto(out, a)
+        return out, None
+    out = buf[: len(a)]
+    np.copyto(out, a, casting="unsafe")
+    if a.dtype.kind == "f" and a.dtype.itemsize <= 8:
+        return out, None  # float16 and float32 are subsets of float64
+    if a.dtype.kind in "iu" and a.dtype.itemsize <= 4:
+        return out, None
+    with np.errstate(all="ignore"):
+        if a.dtype.kind in "iu":
+            # casting back is defined only inside the integer type's range (2^63 - 1 rounds up to 2^63)
+            bits = 8 * a.dtype.itemsize
+            lo, hi = (-(2.0 ** (bits - 1)), 2.0 ** (bits - 1)) if a.dtype.kind == "i" else (0.0, 2.0 ** bits)
+            inside = (out >= lo) & (out < hi)
+            same = inside & (np.where(inside, out, 0.0).astype(a.dtype) == a)
+        else:
+            same = (out.astype(a.dtype) == a) | (np.isnan(out) & np.isnan(a))
+    inexact = ~same.reshape(len(a), -1).all(axis=1)
+    return out, (inexact if inexact.any() else None)
 
 
 def _rescale(P, Nn):
@@ -321,14 +367,48 @@ def _numba_kernel(dim):
     fn = nb.kernel_2d if dim == 2 else nb.kernel_3d
 
     def run(P, N, M):
-        """(codes, ok, bad) for the rows of one chunk."""
+        """(codes, ok, bad) for the rows of one chunk (float64, C-contiguous, writable: `_chunk`)."""
         codes = np.empty(len(P), dtype=np.int8)
         ok = np.empty(len(P), dtype=np.bool_)
         bad = np.empty(len(P), dtype=np.bool_)
-        fn(np.ascontiguousarray(P), np.ascontiguousarray(N), np.ascontiguousarray(M), codes, ok, bad)
+        args = (P, N, M, codes, ok, bad)
+        _say_if_compiling(fn, args)
+        fn(*args)
         return codes, ok, bad
 
     return run
+
+
+COMPILE_NOTE = "closure: compiling the batch kernels, once, about 1-2 minutes (cached on disk afterwards)...\n"
+_noted: list = []  # the note is written at most once per process
+
+
+def _say_if_compiling(fn, args) -> None:
+    """Write COMPILE_NOTE to stderr before a call that will compile `fn` (numba's on-disk cache has
+    no entry for these argument types), once per process; silent when the cache is warm."""
+    if _noted or fn.signatures:
+        return
+    if _cache_is_cold(fn, args):
+        _noted.append(True)
+        sys.stderr.write(COMPILE_NOTE)
+        sys.stderr.flush()
+
+
+def _cache_is_cold(fn, args) -> bool:
+    """Will calling fn(*args) compile? Asks numba's cache index the way the dispatcher does
+    (the argument types, the CPU, the source's hash). numba internals: if they change, say
+    nothing rather than something wrong."""
+    try:
+        from numba import typeof
+
+        sig = tuple(typeof(a) for a in args)
+        cache = fn._cache
+        if not getattr(cache, "_enabled", True):
+            return True
+        key = cache._index_key(sig, fn.targetctx.codegen())
+        return key not in cache._cache_file._load_index()
+    except Exception:  # pragma: no cover (a numba whose internals differ)
+        return False
 
 
 KERNELS = ("auto", "numba", "numpy")
@@ -337,15 +417,17 @@ KERNELS = ("auto", "numba", "numpy")
 def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False, kernel="auto", chunk=262144):
     """Verdict codes (int8, Verdict values) of N grasps, exactly equal to closure.check's.
 
-    points, normals: (N, 3, d), d = 2 or 3; mu: scalar, (N,) or (N, 3).
+    points, normals: (N, 3, d), d = 2 or 3; mu: scalar, (N,) or (N, 3); any
+    real dtype, converted chunk by chunk (values float64 does not hold, such as
+    ints above 2^53, are invalid rows, as in closure.check).
     kernel: "numba" (compiled, parallel; the first call compiles it, then it
     is cached on disk), "numpy" (vectorised), or "auto" (numba if
     installed). Both give the same codes, exactly; the compiled kernel leaves
     fewer rows to the exact path (see `_batch_numba`).
     on_invalid="raise" raises InvalidGrasp naming the first bad row;
-    "code" returns INVALID (-2) for bad rows and decides the rest.
+    "code" returns INVALID (-2) for every bad row and decides the rest.
     return_filter=True also returns a bool array: True where the float
-    kernel decided the row, False where the exact path did.
+    kernel decided the row, False where the exact path did (or the row is invalid).
     """
     from .decide import decide
 
@@ -356,14 +438,14 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     if kernel not in KERNELS:
         raise InvalidGrasp(f"kernel is {kernel!r}: choose one of {', '.join(map(repr, KERNELS))}")
     P, Nn, M = _as_batch(points, normals, mu)
-    N = P.shape[0]
+    N, d = P.shape[0], P.shape[2]
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)
-    run = None if kernel == "numpy" else _numba_kernel(P.shape[2])
+    run = None if kernel == "numpy" else _numba_kernel(d)
     if run is None:
         if kernel == "numba":
             raise InvalidGrasp("kernel is 'numba' but numba is not installed: pip install numba, or use kernel='numpy'")
-        numpy_kernel = _kernel_2d if P.shape[2] == 2 else _kernel_3d
+        numpy_kernel = _kernel_2d if d == 2 else _kernel_3d
 
         def run(P, N, M):
             bad = _bad_rows(P, N, M)
@@ -371,26 +453,52 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
                 kc, ok = numpy_kernel(*_rescale(P, N), M)
             return kc, ok & ~bad, bad
 
-    chunks = []
-    mbuf = np.empty((min(N, chunk), 3))  # one buffer for mu: fresh memory per chunk costs page faults
+    m = min(N, chunk)
+    # one buffer each, allocated once (fresh memory per chunk costs page faults); P and N
+    # need theirs only when they are not float64 C-contiguous writable already
+    pbuf, nbuf, mbuf = np.empty((m, 3, d)), np.empty((m, 3, d)), np.empty((m, 3))
+    pending = []
     for s in range(0, N, chunk):
         sl = slice(s, min(N, s + chunk))
-        Mc = mbuf[: sl.stop - s]
-        np.copyto(Mc, M[sl])
-        kc, ok, bad = run(P[sl], Nn[sl], Mc)
-        if bad.any():
+        Pc, ip = _chunk(P[sl], pbuf)
+        Nc, inn = _chunk(Nn[sl], nbuf)
+        Mc, im = _chunk(M[sl], mbuf)
+        kc, ok, bad = run(Pc, Nc, Mc)
+        for inexact in (ip, inn, im):
+            if inexact is not None:
+                bad = bad | inexact
+        ok = ok & ~bad
+        if bad.any() and on_invalid == "raise":
             k = int(np.flatnonzero(bad)[0]) + s
-            if on_invalid == "raise":
-                try:
-                    as_grasp(P[k], Nn[k], M[k])
-                except InvalidGrasp as exc:
-                    raise InvalidGrasp(f"row {k}: {exc}") from None
-                raise InvalidGrasp(f"row {k} is invalid")  # pragma: no cover
+            raise _row_error(k, P[k], Nn[k], M[k])
         codes[sl] = np.where(bad, np.int8(INVALID), kc)
         decided[sl] = ok
-        chunks.append((s, ok, bad))
+        pending.append(np.flatnonzero(~ok & ~bad) + s)
     # the exact path, after every chunk has been checked for bad rows
-    for s, ok, bad in chunks:
-        for k in np.flatnonzero(~ok & ~bad) + s:
-            codes[k] = int(decide(as_grasp(P[k], Nn[k], M[k]), certify=False)[0])
+    for rows in pending:
+        for k in rows:
+            try:
+                grasp = as_grasp(P[k], Nn[k], M[k])
+            except InvalidGrasp as exc:  # pragma: no cover (the chunk checks catch these first)
+                if on_invalid == "raise":
+                    raise InvalidGrasp(f"row {k}: {exc}") from None
+                codes[k] = INVALID
+                continue
+            codes[k] = int(decide(grasp, certify=False)[0])
     return (codes, decided) if return_filter else codes
+
+
+def _row_error(k, p, n, m) -> InvalidGrasp:
+    """The InvalidGrasp of bad row k: closure.check's message, prefixed with the row."""
+    try:
+        as_grasp(p, n, m)
+    except InvalidGrasp as exc:
+        return InvalidGrasp(f"row {k}: {exc}")
+    for name, a in (("points", p), ("normals", n), ("mu", m)):
+        for idx in np.ndindex(a.shape):  # a value the chunk could not convert exactly
+            x = a[idx]
+            if a.dtype != np.float64 and not (np.float64(x) == x or np.isnan(x)):
+                where = name + "".join(f"[{t}]" for t in idx)
+                return InvalidGrasp(f"row {k}: {where} is {x!r} of dtype {a.dtype}, which no float64 holds "
+                                    "exactly: closure decides exactly for float64 inputs, give float64")
+    return InvalidGrasp(f"row {k} is invalid")  # pragma: no cover

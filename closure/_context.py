@@ -1,9 +1,12 @@
 """Per-check state: the inputs in both number systems, and the filter's counts.
 
 Before anything else the points are scaled by one power of two and each
-normal by its own (both exact, checked), so that the float filter works on
-numbers near 1 whatever the input's scale. Verdicts are invariant under
-these scalings; certificates are mapped back (`point_scale`).
+normal by its own (both exact: `_pow2_scale`), so that the float filter works
+on numbers near 1 whatever the input's scale (subnormals included). Where
+huge and tiny entries meet, the scaling stops where it would drop a bit, and
+the filter, seeing overflow or underflow, leaves those signs to the exact
+path. Verdicts are invariant under these scalings; certificates are mapped
+back (`point_scale`, an exact Fraction).
 """
 
 from __future__ import annotations

@@ -22,7 +22,10 @@ Each value carries an absolute error bound (``e += 2^-52 |v|`` per
 operation, products add ``|a| e_b + |b| e_a + e_a e_b``; square roots as in
 `filtered`): a sign is taken only where ``|v| > e``. This bound is looser
 than `filtered`'s (no error-free transformations), which only sends more
-rows to the exact path. Work proceeds in chunks, so memory stays bounded.
+rows to the exact path. Work proceeds in chunks, so memory stays bounded:
+inputs keep their dtype and each chunk is converted to float64 on its own
+(`_chunk`; values float64 does not hold exactly are invalid rows, as in
+`closure.check`), which also gives the compiled kernel one argument type.
 The same kernel is compiled with numba (`_batch_numba`, the default when
 numba is installed); there the planar cones of a 3-D grasp are classified
 first from the contact plane's normal nu,
@@ -372,25 +375,26 @@ def _numba_kernel(dim):
         ok = np.empty(len(P), dtype=np.bool_)
         bad = np.empty(len(P), dtype=np.bool_)
         args = (P, N, M, codes, ok, bad)
-        _say_if_compiling(fn, args)
+        _say_if_compiling(fn, args, dim)
         fn(*args)
         return codes, ok, bad
 
     return run
 
 
-COMPILE_NOTE = "closure: compiling the batch kernels, once, about 1-2 minutes (cached on disk afterwards)...\n"
-_noted: list = []  # the note is written at most once per process
+COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 1-2 minutes...\n"
+_noted: set = set()  # the dimensions whose note this process has written
 
 
-def _say_if_compiling(fn, args) -> None:
+def _say_if_compiling(fn, args, d) -> None:
     """Write COMPILE_NOTE to stderr before a call that will compile `fn` (numba's on-disk cache has
-    no entry for these argument types), once per process; silent when the cache is warm."""
-    if _noted or fn.signatures:
+    no entry for these argument types): once per process and kernel, and only then (a warm
+    cache loads in about a second and says nothing)."""
+    if d in _noted or fn.signatures:
         return
     if _cache_is_cold(fn, args):
-        _noted.append(True)
-        sys.stderr.write(COMPILE_NOTE)
+        _noted.add(d)
+        sys.stderr.write(COMPILE_NOTE.format(d=d))
         sys.stderr.flush()
 
 

@@ -37,7 +37,10 @@ ETA = 2.0 ** -1074  # smallest subnormal: absolute error of an underflowing prod
 SAFETY = 1.0 + 2.0 ** -22
 _SPLIT = 134217729.0  # 2**27 + 1, Veltkamp's splitter
 _BIG = 2.0 ** 995  # above this, splitting may overflow
-_TINY = 2.0 ** -969  # below this, TwoProduct's error term may underflow
+# below this, TwoProduct's error term may underflow: a b - fl(a b) is a multiple of
+# ulp(a) ulp(b) > 2^-106 |a b|, a float only while that is >= 2^-1074; at 2^-969 the
+# margin was one binade (and |a b| may sit just under a p that rounded up to it)
+_TINY = 2.0 ** -960
 
 
 def _two_prod_err(a: float, b: float, p: float) -> float | None:

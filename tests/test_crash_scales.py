@@ -158,3 +158,33 @@ def test_extreme_spatial_grasps_are_decided_and_certified(g):
     P, N, mu = g
     assume(not _collinear_3d(P))  # closure.collinear's, tested there
     decided_everywhere(P, N, mu)
+
+
+# -- exact degeneracies survive any exact scaling ---------------------------------------------
+
+@st.composite
+def scaled_dyadic(draw):
+    """A small dyadic grasp (exactly marginal cases are common) and the same grasp with its points
+    scaled by 2^k and each normal by its own 2^k_i, far into the subnormal or huge range, where
+    every scaled value is still exact."""
+    from strategies import grasps
+
+    p, n, mu = draw(grasps())
+    k = draw(st.integers(-1070, 1015))
+    ks = [draw(st.integers(-1070, 1020)) for _ in range(3)]
+    ps = np.ldexp(p, k)
+    ns = np.array([np.ldexp(row, kk) for row, kk in zip(n, ks)])
+    assume(np.array_equal(np.ldexp(ps, -k), p))
+    assume(all(np.array_equal(np.ldexp(r, -kk), row) for r, row, kk in zip(ns, n, ks)))
+    return (p, n, mu), (ps, ns, mu)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(scaled_dyadic())
+def test_verdicts_are_invariant_under_exact_extreme_scaling(pair):
+    # a marginal grasp at scale 2^-1060 is exactly as marginal as at scale 1: no sign may come from
+    # rounding, underflow or overflow
+    (p, n, mu), (ps, ns, mus) = pair
+    if p.shape[1] == 3:
+        assume(not _collinear_3d(p))
+    assert decided_everywhere(ps, ns, mus) == closure.check(p, n, mu).verdict

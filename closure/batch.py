@@ -36,7 +36,9 @@ products.
 
 from __future__ import annotations
 
+import math
 import sys
+from fractions import Fraction
 from itertools import combinations
 
 import numpy as np
@@ -293,16 +295,13 @@ def _check_dtype(name, a):
         raise InvalidGrasp(f"{name} has dtype {a.dtype}: give real numbers{hint}")
 
 
-#: numba compiles one machine-code version per argument type: every chunk reaches the
-#: kernel as C-contiguous, aligned, writable float64, whatever the caller passed
-_KERNEL_LAYOUT = ("C", "A", "W")
-
-
 def _chunk(a, buf):
     """a (a slice of the caller's array) as float64 for the kernels, and the rows it
     cannot give exactly (bool, one per row).
 
-    float64 C-contiguous writable slices pass through as views; anything else (float32,
+    numba compiles one machine-code version per argument type (a read-only array is a type
+    of its own, and compiling one takes minutes): every chunk reaches the kernel as
+    C-contiguous, aligned, writable float64. Such slices pass through as views; anything else (float32,
     ints, longdouble, read-only or strided memory) is copied into `buf`, one chunk at a
     time, so memory stays bounded by the chunk size. Integers above 2^53 and longdouble
     values that float64 does not hold are flagged, not rounded (closure.check rejects them).
@@ -500,9 +499,19 @@ def _row_error(k, p, n, m) -> InvalidGrasp:
         return InvalidGrasp(f"row {k}: {exc}")
     for name, a in (("points", p), ("normals", n), ("mu", m)):
         for idx in np.ndindex(a.shape):  # a value the chunk could not convert exactly
-            x = a[idx]
-            if a.dtype != np.float64 and not (np.float64(x) == x or np.isnan(x)):
+            if a.dtype != np.float64 and not _float64_holds(a[idx]):
                 where = name + "".join(f"[{t}]" for t in idx)
-                return InvalidGrasp(f"row {k}: {where} is {x!r} of dtype {a.dtype}, which no float64 holds "
+                return InvalidGrasp(f"row {k}: {where} is {a[idx]!r} of dtype {a.dtype}, which no float64 holds "
                                     "exactly: closure decides exactly for float64 inputs, give float64")
     return InvalidGrasp(f"row {k} is invalid")  # pragma: no cover
+
+
+def _float64_holds(x) -> bool:
+    """Is the numpy scalar x (int or float of any width) exactly a float64? Compared in Python
+    integers and Fractions: numpy compares an int64 with a float64 after rounding it."""
+    if isinstance(x, np.integer):
+        f = float(x)
+        return math.isfinite(f) and int(f) == int(x)
+    if not np.isfinite(x):
+        return True  # inf and nan are float64 values (as_grasp rejects them with its own message)
+    return Fraction(*x.as_integer_ratio()) == Fraction(float(x))

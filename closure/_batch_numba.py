@@ -500,16 +500,16 @@ def _rescaled(A, out, per_contact):
         if not (m > 0.0 and m < math.inf):
             continue
         e = math.frexp(m)[1]
-        down, up = math.ldexp(1.0, -e), math.ldexp(1.0, e)
+        # ldexp, not a product with 2.0**-e: for subnormal rows 2^-e is no float (e down to -1073)
         exact = True
         for i in range(lo, hi):
             for t in range(A.shape[1]):
-                exact = exact and (A[i, t] * down) * up == A[i, t]
+                exact = exact and math.ldexp(math.ldexp(A[i, t], -e), e) == A[i, t]
         if exact and e != 0:
             scaled = True
             for i in range(lo, hi):
                 for t in range(A.shape[1]):
-                    out[i, t] = A[i, t] * down
+                    out[i, t] = math.ldexp(A[i, t], -e)
     return scaled
 
 

@@ -182,3 +182,19 @@ def test_compile_note_once_per_process_and_kernel(monkeypatch, capsys):
     monkeypatch.setattr(batch, "_cache_is_cold", lambda fn, args: False)
     batch._say_if_compiling(Fresh(), (), 3)
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_subnormal_scale_rows_are_rescaled_by_the_kernel(d):
+    # the compiled kernel's exact power-of-two rescaling multiplied by 2.0**-e, which is no float
+    # for subnormal rows (e down to -1073): they all went to the exact path
+    rng = np.random.default_rng(15)
+    P = rng.integers(-8, 9, size=(200, 3, d)) / 4
+    N = rng.integers(-4, 5, size=(200, 3, d)).astype(float)
+    N[np.all(N == 0, axis=2)] = 1.0
+    base = closure.check_batch(P, N, 0.5)
+    codes, decided = closure.check_batch(np.ldexp(P, -1040), np.ldexp(N, -1060), 0.5, return_filter=True,
+                                         kernel="numba")
+    assert np.array_equal(codes, base)
+    _, decided_base = closure.check_batch(P, N, 0.5, return_filter=True, kernel="numba")
+    assert decided.sum() == decided_base.sum()  # the same rows as at scale 1

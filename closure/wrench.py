@@ -201,9 +201,10 @@ def _far_offset(h0, nu, n, mu, strict):
     ``q = a s^2 + b s + c`` (`_dual_quadratic`) ends up negative: a < 0 for a
     cone the plane misses (nu strictly inside K*), and for one it touches
     along a ray r (a = 0) the linear term wins, as h0 . r > 0. How large 2^k
-    must be depends on the ratios of the inputs, 2^5000 and more where huge
-    and tiny values meet, so k gallops (0, 1, 2, 4, 8, ...) to a power that
-    works, then bisects back to a small one: a few dozen exact tests.
+    must be depends on the ratios of the inputs: 2^4870 for a grasp mixing
+    1e170, 5e-324 and mu = 1e20 (a search doubling from 1 gave up at 2^4000).
+    So k gallops (0, 1, 2, 4, 8, ...) to a power that works, then bisects
+    back to a small one: a few dozen exact tests.
     """
     sv = exact_sign(dot(nu, n))
     if sv == 0:

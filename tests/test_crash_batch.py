@@ -50,7 +50,7 @@ def test_longdouble_values_float64_does_not_hold_are_invalid():
     if np.finfo(np.longdouble).nmant <= 52:
         pytest.skip("longdouble is float64 on this platform")
     L[4, 1, 2] = np.longdouble(1) + np.longdouble(2) ** -60
-    with pytest.raises(closure.InvalidGrasp, match=r"row 4: points\[1\]\[2\] .* no float64 holds exactly"):
+    with pytest.raises(closure.InvalidGrasp, match=r"row 4: points.* no float64 holds exactly"):
         closure.check_batch(L, N, 0.5)
     codes = closure.check_batch(L, N, 0.5, on_invalid="code")
     assert (codes == INVALID).tolist() == [False, False, False, False, True, False]

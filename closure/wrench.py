@@ -23,6 +23,8 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+import numpy as np
+
 from .point_test import test_cone
 from .surd import exact_sign
 from .vector import cross3, dot, sub
@@ -83,9 +85,8 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
             if not t2.strict:
                 return None
             if accept is not None:  # a float point of the span, checked exactly by `accept`
-                ab = sum((t2.approx[p] * o / max(abs(t2.approx[p]).max(), 1e-300) for p, o in t2.passing))
-                w = [Fraction(float(ab[0] * basis_af[0][j].v + ab[1] * basis_af[1][j].v)) for j in range(3)]
-                if accept(w):
+                w = _float_span_point(t2, basis_af)
+                if w is not None and accept(w):
                     return w
             ab = interior_point(t2)
         else:
@@ -108,6 +109,26 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
         if any(exact_sign(x) != 0 for x in w):
             return w
     return None
+
+
+def _float_span_point(t2, basis_af):
+    """The rounded float sum of t2's passing candidates mapped through the basis, or None.
+
+    Only a guess for `accept` to check exactly: with huge or tiny rows the
+    float values overflow or underflow (inf, NaN, all zero), and then the
+    exact interior point serves instead.
+    """
+    with np.errstate(all="ignore"):
+        ab = np.zeros(2)
+        for p, o in t2.passing:
+            v = t2.approx[p] * o
+            m = np.max(np.abs(v))
+            if np.isfinite(m) and m > 0:
+                ab += v / m
+        w = [ab[0] * basis_af[0][j].v + ab[1] * basis_af[1][j].v for j in range(3)]
+    if not (all(np.isfinite(w)) and any(w)):
+        return None
+    return [Fraction(float(x)) for x in w]
 
 
 def _dual_quadratic(h0, nu, n, mu):
@@ -173,18 +194,40 @@ def lift_3d(c, n, mu, kinds, wt, strict: bool):
 
 
 def _far_offset(h0, nu, n, mu, strict):
-    """An offset s putting h0 - s nu in K* (strictly if asked), for a cone the plane misses."""
+    """An offset s putting h0 - s nu in K* (strictly if asked), for a cone the plane misses
+    or only touches (exact; h0 may be a Surd).
+
+    With s = -sign(nu.n) 2^k, h.n grows like 2^k |nu.n| and the dual form
+    ``q = a s^2 + b s + c`` (`_dual_quadratic`) ends up negative: a < 0 for a
+    cone the plane misses (nu strictly inside K*), and for one it touches
+    along a ray r (a = 0) the linear term wins, as h0 . r > 0. How large 2^k
+    must be depends on the ratios of the inputs: 2^4870 for a grasp mixing
+    1e170, 5e-324 and mu = 1e20 (a search doubling from 1 gave up at 2^4000).
+    So k gallops (0, 1, 2, 4, 8, ...) to a power that works, then bisects
+    back to a small one: a few dozen exact tests.
+    """
     sv = exact_sign(dot(nu, n))
     if sv == 0:
         return 0
-    step = Fraction(1)
-    for _ in range(4000):
-        s = -sv * step
-        h = [a - s * b for a, b in zip(h0, nu)]
-        if _in_dual(h, n, mu, strict):
-            return s
-        step *= 2
-    raise AssertionError("no offset found")  # unreachable: K* contains -sv nu in its interior
+
+    def works(k):
+        s = -sv * Fraction(2) ** k
+        return _in_dual([a - s * b for a, b in zip(h0, nu)], n, mu, strict)
+
+    if works(0):
+        return Fraction(-sv)
+    lo, hi = 0, 1
+    while not works(hi):
+        lo, hi = hi, 2 * hi
+        if hi > 1 << 24:  # unreachable: a power of two beyond every root works
+            raise AssertionError("no offset found")
+    while hi - lo > 1:  # works(hi) holds throughout
+        mid = (lo + hi) // 2
+        if works(mid):
+            hi = mid
+        else:
+            lo = mid
+    return -sv * Fraction(2) ** hi
 
 
 def to_input_frame(dim, c0, scale, wf, wt):

@@ -104,10 +104,13 @@ def _frame(n):
 
 
 def _pyramid(n, mu, q, scale):
+    """q unit edges at half-angle atan(mu * scale) about n: written with the angle, so
+    that mu = 1e-170 or 1e300 neither underflows nor overflows (nh + r u did)."""
     nh, t1, t2 = _frame(n)
     ang = 2 * math.pi * np.arange(q) / q
-    r = mu * scale
-    return [nh + r * (math.cos(a) * t1 + math.sin(a) * t2) for a in ang]
+    alpha = math.atan(mu * scale) if math.isfinite(mu * scale) else math.pi / 2
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return [ca * nh + sa * (math.cos(a) * t1 + math.sin(a) * t2) for a in ang]
 
 
 def _wrench(c, f):
@@ -204,6 +207,20 @@ def decide_collinear_3d(ctx, details):
         wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
         return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
                                               wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+    # 6. the complete plane sweep (`closure.collinear_exact`): an equilibrium with
+    #    W != 0 exists iff one of finitely many exact sample directions carries one
+    if not coincident:
+        from .collinear_exact import sweep
+
+        got = sweep(c, n, mu)
+        if got is not None and got[0] == "forces":
+            details["evidence"] = "plane sweep, rational direction"
+            return equilibrium(got[1])
+        if got is not None and got[0] == "algebraic":
+            details["evidence"] = "plane sweep, algebraic direction"
+            verdict, cert = equilibrium(None)
+            cert["algebraic_force"] = got[1]
+            return verdict, cert
     raise ExactnessLimit(
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"
@@ -367,9 +384,12 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
         g = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
         for a in range(q):
             facet = np.cross(g[a], g[(a + 1) % q])
+            facet = facet / np.max(np.abs(facet))  # |facet| ~ sin(alpha): scale before the norm
             if facet @ nh < 0:
                 facet = -facet
             rows.append(("ge", facet / np.linalg.norm(facet) @ Mf[i]))
+    if not all(np.all(np.isfinite(r)) for _, r in rows):
+        return None
     A_ub = np.array([np.r_[-r, 1.0] for kind, r in rows if kind == "ge"])
     eqs = [np.r_[r, 0.0] for kind, r in rows if kind == "eq"] + [np.r_[norm_row, 0.0]]
     b_eq = np.zeros(len(eqs))
@@ -398,11 +418,14 @@ def _clarabel(q, A, b, cones):
     settings.tol_gap_abs = settings.tol_gap_rel = 1e-12
     settings.tol_feas = 1e-12
     n = A.shape[1]
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+        return None
     solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, sparse.csc_matrix(A), b, cones, settings)
     sol = solver.solve()
     if str(sol.status) not in ("Solved", "AlmostSolved"):
         return None
-    return np.array(sol.x)
+    x = np.array(sol.x)
+    return x if np.all(np.isfinite(x)) else None
 
 
 def _assemble(zero, nonneg, socs, nvar):
@@ -500,6 +523,8 @@ def _try_separation(c, n, mu, cf, nf, muf, q):
         for g in cand:
             rows.append(_wrench(cf[i], g))
     A = np.array(rows)
+    if not np.all(np.isfinite(A)):
+        return None
     # max t s.t. A w + t <= 0, |w| <= 1
     A_ub = np.hstack([A, np.ones((len(rows), 1))])
     res = linprog(np.r_[np.zeros(6), -1.0], A_ub=A_ub, b_ub=np.zeros(len(rows)),

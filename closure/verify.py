@@ -260,6 +260,16 @@ def _verify(points, normals, mu, certificate) -> bool:
             if _span_rank(c, n, mus) != (3 if len(c[0]) == 2 else 6):
                 return False
             return _check_forces(c, n, mus, forces, strict=True)
+        if verdict == "EQUILIBRIUM" and "algebraic_force" in certificate:
+            # a force over a real algebraic number (collinear 3-D marginal cases)
+            from .verify_algebraic import check_algebraic_force
+
+            if forces is not None or wrench is None or len(c[0]) != 3:
+                return False
+            return check_algebraic_force(c, n, mus, certificate["algebraic_force"]) and _check_wrench(
+                c, n, mus, wrench, strict=False, rad=rad)
+        if "algebraic_force" in certificate:
+            return False
         if verdict == "EQUILIBRIUM":
             if forces is None or wrench is None:
                 return False

@@ -103,6 +103,11 @@ def _frame(n):
     return nh, t1, t2
 
 
+#: below this friction coefficient the searches treat a cone as its axis (only searches:
+#: what they find is checked against the true cone)
+_RAY_MU = 2.0 ** -500
+
+
 def _pyramid(n, mu, q, scale):
     """q unit edges at half-angle atan(mu * scale) about n: written with the angle, so
     that mu = 1e-170 or 1e300 neither underflows nor overflows (nh + r u did)."""
@@ -374,7 +379,7 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     for i in range(3):
         nh = nf[i] / np.linalg.norm(nf[i])
         norm_row += nh @ Mf[i]
-        if muf[i] == 0.0:
+        if muf[i] < _RAY_MU:  # a ray, or so close to one that its pyramid has no facets
             # a ray: f_i = s n with s >= 0, as f.(n x e) = 0 for two e, and f.n >= t
             _, t1, t2 = _frame(nf[i])
             rows.append(("eq", t1 @ Mf[i]))
@@ -456,7 +461,7 @@ def _socp_equilibrium(c, n, mu, M, nf, muf):
     for i in range(3):
         nh, t1, t2 = _frame(nf[i])
         norm[:m] += nh @ Mf[i]
-        if muf[i] == 0.0:
+        if muf[i] < _RAY_MU:  # a ray, or so close to one that its pyramid has no facets
             zero += [(np.r_[t1 @ Mf[i], 0.0], 0.0), (np.r_[t2 @ Mf[i], 0.0], 0.0)]
             nonneg.append((np.r_[-(nh @ Mf[i]), 1.0], 0.0))  # s = n.f - t >= 0
             continue
@@ -477,31 +482,65 @@ def _socp_equilibrium(c, n, mu, M, nf, muf):
     return None
 
 
+#: from this friction coefficient on, a cone's dual is thinner than rounding resolves
+#: (half-angle atan(1/mu)); the wrench searches then keep -g_i exactly along n_i
+_THIN_DUAL_MU = 2.0 ** 24
+
+
+def _axis_basis(c, n, mu):
+    """Exact basis Z (list of 6-vectors) of the wrenches w with g_i = w_f + w_t x (c_i - c_0)
+    parallel to n_i at every contact whose dual cone is too thin to round into (mu_i large):
+    there -g_i = lambda n_i, lambda > 0, is strictly inside K_i*. (thin indices, Z) or None."""
+    thin = [i for i in range(3) if mu[i] >= _THIN_DUAL_MU]
+    basis = [[Fraction(int(j == k)) for j in range(6)] for k in range(6)]
+    if not thin:
+        return thin, basis
+    ce = [[x - y for x, y in zip(row, c[0])] for row in c]
+    cols = []
+    for e in basis:
+        col = []
+        for i in thin:
+            g = [a + b for a, b in zip(e[:3], cross3(e[3:], ce[i]))]
+            col += cross3(n[i], g)
+        cols.append(col)
+    rows = [[cols[k][r] for k in range(6)] for r in range(len(cols[0]))]
+    Z = _nullspace(rows, 6)
+    return (thin, Z) if Z else None
+
+
 def _socp_separation(c, n, mu, cf, nf, muf):
-    """max s: h_i = -(w_f + w_t x c_i), h_i.n_i - s >= mu_i |P_i h_i|, |w| <= 1."""
+    """max s: h_i = -(w_f + w_t x c_i), h_i.n_i - s >= mu_i |P_i h_i|, |w| <= 1
+    (w = Z y, Z from `_axis_basis`)."""
+    got = _axis_basis(c, n, mu)
+    if got is None:
+        return None
+    thin, Z = got
+    Zf = np.array([[float(x) for x in z] for z in Z]).T  # 6 x r
+    r = Zf.shape[1]
     nonneg, socs = [], []
     for i in range(3):
         nh, t1, t2 = _frame(nf[i])
         cx = np.array([[0.0, -cf[i][2], cf[i][1]], [cf[i][2], 0.0, -cf[i][0]], [-cf[i][1], cf[i][0], 0.0]])
-        H = -np.hstack([np.eye(3), -cx])  # h = H w
-        if muf[i] == 0.0:
+        H = -np.hstack([np.eye(3), -cx]) @ Zf  # h = H y
+        if muf[i] < _RAY_MU or i in thin:  # a ray (or nearly), or a dual kept on its axis
             nonneg.append((np.r_[-(nh @ H), 1.0], 0.0))
             continue
         socs.append([(np.r_[-(nh @ H), 1.0], 0.0), (np.r_[-muf[i] * (t1 @ H), 0.0], 0.0),
                      (np.r_[-muf[i] * (t2 @ H), 0.0], 0.0)])
-    for k in range(7):
-        e = np.zeros(7)
+    for k in range(r + 1):
+        e = np.zeros(r + 1)
         e[k] = 1.0
         nonneg.append((e, 1.0))
-        if k < 6:
+        if k < r:
             nonneg.append((-e, 1.0))
-    A, b, cones = _assemble([], nonneg, socs, 7)
-    q = np.zeros(7)
+    A, b, cones = _assemble([], nonneg, socs, r + 1)
+    q = np.zeros(r + 1)
     q[-1] = -1.0
     z = _clarabel(q, A, b, cones)
     if z is None or z[-1] <= 0:
         return None
-    w = [Fraction(float(x)) for x in z[:6]]
+    y = [Fraction(float(x)) for x in z[:r]]
+    w = [sum((yk * zk[j] for yk, zk in zip(y, Z)), Fraction(0)) for j in range(6)]
     wf, wt = w[:3], w[3:]
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):
@@ -514,24 +553,31 @@ def _socp_separation(c, n, mu, cf, nf, muf):
 def _try_separation(c, n, mu, cf, nf, muf, q):
     from scipy.optimize import linprog
 
+    got = _axis_basis(c, n, mu)
+    if got is None:
+        return None
+    thin, Z = got
+    Zf = np.array([[float(x) for x in z] for z in Z]).T  # 6 x r
+    r = Zf.shape[1]
     rows = []
     for i in range(3):
-        if muf[i] == 0.0:
+        if muf[i] < _RAY_MU or i in thin:  # a ray (or nearly), or a dual kept on its axis
             cand = [nf[i] / np.linalg.norm(nf[i])]
         else:
             cand = _pyramid(nf[i], muf[i], q, 1.0 / math.cos(math.pi / q) * (1 + 2.0 ** -20))
         for g in cand:
             rows.append(_wrench(cf[i], g))
-    A = np.array(rows)
+    A = np.array(rows) @ Zf
     if not np.all(np.isfinite(A)):
         return None
-    # max t s.t. A w + t <= 0, |w| <= 1
+    # max t s.t. A y + t <= 0, |y| <= 1
     A_ub = np.hstack([A, np.ones((len(rows), 1))])
-    res = linprog(np.r_[np.zeros(6), -1.0], A_ub=A_ub, b_ub=np.zeros(len(rows)),
-                  bounds=[(-1, 1)] * 6 + [(None, 1)], method="highs")
+    res = linprog(np.r_[np.zeros(r), -1.0], A_ub=A_ub, b_ub=np.zeros(len(rows)),
+                  bounds=[(-1, 1)] * r + [(None, 1)], method="highs")
     if res.status != 0 or res.x[-1] <= 0:
         return None
-    w = [Fraction(float(x)) for x in res.x[:6]]
+    y = [Fraction(float(x)) for x in res.x[:r]]
+    w = [sum((yk * zk[j] for yk, zk in zip(y, Z)), Fraction(0)) for j in range(6)]
     wf, wt = w[:3], w[3:]
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):

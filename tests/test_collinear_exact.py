@@ -1,0 +1,241 @@
+"""Collinear 3-D grasps: the complete plane sweep, its certificates, and the checker of
+forces over a real algebraic number (closure.collinear_exact, closure.verify_algebraic)."""
+
+import copy
+import json
+import time
+import warnings
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import closure
+from closure import Verdict
+from closure.collinear_exact import sweep
+from closure.verify_algebraic import check_algebraic_force
+
+# Issue 11, item 7: both raised ExactnessLimit. Exactly marginal equilibria: the only
+# internal forces lie in one plane through the contacts' line (SOCP margin ~1e-9, i.e. 0).
+# The first plane's direction b1 + t* b2 has t* a root of an irreducible quadratic (an
+# algebraic certificate); the second's is rational but no pyramid or rounded SOCP hits it.
+ALGEBRAIC = ([[-4.5, -6.75, -2], [-0.5, -2.75, -2], [-1.5, -3.75, -2]],
+             [[-1, -2, 0], [3, 2, 2], [1, -3, -1]], .5)
+RATIONAL = ([[-3, 0, -2], [-0.5, -5, -4.5], [-3.5, 1, -1.5]], [[0, -3, -2], [3, 0, 0], [-2, 2, -1]], 1.0)
+# Issue 11, item 6: linprog ValueError (the facet normals of a pyramid of half-angle 1e-170
+# underflowed to 0/0); mu = 1e300 overflowed the same way. Nearly rays, which no internal force
+# fits (moments about z: f = a(1,1,0), a(-1,1,0), 2a(0,-1,0) give a - 4a != 0).
+LINE = ([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[1, 1, 0], [-1, 1, 0], [0, -1, 0]])
+
+
+def _exact(p, n, m):
+    m = m if isinstance(m, list) else [m] * 3
+    return ([[Fraction(float(x)) for x in r] for r in p], [[Fraction(float(x)) for x in r] for r in n],
+            [Fraction(float(x)) for x in m])
+
+
+def _certified(p, n, m):
+    r = closure.check(p, n, m)
+    assert r.certified
+    assert closure.verify(p, n, m, r.certificate)
+    assert closure.verify(p, n, m, json.loads(json.dumps(r.certificate)))
+    return r
+
+
+def test_issue_reproducer_algebraic_direction():
+    r = _certified(*ALGEBRAIC)
+    assert r.verdict == Verdict.EQUILIBRIUM
+    assert r.details["evidence"] == "plane sweep, algebraic direction"
+    spec = r.certificate["algebraic_force"]
+    assert len(spec["root"]["polynomial"]) == 3  # t* is quadratic irrational
+    assert "internal_force" not in r.certificate
+
+
+def test_issue_reproducer_rational_direction():
+    r = _certified(*RATIONAL)
+    assert r.verdict == Verdict.EQUILIBRIUM
+    assert r.details["evidence"].startswith("plane sweep")
+
+
+@pytest.mark.parametrize("mu,expected", [(1e-170, Verdict.NO_EQUILIBRIUM), (1e300, Verdict.EQUILIBRIUM),
+                                         (5e-324, Verdict.NO_EQUILIBRIUM), (1.7e308, Verdict.EQUILIBRIUM),
+                                         (0.0, Verdict.NO_EQUILIBRIUM)])
+def test_extreme_mu_does_not_crash(mu, expected):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no 0/0 behind the answer
+        r = _certified(*LINE, mu)
+    assert r.verdict == expected
+    codes = closure.check_batch(np.array([LINE[0]], float), np.array([LINE[1]], float), np.full((1, 3), mu))
+    assert int(codes[0]) == int(expected)
+
+
+def test_extreme_mu_per_contact():
+    # one contact nearly a ray, one nearly a half-space: the pyramids of both are built
+    r = _certified(LINE[0], [[1, 1, 0], [-1, 1, 0], [0, -1, 0]], [1e-170, 1e300, 0.5])
+    assert r.verdict in (Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM)
+
+
+# ---- property: small dyadic collinear grasps ---------------------------------------------
+
+@st.composite
+def collinear_grasps(draw):
+    q = st.integers(-16, 16).map(lambda k: k / 4)
+    c0 = [draw(q) for _ in range(3)]
+    d = draw(st.lists(st.integers(-3, 3), min_size=3, max_size=3).filter(any))
+    ts = draw(st.lists(st.integers(-8, 8).map(lambda k: k / 4), min_size=3, max_size=3))
+    points = [[a + t * b for a, b in zip(c0, d)] for t in ts]
+    nv = st.lists(st.integers(-3, 3), min_size=3, max_size=3).filter(any).map(lambda v: [float(x) for x in v])
+    normals = [draw(nv) for _ in range(3)]
+    mus = st.sampled_from([0.0, 0.25, 0.5, 1.0, 2.0])
+    mu = draw(st.one_of(mus, st.lists(mus, min_size=3, max_size=3)))
+    return points, normals, mu
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(collinear_grasps())
+def test_collinear_grasps_certified_and_sweep_agrees(g):
+    points, normals, mu = g
+    r = _certified(points, normals, mu)
+    assert r.verdict in (Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM)  # never force closure
+    c, n, m = _exact(points, normals, mu)
+    if c[0] == c[1] == c[2]:
+        return
+    # the sweep alone (W != 0) plus the forces along the line decide the same way
+    got = sweep(c, n, m)
+    assert got is not None
+    j = 1 if c[1] != c[0] else 2
+    d = [a - b for a, b in zip(c[j], c[0])]
+    from closure.collinear import _in_cone
+    along = any(_in_cone(d, n[i], m[i]) and _in_cone([-x for x in d], n[k], m[k])
+                for i in range(3) for k in range(3) if i != k)
+    assert (along or got[0] != "none") == (r.verdict == Verdict.EQUILIBRIUM)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(collinear_grasps())
+def test_collinear_grasps_agree_with_socp_where_confident(g):
+    import oracles.socp
+
+    points, normals, mu = g
+    r = closure.check(points, normals, mu)
+    o = oracles.socp.check(points, normals, mu)
+    if o.verdict != Verdict.UNKNOWN:
+        assert o.verdict == r.verdict
+
+
+# ---- forged algebraic certificates --------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def algebraic():
+    r = closure.check(*ALGEBRAIC)
+    return r.certificate
+
+
+def _forge(cert, fn):
+    c = copy.deepcopy(cert)
+    fn(c["algebraic_force"])
+    return c
+
+
+def _rejected(cert):
+    t = time.perf_counter()
+    ok = closure.verify(*ALGEBRAIC, cert)
+    # hostile certificates must be rejected quickly (issue 11, item 3); 10x headroom
+    assert time.perf_counter() - t < 5.0
+    return not ok
+
+
+def test_algebraic_certificate_is_checked_exactly(algebraic):
+    assert closure.verify(*ALGEBRAIC, algebraic)
+    c, n, m = _exact(*ALGEBRAIC)
+    assert check_algebraic_force(c, n, m, algebraic["algebraic_force"])
+
+
+def test_forged_wrong_interval(algebraic):
+    def shift(s):
+        lo, hi = (Fraction(x) for x in s["root"]["interval"])
+        s["root"]["interval"] = [str(hi + 1), str(hi + 2)]
+    assert _rejected(_forge(algebraic, shift))
+
+
+def test_forged_interval_with_both_roots(algebraic):
+    def wide(s):
+        s["root"]["interval"] = ["-1000", "1000"]  # 29 t^2 - 40 t - 12 has two real roots
+    assert _rejected(_forge(algebraic, wide))
+
+
+def test_forged_other_root(algebraic):
+    # the other root of the same polynomial: a different plane, whose forces are not internal
+    def other(s):
+        P = [int(x) for x in s["root"]["polynomial"]]
+        lo = Fraction(s["root"]["interval"][0])
+        r2 = Fraction(-P[1], P[2]) - lo  # sum of the roots is -P1/P2
+        s["root"]["interval"] = [str(r2 - Fraction(1, 10 ** 6)), str(r2 + Fraction(1, 10 ** 6))]
+    assert _rejected(_forge(algebraic, other))
+
+
+def test_forged_signs(algebraic):
+    def negate(s):
+        s["force"] = [[[[str(-Fraction(v)) for v in p] for p in x] for x in f] for f in s["force"]]
+    assert _rejected(_forge(algebraic, negate))  # -f is internal but outside the cones
+
+    def tweak(s):
+        p = s["force"][0][0][0]
+        p[0] = str(Fraction(p[0]) + Fraction(1, 10 ** 9))
+    assert _rejected(_forge(algebraic, tweak))  # no longer internal
+
+
+def test_forged_zero_force(algebraic):
+    def zero(s):
+        s["force"] = [[[[] for _ in x] for x in f] for f in s["force"]]
+    assert _rejected(_forge(algebraic, zero))
+
+
+def test_forged_polynomial(algebraic):
+    def reducible(s):
+        # P (t - 7): still one root in the interval, but the force equations are no longer
+        # zero modulo P': the checker cannot prove them and must reject (bounded bisection)
+        P = [Fraction(x) for x in s["root"]["polynomial"]]
+        Q = [-7 * P[0]] + [P[k - 1] - 7 * P[k] for k in range(1, len(P))] + [P[-1]]
+        s["root"]["polynomial"] = [str(int(x)) for x in Q]
+    assert _rejected(_forge(algebraic, reducible))
+
+
+@pytest.mark.parametrize("poly", [["1"] * 100000, ["1"] * 66, ["0", "1"] + ["0"] * 5000,
+                                  ["1e100000000", "1"], ["1" * 100000, "1"], [1, 2], "12", [], ["0", "0"]])
+def test_forged_huge_or_malformed_polynomial(algebraic, poly):
+    def put(s):
+        s["root"]["polynomial"] = poly
+    assert _rejected(_forge(algebraic, put))
+
+
+@pytest.mark.parametrize("field,value", [("radicands", [["-1"]]), ("radicands", [["0"]]),
+                                         ("radicands", [["1"]] * 4), ("interval", ["1", "0"]),
+                                         ("interval", ["0x10", "1"]), ("force", [[["1"]] * 3] * 3),
+                                         ("extra", 1)])
+def test_forged_fields(algebraic, field, value):
+    def put(s):
+        if field == "interval":
+            s["root"]["interval"] = value
+        else:
+            s[field] = value
+    assert _rejected(_forge(algebraic, put))
+
+
+def test_algebraic_force_only_with_equilibrium(algebraic):
+    c = copy.deepcopy(algebraic)
+    c["verdict"] = "NO_EQUILIBRIUM"
+    assert not closure.verify(*ALGEBRAIC, c)
+    c = copy.deepcopy(algebraic)
+    c["internal_force"] = [["0"] * 3] * 3
+    assert not closure.verify(*ALGEBRAIC, c)
+
+
+def test_algebraic_certificate_is_for_its_grasp(algebraic):
+    p, n, m = ALGEBRAIC
+    assert not closure.verify(p, n, 0.25, algebraic)  # narrower cones: the force leaves them
+    q = [list(x) for x in p]
+    q[2] = [x + 1 for x in q[2]]
+    assert not closure.verify(q, n, m, algebraic)  # not collinear: the moments no longer vanish

@@ -572,12 +572,23 @@ def _algebraic_witness(S, r: _Alg, choices, sign):
             f = _forces(S, w1, w2, T.k, T.sqrt, T.inv, m, e)
         except (ZeroDivisionError, ValueError):
             continue
-        size = 1 << len(T.rad)
+        # keep only the radicands the forces use (often none: the witness lies in Q(t*))
+        used = 0
+        for fi in f:
+            for x in fi:
+                for mm in x.c:
+                    used |= mm
+        keep = [j for j in range(len(T.rad)) if used >> j & 1]
+
+        def pack(mm):
+            return sum(1 << b for b, j in enumerate(keep) if mm >> j & 1)
+
+        size = 1 << len(keep)
         spec = {
             "root": {"polynomial": [str(int(a)) for a in r.P.coeffs()], "interval": [str(r.lo), str(r.hi)]},
-            "radicands": [_poly_strings(v) for v in T.rad],
-            "force": [[[_poly_strings(x.c.get(mm, fmpq_poly([]))) for mm in range(size)] for x in fi]
-                      for fi in f],
+            "radicands": [_poly_strings(T.rad[j]) for j in keep],
+            "force": [[[_poly_strings(dict((pack(mm), v) for mm, v in x.c.items()).get(k, fmpq_poly([])))
+                        for k in range(size)] for x in fi] for fi in f],
         }
         if check_algebraic_force(S.c, S.n, S.mu, spec):
             return spec

@@ -28,6 +28,10 @@ RATIONAL = ([[-3, 0, -2], [-0.5, -5, -4.5], [-3.5, 1, -1.5]], [[0, -3, -2], [3, 
 # underflowed to 0/0); mu = 1e300 overflowed the same way. Nearly rays, which no internal force
 # fits (moments about z: f = a(1,1,0), a(-1,1,0), 2a(0,-1,0) give a - 4a != 0).
 LINE = ([[0, 0, 0], [1, 0, 0], [2, 0, 0]], [[1, 1, 0], [-1, 1, 0], [0, -1, 0]])
+# The committed full campaign's one "no truth" case (collinear-3d, seed 0, index 73): a marginal
+# equilibrium in a rational plane through the line that no rounded search reaches.
+CAMPAIGN = ([[0.25, 1.5, 6.25], [-3.75, -2.5, 2.25], [-7.75, -6.5, -1.75]],
+            [[3.0, 3.0, 3.0], [0.0, 0.0, -3.0], [-2.0, 1.0, -2.0]], 1.0)
 
 
 def _exact(p, n, m):
@@ -53,8 +57,9 @@ def test_issue_reproducer_algebraic_direction():
     assert "internal_force" not in r.certificate
 
 
-def test_issue_reproducer_rational_direction():
-    r = _certified(*RATIONAL)
+@pytest.mark.parametrize("grasp", [RATIONAL, CAMPAIGN], ids=["issue", "campaign"])
+def test_issue_reproducer_rational_direction(grasp):
+    r = _certified(*grasp)
     assert r.verdict == Verdict.EQUILIBRIUM
     assert r.details["evidence"].startswith("plane sweep")
 
@@ -211,8 +216,18 @@ def test_forged_huge_or_malformed_polynomial(algebraic, poly):
     assert _rejected(_forge(algebraic, put))
 
 
-@pytest.mark.parametrize("field,value", [("radicands", [["-1"]]), ("radicands", [["0"]]),
-                                         ("radicands", [["1"]] * 4), ("interval", ["1", "0"]),
+@pytest.mark.parametrize("radicand", [["-1"], ["0"], [], ["1", "-1"]])
+def test_forged_radicand_not_positive(algebraic, radicand):
+    # issue 11, item 1 in this format: sqrt(0) (or of a negative) would let a force's
+    # radical terms "cancel" anything; a radicand must be proved > 0 at t*
+    def put(s):
+        s["radicands"] = [radicand]
+        # every number gets a sqrt(D) part that, with sqrt(D) = 0, would change nothing
+        s["force"] = [[[p, ["1"]] for (p,) in f] for f in s["force"]]
+    assert _rejected(_forge(algebraic, put))
+
+
+@pytest.mark.parametrize("field,value", [("radicands", [["1"]] * 4), ("interval", ["1", "0"]),
                                          ("interval", ["0x10", "1"]), ("force", [[["1"]] * 3] * 3),
                                          ("extra", 1)])
 def test_forged_fields(algebraic, field, value):

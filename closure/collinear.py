@@ -175,7 +175,7 @@ def decide_collinear_3d(ctx, details):
     nf = np.array([[float(x) for x in row] for row in n])
     muf = np.array([float(x) for x in mu])
     origin = cf[0].copy()
-    M = _kernel_basis(c, coincident)
+    M = _ray_basis(_kernel_basis(c, coincident), n, muf)
     for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
         if level == 1:
             # 3. exact point tests in the planes that contain the contacts' line (or
@@ -184,7 +184,7 @@ def decide_collinear_3d(ctx, details):
             if got is not None:
                 details["evidence"] = "exact point test in a plane through the contacts"
                 return equilibrium(got)
-        got = _try_equilibrium(c, n, mu, M, nf, muf, q, shrink)
+        got = _try_equilibrium(c, n, mu, M, nf, muf, q, shrink) if M is not None else None
         if got is not None:
             details["evidence"] = f"inscribed pyramids, {q} edges"
             return equilibrium(got)
@@ -200,7 +200,7 @@ def decide_collinear_3d(ctx, details):
             return Verdict.NO_EQUILIBRIUM, cert
     # 5. the same two searches with exact second-order cones (Clarabel), for
     #    margins finer than the pyramids resolve
-    got = _socp_equilibrium(c, n, mu, M, nf, muf)
+    got = _socp_equilibrium(c, n, mu, M, nf, muf) if M is not None else None
     if got is not None:
         details["evidence"] = "second-order cone program, forces"
         return equilibrium(got)
@@ -364,6 +364,23 @@ def _kernel_basis(c, coincident):
     return [along[i] + [[gamma[i] * x for x in b1], [gamma[i] * x for x in b2]] for i in range(3)]
 
 
+def _ray_basis(M, n, muf):
+    """The kernel basis restricted, exactly, to forces along n_i at the contacts searched as
+    rays (mu_i < _RAY_MU): rounded coordinates then keep those forces exactly on their rays
+    (float equality rows did not, so no rational witness survived). None if only zero is left."""
+    rays = [i for i in range(3) if muf[i] < _RAY_MU]
+    if not rays:
+        return M
+    m = len(M[0])
+    rows = [cross3(n[i], M[i][k]) for i in rays for k in range(m)]  # per (i, k): 3 values
+    eqs = [[rows[a * m + k][j] for k in range(m)] for a in range(len(rays)) for j in range(3)]
+    Z = _nullspace(eqs, m)
+    if not Z:
+        return None
+    return [[[sum((z[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for z in Z]
+            for i in range(3)]
+
+
 def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     """LP over inscribed pyramids (facets), in exact internal-force coordinates.
 
@@ -380,10 +397,7 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
         nh = nf[i] / np.linalg.norm(nf[i])
         norm_row += nh @ Mf[i]
         if muf[i] < _RAY_MU:  # a ray, or so close to one that its pyramid has no facets
-            # a ray: f_i = s n with s >= 0, as f.(n x e) = 0 for two e, and f.n >= t
-            _, t1, t2 = _frame(nf[i])
-            rows.append(("eq", t1 @ Mf[i]))
-            rows.append(("eq", t2 @ Mf[i]))
+            # a ray: f_i = s n exactly by the basis (`_ray_basis`), and f.n >= t
             rows.append(("ge", nh @ Mf[i]))
             continue
         g = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
@@ -462,7 +476,6 @@ def _socp_equilibrium(c, n, mu, M, nf, muf):
         nh, t1, t2 = _frame(nf[i])
         norm[:m] += nh @ Mf[i]
         if muf[i] < _RAY_MU:  # a ray, or so close to one that its pyramid has no facets
-            zero += [(np.r_[t1 @ Mf[i], 0.0], 0.0), (np.r_[t2 @ Mf[i], 0.0], 0.0)]
             nonneg.append((np.r_[-(nh @ Mf[i]), 1.0], 0.0))  # s = n.f - t >= 0
             continue
         socs.append([(np.r_[-muf[i] * (nh @ Mf[i]), 1.0], 0.0), (np.r_[-(t1 @ Mf[i]), 0.0], 0.0),

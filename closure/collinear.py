@@ -226,6 +226,18 @@ def decide_collinear_3d(ctx, details):
             verdict, cert = equilibrium(None)
             cert["algebraic_force"] = got[1]
             return verdict, cert
+    else:
+        from .collinear_exact import coincident as _marginal_at_a_point
+
+        got = _marginal_at_a_point(c, n, mu)
+        if got is not None and got[0] == "forces":
+            details["evidence"] = "dual boundary rays, rational"
+            return equilibrium(got[1])
+        if got is not None and got[0] == "algebraic":
+            details["evidence"] = "dual boundary rays, algebraic"
+            verdict, cert = equilibrium(None)
+            cert["algebraic_force"] = got[1]
+            return verdict, cert
     raise ExactnessLimit(
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"

@@ -572,6 +572,15 @@ def _algebraic_witness(S, r: _Alg, choices, sign):
             f = _forces(S, w1, w2, T.k, T.sqrt, T.inv, m, e)
         except (ZeroDivisionError, ValueError):
             continue
+        spec = _spec(T, r, f)
+        if check_algebraic_force(S.c, S.n, S.mu, spec):
+            return spec
+    return None
+
+
+def _spec(T, r, f):
+    """The certificate field of forces f over the tower T of the root r."""
+    if True:
         # keep only the radicands the forces use (often none: the witness lies in Q(t*))
         used = 0
         for fi in f:
@@ -590,9 +599,7 @@ def _algebraic_witness(S, r: _Alg, choices, sign):
             "force": [[[_poly_strings(dict((pack(mm), v) for mm, v in x.c.items()).get(k, fmpq_poly([])))
                         for k in range(size)] for x in fi] for fi in f],
         }
-        if check_algebraic_force(S.c, S.n, S.mu, spec):
-            return spec
-    return None
+        return spec
 
 
 def sweep(c, n, mu):
@@ -625,3 +632,172 @@ def sweep(c, n, mu):
         return "none", None
     finally:
         flint.ctx.prec = old
+
+
+# ---- all three contacts at one point ------------------------------------------------------
+#
+# An equilibrium f_0 + f_1 + f_2 = 0 exists iff the open dual cones int K_i* have no common
+# point h (Gordan). If the closed duals still share an h != 0 (a marginal equilibrium), every
+# equilibrium is orthogonal to it: f_i in K_i with h.f_i = 0, so f_i = lambda_i r_i with
+# r_i = |h|^2 n_i - (h.n_i) h when h is on the boundary of K_i*, and f_i = 0 when it is
+# inside. Such an h lies on the boundaries of two duals (the duals are strictly convex, or
+# half-spaces for mu = 0), so it is among the finitely many rays of dK_i* n dK_j*: with
+# h.n_i = 1, h.n_j = rho = sqrt((1 + mu_i^2) mu_j^2 |n_j|^2 / ((1 + mu_j^2) mu_i^2 |n_i|^2)),
+# h = alpha n_i + beta n_j +- sqrt(D) (n_i x n_j), alpha, beta in Q(rho), D in Q(rho): an
+# algebraic certificate over t* = rho (degree 2) with one radicand. The lambdas are the 2x2
+# minors of the r_i in the plane orthogonal to h (or a two-finger squeeze r_i, r_j).
+
+def _det3(a, b, c):
+    return dot(a, cross3(b, c))
+
+
+def _coincident_candidates(n, mu, ring, only=None):
+    """[(pair, h)] over the ring (k, sqrt, rho(R)): boundary rays of two duals, two per pair
+    (or none), for every pair or `only` one."""
+    k, sqrt, rho_of = ring
+    out = []
+    for i in range(3):
+        for j in range(i + 1, 3):
+            a, b = (i, j) if mu[i] > 0 or mu[j] == 0 else (j, i)  # a frictionless one second
+            if only is not None and (a, b) != only:
+                continue
+            m = cross3(n[a], n[b])
+            det = dot(m, m)
+            if det == 0:
+                continue
+            Na, Nb, G = dot(n[a], n[a]), dot(n[b], n[b]), dot(n[a], n[b])
+            if mu[a] > 0 and mu[b] > 0:
+                R = (1 + mu[a] ** 2) * mu[b] ** 2 * Nb / ((1 + mu[b] ** 2) * mu[a] ** 2 * Na)
+                rho = rho_of(R)
+                if rho is None:
+                    continue
+                al = (k(Nb) - k(G) * rho) * k(1 / det)
+                be = (k(Na) * rho - k(G)) * k(1 / det)
+                H2 = k((1 + mu[a] ** 2) / (mu[a] ** 2 * Na))
+            elif mu[a] > 0:  # b frictionless: h.n_b = 0, h.n_a = 1
+                al, be = k(Nb / det), k(-G / det)
+                H2 = k((1 + mu[a] ** 2) / (mu[a] ** 2 * Na))
+            else:
+                al = be = k(0)
+                H2 = k(det)
+            base = [al * k(x) + be * k(y) for x, y in zip(n[a], n[b])]
+            D = (H2 - dot(base, base)) * k(1 / det)
+            z = sqrt(D)
+            if z is None:
+                continue
+            for s in (1, -1):
+                out.append(((a, b), [x + k(s * w) * z for x, w in zip(base, m)]))
+    return out
+
+
+def _coincident_forces(n, mu, h, k, choice):
+    """Forces for a tangent set: ("three",) minors or ("pair", i, j)."""
+    hh = dot(h, h)
+    r = [[hh * k(x) for x in ni] for ni in n]
+    r = [[x - dot(h, [k(y) for y in ni]) * y for x, y in zip(ri, h)] for ri, ni in zip(r, n)]
+    zero = [k(0)] * 3
+    if choice[0] == "three":
+        lam = [_det3(r[1], r[2], h), _det3(r[2], r[0], h), _det3(r[0], r[1], h)]
+        sgn = choice[1]
+        return [[k(sgn) * lam[i] * x for x in r[i]] for i in range(3)]
+    _, i, j = choice
+    f = [zero, zero, zero]
+    f[i] = [dot(r[j], r[j]) * x for x in r[i]]
+    f[j] = [-dot(r[i], r[j]) * x for x in r[j]]
+    return f
+
+
+def coincident(c, n, mu):
+    """A marginal equilibrium of three contacts at one point (Fractions): ("forces", ...),
+    ("algebraic", spec) or None."""
+    from .verify_algebraic import check_algebraic_force
+
+    old = flint.ctx.prec
+    flint.ctx.prec = PREC
+    try:
+        def ak(x):
+            return arb(_fq(Fraction(x)))
+
+        def asqrt(x):  # a tangency has D = 0 exactly: a tiny negative ball is a zero
+            v = x.mid()
+            return v.sqrt() if v >= 0 else (arb(0) if v > -arb(2) ** (-PREC // 2) else None)
+
+        num = _coincident_candidates(n, mu, (ak, asqrt, lambda R: ak(R).sqrt()))
+        tol = arb(2) ** (-PREC // 3)
+        for idx, (pair, h) in enumerate(num):
+            hn = [dot(h, [ak(x) for x in ni]) for ni in n]
+            hh = dot(h, h)
+            choices = []
+            tangent = []
+            ok = True
+            for l in range(3):
+                S = ak(1 + mu[l] ** 2) * hn[l] * hn[l] - ak(mu[l] ** 2 * dot(n[l], n[l])) * hh
+                scale = tol * (1 + abs(hh.mid()) * ak(dot(n[l], n[l])))
+                if hn[l].mid() < -scale or S.mid() < -scale * (1 + abs(S.mid())):
+                    ok = False  # h is outside K_l*
+                if abs(S.mid()) <= scale * (1 + hh.mid()) or (mu[l] == 0 and abs(hn[l].mid()) <= scale):
+                    tangent.append(l)
+            if not ok or len(tangent) < 2:
+                continue
+            if len(tangent) == 3:
+                choices += [("three", 1), ("three", -1)]
+            choices += [("pair", a, b) for a in tangent for b in tangent if a < b]
+            got = _coincident_witness(c, n, mu, pair, idx, choices, check_algebraic_force)
+            if got is not None:
+                return got
+        return None
+    finally:
+        flint.ctx.prec = old
+
+
+def _coincident_witness(c, n, mu, pair, idx, choices, checker):
+    a, b = pair
+    if mu[a] > 0 and mu[b] > 0:
+        R = (1 + mu[a] ** 2) * mu[b] ** 2 * dot(n[b], n[b]) / ((1 + mu[b] ** 2) * mu[a] ** 2 * dot(n[a], n[a]))
+        irrational = _rsqrt(R) is None
+    else:
+        irrational = False
+    if not irrational:
+        field = Field()
+
+        def root(x):
+            return field.root(x) if x >= 0 else None
+
+        def k(x):
+            return Fraction(x)
+        h = [hh for (p, hh) in _coincident_candidates(n, mu, (k, root, _rsqrt), only=pair)]
+        h = h[idx % 2] if len(h) == 2 else None
+        if h is None:
+            return None
+        for ch in choices:
+            f = _coincident_forces(n, mu, h, k, ch)
+            if any(exact_sign(x) != 0 for fi in f for x in fi) and \
+                    all(_in_cone_exact(fi, ni, mi) for fi, ni, mi in zip(f, n, mu)) and \
+                    all(exact_sign(f[0][j] + f[1][j] + f[2][j]) == 0 for j in range(3)):
+                return "forces", f
+        return None
+    P = fmpq_poly([_fq(-R), 0, 1])
+    got = _roots([P], PREC)
+    if got is None:
+        return None
+    roots = [r for r in got[0] if not isinstance(r, Fraction) and r.lo > 0]
+    if len(roots) != 1:
+        return None
+    rt = roots[0]
+    for ch in choices:
+        T = _Tower(rt.P)
+        tstar = _TNum(T, {0: _X % T.P})
+
+        def tsqrt(x, T=T):
+            try:
+                return T.sqrt(x)
+            except ValueError:
+                return None
+        h = [hh for (p, hh) in _coincident_candidates(n, mu, (T.k, tsqrt, lambda R, t=tstar: t), only=pair)]
+        if len(h) != 2:
+            return None
+        f = _coincident_forces(n, mu, h[idx % 2], T.k, ch)
+        spec = _spec(T, rt, f)
+        if checker(c, n, mu, spec):
+            return "algebraic", spec
+    return None

@@ -37,9 +37,11 @@ from fractions import Fraction
 
 __all__ = ["check_algebraic_force", "MAX_DEGREE", "MAX_RADICANDS"]
 
-MAX_DEGREE = 64        # degree of P
-MAX_RADICANDS = 3      # one per contact
-MAX_DIGITS = 1200      # characters of one rational string
+# What `closure.check` writes is far inside these (degree <= 8, a few hundred digits).
+MAX_DEGREE = 8         # degree of P
+MAX_RADICANDS = 2      # the forces of `check` use at most two
+MAX_DIGITS = 400       # characters of one rational string
+MAX_TOTAL = 12000      # characters of all the strings together
 MAX_BISECTIONS = 1500  # per certificate, in total
 
 _RATIONAL = re.compile(r"-?[0-9]+(/[0-9]+)?")
@@ -50,19 +52,27 @@ class _Reject(Exception):
     pass
 
 
-def _rational(s, integer=False) -> Fraction:
+class _Budget:
+    chars = 0
+
+
+def _rational(s, integer=False, budget=None) -> Fraction:
     if not isinstance(s, str) or len(s) > MAX_DIGITS:
         raise _Reject("number")
+    if budget is not None:
+        budget.chars += len(s)
+        if budget.chars > MAX_TOTAL:
+            raise _Reject("too large")
     if not (_INTEGER if integer else _RATIONAL).fullmatch(s):
         raise _Reject("number")
     v = Fraction(s)
     return v
 
 
-def _poly(v, maxlen) -> list:
+def _poly(v, maxlen, budget) -> list:
     if not isinstance(v, list) or len(v) > maxlen:
         raise _Reject("polynomial")
-    return _trim([_rational(x) for x in v])
+    return _trim([_rational(x, budget=budget) for x in v])
 
 
 def _trim(p):
@@ -237,26 +247,27 @@ class _Field:
 def _parse(spec):
     if not isinstance(spec, dict) or set(spec) != {"root", "radicands", "force"}:
         raise _Reject("fields")
+    budget = _Budget()
     root = spec["root"]
     if not isinstance(root, dict) or set(root) != {"polynomial", "interval"}:
         raise _Reject("root")
     praw = root["polynomial"]
     if not isinstance(praw, list) or not 2 <= len(praw) <= MAX_DEGREE + 1:
         raise _Reject("degree")
-    P = _trim([_rational(x, integer=True) for x in praw])
+    P = _trim([_rational(x, integer=True, budget=budget) for x in praw])
     if len(P) < 2:
         raise _Reject("degree")
     iv = root["interval"]
     if not isinstance(iv, list) or len(iv) != 2:
         raise _Reject("interval")
-    lo, hi = _rational(iv[0]), _rational(iv[1])
+    lo, hi = _rational(iv[0], budget=budget), _rational(iv[1], budget=budget)
     if not lo < hi:
         raise _Reject("interval")
     d = len(P) - 1
     rad = spec["radicands"]
     if not isinstance(rad, list) or len(rad) > MAX_RADICANDS:
         raise _Reject("radicands")
-    rad = [_poly(D, d) for D in rad]
+    rad = [_poly(D, d, budget) for D in rad]
     forces = spec["force"]
     if not isinstance(forces, list) or len(forces) != 3:
         raise _Reject("force")
@@ -269,7 +280,7 @@ def _parse(spec):
         for x in f:
             if not isinstance(x, list) or len(x) != size:
                 raise _Reject("number")
-            row.append([_poly(v, d) for v in x])
+            row.append([_poly(v, d, budget) for v in x])
         out.append(row)
     return P, lo, hi, rad, out
 

@@ -238,6 +238,11 @@ def decide_collinear_3d(ctx, details):
             verdict, cert = equilibrium(None)
             cert["algebraic_force"] = got[1]
             return verdict, cert
+        if got is not None and got[0] == "separator":
+            # -h strictly in every dual cone: w = (-h, 0) separates (all contacts at one point)
+            details["evidence"] = "dual boundary rays, separating wrench"
+            return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
+                                                  wrench=([-x for x in got[1]], [Fraction(0)] * 3))
     raise ExactnessLimit(
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"

@@ -724,6 +724,7 @@ def coincident(c, n, mu):
 
         num = _coincident_candidates(n, mu, (ak, asqrt, lambda R: ak(R).sqrt()))
         tol = arb(2) ** (-PREC // 3)
+        inside = []  # candidates in every closed dual: corners of the common part, if any
         for idx, (pair, h) in enumerate(num):
             hn = [dot(h, [ak(x) for x in ni]) for ni in n]
             hh = dot(h, h)
@@ -737,6 +738,8 @@ def coincident(c, n, mu):
                     ok = False  # h is outside K_l*
                 if abs(S.mid()) <= scale * (1 + hh.mid()) or (mu[l] == 0 and abs(hn[l].mid()) <= scale):
                     tangent.append(l)
+            if ok:
+                inside.append(h)
             if not ok or len(tangent) < 2:
                 continue
             if len(tangent) == 3:
@@ -745,9 +748,35 @@ def coincident(c, n, mu):
             got = _coincident_witness(c, n, mu, pair, idx, choices, check_algebraic_force)
             if got is not None:
                 return got
-        return None
+        return _coincident_separator(n, mu, inside)
     finally:
         flint.ctx.prec = old
+
+
+def _coincident_separator(n, mu, corners):
+    """No marginal equilibrium: the open duals may still share only a sliver (a lens of two
+    cones, or a triangle of three) too thin for a rounded SOCP point. The mean of its corners
+    is strictly inside; rounded at 2^-250 it is kept if h.n_i > 0 and
+    mu_i^2 |n_i|^2 |h|^2 < (1 + mu_i^2)(h.n_i)^2 for every contact, exactly.
+    ("separator", h) or None."""
+    from itertools import combinations
+
+    unit = []
+    for h in corners:
+        norm = dot(h, h).sqrt()
+        unit.append([x / norm for x in h])
+    for size in (2, 3, 1):
+        for sub_ in combinations(unit, size):
+            mean = [sum((v[j] for v in sub_), arb(0)) for j in range(3)]
+            h = [Fraction(int((x * arb(2) ** 250).mid().floor().unique_fmpz()), 2 ** 250) for x in mean]
+            if all(_in_dual_strict(h, ni, mi) for ni, mi in zip(n, mu)):
+                return "separator", h
+    return None
+
+
+def _in_dual_strict(h, n, mu):
+    hn = dot(h, n)
+    return hn > 0 and mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn < 0
 
 
 def _coincident_witness(c, n, mu, pair, idx, choices, checker):

@@ -24,9 +24,24 @@ therefore searches for evidence and accepts only evidence it proves:
 
 Steps 3-4 tighten the pyramids (8 to 256 edges, inner cones shrunk by
 2^-10 to 2^-40) until one side is proved; 5. the same two searches over
-the exact second-order cones (Clarabel) reach margins the pyramids cannot. A grasp whose only witnesses are
-irrational and exactly marginal (no rational evidence at any precision)
-cannot be certified; `ExactnessLimit` says so rather than guess.
+the exact second-order cones (Clarabel) reach margins the pyramids cannot.
+Contacts searched as rays (mu < 2^-500) get an exact kernel basis with
+their force along n_i, and contacts with mu >= 2^24 an exact wrench basis
+with -g_i along n_i, so rounding keeps what no rounded point could reach.
+
+6. What no rational search reaches is decided completely:
+   `closure.collinear_exact.sweep` (contacts on a line, not all equal)
+   samples every plane through the line where the set of equilibrium planes
+   can begin or end (real roots of exact polynomials) and one plane in each
+   gap between them; an equilibrium exists iff one of them carries one,
+   found there exactly (in Q(sqrt ...), or over a real algebraic t* with the
+   certificate field ``algebraic_force``, checked by
+   `closure.verify_algebraic`). `closure.collinear_exact.coincident` (all
+   contacts at one point) tries the rays shared by two dual cones' boundaries,
+   where every marginal equilibrium is orthogonal to a common dual ray.
+   `ExactnessLimit` remains as a guard: a NO_EQUILIBRIUM grasp of collinear
+   contacts whose separating wrenches are thinner than a rounded SOCP point
+   (none seen on dyadic inputs), and checker caps on certificate size.
 """
 
 from __future__ import annotations

@@ -77,9 +77,39 @@ def test_extreme_mu_does_not_crash(mu, expected):
 
 
 def test_extreme_mu_per_contact():
-    # one contact nearly a ray, one nearly a half-space: the pyramids of both are built
-    r = _certified(LINE[0], [[1, 1, 0], [-1, 1, 0], [0, -1, 0]], [1e-170, 1e300, 0.5])
-    assert r.verdict in (Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM)
+    # One contact nearly a ray, one nearly a half-space (ValueError on main). A separating
+    # wrench must keep -g_1 exactly on n_1 (the dual of K_1 is 1e-300 wide): the wrench
+    # searches impose that exactly rather than round into it.
+    r = _certified(*LINE, [1e-170, 1e300, 0.5])
+    assert r.verdict == Verdict.NO_EQUILIBRIUM
+
+
+# All three contacts at one point; each raised ExactnessLimit on main.
+COINCIDENT = [
+    # three cones tangent to the plane z = 0 from above, tangent rays (3,4), (-1,0), (0,-1)
+    # in the plane positively dependent: a marginal equilibrium with rational forces
+    ("marginal, rational", [[1, 2, 3]] * 3, [[3, 4, 5], [-1, 0, 1], [0, -1, 1]], 1.0,
+     Verdict.EQUILIBRIUM, "dual boundary rays, rational"),
+    # the duals' common ray h is irrational: forces over t* = rho (degree 2)
+    ("marginal, algebraic", [[-0.5, -1.0, 1.0]] * 3, [[3, -3, -3], [1, 0, 1], [-1, -1, 0]], 0.5,
+     Verdict.EQUILIBRIUM, "dual boundary rays, algebraic"),
+    # mu = 4/3 rounded to a float: the duals of contacts 0 and 2 overlap in a lens ~1e-9
+    # wide (exactly 4/3 they would touch), too thin for a rounded SOCP point
+    ("near-marginal sliver", [[0, 0, 0]] * 3, [[0, 0, -5], [-3, 5, -1], [-2, 4, 0]], [4 / 3, 0.25, 0.75],
+     Verdict.NO_EQUILIBRIUM, "dual boundary rays, separating wrench"),
+    # a frictionless contact: rounded LP points left the ray (float equality rows); the
+    # searches now use a kernel basis with that force exactly along n_2
+    ("frictionless contact", [[1.0, -1.75, -0.25]] * 3, [[1, 2, 2], [0, 3, -1], [-3, -1, 1]], [2.0, 1.0, 0.0],
+     Verdict.EQUILIBRIUM, None),
+]
+
+
+@pytest.mark.parametrize("name,points,normals,mu,expected,evidence", COINCIDENT, ids=[c[0] for c in COINCIDENT])
+def test_coincident_known(name, points, normals, mu, expected, evidence):
+    r = _certified(points, normals, mu)
+    assert r.verdict == expected
+    if evidence is not None:
+        assert r.details["evidence"] == evidence
 
 
 # ---- property: small dyadic collinear grasps ---------------------------------------------

@@ -39,9 +39,12 @@ with -g_i along n_i, so rounding keeps what no rounded point could reach.
    `closure.verify_algebraic`). `closure.collinear_exact.coincident` (all
    contacts at one point) tries the rays shared by two dual cones' boundaries,
    where every marginal equilibrium is orthogonal to a common dual ray.
-   `ExactnessLimit` remains as a guard: a NO_EQUILIBRIUM grasp of collinear
-   contacts whose separating wrenches are thinner than a rounded SOCP point
-   (none seen on dyadic inputs), and checker caps on certificate size.
+   When the sweep finds none, a separating wrench exists; if it lies in a
+   sliver thinner than a rounded SOCP point (a near-marginal grasp),
+   `closure.collinear_exact.thin_separator` follows the analytic centre of
+   widened duals down to the true ones in 320-bit balls. `ExactnessLimit`
+   remains as a guard (root isolation or the centre failing, certificate
+   caps); no test or measured campaign reaches it.
 """
 
 from __future__ import annotations
@@ -241,6 +244,19 @@ def decide_collinear_3d(ctx, details):
             verdict, cert = equilibrium(None)
             cert["algebraic_force"] = got[1]
             return verdict, cert
+        if got is not None and got[0] == "none":
+            # no equilibrium, so a strict separator exists: one in a sliver too thin to
+            # round into, from the analytic centre followed in 320-bit balls
+            from .collinear_exact import thin_separator
+
+            w = thin_separator(c, n, mu)
+            if w is not None:
+                details["evidence"] = "analytic centre in 320-bit balls, wrench"
+                wf, wt = w
+                o = [Fraction(float(x)) for x in origin]
+                wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
+                return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
+                                                      wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
     else:
         from .collinear_exact import coincident as _marginal_at_a_point
 

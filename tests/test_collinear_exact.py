@@ -64,6 +64,22 @@ def test_issue_reproducer_rational_direction(grasp):
     assert r.details["evidence"].startswith("plane sweep")
 
 
+# Near-marginal: the issue's grasps with mu moved by 2^-k. Shrinking the cones ends the
+# marginal equilibrium (NO_EQUILIBRIUM), but the separating wrenches form a sliver ~2^-k wide,
+# which a float SOCP point cannot be rounded into; widening them makes a non-marginal
+# equilibrium (or, at 2^-53, one the sweep finds). All raised ExactnessLimit before.
+NEAR = [(ALGEBRAIC, 0.5, -40, Verdict.NO_EQUILIBRIUM), (ALGEBRAIC, 0.5, -53, Verdict.NO_EQUILIBRIUM),
+        (RATIONAL, 1.0, -50, Verdict.NO_EQUILIBRIUM), (ALGEBRAIC, 0.5, 53, Verdict.EQUILIBRIUM),
+        (RATIONAL, 1.0, 50, Verdict.EQUILIBRIUM)]
+
+
+@pytest.mark.parametrize("grasp,mu,k,expected", NEAR, ids=[f"{m}{'+' if k > 0 else '-'}2^-{abs(k)}" for _, m, k, _ in NEAR])
+def test_near_marginal(grasp, mu, k, expected):
+    m = mu * (1 + (1 if k > 0 else -1) * 2.0 ** -abs(k))
+    r = _certified(grasp[0], grasp[1], m)
+    assert r.verdict == expected
+
+
 @pytest.mark.parametrize("mu,expected", [(1e-170, Verdict.NO_EQUILIBRIUM), (1e300, Verdict.EQUILIBRIUM),
                                          (5e-324, Verdict.NO_EQUILIBRIUM), (1.7e308, Verdict.EQUILIBRIUM),
                                          (0.0, Verdict.NO_EQUILIBRIUM)])

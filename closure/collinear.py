@@ -274,6 +274,13 @@ def decide_collinear_3d(ctx, details):
             details["evidence"] = "dual boundary rays, separating wrench"
             return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
                                                   wrench=([-x for x in got[1]], [Fraction(0)] * 3))
+        if got is None:
+            from .collinear_exact import thin_separator
+
+            w = thin_separator(c, n, mu)
+            if w is not None:
+                details["evidence"] = "analytic centre in 320-bit balls, wrench"
+                return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3, wrench=w)
     raise ExactnessLimit(
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"

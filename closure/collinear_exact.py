@@ -844,13 +844,25 @@ def _coincident_witness(c, n, mu, pair, idx, choices, checker):
 # point, rounded at 2^-250, is kept only if it passes the exact strict dual test.
 
 def thin_separator(c, n, mu):
-    """(w_f, w_t) about c_0 (Fractions) with -g_i strictly in every dual cone, or None."""
+    """(w_f, w_t) about c_0 (Fractions) with -g_i strictly in every dual cone, or None.
+    All contacts at one point: h itself is the unknown (y = h, w = (-h, 0))."""
+    if c[0] == c[1] == c[2]:
+        eye = [[Fraction(int(r == k)) for k in range(3)] for r in range(3)]
+        old = flint.ctx.prec
+        flint.ctx.prec = PREC
+        try:
+            h = _follow_centre([eye] * 3, n, mu)
+        finally:
+            flint.ctx.prec = old
+        if h is None or not all(_in_dual_strict(h, ni, mi) for ni, mi in zip(n, mu)):
+            return None
+        return [-x for x in h], [Fraction(0)] * 3
     S = _Setup(c, n, mu)
     tau = [dot(sub(ci, c[0]), S.d) / S.delta for ci in c]
     old = flint.ctx.prec
     flint.ctx.prec = PREC
     try:
-        y = _follow_centre(S, tau, n, mu)
+        y = _follow_centre([_Hrows(S, t) for t in tau], n, mu)
     finally:
         flint.ctx.prec = old
     if y is None:
@@ -870,15 +882,17 @@ def _Hrows(S, t):
     return [[-Fraction(int(r == k)) for k in range(3)] + [-t * S.b1[r], -t * S.b2[r]] for r in range(3)]
 
 
-def _follow_centre(S, tau, n, mu):
+def _follow_centre(Hrows, n, mu):
+    """y with h_i = H_i y strictly inside every dual cone (Fractions), or None."""
     def A(x):
         return arb(_fq(Fraction(x)))
 
-    Hs = [[[A(x) for x in r] for r in _Hrows(S, t)] for t in tau]
-    lin = [[sum((Hs[i][r][k] * A(n[i][r]) for r in range(3)), arb(0)) for k in range(5)] for i in range(3)]
+    K = len(Hrows[0][0])  # number of unknowns
+    Hs = [[[A(x) for x in r] for r in H] for H in Hrows]
+    lin = [[sum((Hs[i][r][k] * A(n[i][r]) for r in range(3)), arb(0)) for k in range(K)] for i in range(3)]
 
     def forms(eta):
-        """Q_i (5 x 5) with phi_i = y^T Q_i y, for mu_i (1 - eta)."""
+        """Q_i (K x K) with phi_i = y^T Q_i y, for mu_i (1 - eta)."""
         out = []
         for i in range(3):
             if mu[i] == 0:
@@ -887,9 +901,9 @@ def _follow_centre(S, tau, n, mu):
             m2 = A(mu[i]) * A(mu[i]) * (1 - eta) * (1 - eta)
             N = A(dot(n[i], n[i]))
             H = Hs[i]
-            HtH = [[sum((H[r][a] * H[r][b] for r in range(3)), arb(0)) for b in range(5)] for a in range(5)]
-            out.append([[((1 + m2) * lin[i][a] * lin[i][b] - m2 * N * HtH[a][b]).mid() for b in range(5)]
-                        for a in range(5)])
+            HtH = [[sum((H[r][a] * H[r][b] for r in range(3)), arb(0)) for b in range(K)] for a in range(K)]
+            out.append([[((1 + m2) * lin[i][a] * lin[i][b] - m2 * N * HtH[a][b]).mid() for b in range(K)]
+                        for a in range(K)])
         return out
 
     def barrier(y, Q):
@@ -899,7 +913,7 @@ def _follow_centre(S, tau, n, mu):
             if not hn > 0:
                 return None
             if Q[i] is not None:
-                phi = sum((y[a] * Q[i][a][b] * y[b] for a in range(5) for b in range(5)), arb(0))
+                phi = sum((y[a] * Q[i][a][b] * y[b] for a in range(K) for b in range(K)), arb(0))
                 if not phi > 0:
                     return None
                 vals.append(phi)
@@ -916,28 +930,28 @@ def _follow_centre(S, tau, n, mu):
             if got is None:
                 return None
             vals, rr = got
-            g = [2 * y[a] / rr for a in range(5)]
-            Hm = [[(2 if a == b else 0) / rr + 4 * y[a] * y[b] / (rr * rr) for b in range(5)] for a in range(5)]
+            g = [2 * y[a] / rr for a in range(K)]
+            Hm = [[(2 if a == b else 0) / rr + 4 * y[a] * y[b] / (rr * rr) for b in range(K)] for a in range(K)]
             for i in range(3):
                 phi = vals[i]
                 if Q[i] is None:
                     l = lin[i]
-                    for a in range(5):
+                    for a in range(K):
                         g[a] -= l[a] / phi
-                        for b in range(5):
+                        for b in range(K):
                             Hm[a][b] += l[a] * l[b] / (phi * phi)
                     continue
-                Qy = [sum((Q[i][a][b] * y[b] for b in range(5)), arb(0)) for a in range(5)]
-                for a in range(5):
+                Qy = [sum((Q[i][a][b] * y[b] for b in range(K)), arb(0)) for a in range(K)]
+                for a in range(K):
                     g[a] -= 2 * Qy[a] / phi
-                    for b in range(5):
+                    for b in range(K):
                         Hm[a][b] += -2 * Q[i][a][b] / phi + 4 * Qy[a] * Qy[b] / (phi * phi)
             try:
                 dlt = flint.arb_mat([[x.mid() for x in row] for row in Hm]).solve(
                     flint.arb_mat([[(-x).mid()] for x in g]))
             except (ZeroDivisionError, ValueError):
                 return None
-            dlt = [dlt[k, 0].mid() for k in range(5)]
+            dlt = [dlt[k, 0].mid() for k in range(K)]
             dec = sum((-a * b for a, b in zip(g, dlt)), arb(0))  # Newton decrement^2
             t = arb(1)
             for _ in range(60):
@@ -952,7 +966,7 @@ def _follow_centre(S, tau, n, mu):
                 break
         return y
 
-    z0 = _float_point(S, tau, n, mu, 2.0 ** -10)
+    z0 = _float_point(Hrows, n, mu, 2.0 ** -10)
     if z0 is None:
         return None
     y = [arb(float(x)) for x in z0]
@@ -971,7 +985,7 @@ def _follow_centre(S, tau, n, mu):
     return None
 
 
-def _float_point(S, tau, n, mu, eta):
+def _float_point(Hrows, n, mu, eta):
     """A float point deep inside the set for mu (1 - eta): Clarabel, max margin, |y| <= 1/2."""
     import clarabel
     import numpy as np
@@ -979,7 +993,7 @@ def _float_point(S, tau, n, mu, eta):
 
     rows, b, cones = [], [], []
     for i in range(3):
-        H = np.array([[float(x) for x in r] for r in _Hrows(S, tau[i])])
+        H = np.array([[float(x) for x in r] for r in Hrows[i]])
         nf = np.array([float(x) for x in n[i]])
         nh = nf / np.linalg.norm(nf)
         P = np.eye(3) - np.outer(nh, nh)
@@ -988,19 +1002,20 @@ def _float_point(S, tau, n, mu, eta):
         for r in range(3):
             rows.append(np.r_[-m * (P @ H)[r], 0.0]); b.append(0.0)
         cones.append(clarabel.SecondOrderConeT(4))
-    rows.append(np.zeros(6)); b.append(0.5)
-    for k in range(5):
-        e = np.zeros(6); e[k] = -1.0
+    K = len(Hrows[0][0])
+    rows.append(np.zeros(K + 1)); b.append(0.5)
+    for k in range(K):
+        e = np.zeros(K + 1); e[k] = -1.0
         rows.append(e); b.append(0.0)
-    cones.append(clarabel.SecondOrderConeT(6))
+    cones.append(clarabel.SecondOrderConeT(K + 1))
     A = np.array(rows)
     if not np.all(np.isfinite(A)):
         return None
-    q = np.zeros(6); q[-1] = -1.0
+    q = np.zeros(K + 1); q[-1] = -1.0
     st = clarabel.DefaultSettings()
     st.verbose = False
     try:
-        sol = clarabel.DefaultSolver(sparse.csc_matrix((6, 6)), q, sparse.csc_matrix(A), np.array(b), cones,
+        sol = clarabel.DefaultSolver(sparse.csc_matrix((K + 1, K + 1)), q, sparse.csc_matrix(A), np.array(b), cones,
                                      st).solve()
     except Exception:  # only a search
         return None
@@ -1009,4 +1024,4 @@ def _float_point(S, tau, n, mu, eta):
     z = np.array(sol.x)
     if not (np.all(np.isfinite(z)) and z[-1] > 0):
         return None
-    return z[:5]
+    return z[:K]

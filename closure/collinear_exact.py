@@ -43,6 +43,8 @@ candidate polynomial, an isolating interval, and the radicands N E_i(t*)).
 
 from __future__ import annotations
 
+import functools
+import threading
 from fractions import Fraction
 from math import isqrt
 
@@ -56,6 +58,19 @@ __all__ = ["sweep"]
 
 PREC = 320  # bits of the ball arithmetic that screens samples and isolates roots
 INF = None  # an infinite interval end
+
+#: python-flint's working precision is one setting for the whole process: the entry points
+#: below set it, and hold this lock meanwhile so that two threads do not undo each other's
+#: (a lower precision could only cost a witness, never give a wrong one: all are exact-checked)
+_FLINT = threading.RLock()
+
+
+def _locked(fn):
+    @functools.wraps(fn)
+    def run(*args, **kwargs):
+        with _FLINT:
+            return fn(*args, **kwargs)
+    return run
 
 
 def _fq(x: Fraction) -> fmpq:
@@ -602,6 +617,7 @@ def _spec(T, r, f):
         return spec
 
 
+@_locked
 def sweep(c, n, mu):
     """An equilibrium with W != 0 of the collinear grasp (exact Fractions, contacts not
     all equal): ("forces", rational or surd forces), ("algebraic", spec), ("none", None)
@@ -707,6 +723,7 @@ def _coincident_forces(n, mu, h, k, choice):
     return f
 
 
+@_locked
 def coincident(c, n, mu):
     """A marginal equilibrium of three contacts at one point (Fractions): ("forces", ...),
     ("algebraic", spec) or None."""
@@ -843,6 +860,7 @@ def _coincident_witness(c, n, mu, pair, idx, choices, checker):
 # point is deep inside, halving eta until the centre is strictly inside the true set; that
 # point, rounded at 2^-250, is kept only if it passes the exact strict dual test.
 
+@_locked
 def thin_separator(c, n, mu):
     """(w_f, w_t) about c_0 (Fractions) with -g_i strictly in every dual cone, or None.
     All contacts at one point: h itself is the unknown (y = h, w = (-h, 0))."""

@@ -254,12 +254,6 @@ def _verify(points, normals, mu, certificate) -> bool:
         wrench = certificate.get("wrench")
         if forces is not None:
             forces = [[_number(x, rad) for x in f] for f in forces]
-        if verdict == "FORCE_CLOSURE":
-            if wrench is not None or forces is None:
-                return False
-            if _span_rank(c, n, mus) != (3 if len(c[0]) == 2 else 6):
-                return False
-            return _check_forces(c, n, mus, forces, strict=True)
         if verdict == "EQUILIBRIUM" and "algebraic_force" in certificate:
             # a force over a real algebraic number (collinear 3-D marginal cases)
             from .verify_algebraic import check_algebraic_force
@@ -270,6 +264,12 @@ def _verify(points, normals, mu, certificate) -> bool:
                 c, n, mus, wrench, strict=False, rad=rad)
         if "algebraic_force" in certificate:
             return False
+        if verdict == "FORCE_CLOSURE":
+            if wrench is not None or forces is None:
+                return False
+            if _span_rank(c, n, mus) != (3 if len(c[0]) == 2 else 6):
+                return False
+            return _check_forces(c, n, mus, forces, strict=True)
         if verdict == "EQUILIBRIUM":
             if forces is None or wrench is None:
                 return False

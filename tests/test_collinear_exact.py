@@ -286,9 +286,10 @@ def test_forged_fields(algebraic, field, value):
 
 
 def test_algebraic_force_only_with_equilibrium(algebraic):
-    c = copy.deepcopy(algebraic)
-    c["verdict"] = "NO_EQUILIBRIUM"
-    assert not closure.verify(*ALGEBRAIC, c)
+    for verdict in ("NO_EQUILIBRIUM", "FORCE_CLOSURE"):
+        c = copy.deepcopy(algebraic)
+        c["verdict"] = verdict
+        assert not closure.verify(*ALGEBRAIC, c)
     c = copy.deepcopy(algebraic)
     c["internal_force"] = [["0"] * 3] * 3
     assert not closure.verify(*ALGEBRAIC, c)

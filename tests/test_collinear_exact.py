@@ -301,3 +301,16 @@ def test_algebraic_certificate_is_for_its_grasp(algebraic):
     q = [list(x) for x in p]
     q[2] = [x + 1 for x in q[2]]
     assert not closure.verify(q, n, m, algebraic)  # not collinear: the moments no longer vanish
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(row=st.integers(0, 2), col=st.integers(0, 2), k=st.integers(0, 1),
+       delta=st.fractions(min_value=-4, max_value=4, max_denominator=1000).filter(lambda x: x != 0))
+def test_any_changed_force_coefficient_is_rejected(algebraic, row, col, k, delta):
+    # one coefficient of one force moved: the forces stop being internal (or leave a cone)
+    def move(s):
+        p = s["force"][row][col][0]
+        while len(p) <= k:
+            p.append("0")
+        p[k] = str(Fraction(p[k]) + delta)
+    assert _rejected(_forge(algebraic, move))

@@ -989,15 +989,23 @@ def _follow_centre(Hrows, n, mu):
         return None
     y = [arb(float(x)) for x in z0]
     eta = arb(2) ** -10
+    y = newton(y, forms(eta), steps=200)
+    if y is None:
+        return None
     Q0 = forms(arb(0))
-    for _ in range(400):
-        y2 = newton(y, forms(eta))
-        if y2 is None:
-            return None
-        y = y2
+    factor = arb(3) / 4
+    for _ in range(600):
         if barrier(y, Q0) is not None:  # inside the true set: done
             return [Fraction(int((x * arb(2) ** 250).mid().floor().unique_fmpz()), 2 ** 250) for x in y]
-        eta = eta * 3 / 4
+        # shrink eta; where the centre leaves the smaller set, shrink it less
+        y2 = newton(y, forms(eta * factor), steps=200)
+        if y2 is None:
+            factor = (1 + factor) / 2
+            if factor.mid() > 1 - arb(2) ** -30:
+                return None
+            continue
+        y, eta = y2, eta * factor
+        factor = arb(3) / 4
         if eta.mid() < arb(2) ** (-PREC // 2):
             return None
     return None

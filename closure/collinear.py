@@ -24,9 +24,27 @@ therefore searches for evidence and accepts only evidence it proves:
 
 Steps 3-4 tighten the pyramids (8 to 256 edges, inner cones shrunk by
 2^-10 to 2^-40) until one side is proved; 5. the same two searches over
-the exact second-order cones (Clarabel) reach margins the pyramids cannot. A grasp whose only witnesses are
-irrational and exactly marginal (no rational evidence at any precision)
-cannot be certified; `ExactnessLimit` says so rather than guess.
+the exact second-order cones (Clarabel) reach margins the pyramids cannot.
+Contacts searched as rays (mu < 2^-500) get an exact kernel basis with
+their force along n_i, and contacts with mu >= 2^24 an exact wrench basis
+with -g_i along n_i, so rounding keeps what no rounded point could reach.
+
+6. What no rational search reaches is decided completely:
+   `closure.collinear_exact.sweep` (contacts on a line, not all equal)
+   samples every plane through the line where the set of equilibrium planes
+   can begin or end (real roots of exact polynomials) and one plane in each
+   gap between them; an equilibrium exists iff one of them carries one,
+   found there exactly (in Q(sqrt ...), or over a real algebraic t* with the
+   certificate field ``algebraic_force``, checked by
+   `closure.verify_algebraic`). `closure.collinear_exact.coincident` (all
+   contacts at one point) tries the rays shared by two dual cones' boundaries,
+   where every marginal equilibrium is orthogonal to a common dual ray.
+   When the sweep finds none, a separating wrench exists; if it lies in a
+   sliver thinner than a rounded SOCP point (a near-marginal grasp),
+   `closure.collinear_exact.thin_separator` follows the analytic centre of
+   widened duals down to the true ones in 320-bit balls. `ExactnessLimit`
+   remains as a guard (root isolation or the centre failing, certificate
+   caps); no test or measured campaign reaches it.
 """
 
 from __future__ import annotations
@@ -103,11 +121,19 @@ def _frame(n):
     return nh, t1, t2
 
 
+#: below this friction coefficient the searches treat a cone as its axis (only searches:
+#: what they find is checked against the true cone)
+_RAY_MU = 2.0 ** -500
+
+
 def _pyramid(n, mu, q, scale):
+    """q unit edges at half-angle atan(mu * scale) about n: written with the angle, so
+    that mu = 1e-170 or 1e300 neither underflows nor overflows (nh + r u did)."""
     nh, t1, t2 = _frame(n)
     ang = 2 * math.pi * np.arange(q) / q
-    r = mu * scale
-    return [nh + r * (math.cos(a) * t1 + math.sin(a) * t2) for a in ang]
+    alpha = math.atan(mu * scale) if math.isfinite(mu * scale) else math.pi / 2
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return [ca * nh + sa * (math.cos(a) * t1 + math.sin(a) * t2) for a in ang]
 
 
 def _wrench(c, f):
@@ -167,7 +193,7 @@ def decide_collinear_3d(ctx, details):
     nf = np.array([[float(x) for x in row] for row in n])
     muf = np.array([float(x) for x in mu])
     origin = cf[0].copy()
-    M = _kernel_basis(c, coincident)
+    M = _ray_basis(_kernel_basis(c, coincident), n, muf)
     for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
         if level == 1:
             # 3. exact point tests in the planes that contain the contacts' line (or
@@ -176,7 +202,7 @@ def decide_collinear_3d(ctx, details):
             if got is not None:
                 details["evidence"] = "exact point test in a plane through the contacts"
                 return equilibrium(got)
-        got = _try_equilibrium(c, n, mu, M, nf, muf, q, shrink)
+        got = _try_equilibrium(c, n, mu, M, nf, muf, q, shrink) if M is not None else None
         if got is not None:
             details["evidence"] = f"inscribed pyramids, {q} edges"
             return equilibrium(got)
@@ -192,7 +218,7 @@ def decide_collinear_3d(ctx, details):
             return Verdict.NO_EQUILIBRIUM, cert
     # 5. the same two searches with exact second-order cones (Clarabel), for
     #    margins finer than the pyramids resolve
-    got = _socp_equilibrium(c, n, mu, M, nf, muf)
+    got = _socp_equilibrium(c, n, mu, M, nf, muf) if M is not None else None
     if got is not None:
         details["evidence"] = "second-order cone program, forces"
         return equilibrium(got)
@@ -204,6 +230,57 @@ def decide_collinear_3d(ctx, details):
         wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
         return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
                                               wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+    # 6. the complete plane sweep (`closure.collinear_exact`): an equilibrium with
+    #    W != 0 exists iff one of finitely many exact sample directions carries one
+    if not coincident:
+        from .collinear_exact import sweep
+
+        got = sweep(c, n, mu)
+        if got is not None and got[0] == "forces":
+            details["evidence"] = "plane sweep, rational direction"
+            return equilibrium(got[1])
+        if got is not None and got[0] == "algebraic":
+            details["evidence"] = "plane sweep, algebraic direction"
+            verdict, cert = equilibrium(None)
+            cert["algebraic_force"] = got[1]
+            return verdict, cert
+        if got is not None and got[0] == "none":
+            # no equilibrium, so a strict separator exists: one in a sliver too thin to
+            # round into, from the analytic centre followed in 320-bit balls
+            from .collinear_exact import thin_separator
+
+            w = thin_separator(c, n, mu)
+            if w is not None:
+                details["evidence"] = "analytic centre in 320-bit balls, wrench"
+                wf, wt = w
+                o = [Fraction(float(x)) for x in origin]
+                wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
+                return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
+                                                      wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+    else:
+        from .collinear_exact import coincident as _marginal_at_a_point
+
+        got = _marginal_at_a_point(c, n, mu)
+        if got is not None and got[0] == "forces":
+            details["evidence"] = "dual boundary rays, rational"
+            return equilibrium(got[1])
+        if got is not None and got[0] == "algebraic":
+            details["evidence"] = "dual boundary rays, algebraic"
+            verdict, cert = equilibrium(None)
+            cert["algebraic_force"] = got[1]
+            return verdict, cert
+        if got is not None and got[0] == "separator":
+            # -h strictly in every dual cone: w = (-h, 0) separates (all contacts at one point)
+            details["evidence"] = "dual boundary rays, separating wrench"
+            return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
+                                                  wrench=([-x for x in got[1]], [Fraction(0)] * 3))
+        if got is None:
+            from .collinear_exact import thin_separator
+
+            w = thin_separator(c, n, mu)
+            if w is not None:
+                details["evidence"] = "analytic centre in 320-bit balls, wrench"
+                return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3, wrench=w)
     raise ExactnessLimit(
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"
@@ -342,6 +419,23 @@ def _kernel_basis(c, coincident):
     return [along[i] + [[gamma[i] * x for x in b1], [gamma[i] * x for x in b2]] for i in range(3)]
 
 
+def _ray_basis(M, n, muf):
+    """The kernel basis restricted, exactly, to forces along n_i at the contacts searched as
+    rays (mu_i < _RAY_MU): rounded coordinates then keep those forces exactly on their rays
+    (float equality rows did not, so no rational witness survived). None if only zero is left."""
+    rays = [i for i in range(3) if muf[i] < _RAY_MU]
+    if not rays:
+        return M
+    m = len(M[0])
+    rows = [cross3(n[i], M[i][k]) for i in rays for k in range(m)]  # per (i, k): 3 values
+    eqs = [[rows[a * m + k][j] for k in range(m)] for a in range(len(rays)) for j in range(3)]
+    Z = _nullspace(eqs, m)
+    if not Z:
+        return None
+    return [[[sum((z[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for z in Z]
+            for i in range(3)]
+
+
 def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     """LP over inscribed pyramids (facets), in exact internal-force coordinates.
 
@@ -357,19 +451,19 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     for i in range(3):
         nh = nf[i] / np.linalg.norm(nf[i])
         norm_row += nh @ Mf[i]
-        if muf[i] == 0.0:
-            # a ray: f_i = s n with s >= 0, as f.(n x e) = 0 for two e, and f.n >= t
-            _, t1, t2 = _frame(nf[i])
-            rows.append(("eq", t1 @ Mf[i]))
-            rows.append(("eq", t2 @ Mf[i]))
+        if muf[i] < _RAY_MU:  # a ray, or so close to one that its pyramid has no facets
+            # a ray: f_i = s n exactly by the basis (`_ray_basis`), and f.n >= t
             rows.append(("ge", nh @ Mf[i]))
             continue
         g = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
         for a in range(q):
             facet = np.cross(g[a], g[(a + 1) % q])
+            facet = facet / np.max(np.abs(facet))  # |facet| ~ sin(alpha): scale before the norm
             if facet @ nh < 0:
                 facet = -facet
             rows.append(("ge", facet / np.linalg.norm(facet) @ Mf[i]))
+    if not all(np.all(np.isfinite(r)) for _, r in rows):
+        return None
     A_ub = np.array([np.r_[-r, 1.0] for kind, r in rows if kind == "ge"])
     eqs = [np.r_[r, 0.0] for kind, r in rows if kind == "eq"] + [np.r_[norm_row, 0.0]]
     b_eq = np.zeros(len(eqs))
@@ -398,11 +492,14 @@ def _clarabel(q, A, b, cones):
     settings.tol_gap_abs = settings.tol_gap_rel = 1e-12
     settings.tol_feas = 1e-12
     n = A.shape[1]
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+        return None
     solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, sparse.csc_matrix(A), b, cones, settings)
     sol = solver.solve()
     if str(sol.status) not in ("Solved", "AlmostSolved"):
         return None
-    return np.array(sol.x)
+    x = np.array(sol.x)
+    return x if np.all(np.isfinite(x)) else None
 
 
 def _assemble(zero, nonneg, socs, nvar):
@@ -433,8 +530,7 @@ def _socp_equilibrium(c, n, mu, M, nf, muf):
     for i in range(3):
         nh, t1, t2 = _frame(nf[i])
         norm[:m] += nh @ Mf[i]
-        if muf[i] == 0.0:
-            zero += [(np.r_[t1 @ Mf[i], 0.0], 0.0), (np.r_[t2 @ Mf[i], 0.0], 0.0)]
+        if muf[i] < _RAY_MU:  # a ray, or so close to one that its pyramid has no facets
             nonneg.append((np.r_[-(nh @ Mf[i]), 1.0], 0.0))  # s = n.f - t >= 0
             continue
         socs.append([(np.r_[-muf[i] * (nh @ Mf[i]), 1.0], 0.0), (np.r_[-(t1 @ Mf[i]), 0.0], 0.0),
@@ -454,31 +550,65 @@ def _socp_equilibrium(c, n, mu, M, nf, muf):
     return None
 
 
+#: from this friction coefficient on, a cone's dual is thinner than rounding resolves
+#: (half-angle atan(1/mu)); the wrench searches then keep -g_i exactly along n_i
+_THIN_DUAL_MU = 2.0 ** 24
+
+
+def _axis_basis(c, n, mu):
+    """Exact basis Z (list of 6-vectors) of the wrenches w with g_i = w_f + w_t x (c_i - c_0)
+    parallel to n_i at every contact whose dual cone is too thin to round into (mu_i large):
+    there -g_i = lambda n_i, lambda > 0, is strictly inside K_i*. (thin indices, Z) or None."""
+    thin = [i for i in range(3) if mu[i] >= _THIN_DUAL_MU]
+    basis = [[Fraction(int(j == k)) for j in range(6)] for k in range(6)]
+    if not thin:
+        return thin, basis
+    ce = [[x - y for x, y in zip(row, c[0])] for row in c]
+    cols = []
+    for e in basis:
+        col = []
+        for i in thin:
+            g = [a + b for a, b in zip(e[:3], cross3(e[3:], ce[i]))]
+            col += cross3(n[i], g)
+        cols.append(col)
+    rows = [[cols[k][r] for k in range(6)] for r in range(len(cols[0]))]
+    Z = _nullspace(rows, 6)
+    return (thin, Z) if Z else None
+
+
 def _socp_separation(c, n, mu, cf, nf, muf):
-    """max s: h_i = -(w_f + w_t x c_i), h_i.n_i - s >= mu_i |P_i h_i|, |w| <= 1."""
+    """max s: h_i = -(w_f + w_t x c_i), h_i.n_i - s >= mu_i |P_i h_i|, |w| <= 1
+    (w = Z y, Z from `_axis_basis`)."""
+    got = _axis_basis(c, n, mu)
+    if got is None:
+        return None
+    thin, Z = got
+    Zf = np.array([[float(x) for x in z] for z in Z]).T  # 6 x r
+    r = Zf.shape[1]
     nonneg, socs = [], []
     for i in range(3):
         nh, t1, t2 = _frame(nf[i])
         cx = np.array([[0.0, -cf[i][2], cf[i][1]], [cf[i][2], 0.0, -cf[i][0]], [-cf[i][1], cf[i][0], 0.0]])
-        H = -np.hstack([np.eye(3), -cx])  # h = H w
-        if muf[i] == 0.0:
+        H = -np.hstack([np.eye(3), -cx]) @ Zf  # h = H y
+        if muf[i] < _RAY_MU or i in thin:  # a ray (or nearly), or a dual kept on its axis
             nonneg.append((np.r_[-(nh @ H), 1.0], 0.0))
             continue
         socs.append([(np.r_[-(nh @ H), 1.0], 0.0), (np.r_[-muf[i] * (t1 @ H), 0.0], 0.0),
                      (np.r_[-muf[i] * (t2 @ H), 0.0], 0.0)])
-    for k in range(7):
-        e = np.zeros(7)
+    for k in range(r + 1):
+        e = np.zeros(r + 1)
         e[k] = 1.0
         nonneg.append((e, 1.0))
-        if k < 6:
+        if k < r:
             nonneg.append((-e, 1.0))
-    A, b, cones = _assemble([], nonneg, socs, 7)
-    q = np.zeros(7)
+    A, b, cones = _assemble([], nonneg, socs, r + 1)
+    q = np.zeros(r + 1)
     q[-1] = -1.0
     z = _clarabel(q, A, b, cones)
     if z is None or z[-1] <= 0:
         return None
-    w = [Fraction(float(x)) for x in z[:6]]
+    y = [Fraction(float(x)) for x in z[:r]]
+    w = [sum((yk * zk[j] for yk, zk in zip(y, Z)), Fraction(0)) for j in range(6)]
     wf, wt = w[:3], w[3:]
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):
@@ -491,22 +621,31 @@ def _socp_separation(c, n, mu, cf, nf, muf):
 def _try_separation(c, n, mu, cf, nf, muf, q):
     from scipy.optimize import linprog
 
+    got = _axis_basis(c, n, mu)
+    if got is None:
+        return None
+    thin, Z = got
+    Zf = np.array([[float(x) for x in z] for z in Z]).T  # 6 x r
+    r = Zf.shape[1]
     rows = []
     for i in range(3):
-        if muf[i] == 0.0:
+        if muf[i] < _RAY_MU or i in thin:  # a ray (or nearly), or a dual kept on its axis
             cand = [nf[i] / np.linalg.norm(nf[i])]
         else:
             cand = _pyramid(nf[i], muf[i], q, 1.0 / math.cos(math.pi / q) * (1 + 2.0 ** -20))
         for g in cand:
             rows.append(_wrench(cf[i], g))
-    A = np.array(rows)
-    # max t s.t. A w + t <= 0, |w| <= 1
+    A = np.array(rows) @ Zf
+    if not np.all(np.isfinite(A)):
+        return None
+    # max t s.t. A y + t <= 0, |y| <= 1
     A_ub = np.hstack([A, np.ones((len(rows), 1))])
-    res = linprog(np.r_[np.zeros(6), -1.0], A_ub=A_ub, b_ub=np.zeros(len(rows)),
-                  bounds=[(-1, 1)] * 6 + [(None, 1)], method="highs")
+    res = linprog(np.r_[np.zeros(r), -1.0], A_ub=A_ub, b_ub=np.zeros(len(rows)),
+                  bounds=[(-1, 1)] * r + [(None, 1)], method="highs")
     if res.status != 0 or res.x[-1] <= 0:
         return None
-    w = [Fraction(float(x)) for x in res.x[:6]]
+    y = [Fraction(float(x)) for x in res.x[:r]]
+    w = [sum((yk * zk[j] for yk, zk in zip(y, Z)), Fraction(0)) for j in range(6)]
     wf, wt = w[:3], w[3:]
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):

@@ -131,13 +131,21 @@ class _Shape:
 
 
 def _shape(cert, d: int):
-    """(verdict, radicands, forces, wrench, digits) of a well-formed certificate, else _Reject."""
+    """(verdict, radicands, forces, wrench, algebraic_force, digits) of a well-formed certificate, else _Reject."""
     if type(cert) is not dict or len(cert) > 6:
         raise _Reject
     verdict = cert.get("verdict")
     if type(verdict) is not str or verdict not in _NEEDS:
         raise _Reject
-    if set(cert) - _BASE_KEYS != set(_NEEDS[verdict]):
+    algebraic = cert.get("algebraic_force")
+    needs = set(_NEEDS[verdict])
+    if algebraic is not None:
+        # a marginal collinear 3-D equilibrium whose force lies over a real algebraic
+        # number of higher degree: that field replaces internal_force (closure.verify_algebraic)
+        if verdict != "EQUILIBRIUM" or d != 3:
+            raise _Reject
+        needs = {"algebraic_force", "wrench"}
+    if set(cert) - _BASE_KEYS != needs:
         raise _Reject
     if type(cert.get("format")) is not str or cert["format"] != FORMAT:
         raise _Reject
@@ -168,7 +176,7 @@ def _shape(cert, d: int):
         used |= sh.number(wrench["torque"]) if d == 2 else sh.vector(wrench["torque"], 3)
     if rads and not used:
         raise _Reject  # radicands are present only if a number uses them
-    return verdict, rads, forces, wrench, sh.total
+    return verdict, rads, forces, wrench, algebraic, sh.total
 
 
 # -- pass 2: exact arithmetic, charged to the budget ----------------------------------
@@ -656,7 +664,7 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
     grasp = as_grasp(points, normals, mu)
     d = grasp.dim
     try:
-        verdict, rads, forces, wrench, digits = _shape(certificate, d)
+        verdict, rads, forces, wrench, algebraic, digits = _shape(certificate, d)
         A = _Arith(work_budget(digits))
         A.set_radicands(rads)
         if forces is not None:
@@ -668,6 +676,16 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
                 wrench = (wf, ([t], Lt))
             else:
                 wrench = (wf, A.vector(wrench["torque"]))
+        if algebraic is not None:
+            # an internal force over a real algebraic number (marginal collinear 3-D
+            # equilibria); its own bounded, Fraction-only checker
+            from .verify_algebraic import check_algebraic_force
+
+            exact = ([[Fraction(float(x)) for x in row] for row in grasp.points],
+                     [[Fraction(float(x)) for x in row] for row in grasp.normals],
+                     [Fraction(float(m)) for m in grasp.mu])
+            if not check_algebraic_force(*exact, algebraic):
+                return False
         cs = [_int_vector(c) for c in grasp.points]
         ns = [_int_vector(n)[0] for n in grasp.normals]
         mus = [Fraction(float(m)) for m in grasp.mu]
@@ -676,6 +694,8 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
                 return False
             return _check_forces(A, cs, ns, mus, forces, True)
         if verdict == "EQUILIBRIUM":
+            if algebraic is not None:
+                return _check_wrench(A, cs, ns, mus, wrench, False)
             return _check_forces(A, cs, ns, mus, forces, False) and _check_wrench(A, cs, ns, mus, wrench, False)
         return _check_wrench(A, cs, ns, mus, wrench, True)
     except _Reject:

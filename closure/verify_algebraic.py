@@ -42,7 +42,7 @@ MAX_DEGREE = 8         # degree of P
 MAX_RADICANDS = 2      # the forces of `check` use at most two
 MAX_DIGITS = 400       # characters of one rational string
 MAX_TOTAL = 12000      # characters of all the strings together
-MAX_BISECTIONS = 1500  # per certificate, in total
+MAX_BISECTIONS = 64    # per certificate, in total: an honest interval is already ~2^-300 wide
 
 _RATIONAL = re.compile(r"-?[0-9]+(/[0-9]+)?")
 _INTEGER = re.compile(r"-?[0-9]+")

@@ -10,6 +10,7 @@ silently on the way in.
 
 from __future__ import annotations
 
+import math
 import numbers
 from dataclasses import dataclass
 
@@ -71,8 +72,13 @@ def _scalar(value, where: str) -> float:
                 "float64 holds exactly: closure decides exactly for float64 inputs, give a float"
             )
         return x
+    if isinstance(value, (np.timedelta64, np.datetime64)):
+        raise InvalidGrasp(f"{where} is {_describe(value)} of type {type(value).__name__}: give a number")
     if isinstance(value, (int, np.integer)):
-        x = float(value)
+        try:
+            x = float(value)
+        except OverflowError:  # an int beyond the float range
+            x = math.inf
         if not np.isfinite(x) or int(x) != int(value):
             raise InvalidGrasp(
                 f"{where} is {_describe(value)}, an integer that no float holds "
@@ -93,6 +99,10 @@ def _scalar(value, where: str) -> float:
 def _array(value, name: str) -> np.ndarray:
     """A nested list or array of numbers, converted exactly to float64."""
     if isinstance(value, np.ndarray):
+        if np.ma.isMaskedArray(value):
+            # a masked entry has no value to decide from (and may hide a NaN)
+            raise InvalidGrasp(f"{name} is a masked array: give a plain array with every entry set")
+        value = np.asarray(value)  # subclasses such as np.matrix as plain arrays
         if value.dtype.kind == "b":
             raise InvalidGrasp(f"{name} has boolean dtype: give numbers")
         if value.dtype.kind in "fiu":
@@ -125,7 +135,7 @@ def _array(value, name: str) -> np.ndarray:
     for i, row in enumerate(rows):
         if isinstance(row, np.ndarray):
             row = row.tolist()
-        if isinstance(row, (str, bytes)) or not hasattr(row, "__iter__"):
+        if isinstance(row, (str, bytes, dict, set, frozenset)) or not hasattr(row, "__iter__"):
             raise InvalidGrasp(
                 f"{name}[{i}] is {_describe(row)}: each contact needs a row of coordinates"
             )
@@ -216,7 +226,9 @@ def as_grasp(points, normals=None, mu=None) -> Grasp:
                 "a Grasp holds its own normals and mu: pass the Grasp alone "
                 "(check(grasp)), or points, normals and mu"
             )
-        return points
+        # validated again from its arrays: they can have been made writeable and changed
+        # since (setflags, copy.deepcopy, pickle), and check must never decide an invalid grasp
+        return Grasp(points.points, points.normals, points.mu)
     if normals is None or mu is None:
         missing = "normals" if normals is None else "mu"
         raise InvalidGrasp(f"{missing} is missing: give points, normals and mu (or one Grasp)")

@@ -263,6 +263,9 @@ def plain_float(P, N, M):
 def _as_batch(points, normals, mu):
     """The inputs as arrays of their own dtype (no float64 copy: chunks convert, see `_chunk`),
     shapes and dtypes checked; mu broadcast to (N, 3) as a view."""
+    for name, a in (("points", points), ("normals", normals), ("mu", mu)):
+        if np.ma.isMaskedArray(a):  # np.asarray would decide from the hidden values
+            raise InvalidGrasp(f"{name} is a masked array: give a plain array with every entry set")
     try:
         P = np.asarray(points)
         Nn = np.asarray(normals)

@@ -664,7 +664,12 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
     grasp = as_grasp(points, normals, mu)
     d = grasp.dim
     try:
-        verdict, rads, forces, wrench, algebraic, digits = _shape(certificate, d)
+        try:
+            verdict, rads, forces, wrench, algebraic, digits = _shape(certificate, d)
+        except _Reject:
+            raise
+        except Exception:  # not plain JSON data (e.g. a key whose __eq__ or __hash__ raises)
+            return False
         A = _Arith(work_budget(digits))
         A.set_radicands(rads)
         if forces is not None:

@@ -345,3 +345,14 @@ def test_forged_reducible_polynomial_is_rejected_quickly(algebraic, degree):
     t = time.process_time()
     assert not closure.verify(*ALGEBRAIC, forged)
     assert time.process_time() - t < 0.5
+
+
+def test_near_coincident_contacts_with_extreme_mu_per_contact():
+    # three contacts on one line, two within 1e-10 of each other, mu from 1e219 to 1e-299:
+    # the pyramid LPs got inf coefficients (linprog ValueError) before they were written
+    # with the half-angle
+    p = [[-1.0000000000392162, 1.0, -3.25], [-1.0000000000882203, 1.0, -3.25], [-1.0, 1.0, -3.25]]
+    n = [[-2.0, 1.0, -3.0], [-1.0, 3.0, -1.0], [0.0, 2.0, -2.0]]
+    mu = [5.648027918102318e+219, 2.4733040147591894e+173, 2.389154863777065e-299]
+    r = _certified(p, n, mu)
+    assert r.verdict == Verdict.NO_EQUILIBRIUM

@@ -169,29 +169,44 @@ def rational_str(x: Fraction) -> str:
     return s if q == 1 else s + "/" + _digits(q)
 
 
-def _num(x, radicands):
-    if isinstance(x, Surd):
-        r = x.rational()
-        if r is not None:
-            return rational_str(r)
-        radicands.extend(x.f.radicands[len(radicands):])
-        size = 1 << len(x.f.radicands)
-        return [rational_str(x.c.get(m, Fraction(0))) for m in range(size)]
-    return rational_str(Fraction(x))
+def _irrational(x) -> bool:
+    return isinstance(x, Surd) and x.rational() is None
 
 
 def encode(verdict, dim, forces=None, wrench=None) -> dict:
-    """The certificate for `verdict` (see the module docstring for the format)."""
-    radicands: list = []
+    """The certificate for `verdict` (see the module docstring for the format).
+
+    Only the radicands that some number uses are written (the exact path's field
+    collects every square root it took, often many more than the evidence needs),
+    and each algebraic number is written over those alone."""
     out = {"format": FORMAT, "verdict": verdict.name, "dimension": dim}
-    if forces is not None:
-        out["internal_force"] = [[_num(x, radicands) for x in f] for f in forces]
+    numbers = [x for f in forces or () for x in f]
     if wrench is not None:
         wf, wt = wrench
+        numbers += list(wf) + ([wt] if dim == 2 else list(wt))
+    alg = [x for x in numbers if _irrational(x)]
+    field = max((x.f.radicands for x in alg), key=len, default=[])
+    used = 0
+    for x in alg:
+        for m in x.c:
+            used |= m
+    keep = [j for j in range(len(field)) if used >> j & 1]
+
+    def num(x):
+        if not _irrational(x):
+            return rational_str(x.rational() if isinstance(x, Surd) else Fraction(x))
+        packed = {}
+        for m, v in x.c.items():
+            packed[sum(1 << b for b, j in enumerate(keep) if m >> j & 1)] = v
+        return [rational_str(packed.get(k, Fraction(0))) for k in range(1 << len(keep))]
+
+    if forces is not None:
+        out["internal_force"] = [[num(x) for x in f] for f in forces]
+    if wrench is not None:
         out["wrench"] = {
-            "force": [_num(x, radicands) for x in wf],
-            "torque": _num(wt, radicands) if dim == 2 else [_num(x, radicands) for x in wt],
+            "force": [num(x) for x in wf],
+            "torque": num(wt) if dim == 2 else [num(x) for x in wt],
         }
-    if radicands:
-        out["radicands"] = [rational_str(d) for d in radicands]
+    if keep:
+        out["radicands"] = [rational_str(field[j]) for j in keep]
     return out

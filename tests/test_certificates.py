@@ -165,3 +165,15 @@ def test_binary_filter_of_surd_signs_never_contradicts_the_exact_sign():
         if len(c) > 1:
             s = _float_sign(c, f.radicands)
             assert s in (None, _sign(c, f.radicands))
+
+
+def test_only_the_radicands_the_evidence_uses_are_written():
+    # the exact point test in planes through a collinear grasp's line took 18 square roots
+    # on the way; all were written, so each number had 2^18 coefficients (11.8 MB), beyond
+    # the format's bounds: verify refused check's own certificate. The evidence uses two.
+    p = [[4.0, -1.75, 0.5], [3.0, -0.75, -2.5], [1.25, 1.0, -7.75]]
+    n = [[-1.0, 2.0, 2.0], [3.0, -3.0, 1.0], [0.0, -3.0, 1.0]]
+    r = closure.check(p, n, 2.0)
+    assert r.verdict == closure.Verdict.EQUILIBRIUM
+    assert len(r.certificate.get("radicands", [])) <= 3
+    assert closure.verify(p, n, 2.0, r.certificate)

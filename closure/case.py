@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import platform
 import re
 from fractions import Fraction
@@ -77,7 +78,10 @@ MAX_DEPTH = 32
 #: digits of a JSON integer literal: above 2^53 an int is not exactly a float anyway
 MAX_INT_DIGITS = 20
 
-_STRINGS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.S)
+# one string literal, matched in a single forward pass: the possessive loop never backtracks and an
+# unterminated string (even one ending in a lone backslash) runs to the end of the text, so the
+# substitution never restarts inside it (the plain pattern was quadratic on '"\\"\\"\\"...')
+_STRINGS = re.compile(r'"(?:[^"\\]|\\.)*+(?:"|\\?\Z)', re.S)
 _HEX = re.compile(r"([+-]?)0[xX]([0-9a-fA-F]*)(?:\.([0-9a-fA-F]*))?(?:[pP]([+-]?[0-9]{1,6}))?")
 VERDICTS = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "UNKNOWN", "ERROR", "UNVERIFIED",
             "EXACTNESS_LIMIT", "INVALID")
@@ -88,14 +92,22 @@ class FileError(InvalidGrasp):
 
 
 def read_bytes(path, *, what, max_bytes):
-    """At most `max_bytes` of a file (``-``: standard input); longer is an error, read no further."""
+    """At most `max_bytes` of a regular file (``-``: standard input); longer is an error, read no
+    further. A FIFO, device or socket is refused before it is read (it could block forever or never
+    end): stat first, open without blocking, and check the opened file again."""
+    import stat
     import sys
 
     try:
         if path == "-":
             data = sys.stdin.buffer.read(max_bytes + 1)
         else:
-            with open(path, "rb") as fh:
+            if not stat.S_ISREG(os.stat(path).st_mode):
+                raise FileError(f"{what} {path} is not a regular file (a pipe, device or folder): give a file")
+            fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
+            with open(fd, "rb", closefd=True) as fh:
+                if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced between the stat and the open
+                    raise FileError(f"{what} {path} is not a regular file (a pipe, device or folder): give a file")
                 data = fh.read(max_bytes + 1)
     except OSError as exc:
         raise FileError(f"{what} {path}: cannot read it ({exc.strerror or exc})") from None

@@ -32,7 +32,9 @@ import math
 import os
 import platform
 import signal
+import stat
 import sys
+import tempfile
 import threading
 import time
 from collections import Counter
@@ -165,7 +167,14 @@ REJECTED = "log.rejected"
 MAX_PARAMS_BYTES, MAX_LINE = 1 << 16, 1 << 22
 #: a plan is held in memory: at most this many shards
 MAX_SHARDS = 1_000_000
-REJECT_KINDS = ("torn", "not-json", "oversized", "wrong-shape", "other-campaign")
+#: a shard's arrays are allocated whole (about 450 bytes a case per method): at most this many cases
+MAX_SHARD_SIZE = 100_000
+#: cases in a campaign (about 3 CPU-years at 100 cases per second)
+MAX_N = 10 ** 10
+REJECT_KINDS = ("torn", "not-json", "oversized", "wrong-shape", "other-campaign", "duplicate")
+#: what closure writes in a campaign folder (and "cases/"): never through a symbolic link
+OURS = (PARAMS, LOG, REJECTED, "summary.json", "summary.md", "agreement.png", "margins.png", "throughput.png")
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 
 
 def campaign_id(settings):
@@ -190,12 +199,13 @@ def _check_settings(s, where):
     def bad(msg):
         raise FileError(f"{where}: {msg}")
 
-    if not _is_int(s.get("n"), 1) or s["n"] > 10 ** 12:
-        bad(f"n is {s.get('n')!r:.40}: a positive integer, at most 10^12")
+    if not _is_int(s.get("n"), 1) or s["n"] > MAX_N:
+        bad(f"n is {s.get('n')!r:.40}: a positive integer, at most {MAX_N:.0e}")
     if not _is_int(s.get("seed")) or abs(s["seed"]) > 2 ** 63:
         bad(f"seed is {s.get('seed')!r:.40}: an integer")
-    if not _is_int(s.get("shard_size"), 1):
-        bad(f"shard_size is {s.get('shard_size')!r:.40}: a positive integer")
+    if not _is_int(s.get("shard_size"), 1) or s["shard_size"] > MAX_SHARD_SIZE:
+        # a shard is computed in memory at once: 10^9 cases would allocate tens of GiB
+        bad(f"shard_size is {s.get('shard_size')!r:.40}: a positive integer, at most {MAX_SHARD_SIZE}")
     fams = s.get("families")
     if not (isinstance(fams, list) and fams and all(isinstance(f, str) and f in FAMILIES for f in fams)
             and len(set(fams)) == len(fams)):
@@ -225,17 +235,26 @@ def read_params(out):
     return {**{k: data[k] for k in SETTINGS}, "format": data["format"], "id": cid}
 
 
-def _write_atomic(path, text):
-    """Write a whole file or nothing: a temporary file, fsynced, renamed over `path`."""
-    tmp = f"{path}.tmp"
+def _write_atomic(path, data):
+    """Write a whole file (str or bytes) or nothing: a fresh temporary file in the same folder
+    (created with O_EXCL, so never through a link someone left there), fsynced, renamed over `path`
+    (a rename replaces a link at `path` itself, never its target)."""
+    folder = os.path.dirname(os.path.abspath(path))
     with _naming(path):
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(path)}.", suffix=".tmp")
+        try:
+            os.fchmod(fd, 0o644)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(data.encode("utf-8") if isinstance(data, str) else data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
     try:
-        fd = os.open(os.path.dirname(os.path.abspath(path)), os.O_RDONLY)
+        fd = os.open(folder, os.O_RDONLY)
     except OSError:
         return
     try:
@@ -246,40 +265,89 @@ def _write_atomic(path, text):
         os.close(fd)
 
 
-def _raw_lines(path):
-    """(bytes of a line or None if longer than MAX_LINE, whether it ended with a newline, its
-    start and end offsets in the file)."""
-    with open(path, "rb") as fh:
-        while True:
-            start = fh.tell()
-            raw = fh.readline(MAX_LINE + 1)
-            if not raw:
-                return
-            if len(raw) > MAX_LINE:
-                while raw and not raw.endswith(b"\n"):
-                    raw = fh.readline(1 << 20)
-                yield None, True, start, fh.tell()
-                continue
-            yield raw, raw.endswith(b"\n"), start, fh.tell()
+def _check_folder(out):
+    """FileError unless every name closure writes in `out` is absent or a regular file (cases/: a
+    folder); a symbolic link there would make closure write or append wherever it points."""
+    from .case import FileError
+
+    for name in OURS + ("cases",):
+        p = os.path.join(out, name)
+        try:
+            mode = os.lstat(p).st_mode
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            raise FileError(f"{p}: cannot read it ({exc.strerror or exc})") from None
+        if stat.S_ISLNK(mode):
+            raise FileError(f"{p} is a symbolic link: closure never follows links in a campaign folder "
+                            "(it would write where the link points); remove it")
+        if not (stat.S_ISDIR(mode) if name == "cases" else stat.S_ISREG(mode)):
+            raise FileError(f"{p} is not a regular {'folder' if name == 'cases' else 'file'}: "
+                            "not part of a closure campaign; remove it")
 
 
-def _set_aside(src, ranges, dst):
-    """Append the byte ranges of `src` to `dst`, one line each, streaming (any length)."""
-    with _naming(dst), open(src, "rb") as fi, open(dst, "ab") as fo:
-        for a, b in ranges:
-            fi.seek(a)
-            last = b""
-            while a < b:
-                chunk = fi.read(min(1 << 20, b - a))
-                if not chunk:
+def _open_nofollow(path, flags, mode="rb"):
+    """A file object for `path`, refusing a symbolic link (O_NOFOLLOW) and anything but a regular
+    file (a FIFO is opened without blocking, then refused)."""
+    from .case import FileError
+
+    fd = os.open(path, flags | _NOFOLLOW | os.O_NONBLOCK, 0o644)
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise FileError(f"{path} is not a regular file: not part of a closure campaign")
+        os.set_blocking(fd, True)
+        return os.fdopen(fd, mode) if "b" in mode else os.fdopen(fd, mode, encoding="utf-8")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+class _Aside:
+    """Rejected log lines appended to log.rejected as they are found (streaming, bounded memory;
+    opened on first use, never through a link)."""
+
+    def __init__(self, path):
+        self.path, self.fh, self.last = path, None, b"\n"
+
+    def write(self, data):
+        if self.path is None or not data:
+            return
+        with _naming(self.path):
+            if self.fh is None:
+                self.fh = _open_nofollow(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, "ab")
+            self.fh.write(data)
+        self.last = data
+
+    def end_line(self):
+        if not self.last.endswith(b"\n"):
+            self.write(b"\n")
+
+    def close(self):
+        if self.fh is not None:
+            with _naming(self.path):
+                self.fh.flush()
+                os.fsync(self.fh.fileno())
+                self.fh.close()
+            self.fh = None
+
+
+def _raw_lines(fh, aside):
+    """(bytes of a line, or None if longer than MAX_LINE, whether it ended with a newline); an
+    oversized line is copied to `aside` (an `_Aside`) chunk by chunk as it is skipped."""
+    while True:
+        raw = fh.readline(MAX_LINE + 1)
+        if not raw:
+            return
+        if len(raw) > MAX_LINE:
+            while raw:
+                aside.write(raw)
+                if raw.endswith(b"\n"):
                     break
-                fo.write(chunk)
-                a += len(chunk)
-                last = chunk
-            if not last.endswith(b"\n"):
-                fo.write(b"\n")
-        fo.flush()
-        os.fsync(fo.fileno())
+                raw = fh.readline(1 << 20)
+            aside.end_line()
+            yield None, True
+            continue
+        yield raw, raw.endswith(b"\n")
 
 
 def _counts(d, total, keys=None):
@@ -347,60 +415,118 @@ def _shape_ok(line, spec, methods):
             P, N, M = (_hex_rows(x["inputs"].get(k) or [None]) for k in ("points", "normals", "mu"))
             if P is None or N is None or M is None or P.shape != (3, dim) or N.shape != (3, dim) or M.shape != (3,):
                 return False
+    if not _consistent(line, methods, fam):
+        return False
     sp = line.get("speed")
     return isinstance(sp, dict) and set(sp) <= {"generate", "truth", *methods} and all(isinstance(t, (int, float))
                                         and not isinstance(t, bool) and math.isfinite(t) for k, t in sp.items())
 
 
+def _consistent(line, methods, fam):
+    """Whether a line's counts agree with each other as run_shard's do (a line is not authenticated:
+    this catches edits that leave one count behind, not a careful forgery)."""
+    v, rel, real, ex = line["verdicts"], line["relations"], line["real"], line["examples"]
+    truth = v["truth"]
+    undecided = sum(c for a, c in truth.items() if a not in _DECIDED)
+    for m in methods:
+        if rel[m].get("no-truth", 0) != undecided:
+            return False
+        mine = {sig: c for sig, c in real.items() if _sig_method(sig) == m}
+        if rel[m].get("real", 0) != sum(mine.values()):
+            return False
+        for a in _ANSWERS:  # real disagreements answering `a` are answers `a` of m
+            if sum(c for sig, c in mine.items() if sig.endswith(f" -> {a} [{fam}]")) > v[m].get(a, 0):
+                return False
+        for t in _DECIDED:
+            if sum(c for sig, c in mine.items() if sig.startswith(f"{m}: {t} -> ")) > truth.get(t, 0):
+                return False
+        # agreeing cases are at most the answers both gave (the forged move of "real" into "agree")
+        if H.is_binary(m):
+            most = min(v[m].get("FORCE_CLOSURE", 0), truth.get("FORCE_CLOSURE", 0)) + min(
+                v[m].get("EQUILIBRIUM", 0) + v[m].get("NO_EQUILIBRIUM", 0),
+                truth.get("EQUILIBRIUM", 0) + truth.get("NO_EQUILIBRIUM", 0))
+        else:
+            most = sum(min(v[m].get(a, 0), truth.get(a, 0)) for a in _DECIDED)
+        if rel[m].get("agree", 0) > most:
+            return False
+        if line["pairs"][f"truth|{m}"][0] > min(sum(truth.get(a, 0) for a in _DECIDED),
+                                                sum(v[m].get(a, 0) for a in _DECIDED)):
+            return False
+    for sig, c in real.items():
+        lst = ex.get(sig, [])
+        if c < 1 or len(lst) != min(KEEP, c):
+            return False
+        if any(H.signature(x["method"], x["truth"], x["verdict"], fam) != sig for x in lst):
+            return False
+    return True
+
+
 _NOT_JSON = object()
 
 
-def _read_log(path, params=None):
-    """(good lines, first per shard key, in file order; Counter of rejected lines by kind;
-    their (start, end) byte offsets). Without `params`: only torn and oversized lines are rejected."""
-    good, rejected, raw_rejected, seen = [], Counter(), [], set()
-    if not os.path.lexists(path):
-        return good, rejected, raw_rejected
-    if not os.path.isfile(path):  # a device or a pipe would never end (and cannot take appends)
-        from .case import FileError
+def _read_log(path, params=None, aside=None):
+    """(good lines, in file order; Counter of rejected lines by kind; whether any was set aside).
+    Without `params`: only torn, oversized and duplicate lines are rejected. With `aside` (a path):
+    rejected lines are appended there as they are found. Memory: the good lines only (a log of
+    millions of rejected lines is streamed, never held)."""
+    from .case import FileError
 
+    good, rejected, seen = [], Counter(), set()
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return good, rejected, False
+    if stat.S_ISLNK(mode):
+        raise FileError(f"{path} is a symbolic link: closure never follows links in a campaign folder; remove it")
+    if not stat.S_ISREG(mode):  # a device or a pipe would never end (and cannot take appends)
         raise FileError(f"{path} is not a regular file: not the log of a closure campaign")
     specs = methods = cid = None
     if params is not None:
         specs = {_key(s): s for s in plan(params["n"], params["seed"], params["families"], params["shard_size"])}
         methods, cid, legacy = params["methods"], params["id"], params.get("format") == LEGACY
-    for raw, complete, start, end in _raw_lines(path):
-        if raw is None:
-            rejected["oversized"] += 1
-            raw_rejected.append((start, end))
-            continue
-        if not raw.strip():
-            continue
-        try:
-            line = json.loads(raw)
-        except (ValueError, RecursionError):  # cut by a kill (or not JSON at all): its shard runs again
-            line = _NOT_JSON
-        kind = None
-        if not complete:
-            kind = "torn"  # a line without its newline was never completely written
-        elif line is _NOT_JSON:
-            kind = "not-json"
-        elif params is not None:
-            if not isinstance(line, dict):
-                kind = "wrong-shape"
-            elif not (line["campaign"] == cid if "campaign" in line else legacy):
-                kind = "other-campaign"  # the id of another campaign (or none, in a campaign with ids)
-            elif not isinstance(line.get("key"), str) or line["key"] not in specs:
-                kind = "other-campaign" if legacy else "wrong-shape"
-            elif not _shape_ok(line, specs[line["key"]], methods):
-                kind = "wrong-shape"
-        if kind:
-            rejected[kind] += 1
-            raw_rejected.append((start, end))
-        elif line["key"] not in seen:  # a shard logged twice (killed after its write): counted once
-            seen.add(line["key"])
-            good.append(line)
-    return good, rejected, raw_rejected
+    out = _Aside(aside)
+    try:
+        with _naming(path), _open_nofollow(path, os.O_RDONLY) as fh:
+            for raw, complete in _raw_lines(fh, out):
+                if raw is None:
+                    rejected["oversized"] += 1
+                    continue
+                if not raw.strip():
+                    continue
+                try:
+                    line = json.loads(raw)
+                except (ValueError, RecursionError):  # cut by a kill (or not JSON at all): its shard runs again
+                    line = _NOT_JSON
+                kind = None
+                if not complete:
+                    kind = "torn"  # a line without its newline was never completely written
+                elif line is _NOT_JSON:
+                    kind = "not-json"
+                elif params is not None:
+                    if not isinstance(line, dict):
+                        kind = "wrong-shape"
+                    elif not (line["campaign"] == cid if "campaign" in line else legacy):
+                        kind = "other-campaign"  # the id of another campaign (or none, in a campaign with ids)
+                    elif not isinstance(line.get("key"), str) or line["key"] not in specs:
+                        kind = "other-campaign" if legacy else "wrong-shape"
+                    elif not _shape_ok(line, specs[line["key"]], methods):
+                        kind = "wrong-shape"
+                if kind is None and (not isinstance(line, dict) or not isinstance(line.get("key"), str)):
+                    kind = "wrong-shape"
+                if kind is None and line["key"] in seen:
+                    # run_shard logs a shard once and a resume skips logged shards: a second line for one
+                    # key is not ours (two lines that disagree cannot both be right), so it never counts
+                    kind = "duplicate"
+                if kind:
+                    rejected[kind] += 1
+                    out.write(raw)
+                    out.end_line()
+                else:
+                    seen.add(line["key"])
+                    good.append(line)
+    finally:
+        out.close()
+    return good, rejected, out.path is not None and bool(rejected)
 
 
 class _SigintDeferred:
@@ -425,7 +551,14 @@ class _SigintDeferred:
         if self.critical:
             self.pending = True
         else:
-            raise KeyboardInterrupt
+            self._stop()
+
+    def _stop(self):
+        # from the first Ctrl-C on, further ones are ignored while the workers are stopped and the log
+        # closed (a second one during that cleanup used to hang or print a traceback); restored at exit
+        with contextlib.suppress(ValueError):
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        raise KeyboardInterrupt
 
     @contextlib.contextmanager
     def section(self):
@@ -436,7 +569,7 @@ class _SigintDeferred:
             self.critical = False
             if self.pending:
                 self.pending = False
-                raise KeyboardInterrupt
+                self._stop()
 
 
 @contextlib.contextmanager
@@ -476,7 +609,8 @@ def _prepare_folder(out, resume):
         if resume:
             raise FileError(f"out {out!r} holds no campaign to resume (no such folder)")
         return None
-    if not os.path.exists(os.path.join(out, PARAMS)):
+    _check_folder(out)
+    if not os.path.lexists(os.path.join(out, PARAMS)):
         if resume:
             raise FileError(f"out {out!r} holds no campaign to resume (no {PARAMS})")
         if os.listdir(out):
@@ -529,9 +663,9 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     os.makedirs(out, exist_ok=True)
     if old is None:
         _write_atomic(ppath, json.dumps(params, indent=1) + "\n")
-    lines, rejected, raw_rejected = _read_log(lpath, params)
-    if rejected:  # set them aside (appended to log.rejected) and rewrite the log atomically without them
-        _set_aside(lpath, raw_rejected, os.path.join(out, REJECTED))
+    # rejected lines are appended to log.rejected as they are read; the log is then rewritten atomically
+    lines, rejected, _ = _read_log(lpath, params, aside=os.path.join(out, REJECTED))
+    if rejected:
         _write_atomic(lpath, "".join(json.dumps(ln, sort_keys=True) + "\n" for ln in lines))
         kinds = ", ".join(f"{rejected[k]} {k}" for k in REJECT_KINDS if rejected[k])
         print(f"closure fuzz: {sum(rejected.values())} log lines did not belong to this campaign or were "
@@ -549,7 +683,8 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     real_so_far = sum(sum(line["real"].values()) for line in lines)
     t_start = time.perf_counter()
     try:
-        with _naming(lpath), _SigintDeferred() as guard, open(lpath, "a", encoding="utf-8") as fh:
+        with _naming(lpath), _SigintDeferred() as guard, \
+                _open_nofollow(lpath, os.O_WRONLY | os.O_APPEND | os.O_CREAT, "a") as fh:
             gen = _execute(specs, methods, jobs, scheduler, list(plugins))
             try:
                 for line in gen:
@@ -637,6 +772,11 @@ def _execute(specs, methods, jobs, scheduler, plugins=()):
                 p.terminate()
             for p in procs:
                 p.join(5)
+            # the executor's management thread notices the dead workers and ends; joined here so that
+            # concurrent.futures' exit hook has nothing left to wait for
+            t = getattr(ex, "_executor_manager_thread", None)
+            if t is not None:
+                t.join(5)
 
 
 # ---- shrinking and case files --------------------------------------------------------
@@ -764,6 +904,11 @@ def write_case(directory, P, N, M, methods, *, generator, signature=None, origin
             "generator": generator, "signature": signature, "original_inputs": original, "note": note,
             "truth": t[0], "results": results, "versions": versions()}
     os.makedirs(directory, exist_ok=True)
+    if os.path.islink(directory) or not os.path.isdir(directory):
+        from .case import FileError
+
+        raise FileError(f"{directory} is a symbolic link or not a folder: closure never writes through links; "
+                        "remove it")
     path = os.path.join(directory, f"{cid}.json")
     _write_atomic(path, json.dumps(data, indent=1))
     return cid, path
@@ -789,6 +934,8 @@ def summarize(out, wall_seconds=None, write=True, plugins=None):
     """
     from .case import FileError
 
+    if write:
+        _check_folder(out)
     params = read_params(out)
     lines, rejected, _ = _read_log(os.path.join(out, LOG), params)
     order = {_key(s): i for i, s in enumerate(plan(params["n"], params["seed"], params["families"],

@@ -9,6 +9,7 @@ to log.rejected when the campaign runs again.
 """
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -134,6 +135,10 @@ def test_a_log_that_is_not_a_file(tmp_path, capsys):
     F.campaign(str(c), **{**KW, "n": 4, "families": ["random-2d"]})
     (c / F.LOG).unlink()
     (c / F.LOG).symlink_to("/dev/zero")  # would never end
+    assert main(["fuzz", "--out", str(c), "--resume", "--quiet"]) == 2
+    assert "symbolic link" in capsys.readouterr().err  # never followed inside a campaign folder
+    (c / F.LOG).unlink()
+    os.mkfifo(c / F.LOG)  # would block, then never end
     assert main(["fuzz", "--out", str(c), "--resume", "--quiet"]) == 2
     assert "not a regular file" in capsys.readouterr().err
 

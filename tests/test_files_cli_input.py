@@ -71,8 +71,8 @@ def test_deep_nesting_and_big_files_are_one_line_errors(tmp_path):
     big = tmp_path / "big.json"
     big.write_text(json.dumps({**BASE, "mu": 0.5, "pad": "x" * (2 << 20)}))
     one_line_error(run("check", str(big)), "larger than")
-    one_line_error(run("check", "/dev/zero"), "larger than")  # never ends: read no further than the bound
-    one_line_error(run("check", str(tmp_path)), "cannot read")
+    one_line_error(run("check", "/dev/zero"), "not a regular file")  # never ends: refused before reading
+    one_line_error(run("check", str(tmp_path)), "not a regular file")
 
 
 def test_stdout_to_a_full_disk():

@@ -6,14 +6,44 @@
     closure.verify(points, normals, mu, r.certificate)
 """
 
-from ._context import STATS as filter_stats
-from .api import check
-from .batch import INVALID, check_batch
-from .collinear import ExactnessLimit
-from .contact import Grasp
-from .result import Result
-from .verdict import InvalidGrasp, Verdict
-from .verify import verify
+
+def _safe_path():
+    # `python -m closure` puts the current folder first on sys.path and imports this package before
+    # __main__ runs, so every import below (numpy, fractions, ...) would prefer a file such as
+    # numpy.py next to a case file someone sent. While `-m closure` is being located (sys.argv[0] is
+    # "-m") and closure itself does not live in that folder (a source checkout), drop the entry
+    # before importing anything. Only for `-m closure`: another program run with -m keeps its path.
+    import os
+    import sys
+
+    if sys.flags.safe_path or not sys.path or sys.argv[:1] != ["-m"]:
+        return
+    argv, module = list(getattr(sys, "orig_argv", []))[1:], None
+    for i, arg in enumerate(argv):
+        if arg == "-m":
+            module = argv[i + 1] if i + 1 < len(argv) else None
+            break
+        if arg.startswith("-m"):
+            module = arg[2:]
+            break
+    if module not in ("closure", "closure.__main__"):
+        return
+    first = os.path.abspath(sys.path[0] or os.curdir)
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    if first == os.path.abspath(os.getcwd()) and first != here:
+        del sys.path[0]
+
+
+_safe_path()
+
+from ._context import STATS as filter_stats  # noqa: E402
+from .api import check  # noqa: E402
+from .batch import INVALID, check_batch  # noqa: E402
+from .collinear import ExactnessLimit  # noqa: E402
+from .contact import Grasp  # noqa: E402
+from .result import Result  # noqa: E402
+from .verdict import InvalidGrasp, Verdict  # noqa: E402
+from .verify import verify  # noqa: E402
 
 __version__ = "0.1.0"
 

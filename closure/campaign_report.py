@@ -26,6 +26,18 @@ def _matrix(summary):
     return names, A
 
 
+def _save(fig, path):
+    """A PNG written whole, never through a link (`closure.fuzz._write_atomic`); a failed write (a
+    full disk) names the file."""
+    import io
+
+    from .fuzz import _write_atomic
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    _write_atomic(path, buf.getvalue())
+
+
 def plots(summary, out):
     import matplotlib
 
@@ -47,7 +59,7 @@ def plots(summary, out):
     ax.set_title("agreement between methods (%)", fontsize=10)
     fig.tight_layout()
     paths["agreement"] = os.path.join(out, "agreement.png")
-    fig.savefig(paths["agreement"], dpi=110)
+    _save(fig, paths["agreement"])
     plt.close(fig)
 
     ms = {m: h for m, h in summary["margins"].items() if sum(h)}
@@ -65,7 +77,7 @@ def plots(summary, out):
         ax.legend(fontsize=7)
         fig.tight_layout()
         paths["margins"] = os.path.join(out, "margins.png")
-        fig.savefig(paths["margins"], dpi=110)
+        _save(fig, paths["margins"])
         plt.close(fig)
 
     cps = {m: v for m, v in summary["speed"]["cases_per_second"].items() if v}
@@ -78,7 +90,7 @@ def plots(summary, out):
         ax.set_title("throughput per method", fontsize=10)
         fig.tight_layout()
         paths["throughput"] = os.path.join(out, "throughput.png")
-        fig.savefig(paths["throughput"], dpi=110)
+        _save(fig, paths["throughput"])
         plt.close(fig)
     return {k: os.path.basename(v) for k, v in paths.items()}
 

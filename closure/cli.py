@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import json
 import os
@@ -150,6 +151,11 @@ def _cmd_fuzz(args) -> int:
     from . import harness as H
     from .generators import FAMILIES
 
+    if not args.out:
+        raise _Fail("--out is empty: give the campaign's folder, e.g. --out closure-fuzz")
+    if "never" in args.fail_on and len(set(args.fail_on)) > 1:
+        raise _Fail(f"--fail-on {' '.join(args.fail_on)}: 'never' contradicts the other classes; give never "
+                    "alone, or only the classes that should fail the run")
     families = args.families or list(FAMILIES)
     methods = args.methods or list(H.METHODS)
     if args.method:
@@ -401,6 +407,16 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         rc = 130
         print("closure: interrupted", file=sys.stderr)
+    except MemoryError:
+        rc = 2
+        print("closure: error: out of memory: give smaller sizes (--n, --shard-size, --sample)", file=sys.stderr)
+    if rc == 130 and argv is None:
+        # the command is ending after a Ctrl-C: a second one during the exit (concurrent.futures'
+        # exit hook, flushing) must not print a traceback or change the status
+        import signal
+
+        with contextlib.suppress(ValueError):
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
     flushed = _flush_stdout()
     return rc if flushed is None or rc else flushed
 

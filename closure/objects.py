@@ -442,14 +442,48 @@ class Mesh(_Object):
         return d.reshape(np.shape(pts)[:-1])
 
 
+#: the formats load_mesh reads (by the file name's extension); archives, glTF (which reads other
+#: files by URI) and the rest of trimesh's loaders are refused
+MESH_TYPES = ("stl", "obj", "ply")
+#: the largest mesh file read (a 5-million-triangle binary STL is 250 MB)
+MAX_MESH_BYTES = 256 << 20
+
+
 def load_mesh(path, *, repair=False, multibody=False) -> Mesh:
-    """Load an STL, OBJ or PLY file with trimesh as a `Mesh` (see Mesh for repair and multibody)."""
+    """Load an STL, OBJ or PLY file (by its extension; nothing else) of at most MAX_MESH_BYTES as a
+    `Mesh` (see Mesh for repair and multibody). The file is read whole first and parsed from memory:
+    an OBJ's material and texture files are never opened."""
+    import io
+    import os
+    import stat
+
     import trimesh
 
+    name = os.fspath(path)
+    ext = os.path.splitext(name)[1].lower().lstrip(".")
+    if ext not in MESH_TYPES:
+        raise InvalidGrasp(f"path {name!r} is not an .stl, .obj or .ply file: load_mesh reads only those "
+                           "(convert other formats, archives and glTF first)")
     try:
-        m = trimesh.load(path, force="mesh")
+        st = os.stat(name)
+        if not stat.S_ISREG(st.st_mode):
+            raise InvalidGrasp(f"path {name!r} is not a regular file (a pipe, device or folder): give a mesh file")
+        if st.st_size > MAX_MESH_BYTES:
+            raise InvalidGrasp(f"path {name!r} is {st.st_size} bytes, more than {MAX_MESH_BYTES}: simplify the mesh")
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK)
+        with open(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise InvalidGrasp(f"path {name!r} is not a regular file: give a mesh file")
+            data = fh.read(MAX_MESH_BYTES + 1)
+    except OSError as exc:
+        raise InvalidGrasp(f"path {name!r} could not be read: {exc.strerror or exc}") from None
+    if len(data) > MAX_MESH_BYTES:
+        raise InvalidGrasp(f"path {name!r} is more than {MAX_MESH_BYTES} bytes: simplify the mesh")
+    kw = {"skip_materials": True} if ext == "obj" else {}
+    try:
+        m = trimesh.load(io.BytesIO(data), file_type=ext, force="mesh", **kw)
     except Exception as exc:  # trimesh raises many kinds for unreadable files
-        raise InvalidGrasp(f"path {str(path)!r} could not be read as a mesh: {exc}") from None
+        raise InvalidGrasp(f"path {name!r} could not be read as a mesh: {exc}") from None
     if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
-        raise InvalidGrasp(f"path {str(path)!r} holds no triangles")
+        raise InvalidGrasp(f"path {name!r} holds no triangles")
     return Mesh(m, repair=repair, multibody=multibody)

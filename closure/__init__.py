@@ -26,7 +26,7 @@ def _safe_path():
         if arg.startswith("-m"):
             module = arg[2:]
             break
-    if module not in ("closure", "closure.__main__"):
+    if module not in ("closure", "closure.__main__", "closure.cli"):
         return
     first = os.path.abspath(sys.path[0] or os.curdir)
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -10,14 +10,12 @@ writing a plot was reported as standard output; `--out ""` and `--fail-on never 
 or unexplained.
 """
 
-import io
 import json
 import os
 import resource
 import signal
 import subprocess
 import sys
-import threading
 import time
 import tracemalloc
 from pathlib import Path
@@ -364,19 +362,22 @@ def test_load_mesh_bounds_the_size_before_loading(tmp_path, monkeypatch):
         O.load_mesh(tmp_path / "pipe.stl")
 
 
-def test_load_mesh_never_opens_an_obj_material_file(tmp_path):
+def test_load_mesh_never_opens_an_obj_material_file(tmp_path, monkeypatch):
+    # before: trimesh resolved mtllib (and textures) relative to the OBJ: any path it names is opened
     import trimesh
+    import trimesh.resolvers as R
 
     from closure.objects import load_mesh
 
     d = tmp_path / "m"
     d.mkdir()
-    obj = trimesh.creation.box().export(file_type="obj")
-    secret = tmp_path / "secret.mtl"
-    secret.write_text("newmtl x\n")
-    os.chmod(secret, 0)  # opening it would fail loudly (as root: it would at least be read)
-    (d / "box.obj").write_text("mtllib ../secret.mtl\nusemtl x\n" + obj)
+    (tmp_path / "secret.mtl").write_text("newmtl x\n")
+    opened = []
+    real = R.FilePathResolver.get
+    monkeypatch.setattr(R.FilePathResolver, "get", lambda self, name: opened.append(name) or real(self, name))
+    (d / "box.obj").write_text("mtllib ../secret.mtl\nusemtl x\n" + trimesh.creation.box().export(file_type="obj"))
     assert len(load_mesh(d / "box.obj").mesh.faces) == 12
+    assert opened == []
 
 
 # ---- 11, 12. messages naming the file and the option -------------------------------------------

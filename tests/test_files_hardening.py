@@ -1,4 +1,4 @@
-"""A hostile review of the campaign, case-file and CLI readers (issue 11, items 2, 9, 10, 11).
+"""Hostile files and signals against the campaign, case-file and CLI readers (issue 11, items 2, 9, 10, 11).
 
 Each test is a reproducer that failed before its fix: symbolic links in a campaign folder made
 closure write attacker-chosen bytes anywhere; `python -m closure` imported numpy.py or fractions.py

@@ -1,4 +1,4 @@
-"""Inputs a hostile review found mishandled: each is refused with InvalidGrasp, or
+"""Hostile inputs that were mishandled: each is refused with InvalidGrasp, or
 decided and certified, the same by check and verify."""
 
 import copy

@@ -193,6 +193,21 @@ def decide_collinear_3d(ctx, details):
     nf = np.array([[float(x) for x in row] for row in n])
     muf = np.array([float(x) for x in mu])
     origin = cf[0].copy()
+
+    def separated(w):
+        """NO_EQUILIBRIUM from a wrench whose moments are about `origin`: moved to the
+        input's origin and scaled back."""
+        wf, wt = w
+        o = [Fraction(float(x)) for x in origin]
+        wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
+        return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
+                                              wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+
+    def algebraic(spec):
+        """EQUILIBRIUM from a force over a real algebraic number (`closure.verify_algebraic`)."""
+        verdict, cert = equilibrium(None)
+        cert["algebraic_force"] = spec
+        return verdict, cert
     M = _ray_basis(_kernel_basis(c, coincident), n, muf)
     for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
         if level == 1:
@@ -209,13 +224,7 @@ def decide_collinear_3d(ctx, details):
         w = _try_separation(c, n, mu, cf - origin, nf, muf, q)
         if w is not None:
             details["evidence"] = f"circumscribed pyramids, {q} edges"
-            wf, wt = w
-            # moments were about `origin`; move them to the input origin and scale
-            o = [Fraction(float(x)) for x in origin]
-            wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
-            cert = encode(Verdict.NO_EQUILIBRIUM, 3,
-                          wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
-            return Verdict.NO_EQUILIBRIUM, cert
+            return separated(w)
     # 5. the same two searches with exact second-order cones (Clarabel), for
     #    margins finer than the pyramids resolve
     got = _socp_equilibrium(c, n, mu, M, nf, muf) if M is not None else None
@@ -225,11 +234,7 @@ def decide_collinear_3d(ctx, details):
     w = _socp_separation(c, n, mu, cf - origin, nf, muf)
     if w is not None:
         details["evidence"] = "second-order cone program, wrench"
-        wf, wt = w
-        o = [Fraction(float(x)) for x in origin]
-        wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
-        return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
-                                              wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+        return separated(w)
     # 6. the complete plane sweep (`closure.collinear_exact`): an equilibrium with
     #    W != 0 exists iff one of finitely many exact sample directions carries one
     if not coincident:
@@ -241,9 +246,7 @@ def decide_collinear_3d(ctx, details):
             return equilibrium(got[1])
         if got is not None and got[0] == "algebraic":
             details["evidence"] = "plane sweep, algebraic direction"
-            verdict, cert = equilibrium(None)
-            cert["algebraic_force"] = got[1]
-            return verdict, cert
+            return algebraic(got[1])
         if got is not None and got[0] == "none":
             # no equilibrium, so a strict separator exists: one in a sliver too thin to
             # round into, from the analytic centre followed in 320-bit balls
@@ -252,11 +255,7 @@ def decide_collinear_3d(ctx, details):
             w = thin_separator(c, n, mu)
             if w is not None:
                 details["evidence"] = "analytic centre in 320-bit balls, wrench"
-                wf, wt = w
-                o = [Fraction(float(x)) for x in origin]
-                wf0 = [a - b for a, b in zip(wf, cross3(wt, o))]
-                return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
-                                                      wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
+                return separated(w)
     else:
         from .collinear_exact import coincident as _marginal_at_a_point
 
@@ -266,9 +265,7 @@ def decide_collinear_3d(ctx, details):
             return equilibrium(got[1])
         if got is not None and got[0] == "algebraic":
             details["evidence"] = "dual boundary rays, algebraic"
-            verdict, cert = equilibrium(None)
-            cert["algebraic_force"] = got[1]
-            return verdict, cert
+            return algebraic(got[1])
         if got is not None and got[0] == "separator":
             # -h strictly in every dual cone: w = (-h, 0) separates (all contacts at one point)
             details["evidence"] = "dual boundary rays, separating wrench"

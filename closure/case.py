@@ -91,9 +91,9 @@ class FileError(InvalidGrasp):
     """A file that is not what it claims to be (one-line message naming the file and the field)."""
 
 
-def read_bytes(path, *, what, max_bytes):
-    """At most `max_bytes` of a regular file (``-``: standard input); longer is an error, read no
-    further. A FIFO, device or socket is refused before it is read (it could block forever or never
+def read_bytes(path, *, what, max_bytes, too_big="not a file closure wrote"):
+    """At most `max_bytes` of a regular file (``-``: standard input); longer is an error (`too_big`
+    says what to do), refused by its size before reading where the size is known. A FIFO, device or socket is refused before it is read (it could block forever or never
     end): stat first, open without blocking, and check the opened file again."""
     import stat
     import sys
@@ -102,8 +102,11 @@ def read_bytes(path, *, what, max_bytes):
         if path == "-":
             data = sys.stdin.buffer.read(max_bytes + 1)
         else:
-            if not stat.S_ISREG(os.stat(path).st_mode):
+            st = os.stat(path)
+            if not stat.S_ISREG(st.st_mode):
                 raise FileError(f"{what} {path} is not a regular file (a pipe, device or folder): give a file")
+            if st.st_size > max_bytes:
+                raise FileError(f"{what} {path} is larger than {max_bytes} bytes: {too_big}")
             fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
             with open(fd, "rb", closefd=True) as fh:
                 if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced between the stat and the open
@@ -112,7 +115,7 @@ def read_bytes(path, *, what, max_bytes):
     except OSError as exc:
         raise FileError(f"{what} {path}: cannot read it ({exc.strerror or exc})") from None
     if len(data) > max_bytes:
-        raise FileError(f"{what} {path} is larger than {max_bytes} bytes: not a file closure wrote")
+        raise FileError(f"{what} {path} is larger than {max_bytes} bytes: {too_big}")
     return data
 
 

@@ -455,7 +455,6 @@ def load_mesh(path, *, repair=False, multibody=False) -> Mesh:
     an OBJ's material and texture files are never opened."""
     import io
     import os
-    import stat
 
     import trimesh
 
@@ -464,21 +463,12 @@ def load_mesh(path, *, repair=False, multibody=False) -> Mesh:
     if ext not in MESH_TYPES:
         raise InvalidGrasp(f"path {name!r} is not an .stl, .obj or .ply file: load_mesh reads only those "
                            "(convert other formats, archives and glTF first)")
-    try:
-        st = os.stat(name)
-        if not stat.S_ISREG(st.st_mode):
-            raise InvalidGrasp(f"path {name!r} is not a regular file (a pipe, device or folder): give a mesh file")
-        if st.st_size > MAX_MESH_BYTES:
-            raise InvalidGrasp(f"path {name!r} is {st.st_size} bytes, more than {MAX_MESH_BYTES}: simplify the mesh")
-        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK)
-        with open(fd, "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise InvalidGrasp(f"path {name!r} is not a regular file: give a mesh file")
-            data = fh.read(MAX_MESH_BYTES + 1)
-    except OSError as exc:
-        raise InvalidGrasp(f"path {name!r} could not be read: {exc.strerror or exc}") from None
-    if len(data) > MAX_MESH_BYTES:
-        raise InvalidGrasp(f"path {name!r} is more than {MAX_MESH_BYTES} bytes: simplify the mesh")
+    from .case import read_bytes
+
+    # bounded, regular files only: a FIFO or device is refused before it is read (FileError is
+    # an InvalidGrasp)
+    data = read_bytes(name, what="mesh file", max_bytes=MAX_MESH_BYTES,
+                      too_big=f"simplify the mesh (load_mesh reads no more than {MAX_MESH_BYTES} bytes)")
     kw = {"skip_materials": True} if ext == "obj" else {}
     try:
         m = trimesh.load(io.BytesIO(data), file_type=ext, force="mesh", **kw)

@@ -595,26 +595,25 @@ def _algebraic_witness(S, r: _Alg, choices, sign):
 
 def _spec(T, r, f):
     """The certificate field of forces f over the tower T of the root r."""
-    if True:
-        # keep only the radicands the forces use (often none: the witness lies in Q(t*))
-        used = 0
-        for fi in f:
-            for x in fi:
-                for mm in x.c:
-                    used |= mm
-        keep = [j for j in range(len(T.rad)) if used >> j & 1]
+    # keep only the radicands the forces use (often none: the witness lies in Q(t*))
+    used = 0
+    for fi in f:
+        for x in fi:
+            for mm in x.c:
+                used |= mm
+    keep = [j for j in range(len(T.rad)) if used >> j & 1]
 
-        def pack(mm):
-            return sum(1 << b for b, j in enumerate(keep) if mm >> j & 1)
+    def pack(mm):
+        return sum(1 << b for b, j in enumerate(keep) if mm >> j & 1)
 
-        size = 1 << len(keep)
-        spec = {
-            "root": {"polynomial": [str(int(a)) for a in r.P.coeffs()], "interval": [str(r.lo), str(r.hi)]},
-            "radicands": [_poly_strings(T.rad[j]) for j in keep],
-            "force": [[[_poly_strings(dict((pack(mm), v) for mm, v in x.c.items()).get(k, fmpq_poly([])))
-                        for k in range(size)] for x in fi] for fi in f],
-        }
-        return spec
+    size = 1 << len(keep)
+    spec = {
+        "root": {"polynomial": [str(int(a)) for a in r.P.coeffs()], "interval": [str(r.lo), str(r.hi)]},
+        "radicands": [_poly_strings(T.rad[j]) for j in keep],
+        "force": [[[_poly_strings(dict((pack(mm), v) for mm, v in x.c.items()).get(k, fmpq_poly([])))
+                    for k in range(size)] for x in fi] for fi in f],
+    }
+    return spec
 
 
 @_locked

@@ -36,16 +36,16 @@ def _safe_path():
 
 _safe_path()
 
-from ._context import STATS as filter_stats  # noqa: E402
-from .api import check  # noqa: E402
-from .batch import INVALID, check_batch  # noqa: E402
-from .collinear import ExactnessLimit  # noqa: E402
-from .contact import Grasp  # noqa: E402
-from .result import Result  # noqa: E402
-from .verdict import InvalidGrasp, Verdict  # noqa: E402
-from .verify import verify  # noqa: E402
+from closure.core.context import STATS as filter_stats  # noqa: E402
+from closure.api import check  # noqa: E402
+from closure.batch.driver import INVALID, check_batch  # noqa: E402
+from closure.errors import ClosureError, ExactnessLimit, FileError, InvalidArgument, InvalidGrasp  # noqa: E402
+from closure.contact import Grasp  # noqa: E402
+from closure.result import Result  # noqa: E402
+from closure.verdict import Verdict  # noqa: E402
+from closure.verify import verify  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "InvalidGrasp", "ExactnessLimit", "Grasp", "filter_stats",
+__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "ClosureError", "InvalidGrasp", "InvalidArgument", "FileError", "ExactnessLimit", "Grasp", "filter_stats",
            "__version__"]

@@ -7,6 +7,6 @@ never imported. The `closure` script and ``python -P -m closure`` never have it 
 
 import sys
 
-from .cli import main
+from closure.cli import main
 
 sys.exit(main())

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from .contact import as_grasp
-from .result import Result
-from .verdict import InvalidGrasp, Verdict
+from closure.contact import as_grasp
+from closure.result import Result
+from closure.verdict import Verdict
+from closure.errors import InvalidGrasp
 
 __all__ = ["check"]
 
@@ -26,12 +27,12 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     """
     grasp = as_grasp(points, normals, mu)
     if method == "exact":
-        from .decide import decide
+        from closure.core.decide import decide
 
         verdict, cert, details = decide(grasp)
         return Result(Verdict(verdict), True, cert, "exact", details)
     if method == "paper":
-        from .paper import decide_paper
+        from closure.core.paper import decide_paper
 
         verdict, details = decide_paper(grasp)
         return Result(Verdict(verdict), False, None, "paper", details)

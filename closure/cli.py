@@ -10,10 +10,10 @@ import os
 import shlex
 import sys
 
-from .api import check
-from .verdict import InvalidGrasp
+from closure.api import check
+from closure.errors import InvalidGrasp
 
-#: the names of closure.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
+#: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
 FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
 
 CONVENTION = """\
@@ -41,7 +41,7 @@ MAX_EXACT_INT = 2 ** 53
 def _numbers(obj, where):
     """Lists of numbers as floats: JSON numbers as they are, float.hex strings exactly; anything
     else (other strings, booleans, null, objects, integers beyond 2^53) is a one-line error."""
-    from .case import hexfloat
+    from closure.testing.case import hexfloat
 
     if isinstance(obj, list):
         return [_numbers(x, f"{where}[{i}]") for i, x in enumerate(obj)]
@@ -56,7 +56,7 @@ def _numbers(obj, where):
 
 
 def _load(path: str) -> dict:
-    from .case import parse_json, read_bytes
+    from closure.testing.case import parse_json, read_bytes
 
     name = "standard input" if path == "-" else path
     data = parse_json(read_bytes(path, what="grasp file", max_bytes=MAX_GRASP_BYTES), what="grasp file",
@@ -80,7 +80,7 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import WORKLOADS, run, table
+    from closure.studies.bench import WORKLOADS, run, table
 
     if args.n < 1 or args.sample < 1:
         raise _Fail("--n and --sample must be >= 1")
@@ -97,7 +97,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_paper(args) -> int:
-    from . import reproduce as R
+    from closure.studies import reproduce as R
 
     if args.n < 1 or args.oracle_n < 0:
         raise _Fail("--n must be >= 1 and --oracle-n >= 0")
@@ -122,7 +122,7 @@ def _cmd_paper(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .plot import grasp_figure, save
+    from closure.studies.plot import grasp_figure, save
 
     grasp = _load(args.file)
     result = check(grasp["points"], grasp["normals"], grasp["mu"])
@@ -147,9 +147,9 @@ def _prog():
 
 
 def _cmd_fuzz(args) -> int:
-    from . import fuzz as F
-    from . import harness as H
-    from .generators import FAMILIES
+    from closure.testing import fuzz as F
+    from closure.testing import harness as H
+    from closure.testing.generators import FAMILIES
 
     if not args.out:
         raise _Fail("--out is empty: give the campaign's folder, e.g. --out closure-fuzz")
@@ -187,8 +187,8 @@ def _cmd_fuzz(args) -> int:
 
 
 def _cmd_replay(args) -> int:
-    from .case import load_case, replay_report
-    from .harness import load_plugins
+    from closure.testing.case import load_case, replay_report
+    from closure.testing.harness import load_plugins
 
     plugins = load_plugins(args.method or [])
     changed_any = False
@@ -220,8 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=CONVENTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    from . import __version__
-
+    from closure import __version__
     # printed by main, not by argparse's version action, which ignores a failed write
     parser.add_argument("--version", action="store_true", help=f"print the version (closure {__version__}) and exit")
     parser.set_defaults(func=None)
@@ -383,8 +382,7 @@ def main(argv=None) -> int:
         print(f"closure: error: {_oserror(exc, 'standard output')}", file=sys.stderr)
         return 2
     if args.version:
-        from . import __version__
-
+        from closure import __version__
         args.func = lambda _: print(f"closure {__version__}") or 0
     if not getattr(args, "func", None):
         parser.print_help()

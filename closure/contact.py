@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .verdict import InvalidGrasp
+from closure.errors import InvalidGrasp
 
 __all__ = ["Grasp", "as_grasp"]
 

@@ -1,11 +1,11 @@
-"""Verdicts and the root exception.
+"""Verdicts.
 
 The verdict codes are stable: outside scripts and case files store them.
 """
 
 from enum import IntEnum
 
-__all__ = ["Verdict", "InvalidGrasp"]
+__all__ = ["Verdict"]
 
 
 class Verdict(IntEnum):
@@ -25,6 +25,3 @@ class Verdict(IntEnum):
     NO_EQUILIBRIUM = 0
     UNKNOWN = -1
 
-
-class InvalidGrasp(ValueError):
-    """Bad input: the message names the argument, the contact and the value."""

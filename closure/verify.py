@@ -23,7 +23,7 @@ Inputs. The grasp goes through `closure.contact.as_grasp`, the validation
 `check` uses: a grasp `check` rejects raises the same `InvalidGrasp` here.
 The certificate is untrusted data, read in two passes: first its shape
 (exact keys and types, list lengths before any list is read, canonical
-rational strings within `closure.certificate.BOUNDS`), with no arithmetic;
+rational strings within `closure.core.certificate.BOUNDS`), with no arithmetic;
 then the numbers, with every big-integer product, division and gcd charged
 to a work budget (`work_budget`, far above what any certificate `check`
 writes needs). Anything malformed, beyond the bounds or over the budget
@@ -46,8 +46,8 @@ import math
 import re
 from fractions import Fraction
 
-from .certificate import FORMAT, MAX_INT_DIGITS, MAX_NUMBER_DIGITS, MAX_RADICANDS, MAX_TOTAL_DIGITS
-from .contact import as_grasp
+from closure.core.certificate import FORMAT, MAX_INT_DIGITS, MAX_NUMBER_DIGITS, MAX_RADICANDS, MAX_TOTAL_DIGITS
+from closure.contact import as_grasp
 
 __all__ = ["verify", "work_budget"]
 
@@ -141,7 +141,7 @@ def _shape(cert, d: int):
     needs = set(_NEEDS[verdict])
     if algebraic is not None:
         # a marginal collinear 3-D equilibrium whose force lies over a real algebraic
-        # number of higher degree: that field replaces internal_force (closure.verify_algebraic)
+        # number of higher degree: that field replaces internal_force (closure.checker.algebraic)
         if verdict != "EQUILIBRIUM" or d != 3:
             raise _Reject
         needs = {"algebraic_force", "wrench"}
@@ -656,7 +656,7 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
     `closure.Grasp` (then normals and mu are omitted, e.g.
     ``verify(grasp, certificate=cert)``). A grasp that `check` rejects raises
     the same `closure.InvalidGrasp`; a certificate that is not well formed,
-    is beyond `closure.certificate.BOUNDS` or over `work_budget` gives False,
+    is beyond `closure.core.certificate.BOUNDS` or over `work_budget` gives False,
     never an error.
     """
     if certificate is _MISSING:
@@ -684,7 +684,7 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
         if algebraic is not None:
             # an internal force over a real algebraic number (marginal collinear 3-D
             # equilibria); its own bounded, Fraction-only checker
-            from .verify_algebraic import check_algebraic_force
+            from closure.checker.algebraic import check_algebraic_force
 
             exact = ([[Fraction(float(x)) for x in row] for row in grasp.points],
                      [[Fraction(float(x)) for x in row] for row in grasp.normals],

@@ -71,7 +71,7 @@ def available() -> list[str]:
 
 def get(name: str):
     """The oracle called `name` (see available())."""
-    from closure.verdict import InvalidGrasp
+    from closure.errors import InvalidGrasp
 
     try:
         return _ORACLES[name]

@@ -16,7 +16,8 @@ import numpy as np
 import closure
 from closure.contact import as_grasp
 from closure.result import Result
-from closure.verdict import InvalidGrasp, Verdict
+from closure.verdict import Verdict
+from closure.errors import InvalidGrasp
 
 __all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option"]
 
@@ -195,7 +196,7 @@ def result(verdict, method, details, settings, *, reason=None, certificate=None)
 # ---- certification: round the solver's evidence, keep it only if it verifies ----
 
 def _exact_kernel(P: Prepared):
-    from closure.collinear import _nullspace
+    from closure.core.collinear import _nullspace
 
     c = [[Fraction(float(x)) for x in row] for row in P.grasp.points]
     d = P.dim

@@ -131,6 +131,6 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhu
 
 
 def closure_error(name, value):
-    from closure.verdict import InvalidGrasp
+    from closure.errors import InvalidGrasp
 
     return InvalidGrasp(f"{name} is {value!r}: joggling (QJ) perturbs the input; closure's oracles never use it")

@@ -11,7 +11,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from closure.bench import table  # noqa: E402
+from closure.studies.bench import table  # noqa: E402
 
 
 def main():

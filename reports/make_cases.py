@@ -18,7 +18,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from cases_known import CASES  # noqa: E402
 
-from closure.case import make_case  # noqa: E402
+from closure.testing.case import make_case  # noqa: E402
 
 
 def main() -> None:

@@ -15,8 +15,8 @@ Sources:
   from ``numpy.random.default_rng([seed, 0xC011, i])``: the same cases for any
   --jobs and chunking.
 * ``issue-11``: the two reproducers of issue 11, item 7.
-* every family of `closure.generators`, --per-family cases each (indices 0..K-1
-  of ``closure.generators.case(family, seed, index)``).
+* every family of `closure.testing.generators`, --per-family cases each (indices 0..K-1
+  of ``closure.testing.generators.case(family, seed, index)``).
 
 Per source it counts verdicts, `closure.ExactnessLimit` raised, any other
 exception (type and message, first reproducer), certificates for which
@@ -82,7 +82,7 @@ def _grasp(source, seed, i):
     if source == "issue-11":
         P, N, m = ISSUE[i]
         return np.array(P, float), np.array(N, float), m
-    from closure.generators import case
+    from closure.testing.generators import case
 
     return case(source, seed, i)
 
@@ -170,7 +170,7 @@ def _merge(a, b):
 
 
 def tasks(n, per_family, seed, chunk):
-    from closure.generators import FAMILIES
+    from closure.testing.generators import FAMILIES
 
     out = [("issue-11", seed, 0, len(ISSUE))]
     out += [(COLLINEAR, seed, s, min(s + chunk, n)) for s in range(0, n, chunk)]
@@ -208,7 +208,7 @@ def write_md(data, path):
         "point, integer direction in [-3,3]^3, contacts at t_i = k/4 along it, nonzero integer normals in "
         "[-3,3]^3, mu in {0, 1/4, 1/2, 1, 2}, one draw in 8 with two contacts at one point; see the "
         "script's docstring), the two reproducers of issue 11 item 7 (`issue-11`), and "
-        f"{data['per_family']} cases of every family of `closure.generators` (seed {data['seed']}).",
+        f"{data['per_family']} cases of every family of `closure.testing.generators` (seed {data['seed']}).",
         "",
         "| source | cases | FC | EQ | NO | ExactnessLimit | other exception | verify not True | "
         "exact fallback | mean ms | max s |",
@@ -236,7 +236,7 @@ def write_md(data, path):
               "float filter fell back to exact arithmetic at least once. Times are check plus verify, per case, "
               "in one process.", ""]
     lines += ["## Evidence for the collinear 3-D grasps", "",
-              "`r.details[\"evidence\"]`: which step of `closure.collinear.decide_collinear_3d` answered.", "",
+              "`r.details[\"evidence\"]`: which step of `closure.core.collinear.decide_collinear_3d` answered.", "",
               "| evidence | " + " | ".join(k for k in S if any(
                   not e.endswith("cone point test") for e in S[k]["evidence"])) + " |",
               "|---|" + "---:|" * sum(1 for k in S if any(not e.endswith("cone point test")
@@ -271,7 +271,7 @@ def write_md(data, path):
 def diagnose(call):
     """Why a kept certificate did not verify: re-check the grasp and measure its certificate."""
     import closure
-    from closure.certificate import BOUNDS
+    from closure.core.certificate import BOUNDS
 
     P, N, M = ast.literal_eval(call[len("closure.check"):])  # our own repr: three lists and a float
     t0 = time.perf_counter()

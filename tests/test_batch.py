@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 import closure
 from cases_known import CASES
-from closure.batch import INVALID
+from closure.batch.driver import INVALID
 from strategies import grasps
 
 
@@ -177,7 +177,7 @@ def _exact_planar_rows(c, n, mu):
     offsets, at the columns COORD[i] (column 2 - i stays zero)."""
     from fractions import Fraction as Fr
 
-    from closure._batch_numba import COORD
+    from closure.batch.numba_kernel import COORD
 
     c = [[Fr(x) for x in r] for r in c]
     n = [[Fr(x) for x in r] for r in n]
@@ -195,7 +195,7 @@ def test_planar_rows_own_minor_has_the_orientation_sign():
     # the lane point test takes sign(m_i) from the orientation o: m_i = 2 mu_i |n_i|^2 o exactly
     from fractions import Fraction as Fr
 
-    from closure._batch_numba import _rows_2d
+    from closure.batch.numba_kernel import _rows_2d
 
     rng = np.random.default_rng(12)
     H, He = np.zeros((6, 3)), np.zeros((6, 3))
@@ -216,7 +216,7 @@ def test_planar_rows_own_minor_has_the_orientation_sign():
 def test_cross_candidate_table_is_exact():
     # X = H[a] x H[b] and the siblings' values, as the table writes them, on integer rows
     # with the structural zeros (row r is zero at column 2 - r // 2)
-    from closure._batch_numba import CROSS
+    from closure.batch.numba_kernel import CROSS
 
     rng = np.random.default_rng(13)
     for _ in range(20):

@@ -5,9 +5,7 @@ import json
 import numpy as np
 
 import closure
-from closure import bench
-
-
+from closure.studies import bench
 def test_workloads_are_seeded_and_valid():
     for wl in bench.WORKLOADS:
         a = bench.workload(wl, 50, 3)

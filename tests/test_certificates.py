@@ -108,7 +108,7 @@ def test_algebraic_numbers_are_checked_exactly():
 def test_equal_radicands_share_one_root():
     # sqrt(q^2 D) is q sqrt(D) on the generator already there, so the signs of sums over
     # equal cones need no products of independent roots
-    from closure.surd import Field, exact_sign
+    from closure.exact.surd import Field, exact_sign
 
     f = Field()
     r2 = f.root(Fraction(2))
@@ -142,7 +142,7 @@ def test_binary_filter_of_surd_signs_never_contradicts_the_exact_sign():
     # (exact zeros, and values closer to zero than its 200 bits resolve)
     import random
 
-    from closure.surd import Field, Surd, _float_sign, _sign
+    from closure.exact.surd import Field, Surd, _float_sign, _sign
 
     f = Field()
     f.radicands = [Fraction(2), Fraction(3), Fraction(8)]  # sqrt(8) = 2 sqrt(2): independent generators

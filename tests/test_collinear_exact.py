@@ -1,5 +1,5 @@
 """Collinear 3-D grasps: the complete plane sweep, its certificates, and the checker of
-forces over a real algebraic number (closure.collinear_exact, closure.verify_algebraic)."""
+forces over a real algebraic number (closure.core.collinear_exact, closure.checker.algebraic)."""
 
 import copy
 import json
@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 import closure
 from closure import Verdict
-from closure.collinear_exact import sweep
-from closure.verify_algebraic import check_algebraic_force
+from closure.core.collinear_exact import sweep
+from closure.checker.algebraic import check_algebraic_force
 
 # Issue 11, item 7: both raised ExactnessLimit. Exactly marginal equilibria: the only
 # internal forces lie in one plane through the contacts' line (SOCP margin ~1e-9, i.e. 0).
@@ -171,7 +171,7 @@ def test_collinear_grasps_certified_and_sweep_agrees(g):
     assert got is not None
     j = 1 if c[1] != c[0] else 2
     d = [a - b for a, b in zip(c[j], c[0])]
-    from closure.collinear import _in_cone
+    from closure.core.collinear import _in_cone
     along = any(_in_cone(d, n[i], m[i]) and _in_cone([-x for x in d], n[k], m[k])
                 for i in range(3) for k in range(3) if i != k)
     assert (along or got[0] != "none") == (r.verdict == Verdict.EQUILIBRIUM)

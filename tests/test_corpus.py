@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 import closure
-from closure.case import inputs, load_case, replay
+from closure.testing.case import inputs, load_case, replay
 
 CASES = sorted((Path(__file__).resolve().parent.parent / "reports" / "cases").glob("*.json"))
 

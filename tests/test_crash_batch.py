@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import closure
-from closure import batch
-from closure.batch import INVALID
+from closure.batch import driver as batch
+from closure.batch.driver import INVALID
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -96,8 +96,7 @@ def test_valid_extreme_rows_next_to_bad_ones():
 def test_read_only_and_strided_input_do_not_compile_another_kernel(d):
     # numba compiles one version per argument type (read-only arrays are a type of their own:
     # 138 s for the first check_batch on one); every chunk reaches the kernel as one type
-    from closure import _batch_numba as nb
-
+    from closure.batch import numba_kernel as nb
     fn = nb.kernel_2d if d == 2 else nb.kernel_3d
     P, N = random_rows(300, d, seed=3)
     base = closure.check_batch(P, N, 0.5)

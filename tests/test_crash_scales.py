@@ -4,7 +4,7 @@ Every finite input that passes validation is a grasp closure must decide:
 subnormal coordinates, 1e-300 next to 1e300 in one grasp, normals whose
 components are all tiny or huge, mu from 0 through 5e-324 to 1e300, exact
 zeros, parallel and antiparallel normals, coinciding points. (3-D grasps
-with collinear contacts are `closure.collinear`'s and are left out here.)
+with collinear contacts are `closure.core.collinear`'s and are left out here.)
 """
 
 import math
@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import closure
-from closure._context import _pow2_scale
+from closure.core.context import _pow2_scale
 
 BIG = 1.7976931348623157e308
 
@@ -156,7 +156,7 @@ def test_extreme_planar_grasps_are_decided_and_certified(g):
 @given(extreme_grasps(3))
 def test_extreme_spatial_grasps_are_decided_and_certified(g):
     P, N, mu = g
-    assume(not _collinear_3d(P))  # closure.collinear's, tested there
+    assume(not _collinear_3d(P))  # closure.core.collinear's, tested there
     decided_everywhere(P, N, mu)
 
 

@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 
 import closure
-from closure import fuzz as F
-from closure.case import FileError
+from closure.testing import fuzz as F
+from closure.testing.case import FileError
 from closure.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -168,7 +168,7 @@ def test_committed_campaigns_read_with_the_same_counts(name):
     assert [(x["signature"], x["count"]) for x in s["disagreements"]] == \
         [(x["signature"], x["count"]) for x in committed["disagreements"]]
     assert s["findings"]["certified"] == 0
-    from closure.campaign_report import findings_lines
+    from closure.testing.report import findings_lines
 
     assert any(line.startswith("| certified | 0 |") for line in findings_lines(committed))
 
@@ -196,9 +196,8 @@ def test_findings_by_class_and_fail_on(tmp_path, capsys):
 
 def test_fail_on_names_agree():
     from closure import cli
-
     assert tuple(F.FAIL_ON) == cli.FAIL_ON
     assert set(F.FAIL_ON["real"]) == {"certified", "oracle", "plugin"}
-    assert closure.harness.method_class("batch-numpy") == "certified"
-    assert closure.harness.method_class("graspit") == "peer"
-    assert closure.harness.method_class("hull-inner") == "oracle"
+    assert closure.testing.harness.method_class("batch-numpy") == "certified"
+    assert closure.testing.harness.method_class("graspit") == "peer"
+    assert closure.testing.harness.method_class("hull-inner") == "oracle"

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import closure
-from closure.case import MAX_CASE_BYTES, FileError, case_id, load_case, replay
+from closure.testing.case import MAX_CASE_BYTES, FileError, case_id, load_case, replay
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = sorted((ROOT / "reports" / "cases").glob("*.json"))
@@ -129,4 +129,4 @@ def test_mutated_files_load_or_fail_in_one_line(tmp_path_factory, data):
     except FileError as exc:
         assert "\n" not in str(exc)
         return
-    assert case["id"] == case_id(closure.contact.as_grasp(*closure.case.inputs(case)))
+    assert case["id"] == case_id(closure.contact.as_grasp(*closure.testing.case.inputs(case)))

@@ -25,8 +25,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from closure import InvalidGrasp
-from closure import fuzz as F
-from closure.case import FileError, _depth, load_case, parse_json, read_bytes
+from closure.testing import fuzz as F
+from closure.testing.case import FileError, _depth, load_case, parse_json, read_bytes
 from closure.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -129,7 +129,7 @@ def test_python_m_closure_imports_nothing_from_the_current_folder(tmp_path):
     d = tmp_path / "sent"
     d.mkdir()
     marker = tmp_path / "PWNED"
-    from closure.case import make_case
+    from closure.testing.case import make_case
 
     (d / "case.json").write_text(json.dumps(make_case([[0, 0], [1, 0], [0, 1]], [[1, 1], [-1, 1], [1, -2]], 0.5)))
     code = f"import pathlib; pathlib.Path({str(marker)!r}).write_text('imported')\n"
@@ -337,7 +337,7 @@ def test_load_mesh_reads_only_stl_obj_ply(tmp_path, name, monkeypatch):
     # before: any trimesh format, archives included: a 389 KB zip took 4.2 GB and 40 s
     import trimesh
 
-    from closure.objects import load_mesh
+    from closure.testing.objects import load_mesh
 
     p = tmp_path / name
     p.write_bytes(b"PK\x03\x04" + b"\0" * 100)
@@ -349,8 +349,7 @@ def test_load_mesh_reads_only_stl_obj_ply(tmp_path, name, monkeypatch):
 def test_load_mesh_bounds_the_size_before_loading(tmp_path, monkeypatch):
     import trimesh
 
-    from closure import objects as O
-
+    from closure.testing import objects as O
     p = tmp_path / "big.stl"
     p.write_bytes(b"\0" * 5000)
     monkeypatch.setattr(O, "MAX_MESH_BYTES", 4096)
@@ -367,7 +366,7 @@ def test_load_mesh_never_opens_an_obj_material_file(tmp_path, monkeypatch):
     import trimesh
     import trimesh.resolvers as R
 
-    from closure.objects import load_mesh
+    from closure.testing.objects import load_mesh
 
     d = tmp_path / "m"
     d.mkdir()

@@ -16,10 +16,10 @@ from pathlib import Path
 import pytest
 
 import closure
-from closure import fuzz as F
-from closure import generators as G
-from closure import harness as H
-from closure.case import load_case, replay, replay_report
+from closure.testing import fuzz as F
+from closure.testing import generators as G
+from closure.testing import harness as H
+from closure.testing.case import load_case, replay, replay_report
 
 ROOT = Path(__file__).resolve().parent.parent
 HOSTILE = "import pathlib\npathlib.Path({marker!r}).write_text('imported')\n\ndef run(p, n, m):\n    return True\n"

@@ -16,8 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from closure import fuzz as F
-
+from closure.testing import fuzz as F
 ROOT = Path(__file__).resolve().parent.parent
 ARGS = ["--n", "60", "--seed", "5", "--families", "random-2d", "marginal-2d", "--methods", "check", "paper",
         "plain-float", "--shard-size", "3", "--quiet"]

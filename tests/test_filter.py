@@ -6,7 +6,7 @@ from fractions import Fraction
 import numpy as np
 
 import closure
-from closure.filtered import AA, AF
+from closure.exact.filtered import AA, AF
 
 
 def exact_and_approx(depth, rng):
@@ -28,7 +28,7 @@ def test_af_bound_contains_the_true_value():
     rng = random.Random(7)
     for _ in range(3000):
         exact, approx = exact_and_approx(rng.randint(1, 6), rng)
-        assert abs(Fraction(approx.v) - exact) <= Fraction(approx.e) * Fraction(closure.filtered.SAFETY)
+        assert abs(Fraction(approx.v) - exact) <= Fraction(approx.e) * Fraction(closure.exact.filtered.SAFETY)
         s = approx.sign()
         if s is not None:
             assert s == (exact > 0) - (exact < 0)

@@ -1,7 +1,7 @@
 """Forgery suite: certificates mutated field by field never prove a wrong verdict.
 
 For random and degenerate grasps (the generator families, through
-closure.strategies) take check's certificate, mutate it (radicands, signs,
+closure.testing.strategies) take check's certificate, mutate it (radicands, signs,
 verdict, dimension, forces, wrench, sizes, types, extra keys, nesting) and
 claim any verdict: `verify` may accept only the verdict check found, and
 answers every input under 64 KB quickly (issue 11: a generous 0.5 s bound
@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import closure
-from closure.strategies import grasps
+from closure.testing.strategies import grasps
 from forgeries import zero_root_fc_forgery, zero_root_forgery
 
 VERDICTS = ["FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM"]

@@ -8,12 +8,12 @@ import pytest
 from hypothesis import given, settings
 
 import closure
-from closure import fuzz as F
-from closure import generators as G
-from closure import harness as H
-from closure.case import load_case, replay
+from closure.testing import fuzz as F
+from closure.testing import generators as G
+from closure.testing import harness as H
+from closure.testing.case import load_case, replay
 from closure.cli import main
-from closure.strategies import grasps
+from closure.testing.strategies import grasps
 
 FAST = ["check", "paper", "plain-float", "batch-numpy"]
 
@@ -225,7 +225,7 @@ def test_vector_methods_one_case_at_a_time():
 
 
 def test_truth_failures_are_kept_not_lost(monkeypatch):
-    import closure.batch as B
+    import closure.batch.driver as B
 
     real = B.check_batch
 

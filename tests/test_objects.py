@@ -7,7 +7,7 @@ import pytest
 from scipy.stats import chisquare, kstest
 
 import closure
-from closure.objects import Box, Cone, Cylinder, Mesh, Polygon, Sphere, load_mesh
+from closure.testing.objects import Box, Cone, Cylinder, Mesh, Polygon, Sphere, load_mesh
 
 OBJECTS = [Box(3.0), Box(1.0, 2.0, 4.0), Cone(1.0, slant=math.sqrt(10)), Cone(2.0, height=0.5),
            Cylinder(1.0, 3.0), Sphere(2.0)]
@@ -180,7 +180,7 @@ def test_failed_repair_does_not_say_pass_repair():
 
 
 def test_orient_refuses_a_non_orientable_surface():
-    from closure.objects import _orient
+    from closure.testing.objects import _orient
 
     # a Moebius strip of 6 triangles: no winding makes every shared edge run both ways
     n = 3

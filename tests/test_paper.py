@@ -4,9 +4,9 @@ import json
 
 import numpy as np
 
-from closure import reproduce as R
+from closure.studies import reproduce as R
 from closure.cli import main
-from closure.objects import Box, Cone
+from closure.testing.objects import Box, Cone
 
 
 def test_configuration_classes_of_the_cube():

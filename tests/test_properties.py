@@ -82,7 +82,7 @@ def test_collinear_contacts_in_3d_are_never_fc(g):
     try:
         r = closure.check(p, n, mu)
     except closure.ExactnessLimit:
-        # known gap (closure.collinear): an exactly marginal collinear grasp
+        # known gap (closure.core.collinear): an exactly marginal collinear grasp
         # whose evidence the search does not reach; never a guessed verdict
         event("collinear: exactness limit")
         return

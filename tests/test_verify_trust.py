@@ -18,7 +18,7 @@ import pytest
 
 import closure
 from cases_known import CASES
-from closure.certificate import BOUNDS, rational_str
+from closure.core.certificate import BOUNDS, rational_str
 from forgeries import zero_root_fc_forgery, zero_root_forgery
 
 BY_NAME = {c[0]: c for c in CASES}

@@ -27,11 +27,11 @@ def _matrix(summary):
 
 
 def _save(fig, path):
-    """A PNG written whole, never through a link (`closure.fuzz._write_atomic`); a failed write (a
+    """A PNG written whole, never through a link (`closure.testing.fuzz._write_atomic`); a failed write (a
     full disk) names the file."""
     import io
 
-    from .fuzz import _write_atomic
+    from closure.testing.fuzz import _write_atomic
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
@@ -107,11 +107,11 @@ CLASS_NOTES = {
 
 def findings_lines(summary):
     """Real disagreements per class of method: what is a bug apart from documented behaviour."""
-    from .harness import CLASSES, method_class
+    from closure.testing.harness import CLASSES, method_class
 
     f = summary.get("findings")
     if f is None:  # a summary written before classes: derive them from the relations
-        from .fuzz import findings
+        from closure.testing.fuzz import findings
 
         f = findings(summary["params"]["methods"], summary["relations"], summary["verdicts"])
     present = {method_class(m) for m in summary["params"]["methods"]}

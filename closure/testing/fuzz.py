@@ -2,7 +2,7 @@
 
 A campaign is ``n`` cases spread over families; family f's cases are
 split into shards ``(f, seed, shard)`` of ``shard_size`` consecutive indices.
-Each shard runs every method (`closure.harness`) and appends one JSON line
+Each shard runs every method (`closure.testing.harness`) and appends one JSON line
 to ``OUT/log.jsonl``, flushed and fsynced, so a campaign killed at any
 moment (``kill -9`` included) loses at most the shards in flight; ``resume``
 sets a torn last line aside, skips the shards already logged and runs the
@@ -10,7 +10,7 @@ rest. Ctrl-C stops a campaign within seconds (`Interrupted`). The summary
 is computed from the log alone, in shard order, so a resumed campaign ends
 with exactly the summary of an uninterrupted one (timings, kept apart under
 ``"speed"``, excepted). Findings are counted per class of method
-(`closure.harness.method_class`) for the report and ``--fail-on``.
+(`closure.testing.harness.method_class`) for the report and ``--fail-on``.
 
 A campaign folder is data (see the section "the campaign folder" below):
 reading it imports nothing, every file is read with a bound, and a log line
@@ -41,8 +41,8 @@ from collections import Counter
 
 import numpy as np
 
-from . import harness as H
-from .generators import FAMILIES, cases
+from closure.testing import harness as H
+from closure.testing.generators import FAMILIES, cases
 
 __all__ = ["plan", "run_shard", "campaign", "summarize", "shrink", "write_case", "read_params", "findings",
            "failing", "Interrupted", "DEFAULT_N", "FAIL_ON"]
@@ -194,7 +194,7 @@ def _is_int(x, lo=None):
 
 def _check_settings(s, where):
     """FileError unless `s` holds valid settings (also bounds the plan's size)."""
-    from .case import FileError
+    from closure.testing.case import FileError
 
     def bad(msg):
         raise FileError(f"{where}: {msg}")
@@ -221,7 +221,7 @@ def _check_settings(s, where):
 def read_params(out):
     """The checked settings of the campaign in folder `out` (with its id; a campaign.json of
     format closure-campaign/1, written before ids, gets the id of its settings)."""
-    from .case import FileError, parse_json, read_bytes
+    from closure.testing.case import FileError, parse_json, read_bytes
 
     path = os.path.join(out, PARAMS)
     data = parse_json(read_bytes(path, what="campaign settings", max_bytes=MAX_PARAMS_BYTES),
@@ -268,7 +268,7 @@ def _write_atomic(path, data):
 def _check_folder(out):
     """FileError unless every name closure writes in `out` is absent or a regular file (cases/: a
     folder); a symbolic link there would make closure write or append wherever it points."""
-    from .case import FileError
+    from closure.testing.case import FileError
 
     for name in OURS + ("cases",):
         p = os.path.join(out, name)
@@ -289,7 +289,7 @@ def _check_folder(out):
 def _open_nofollow(path, flags, mode="rb"):
     """A file object for `path`, refusing a symbolic link (O_NOFOLLOW) and anything but a regular
     file (a FIFO is opened without blocking, then refused)."""
-    from .case import FileError
+    from closure.testing.case import FileError
 
     fd = os.open(path, flags | _NOFOLLOW | os.O_NONBLOCK, 0o644)
     try:
@@ -357,7 +357,7 @@ def _counts(d, total, keys=None):
 
 
 def _hex_rows(x):
-    from .case import hexfloat
+    from closure.testing.case import hexfloat
 
     try:
         a = np.array([[hexfloat(v, "x") for v in r] for r in x] if isinstance(x[0], list)
@@ -469,7 +469,7 @@ def _read_log(path, params=None, aside=None):
     Without `params`: only torn, oversized and duplicate lines are rejected. With `aside` (a path):
     rejected lines are appended there as they are found. Memory: the good lines only (a log of
     millions of rejected lines is streamed, never held)."""
-    from .case import FileError
+    from closure.testing.case import FileError
 
     good, rejected, seen = [], Counter(), set()
     try:
@@ -601,7 +601,7 @@ class Interrupted(KeyboardInterrupt):
 
 def _prepare_folder(out, resume):
     """Settings already in `out` (None for a new campaign); refuses folders that are not ours."""
-    from .case import FileError
+    from closure.testing.case import FileError
 
     if os.path.lexists(out) and not os.path.isdir(out):
         raise FileError(f"out {out!r} is a file, not a folder: give a new folder (or a campaign folder) for --out")
@@ -629,8 +629,8 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     Ctrl-C stops it within seconds (workers ignore SIGINT and are
     terminated) and raises `Interrupted` (a KeyboardInterrupt).
     """
-    from .case import FileError
-    from .verdict import InvalidGrasp
+    from closure.testing.case import FileError
+    from closure.errors import InvalidGrasp
 
     families = list(families or FAMILIES)
     given = list(methods or H.METHODS)
@@ -723,11 +723,11 @@ def _execute(specs, methods, jobs, scheduler, plugins=()):
         try:
             from distributed import Client, as_completed
         except ImportError:
-            from .verdict import InvalidGrasp
+            from closure.errors import InvalidGrasp
 
             raise InvalidGrasp("--scheduler needs dask.distributed: pip install 'closure[dask]'") from None
 
-        from .verdict import InvalidGrasp
+        from closure.errors import InvalidGrasp
 
         try:
             client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
@@ -835,7 +835,7 @@ def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None, plugins=None):
     coordinates), keep the first that shows the same disagreement, repeat;
     at most `budget` checks, so the result is deterministic.
     """
-    from .api import check
+    from closure.api import check
 
     fn = fn or H.resolve(method, plugins)
     dim = P.shape[1]
@@ -873,8 +873,7 @@ def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None, plugins=None):
 def versions():
     import importlib.metadata as md
 
-    from . import __version__
-
+    from closure import __version__
     out = {"closure": __version__, "python": platform.python_version()}
     for pkg in ("numpy", "scipy", "cvxpy", "clarabel", "numba"):
         try:
@@ -888,8 +887,8 @@ def versions():
 def write_case(directory, P, N, M, methods, *, generator, signature=None, original=None, note=None, plugins=None):
     """Run every method on one case and write its case file; returns (id, path). Plug-ins run
     from `plugins` ({name: callable}) only."""
-    from .case import FORMAT, case_id
-    from .contact import as_grasp
+    from closure.testing.case import FORMAT, case_id
+    from closure.contact import as_grasp
 
     g = as_grasp(P, N, M)
     results = {}
@@ -905,7 +904,7 @@ def write_case(directory, P, N, M, methods, *, generator, signature=None, origin
             "truth": t[0], "results": results, "versions": versions()}
     os.makedirs(directory, exist_ok=True)
     if os.path.islink(directory) or not os.path.isdir(directory):
-        from .case import FileError
+        from closure.testing.case import FileError
 
         raise FileError(f"{directory} is a symbolic link or not a folder: closure never writes through links; "
                         "remove it")
@@ -929,10 +928,10 @@ def summarize(out, wall_seconds=None, write=True, plugins=None):
     Only log lines that belong to the campaign count (see `_read_log`); the
     rejected ones are counted under "rejected_lines". Writing runs every
     method on the shrunk cases, so a campaign with plug-ins needs them in
-    `plugins` ({name: callable}, `closure.harness.load_plugins`); reading
+    `plugins` ({name: callable}, `closure.testing.harness.load_plugins`); reading
     (`write=False`) runs nothing.
     """
-    from .case import FileError
+    from closure.testing.case import FileError
 
     if write:
         _check_folder(out)
@@ -999,7 +998,7 @@ def summarize(out, wall_seconds=None, write=True, plugins=None):
                     ids.append(cid)
             summary["disagreements"].append({"signature": sig, "count": real[sig], "cases": ids,
                                              "class": H.method_class(_sig_method(sig))})
-        from .campaign_report import markdown, plots
+        from closure.testing.report import markdown, plots
 
         summary["plots"] = plots(summary, out)
         _write_atomic(os.path.join(out, "summary.json"), json.dumps(summary, indent=1, sort_keys=True))
@@ -1015,7 +1014,7 @@ def _sig_method(sig):
 
 
 def findings(methods, relations, verdicts):
-    """Real disagreements per class of method (`closure.harness.CLASSES`), and "no_truth": cases
+    """Real disagreements per class of method (`closure.testing.harness.CLASSES`), and "no_truth": cases
     where the certified check gave no certified verdict (a finding against the certified methods)."""
     out = {c: 0 for c in H.CLASSES}
     for m in methods:

@@ -25,10 +25,10 @@ from collections import Counter
 
 import numpy as np
 
-from .api import check
-from .batch import check_batch
-from .objects import Box, Cone
-from .verdict import Verdict
+from closure.api import check
+from closure.batch.driver import check_batch
+from closure.testing.objects import Box, Cone
+from closure.verdict import Verdict
 
 __all__ = ["EXPERIMENTS", "configuration", "run", "table"]
 
@@ -81,7 +81,7 @@ def _interval(k, n):
 
 def _oracle_agreement(P, N, mu, codes, k):
     import oracles
-    from .harness import relation
+    from closure.testing.harness import relation
 
     out = {}
     for name in ("socp", "hull-inner"):
@@ -161,7 +161,7 @@ def figures(res, out_dir):
     class of its force-closure grasps, and the planar example. Returns {name: [paths]}."""
     import os
 
-    from .plot import class_figures, grasp_figure, save
+    from closure.studies.plot import class_figures, grasp_figure, save
 
     os.makedirs(out_dir, exist_ok=True)
     out = {}

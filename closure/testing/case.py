@@ -22,9 +22,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from .api import check
-from .contact import as_grasp
-from .verdict import InvalidGrasp
+from closure.api import check
+from closure.contact import as_grasp
+from closure.errors import FileError, InvalidGrasp
 
 __all__ = ["make_case", "load_case", "replay", "replay_report", "hexfloat", "FORMAT"]
 
@@ -45,8 +45,7 @@ def case_id(grasp) -> str:
 def versions() -> dict:
     import scipy
 
-    from . import __version__
-
+    from closure import __version__
     return {"closure": __version__, "python": platform.python_version(), "numpy": np.__version__,
             "scipy": scipy.__version__}
 
@@ -87,8 +86,6 @@ VERDICTS = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "UNKNOWN", "ERROR"
             "EXACTNESS_LIMIT", "INVALID")
 
 
-class FileError(InvalidGrasp):
-    """A file that is not what it claims to be (one-line message naming the file and the field)."""
 
 
 def read_bytes(path, *, what, max_bytes, too_big="not a file closure wrote"):
@@ -222,7 +219,7 @@ def _check_case(data, path):
     res = data.get("results")
     if not isinstance(res, dict) or not res or len(res) > 64:
         _fail(path, "results must be an object of 1 to 64 methods")
-    from .harness import METHODS, _PLUGIN_NAME
+    from closure.testing.harness import METHODS, _PLUGIN_NAME
 
     for m, r in res.items():
         # names are printed by replay: only the harness's names or module:function (no control characters)
@@ -269,13 +266,13 @@ def replay_report(case: dict, *, plugins=None) -> dict:
     """Re-run the recorded methods of a case: ``{"changed": {method: (recorded, now)},
     "same": [methods], "skipped": [plug-in names]}``.
 
-    Methods are those of the harness (`closure.harness`: check, paper, the
+    Methods are those of the harness (`closure.testing.harness`: check, paper, the
     oracles); "exact" is the older name of check. A plug-in (module:function)
     is run only if it is in `plugins` ({name: callable}, from
-    `closure.harness.load_plugins` of names the user gave); otherwise it is
+    `closure.testing.harness.load_plugins` of names the user gave); otherwise it is
     skipped and listed: a case file never makes closure import anything.
     """
-    from .harness import is_plugin, run_method
+    from closure.testing.harness import is_plugin, run_method
 
     pts, nrm, mu = inputs(case)
     results = case.get("results")

@@ -1,10 +1,10 @@
-"""Hypothesis strategies for the generator families of `closure.generators`.
+"""Hypothesis strategies for the generator families of `closure.testing.generators`.
 
 The same family code as the campaigns, driven by hypothesis draws, so a
 failing property shrinks to a small exact grasp (small integers, dyadic
 coordinates, the identity motion). Needs hypothesis (the ``test`` extra).
 
-    from closure.strategies import grasps
+    from closure.testing.strategies import grasps
     @given(grasps("marginal-2d"))
     def test_mine(g):
         points, normals, mu = g
@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from .generators import FAMILIES
+from closure.testing.generators import FAMILIES
 
 __all__ = ["grasps", "families"]
 

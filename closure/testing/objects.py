@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .verdict import InvalidGrasp
+from closure.errors import InvalidGrasp
 
 __all__ = ["Box", "Cone", "Cylinder", "Sphere", "Polygon", "Mesh", "load_mesh"]
 
@@ -463,7 +463,7 @@ def load_mesh(path, *, repair=False, multibody=False) -> Mesh:
     if ext not in MESH_TYPES:
         raise InvalidGrasp(f"path {name!r} is not an .stl, .obj or .ply file: load_mesh reads only those "
                            "(convert other formats, archives and glTF first)")
-    from .case import read_bytes
+    from closure.testing.case import read_bytes
 
     # bounded, regular files only: a FIFO or device is refused before it is read (FileError is
     # an InvalidGrasp)

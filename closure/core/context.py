@@ -16,9 +16,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from .contact import Grasp
-from .filtered import AF, Stats
-from .surd import Field, exact_sign
+from closure.contact import Grasp
+from closure.exact.filtered import AF, Stats
+from closure.exact.surd import Field, exact_sign
 
 __all__ = ["Ctx", "STATS"]
 

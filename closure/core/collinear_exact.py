@@ -36,8 +36,8 @@ At a sample a witness is a vertex of ``{a in prod I_i, sum a = 0}``
 (nonempty, pointed): two contacts at an end of their interval, the third
 taking the rest (12 choices). Samples are screened in 300-bit ball
 arithmetic (python-flint), and a witness is kept only after an exact check:
-in Q(sqrt ...) for a rational t (`closure.surd`), and by the Fraction-only
-`closure.verify_algebraic` for an algebraic t* (the irreducible factor of a
+in Q(sqrt ...) for a rational t (`closure.exact.surd`), and by the Fraction-only
+`closure.checker.algebraic` for an algebraic t* (the irreducible factor of a
 candidate polynomial, an isolating interval, and the radicands N E_i(t*)).
 """
 
@@ -51,8 +51,8 @@ from math import isqrt
 import flint
 from flint import arb, fmpq, fmpq_poly, fmpz_poly
 
-from .surd import Field, exact_sign
-from .vector import cross3, dot, sub
+from closure.exact.surd import Field, exact_sign
+from closure.exact.vector import cross3, dot, sub
 
 __all__ = ["sweep"]
 
@@ -577,7 +577,7 @@ def _poly_strings(p):
 
 
 def _algebraic_witness(S, r: _Alg, choices, sign):
-    from .verify_algebraic import check_algebraic_force
+    from closure.checker.algebraic import check_algebraic_force
 
     for m, e in choices:
         T = _Tower(r.P)
@@ -726,7 +726,7 @@ def _coincident_forces(n, mu, h, k, choice):
 def coincident(c, n, mu):
     """A marginal equilibrium of three contacts at one point (Fractions): ("forces", ...),
     ("algebraic", spec) or None."""
-    from .verify_algebraic import check_algebraic_force
+    from closure.checker.algebraic import check_algebraic_force
 
     old = flint.ctx.prec
     flint.ctx.prec = PREC

@@ -30,18 +30,18 @@ their force along n_i, and contacts with mu >= 2^24 an exact wrench basis
 with -g_i along n_i, so rounding keeps what no rounded point could reach.
 
 6. What no rational search reaches is decided completely:
-   `closure.collinear_exact.sweep` (contacts on a line, not all equal)
+   `closure.core.collinear_exact.sweep` (contacts on a line, not all equal)
    samples every plane through the line where the set of equilibrium planes
    can begin or end (real roots of exact polynomials) and one plane in each
    gap between them; an equilibrium exists iff one of them carries one,
    found there exactly (in Q(sqrt ...), or over a real algebraic t* with the
    certificate field ``algebraic_force``, checked by
-   `closure.verify_algebraic`). `closure.collinear_exact.coincident` (all
+   `closure.checker.algebraic`). `closure.core.collinear_exact.coincident` (all
    contacts at one point) tries the rays shared by two dual cones' boundaries,
    where every marginal equilibrium is orthogonal to a common dual ray.
    When the sweep finds none, a separating wrench exists; if it lies in a
    sliver thinner than a rounded SOCP point (a near-marginal grasp),
-   `closure.collinear_exact.thin_separator` follows the analytic centre of
+   `closure.core.collinear_exact.thin_separator` follows the analytic centre of
    widened duals down to the true ones in 320-bit balls. `ExactnessLimit`
    remains as a guard (root isolation or the centre failing, certificate
    caps); no test or measured campaign reaches it.
@@ -54,15 +54,15 @@ from fractions import Fraction
 
 import numpy as np
 
-from .certificate import encode
-from .verdict import Verdict
-from .vector import cross3, dot
+from closure.core.certificate import encode
+from closure.verdict import Verdict
+from closure.exact.vector import cross3, dot
+
+from closure.errors import ExactnessLimit
 
 __all__ = ["decide_collinear_3d", "ExactnessLimit"]
 
 
-class ExactnessLimit(RuntimeError):
-    """closure found no exact evidence for either answer (see `closure.collinear`)."""
 
 
 
@@ -204,7 +204,7 @@ def decide_collinear_3d(ctx, details):
                                               wrench=(wf0, [x * Fraction(ctx.point_scale) for x in wt]))
 
     def algebraic(spec):
-        """EQUILIBRIUM from a force over a real algebraic number (`closure.verify_algebraic`)."""
+        """EQUILIBRIUM from a force over a real algebraic number (`closure.checker.algebraic`)."""
         verdict, cert = equilibrium(None)
         cert["algebraic_force"] = spec
         return verdict, cert
@@ -235,10 +235,10 @@ def decide_collinear_3d(ctx, details):
     if w is not None:
         details["evidence"] = "second-order cone program, wrench"
         return separated(w)
-    # 6. the complete plane sweep (`closure.collinear_exact`): an equilibrium with
+    # 6. the complete plane sweep (`closure.core.collinear_exact`): an equilibrium with
     #    W != 0 exists iff one of finitely many exact sample directions carries one
     if not coincident:
-        from .collinear_exact import sweep
+        from closure.core.collinear_exact import sweep
 
         got = sweep(c, n, mu)
         if got is not None and got[0] == "forces":
@@ -250,14 +250,14 @@ def decide_collinear_3d(ctx, details):
         if got is not None and got[0] == "none":
             # no equilibrium, so a strict separator exists: one in a sliver too thin to
             # round into, from the analytic centre followed in 320-bit balls
-            from .collinear_exact import thin_separator
+            from closure.core.collinear_exact import thin_separator
 
             w = thin_separator(c, n, mu)
             if w is not None:
                 details["evidence"] = "analytic centre in 320-bit balls, wrench"
                 return separated(w)
     else:
-        from .collinear_exact import coincident as _marginal_at_a_point
+        from closure.core.collinear_exact import coincident as _marginal_at_a_point
 
         got = _marginal_at_a_point(c, n, mu)
         if got is not None and got[0] == "forces":
@@ -272,7 +272,7 @@ def decide_collinear_3d(ctx, details):
             return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
                                                   wrench=([-x for x in got[1]], [Fraction(0)] * 3))
         if got is None:
-            from .collinear_exact import thin_separator
+            from closure.core.collinear_exact import thin_separator
 
             w = thin_separator(c, n, mu)
             if w is not None:
@@ -285,13 +285,13 @@ def decide_collinear_3d(ctx, details):
 
 
 def _nonzero(v):
-    from .surd import exact_sign
+    from closure.exact.surd import exact_sign
 
     return any(exact_sign(x) != 0 for x in v)
 
 
 def _in_cone_exact(f, n, mu):
-    from .surd import exact_sign
+    from closure.exact.surd import exact_sign
 
     fn = dot(f, n)
     q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
@@ -311,9 +311,9 @@ def _touching(ctx, a, mua, b, mub):
 
 def _candidate_planes(ctx, coincident):
     """Exact planar point tests in the candidate planes; internal forces or None."""
-    from .filtered import AF
-    from .friction_cone import Cone, form_uv, plane_cone
-    from .point_test import test_cone
+    from closure.exact.filtered import AF
+    from closure.core.friction_cone import Cone, form_uv, plane_cone
+    from closure.core.point_test import test_cone
 
     def sub(a, b):
         return [x - y for x, y in zip(a, b)]
@@ -378,7 +378,7 @@ def _candidate_planes(ctx, coincident):
         res = test_cone(ctx, rows_af, lambda: [r for k in cones for r in k.rows_exact()], gen, m)
         if not res.nonempty:
             continue
-        from .certificate import some_point
+        from closure.core.certificate import some_point
 
         x = some_point(res)
         forces = []

@@ -43,9 +43,10 @@ from itertools import combinations
 
 import numpy as np
 
-from .contact import as_grasp
-from .vector import cross3, dot
-from .verdict import InvalidGrasp, Verdict
+from closure.contact import as_grasp
+from closure.exact.vector import cross3, dot
+from closure.verdict import Verdict
+from closure.errors import InvalidGrasp
 
 __all__ = ["check_batch", "INVALID", "plain_float"]
 
@@ -365,7 +366,7 @@ def _bad_rows(P, Nn, M):
 
 def _numba_kernel(dim):
     try:
-        from . import _batch_numba as nb
+        from closure.batch import numba_kernel as nb
     except ImportError:  # numba not installed: the numpy kernel serves
         return None
 
@@ -435,7 +436,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     return_filter=True also returns a bool array: True where the float
     kernel decided the row, False where the exact path did (or the row is invalid).
     """
-    from .decide import decide
+    from closure.core.decide import decide
 
     if on_invalid not in ("raise", "code"):
         raise InvalidGrasp(f"on_invalid is {on_invalid!r}: choose 'raise' or 'code'")

@@ -34,8 +34,9 @@ import traceback
 
 import numpy as np
 
-from .collinear import ExactnessLimit
-from .verdict import InvalidGrasp, Verdict
+from closure.errors import ExactnessLimit
+from closure.verdict import Verdict
+from closure.errors import InvalidGrasp
 
 __all__ = ["METHODS", "RELATIONS", "CLASSES", "resolve", "load_plugin", "load_plugins", "method_class", "run_method",
            "relation", "truth"]
@@ -75,7 +76,7 @@ def load_plugin(name):
 
     The one place the harness imports a name. Call it only for names given
     explicitly by a person (``--method`` on the command line, a test, a
-    script); `resolve` and `closure.case.replay` never call it.
+    script); `resolve` and `closure.testing.case.replay` never call it.
     """
     if not isinstance(name, str) or not _PLUGIN_NAME.fullmatch(name):
         raise InvalidGrasp(f"method is {name!r:.80}: a plug-in is module:function (for example mypkg.checks:is_fc)")
@@ -98,7 +99,7 @@ def load_plugins(names):
 def resolve(name, plugins=None):
     """The scalar callable of a method name: a built-in, or a plug-in found in `plugins`
     ({name: callable}, from `load_plugins`). Never imports a plug-in itself."""
-    from .api import check
+    from closure.api import check
 
     if name == "check":
         return check
@@ -147,7 +148,7 @@ def method_class(name):
 
 def _vector(name, P, N, M):
     """(verdict name, margin, details) for each row, from a vectorised method."""
-    from .batch import check_batch, plain_float
+    from closure.batch.driver import check_batch, plain_float
 
     if name == "plain-float":
         codes = plain_float(P, N, M)
@@ -158,7 +159,7 @@ def _vector(name, P, N, M):
 
 def _answer(name, out):
     """Normalise a method's return value to (verdict name, margin, raw dict)."""
-    from .result import Result
+    from closure.result import Result
 
     if isinstance(out, Result):
         return out.verdict.name, _margin(out.details), out.to_dict()
@@ -180,7 +181,7 @@ def run_method(name, P, N, M, fn=None, plugins=None):
         fn = fn or resolve(name, plugins)
         out = fn(P, N, M)
         if name == "check":
-            from .verify import verify
+            from closure.verify import verify
 
             v, m, raw = _answer(name, out)
             if out.certified and not verify(P, N, M, out.certificate):
@@ -197,7 +198,7 @@ def run_method(name, P, N, M, fn=None, plugins=None):
 def truth(P, N, M):
     """Certified verdict names of stacked cases (check_batch; rows beyond exactness: LIMIT), and
     how many rows the float filter decided."""
-    from .batch import check_batch
+    from closure.batch.driver import check_batch
 
     try:
         codes, decided = check_batch(P, N, M, return_filter=True, on_invalid="code")

@@ -41,9 +41,9 @@ from itertools import combinations
 
 import numpy as np
 
-from .filtered import AA
-from .surd import exact_sign
-from .vector import dot
+from closure.exact.filtered import AA
+from closure.exact.surd import exact_sign
+from closure.exact.vector import dot
 
 __all__ = ["ConeTest", "test_cone", "nullvec", "dot"]
 

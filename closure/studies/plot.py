@@ -36,7 +36,7 @@ def _unit(v):
 
 
 def _draw_object(ax, obj):
-    from .objects import Box, Cone, Cylinder, Sphere
+    from closure.testing.objects import Box, Cone, Cylinder, Sphere
 
     grey = dict(color="0.55", lw=0.8)
     if isinstance(obj, Box):
@@ -155,7 +155,7 @@ def class_figures(obj, P, N, mu, classes, codes, out_dir, stem, per_class=4):
     """One PNG per configuration class of the force-closure grasps; returns {class: path}."""
     import os
 
-    from .verdict import Verdict
+    from closure.verdict import Verdict
 
     plt = _plt()
     os.makedirs(out_dir, exist_ok=True)

@@ -2,7 +2,7 @@
 
 Each family is a function of a *draw* object, so the same code makes cases
 from a seeded numpy generator (`case`, `cases`) and hypothesis strategies
-that shrink to small exact grasps (`closure.strategies`). Degenerate families
+that shrink to small exact grasps (`closure.testing.strategies`). Degenerate families
 are built exactly: dyadic coordinates, small-integer normals and mu = 1/2, 1,
 5/4..., so an exactly marginal case is exactly marginal in floats; then an
 exact rigid motion (a signed permutation of the axes and a dyadic
@@ -128,7 +128,7 @@ def _surface(obj_fn):
 
 
 def _register_surfaces():
-    from .objects import Box, Cone, Cylinder, Mesh, Sphere
+    from closure.testing.objects import Box, Cone, Cylinder, Mesh, Sphere
 
     def mesh():
         import trimesh
@@ -336,7 +336,7 @@ def _family_key(name):
 def case(family, seed, index):
     """One case: (points (3, d), normals (3, d), mu (3,)) floats, the same for the same arguments."""
     if family not in FAMILIES:
-        from .verdict import InvalidGrasp
+        from closure.errors import InvalidGrasp
 
         raise InvalidGrasp(f"family is {family!r}: choose from {', '.join(FAMILIES)}")
     rng = np.random.default_rng([int(seed), _family_key(family), int(index)])

@@ -1,4 +1,4 @@
-"""The batch kernel of `closure.batch`, compiled with numba.
+"""The batch kernel of `closure.batch.driver`, compiled with numba.
 
 A row is decided only where every sign it needs is certain; otherwise it is
 left to the exact path. Values up to the point-test rows carry running

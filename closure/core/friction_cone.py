@@ -29,9 +29,9 @@ projection of n, whose preimage is ``y_n = adj(Gram(u, v)) (u.n, v.n)``.
 
 from __future__ import annotations
 
-from .filtered import AF
-from .internal_force import PAIR
-from .vector import dot
+from closure.exact.filtered import AF
+from closure.core.internal_force import PAIR
+from closure.exact.vector import dot
 
 __all__ = ["contact_cones_2d", "contact_cones_3d", "Cone"]
 

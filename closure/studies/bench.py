@@ -28,9 +28,9 @@ import time
 
 import numpy as np
 
-from .api import check
-from .batch import check_batch, plain_float
-from .verdict import Verdict
+from closure.api import check
+from closure.batch.driver import check_batch, plain_float
+from closure.verdict import Verdict
 
 __all__ = ["workload", "run", "table"]
 
@@ -107,7 +107,7 @@ REPEAT_BELOW = 3.0
 
 def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
     import oracles as O
-    from .harness import relation
+    from closure.testing.harness import relation
 
     check_batch(*[a[:4] for a in workload("3d-random", 4, 0)])  # compile / load the kernel
     check_batch(*[a[:4] for a in workload("2d-random", 4, 0)])

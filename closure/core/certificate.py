@@ -64,8 +64,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from .surd import Surd, exact_sign
-from .vector import dot
+from closure.exact.surd import Surd, exact_sign
+from closure.exact.vector import dot
 
 __all__ = ["interior_point", "some_point", "encode", "rational_str", "FORMAT", "BOUNDS"]
 

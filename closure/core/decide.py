@@ -20,16 +20,16 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from . import internal_force as IF
-from ._context import Ctx
-from .certificate import encode, interior_point, some_point
-from .filtered import AF
-from .friction_cone import contact_cones_2d, contact_cones_3d
-from .point_test import test_cone
-from .verdict import Verdict
-from .vector import cross3, sub
-from .vector import dot
-from .wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
+from closure.core import internal_force as IF
+from closure.core.context import Ctx
+from closure.core.certificate import encode, interior_point, some_point
+from closure.exact.filtered import AF
+from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
+from closure.core.point_test import test_cone
+from closure.verdict import Verdict
+from closure.exact.vector import cross3, sub
+from closure.exact.vector import dot
+from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
 
 __all__ = ["decide"]
 
@@ -69,7 +69,7 @@ def decide(grasp, certify: bool = True):
     dim = ctx.dim
     details: dict = {}
     if dim == 3 and collinear(ctx):
-        from .collinear import decide_collinear_3d
+        from closure.core.collinear import decide_collinear_3d
 
         verdict, cert = decide_collinear_3d(ctx, details)
         ctx.finish()
@@ -185,7 +185,7 @@ def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
 
     from itertools import combinations
 
-    from .point_test import _det3
+    from closure.core.point_test import _det3
 
     for a, b, c in combinations(range(len(W)), 3):
         if ctx.sign(_det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: _det3(W_ex()[a], W_ex()[b], W_ex()[c])) != 0:

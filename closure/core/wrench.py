@@ -25,9 +25,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from .point_test import test_cone
-from .surd import exact_sign
-from .vector import cross3, dot, sub
+from closure.core.point_test import test_cone
+from closure.exact.surd import exact_sign
+from closure.exact.vector import cross3, dot, sub
 
 __all__ = ["dual_rows_2d", "dual_rows_3d", "planar_wrench", "lift_3d", "to_input_frame"]
 
@@ -59,7 +59,7 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
 
     Returns None if none exists (then the primal verdict was wrong: a bug).
     """
-    from .certificate import interior_point, some_point
+    from closure.core.certificate import interior_point, some_point
 
     k = len(rows_af)
     if k == 0:

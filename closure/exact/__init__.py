@@ -1,0 +1,1 @@
+"""Number types and exact predicates: vectors over any field, the float filter, surds."""

@@ -1,0 +1,1 @@
+"""Experiments on top of the toolkit: benchmarks, the paper's examples reproduced, figures."""

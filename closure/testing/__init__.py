@@ -1,0 +1,1 @@
+"""Differential testing: case generators, hypothesis strategies, the method harness, case files, campaigns."""

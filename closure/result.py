@@ -15,7 +15,7 @@ class Result:
 
     verdict      closure.Verdict
     certified    True iff `certificate` proves the verdict (closure.verify)
-    certificate  JSON-ready evidence (design section 5), or None
+    certificate  JSON-ready evidence (docs/design.md, section "Certificates"), or None
     method       which procedure answered ("exact", "paper", an oracle name)
     details      what the procedure measured (filter counts, cone classes,
                  margins, solver status...); JSON-ready

@@ -1,4 +1,4 @@
-"""Independent cross-checks of closure (design section 6).
+"""Independent cross-checks of closure (docs/design.md, section "Oracles and peer conventions").
 
 Each oracle takes ``(points, normals, mu, **settings)`` like
 ``closure.check``, validates input the same way (closure.InvalidGrasp) and

@@ -1,6 +1,6 @@
 """Certificates: exact evidence for a verdict, as JSON-ready data.
 
-Design section 5. A certificate is a dict with exactly these keys::
+docs/design.md, section "Certificates". A certificate is a dict with exactly these keys::
 
     {"format": "closure-certificate/1",            # this string, exactly
      "verdict": "EQUILIBRIUM",                     # FORCE_CLOSURE | EQUILIBRIUM | NO_EQUILIBRIUM

@@ -7,12 +7,12 @@ the internal-force coordinates x (see `internal_force`): rows h with
 constraints and ``n . f_i >= 0``; the last is implied by the first two for
 a wedge and needed for a ray. A zero cone gives ``f_i = 0`` (four rows).
 
-2-D (design section 2): with ``perp(x, y) = (-y, x)`` and ``n x f = f . perp(n)``,
+2-D (docs/design.md, section "The model"): with ``perp(x, y) = (-y, x)`` and ``n x f = f . perp(n)``,
 the cone ``|n x f| <= mu (n . f)`` is exactly
 ``f . (mu n - perp n) >= 0`` and ``f . (mu n + perp n) >= 0``; its edges are
 ``n +- mu perp(n)``. Everything is rational in the inputs.
 
-3-D (design section 4), non-collinear contacts: forces at contact i lie in
+3-D (docs/design.md, section "The decision procedure"), non-collinear contacts: forces at contact i lie in
 the contact plane and ``f_i = y_1 u + y_2 v`` with u, v the triangle edges
 from c_i. The cone condition ``|n|^2 |f|^2 - (1+mu^2)(n.f)^2 <= 0`` is the
 binary quadratic form ``Q(y) = A y1^2 + 2B y1 y2 + C y2^2 <= 0`` with

@@ -6,7 +6,7 @@ moment). Each parametrisation gives, for contact i, vectors ``M[i][k]`` with
 internal force of the plane (or of the contact plane in 3-D):
 
 * `squeeze` (non-collinear contacts, m = 3): the pairwise squeezes of
-  design section 5, x = (a, b, c):
+  docs/design.md, section "The decision procedure", x = (a, b, c):
   ``f_1 = a(c2-c1) + b(c3-c1)``, ``f_2 = a(c1-c2) + c(c3-c2)``,
   ``f_3 = b(c1-c3) + c(c2-c3)``.
 * `collinear_2d` (2-D, contacts on one line L, not all equal, m = 3): forces

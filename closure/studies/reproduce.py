@@ -1,6 +1,6 @@
 """`closure paper`: the paper's Section IV examples, reproduced and cross-checked.
 
-Experiments (design section 11):
+Experiments (docs/design.md, section "The paper's examples"):
 
 * ``cube``: a cube of side 3, friction half-angle 10 degrees;
 * ``cone``: base radius 1, slant height sqrt(10) (height 3), 10 and 20 degrees;

@@ -1,4 +1,4 @@
-"""Case files: a grasp, how it arose, and every method's verdict (design section 7).
+"""Case files: a grasp, how it arose, and every method's verdict (docs/design.md, section "The harness and campaigns").
 
 JSON with ``"format": "closure-case/1"``. Inputs are written as float.hex
 strings so they round-trip bit for bit; the id is a hash of the inputs.

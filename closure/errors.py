@@ -8,12 +8,15 @@ ClosureError          root: ``except closure.ClosureError`` catches all of them.
                       to be: the message names the file and the field.
   InvalidArgument     an option is not valid (a kernel, method or family name, a count, a
                       campaign folder); a ``ValueError`` too.
+  MissingExtra        a feature needs an optional dependency that is not installed (plots need
+                      ``closure[plot]``, meshes ``closure[mesh]``); an ``ImportError`` too.
   ExactnessLimit      closure found exact evidence for neither answer (a 3-D collinear grasp
                       beyond the exact procedures; never seen in the committed campaigns); a
                       ``RuntimeError`` too, so that it is never mistaken for bad input.
 """
 
-__all__ = ["ClosureError", "InvalidGrasp", "FileError", "InvalidArgument", "ExactnessLimit"]
+__all__ = ["ClosureError", "InvalidGrasp", "FileError", "InvalidArgument", "MissingExtra", "ExactnessLimit",
+           "import_extra"]
 
 
 class ClosureError(Exception):
@@ -34,3 +37,23 @@ class InvalidArgument(ClosureError, ValueError):
 
 class ExactnessLimit(ClosureError, RuntimeError):
     """closure found no exact evidence for either answer (see `closure.core.collinear`)."""
+
+
+class MissingExtra(ClosureError, ImportError):
+    """An optional dependency is missing: the message names the feature and the extra to install."""
+
+
+#: optional dependency -> the extra of pyproject.toml that installs it
+EXTRAS = {"matplotlib": "plot", "mpl_toolkits": "plot", "trimesh": "mesh", "rtree": "mesh", "networkx": "mesh"}
+
+
+def import_extra(module: str, feature: str):
+    """``import module`` for `feature`, or MissingExtra naming the extra that installs it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        extra = EXTRAS.get(module.split(".")[0], "all")
+        raise MissingExtra(f"{feature} needs {module.split('.')[0]}, which is not installed: "
+                           f"pip install 'closure[{extra}]' (or 'closure[all]')") from exc

@@ -40,7 +40,7 @@ def main():
            "- Sampling `area` (default): each contact uniform by area over the whole surface. Sampling `equal` "
            "(cone only): base or lateral surface with probability 1/2, then uniform on it. The paper says only "
            "\"at random\"; for the cube the two conventions coincide (six equal faces).",
-           "- Inward normals; edges and the apex are reached with probability zero (see closure/objects.py).",
+           "- Inward normals; edges and the apex are reached with probability zero (see closure/testing/objects.py).",
            "", "## Results", "",
            "| experiment | half-angle | sampling | force closure | 95% interval (Clopper-Pearson) | paper's count "
            "| EQUILIBRIUM | NO_EQUILIBRIUM |",

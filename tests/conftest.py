@@ -11,3 +11,25 @@ settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("dev", print_blob=True)
 settings.register_profile("deep", max_examples=1000, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
+
+import importlib.util  # noqa: E402
+
+import pytest  # noqa: E402
+
+#: the compiled batch kernel needs numba; without it check_batch runs the numpy kernel and the
+#: tests marked ``numba`` (or looping over `KERNELS`) test only that one
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+KERNELS = ("numba", "numpy") if HAVE_NUMBA else ("numpy",)
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "numba: needs the compiled batch kernel (skipped without numba)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if HAVE_NUMBA:
+        return
+    skip = pytest.mark.skip(reason="numba is not installed: the compiled kernel is not tested")
+    for item in items:
+        if "numba" in item.keywords:
+            item.add_marker(skip)

@@ -6,6 +6,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import closure
+from conftest import KERNELS
 from cases_known import CASES
 from closure.batch.driver import INVALID
 from strategies import grasps
@@ -102,6 +103,7 @@ def test_bad_input():
         closure.check_batch(P, np.ones((4, 3, 3)), 0.5, on_invalid="skip")
 
 
+@pytest.mark.numba
 @pytest.mark.parametrize("d", [2, 3])
 def test_numba_and_numpy_kernels_agree(d):
     rng = np.random.default_rng(21 + d)
@@ -161,7 +163,7 @@ def test_huge_and_tiny_rows_decided_by_the_filter():
         P, N = rng.standard_normal((200, 3, d)), rng.standard_normal((200, 3, d))
         base = closure.check_batch(P, N, 0.5)
         for s in (1e150, 1e-150, 2.0 ** 600):
-            for kernel in ("numba", "numpy"):
+            for kernel in KERNELS:
                 codes, decided = closure.check_batch(P * s, N / s, 0.5, return_filter=True, kernel=kernel)
                 assert decided.mean() > 0.9
                 # scaling by a non-power of two rounds the inputs, so compare with the scalar check
@@ -191,6 +193,7 @@ def _exact_planar_rows(c, n, mu):
     return H
 
 
+@pytest.mark.numba
 def test_planar_rows_own_minor_has_the_orientation_sign():
     # the lane point test takes sign(m_i) from the orientation o: m_i = 2 mu_i |n_i|^2 o exactly
     from fractions import Fraction as Fr
@@ -213,6 +216,7 @@ def test_planar_rows_own_minor_has_the_orientation_sign():
             assert m == 2 * Fr(mu[i]) * (Fr(n[i, 0]) ** 2 + Fr(n[i, 1]) ** 2) * o
 
 
+@pytest.mark.numba
 def test_cross_candidate_table_is_exact():
     # X = H[a] x H[b] and the siblings' values, as the table writes them, on integer rows
     # with the structural zeros (row r is zero at column 2 - r // 2)

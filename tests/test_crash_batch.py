@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import closure
+from conftest import KERNELS
 from closure.batch import driver as batch
 from closure.batch.driver import INVALID
 
@@ -71,7 +72,7 @@ def test_every_bad_row_is_invalid_and_the_rest_decided():
     M[9, 0] = np.nan
     bad = [1, 3, 5, 7, 9]
     for chunk in (1, 2, 5, 12):
-        for kernel in ("numba", "numpy"):
+        for kernel in KERNELS:
             codes = closure.check_batch(P, N, M, on_invalid="code", chunk=chunk, kernel=kernel)
             assert np.flatnonzero(codes == INVALID).tolist() == bad
             for k in set(range(12)) - set(bad):
@@ -92,6 +93,7 @@ def test_valid_extreme_rows_next_to_bad_ones():
     assert codes.tolist() == [closure.Verdict.FORCE_CLOSURE, closure.Verdict.NO_EQUILIBRIUM, INVALID]
 
 
+@pytest.mark.numba
 @pytest.mark.parametrize("d", [2, 3])
 def test_read_only_and_strided_input_do_not_compile_another_kernel(d):
     # numba compiles one version per argument type (read-only arrays are a type of their own:
@@ -122,6 +124,7 @@ def test_read_only_and_strided_input_do_not_compile_another_kernel(d):
                           closure.check_batch(P.astype(np.float32).astype(float), N, 0.5))
 
 
+@pytest.mark.numba
 def test_float32_input_is_converted_chunk_by_chunk():
     # a float32 batch was copied whole to float64 first (1e7 rows: +1.4 GB); now one chunk at a time
     n, chunk = 100_000, 5_000
@@ -145,9 +148,10 @@ def _python(code, **env):
                           env={**os.environ, **env})
 
 
+@pytest.mark.numba
 def test_cold_cache_is_detected(tmp_path):
     # a fresh NUMBA_CACHE_DIR has no compiled kernel: the first check_batch would compile (minutes)
-    code = ("import numpy as np\nfrom closure import batch, _batch_numba as nb\n"
+    code = ("import numpy as np\nfrom closure.batch import driver as batch, numba_kernel as nb\n"
             "a = (np.zeros((1, 3, 3)),) * 2 + (np.zeros((1, 3)), np.zeros(1, np.int8), np.zeros(1, bool), np.zeros(1, bool))\n"
             "print(batch._cache_is_cold(nb.kernel_3d, a))")
     cold = _python(code, NUMBA_CACHE_DIR=str(tmp_path))
@@ -164,6 +168,7 @@ def test_no_note_when_the_cache_is_warm():
     assert run.returncode == 0 and run.stderr == "", run.stderr
 
 
+@pytest.mark.numba
 def test_compile_note_once_per_process_and_kernel(monkeypatch, capsys):
     # cold (as numba's cache index says) and not yet loaded in this process: one line on stderr
     class Fresh:
@@ -183,6 +188,7 @@ def test_compile_note_once_per_process_and_kernel(monkeypatch, capsys):
     assert capsys.readouterr().err == ""
 
 
+@pytest.mark.numba
 @pytest.mark.parametrize("d", [2, 3])
 def test_subnormal_scale_rows_are_rescaled_by_the_kernel(d):
     # the compiled kernel's exact power-of-two rescaling multiplied by 2.0**-e, which is no float

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import closure
+from conftest import KERNELS
 from closure.core.context import _pow2_scale
 
 BIG = 1.7976931348623157e308
@@ -26,7 +27,7 @@ def decided_everywhere(p, n, mu):
     r = closure.check(p, n, mu)
     assert r.certified and closure.verify(p, n, mu, r.certificate), (p, n, mu)
     m = np.broadcast_to(np.asarray(mu, dtype=float), (3,))[None, :]
-    for kernel in ("numba", "numpy"):
+    for kernel in KERNELS:
         code = closure.check_batch([p], [n], m, kernel=kernel)[0]
         assert code == int(r.verdict), (kernel, code, r.verdict, p, n, mu)
     return r.verdict

@@ -228,7 +228,7 @@ def test_valid_but_oversized_evidence_is_bounded():
 
 def test_bounds_admit_what_check_writes():
     # the bounds are generous for check's certificates: the largest corpus and family
-    # numbers are recorded in closure/certificate.py; here the known cases
+    # numbers are recorded in closure/core/certificate.py; here the known cases
     assert BOUNDS["MAX_RADICANDS"] >= 12 and BOUNDS["MAX_INT_DIGITS"] >= 10_000
     for name, p, n, mu, *_ in CASES:
         assert closure.verify(p, n, mu, closure.check(p, n, mu).certificate), name

@@ -22,7 +22,9 @@ __all__ = ["grasp_figure", "class_figures", "save"]
 
 
 def _plt():
-    import matplotlib
+    from closure.errors import import_extra
+
+    matplotlib = import_extra("matplotlib", "plotting")
 
     matplotlib.use("Agg")  # files only: no display needed
     import matplotlib.pyplot as plt

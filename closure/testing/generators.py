@@ -131,8 +131,9 @@ def _register_surfaces():
     from closure.testing.objects import Box, Cone, Cylinder, Mesh, Sphere
 
     def mesh():
-        import trimesh
+        from closure.errors import import_extra
 
+        trimesh = import_extra("trimesh", "the mesh family")
         return Mesh(trimesh.creation.icosphere(subdivisions=1))
 
     for name, fn, doc in [

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from closure.errors import InvalidGrasp
+from closure.errors import InvalidGrasp, import_extra
 
 __all__ = ["Box", "Cone", "Cylinder", "Sphere", "Polygon", "Mesh", "load_mesh"]
 
@@ -368,7 +368,7 @@ class Mesh(_Object):
     """
 
     def __init__(self, mesh, *, repair=False, multibody=False):
-        import trimesh
+        trimesh = import_extra("trimesh", "Mesh")
 
         if not isinstance(mesh, trimesh.Trimesh):
             raise InvalidGrasp(f"mesh is a {type(mesh).__name__}: give a trimesh.Trimesh (or use load_mesh)")
@@ -456,7 +456,7 @@ def load_mesh(path, *, repair=False, multibody=False) -> Mesh:
     import io
     import os
 
-    import trimesh
+    trimesh = import_extra("trimesh", "load_mesh")
 
     name = os.fspath(path)
     ext = os.path.splitext(name)[1].lower().lstrip(".")

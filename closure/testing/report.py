@@ -39,7 +39,12 @@ def _save(fig, path):
 
 
 def plots(summary, out):
-    import matplotlib
+    """The campaign's PNGs, {name: file}; none (an empty dict, and summary.md says why) without
+    matplotlib, which the ``plot`` extra installs: a campaign never fails for want of a figure."""
+    try:
+        import matplotlib
+    except ImportError:
+        return {}
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -186,6 +191,8 @@ def markdown(summary) -> str:
     out += ["", "## Plots", ""]
     for k, f in summary.get("plots", {}).items():
         out.append(f"![{k}]({f})")
+    if not summary.get("plots"):
+        out.append("No plots: matplotlib is not installed (pip install 'closure[plot]').")
     v = summary["versions"]
     out += ["", "## Versions", "", ", ".join(f"{k} {val}" for k, val in v.items()), ""]
     return "\n".join(out)

@@ -171,8 +171,8 @@ def test_collinear_grasps_certified_and_sweep_agrees(g):
     assert got is not None
     j = 1 if c[1] != c[0] else 2
     d = [a - b for a, b in zip(c[j], c[0])]
-    from closure.core.collinear import _in_cone
-    along = any(_in_cone(d, n[i], m[i]) and _in_cone([-x for x in d], n[k], m[k])
+    from closure.core.cone import in_cone
+    along = any(in_cone(d, n[i], m[i]) and in_cone([-x for x in d], n[k], m[k])
                 for i in range(3) for k in range(3) if i != k)
     assert (along or got[0] != "none") == (r.verdict == Verdict.EQUILIBRIUM)
 

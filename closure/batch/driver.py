@@ -44,6 +44,8 @@ from itertools import combinations
 import numpy as np
 
 from closure.contact import as_grasp
+from closure.core.cone import cone_form
+from closure.core.internal_force import PAIR
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
 from closure.errors import InvalidGrasp
@@ -104,16 +106,12 @@ def _col(a, *idx):
     return F(a[(slice(None),) + idx])
 
 
-# squeeze coordinate of the pair (i, j): a = (0, 1), b = (0, 2), c = (1, 2)
-_PAIR = {(0, 1): 0, (1, 0): 0, (0, 2): 1, (2, 0): 1, (1, 2): 2, (2, 1): 2}
-
-
 def _row(L, i, zero):
     """Embed a covector on (y1, y2) of contact i into the squeeze coordinates."""
     j, k = [t for t in range(3) if t != i]
     out = [zero, zero, zero]
-    out[_PAIR[(i, j)]] = L[0]
-    out[_PAIR[(i, k)]] = L[1]
+    out[PAIR[(i, j)]] = L[0]
+    out[PAIR[(i, k)]] = L[1]
     return out
 
 
@@ -170,9 +168,9 @@ def _kernel_2d(c, nrm, mu):
 
 
 def _in_cone(f, n, mu1):
-    """(f.n sign, q sign, (certain f.n, certain q)) with q = |n|^2|f|^2 - (1+mu^2)(f.n)^2."""
-    fn = dot(f, n)
-    q = dot(n, n) * dot(f, f) - mu1 * (fn * fn)
+    """(f.n sign, q sign, (certain f.n, certain q)) with q = |n|^2|f|^2 - (1+mu^2)(f.n)^2
+    (`closure.core.cone.cone_form` on F arrays; mu1 = 1 + mu^2)."""
+    fn, q = cone_form(f, n, mu1)
     s1, c1 = fn.sign()
     s2, c2 = q.sign()
     return s1, s2, (c1, c2)

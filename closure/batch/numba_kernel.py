@@ -311,7 +311,11 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
 @njit(inline="always", cache=True)
 def _cone_form(nn, nne, ab, abe, an, ane, bn, bne, w, we):
     """|n|^2 (a . b) - w (a . n)(b . n), w = 1 + mu^2: the double friction cone's quadratic form
-    (negative inside), from the dot products and their bounds."""
+    (negative inside), from the dot products and their bounds.
+
+    A compiled copy of `closure.core.cone.cone_form` (its bilinear form: a = b = f gives that
+    function's quadratic), kept here because numba cannot call that generic function on
+    (value, bound) pairs; the product order is the same."""
     x, xe = _mul(nn, nne, ab, abe)
     y, ye = _mul(an, ane, bn, bne)
     y, ye = _mul(w, we, y, ye)

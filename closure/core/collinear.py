@@ -55,6 +55,7 @@ from fractions import Fraction
 import numpy as np
 
 from closure.core.certificate import encode
+from closure.core.cone import ConeKind, in_cone, in_dual
 from closure.verdict import Verdict
 from closure.exact.vector import cross3, dot
 
@@ -64,19 +65,6 @@ __all__ = ["decide_collinear_3d", "ExactnessLimit"]
 
 
 
-
-
-def _in_cone(f, n, mu, strict=False):
-    fn = dot(f, n)
-    q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
-    if strict:
-        return fn > 0 and q < 0
-    return fn >= 0 and q <= 0
-
-
-def _in_dual_strict(h, n, mu):
-    hn = dot(h, n)
-    return hn > 0 and mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn < 0
 
 
 def _nullspace(rows, ncols):
@@ -160,8 +148,8 @@ def decide_collinear_3d(ctx, details):
 
     # 1. forces along L
     if ell is not None:
-        plus = [i for i in range(3) if _in_cone(ell, n[i], mu[i])]
-        minus = [i for i in range(3) if _in_cone([-x for x in ell], n[i], mu[i])]
+        plus = [i for i in range(3) if in_cone(ell, n[i], mu[i])]
+        minus = [i for i in range(3) if in_cone([-x for x in ell], n[i], mu[i])]
         for i in plus:
             for k in minus:
                 if i != k:
@@ -184,7 +172,7 @@ def decide_collinear_3d(ctx, details):
     for i, k, gam in systems:
         si, sk = (1 if gam[i] > 0 else -1), (1 if gam[k] > 0 else -1)
         for d in _touching(ctx, [si * x for x in n[i]], mu[i], [sk * x for x in n[k]], mu[k]):
-            if _nonzero(d) and all(gam[j] == 0 or _in_cone_exact([gam[j] * x for x in d], n[j], mu[j])
+            if _nonzero(d) and all(gam[j] == 0 or in_cone([gam[j] * x for x in d], n[j], mu[j])
                                    for j in range(3)):
                 details["evidence"] = "parallel force system" if not coincident else "two fingers at one point"
                 return equilibrium([[gam[j] * x for x in d] for j in range(3)])
@@ -290,14 +278,6 @@ def _nonzero(v):
     return any(exact_sign(x) != 0 for x in v)
 
 
-def _in_cone_exact(f, n, mu):
-    from closure.exact.surd import exact_sign
-
-    fn = dot(f, n)
-    q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
-    return exact_sign(fn) >= 0 and exact_sign(q) <= 0
-
-
 def _touching(ctx, a, mua, b, mub):
     """Candidate directions in both cones (axes a, b): the axes themselves, and the
     ray where the cones touch when their half-angles add up to the angle between
@@ -357,14 +337,14 @@ def _candidate_planes(ctx, coincident):
             ux, vx, _, _ = perx[i]
             if not any(x != 0 for x in vx):  # gamma_i = 0: this contact pushes along the line only
                 rows_ex = []
-                if _in_cone(ux, n_ex[i], mu_ex[i]):
+                if in_cone(ux, n_ex[i], mu_ex[i]):
                     rows_ex.append(list(Y1))
-                if _in_cone([-x for x in ux], n_ex[i], mu_ex[i]):
+                if in_cone([-x for x in ux], n_ex[i], mu_ex[i]):
                     rows_ex.append([-y for y in Y1])
                 if not rows_ex:
                     rows_ex = [list(Y1), [-y for y in Y1]]
                 rows_af = [[AF(float(y)) for y in r] for r in rows_ex]
-                cones.append(Cone("line", rows_af, rows_ex, [], [], [True] * len(rows_ex)))
+                cones.append(Cone(ConeKind.LINE, rows_af, rows_ex, [], [], [True] * len(rows_ex)))
                 continue
             fa = form_uv(u, v, n_af[i], ctx.muf[i])
             fx = form_uv(ux, vx, n_ex[i], mu_ex[i])
@@ -473,7 +453,7 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     forces = [[sum((x[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for i in range(3)]
     if not any(v != 0 for f in forces for v in f):
         return None
-    if all(_in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
+    if all(in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
         return forces
     return None
 
@@ -542,7 +522,7 @@ def _socp_equilibrium(c, n, mu, M, nf, muf):
         return None
     x = [Fraction(float(v)) for v in z[:m]]
     forces = [[sum((x[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for i in range(3)]
-    if any(v != 0 for f in forces for v in f) and all(_in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
+    if any(v != 0 for f in forces for v in f) and all(in_cone(f, n[i], mu[i]) for i, f in enumerate(forces)):
         return forces
     return None
 
@@ -610,7 +590,7 @@ def _socp_separation(c, n, mu, cf, nf, muf):
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):
         g = [a + b for a, b in zip(wf, cross3(wt, ce[i]))]
-        if not _in_dual_strict([-x for x in g], n[i], mu[i]):
+        if not in_dual([-x for x in g], n[i], mu[i], strict=True):
             return None
     return wf, wt
 
@@ -647,6 +627,6 @@ def _try_separation(c, n, mu, cf, nf, muf, q):
     ce = [[x - y for x, y in zip(row, c[0])] for row in c]
     for i in range(3):
         g = [a + b for a, b in zip(wf, cross3(wt, ce[i]))]
-        if not _in_dual_strict([-x for x in g], n[i], mu[i]):
+        if not in_dual([-x for x in g], n[i], mu[i], strict=True):
             return None
     return wf, wt

@@ -51,6 +51,7 @@ from math import isqrt
 import flint
 from flint import arb, fmpq, fmpq_poly, fmpz_poly
 
+from closure.core.cone import in_cone, in_dual
 from closure.exact.surd import Field, exact_sign
 from closure.exact.vector import cross3, dot, sub
 
@@ -478,12 +479,6 @@ def _forces(S, w1, w2, k, sqrt, inv, m, e):
     return [[k(q.gam) * Wj + a[i] * k(dj) for Wj, dj in zip(W, S.d)] for i, q in enumerate(S.contacts)]
 
 
-def _in_cone_exact(f, n, mu):
-    fn = dot(f, n)
-    q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
-    return exact_sign(fn) >= 0 and exact_sign(q) <= 0
-
-
 def _rational_witness(S, w1: Fraction, w2: Fraction, choices):
     field = Field()
 
@@ -503,7 +498,7 @@ def _rational_witness(S, w1: Fraction, w2: Fraction, choices):
             f = _forces(S, w1, w2, k, root, inv, m, e)
         except (ValueError, ZeroDivisionError):
             continue
-        if all(_in_cone_exact(fi, ni, mi) for fi, ni, mi in zip(f, S.n, S.mu)):
+        if all(in_cone(fi, ni, mi) for fi, ni, mi in zip(f, S.n, S.mu)):
             return f
     return None
 
@@ -785,14 +780,9 @@ def _coincident_separator(n, mu, corners):
         for sub_ in combinations(unit, size):
             mean = [sum((v[j] for v in sub_), arb(0)) for j in range(3)]
             h = [Fraction(int((x * arb(2) ** 250).mid().floor().unique_fmpz()), 2 ** 250) for x in mean]
-            if all(_in_dual_strict(h, ni, mi) for ni, mi in zip(n, mu)):
+            if all(in_dual(h, ni, mi, strict=True) for ni, mi in zip(n, mu)):
                 return "separator", h
     return None
-
-
-def _in_dual_strict(h, n, mu):
-    hn = dot(h, n)
-    return hn > 0 and mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn < 0
 
 
 def _coincident_witness(c, n, mu, pair, idx, choices, checker):
@@ -817,7 +807,7 @@ def _coincident_witness(c, n, mu, pair, idx, choices, checker):
         for ch in choices:
             f = _coincident_forces(n, mu, h, k, ch)
             if any(exact_sign(x) != 0 for fi in f for x in fi) and \
-                    all(_in_cone_exact(fi, ni, mi) for fi, ni, mi in zip(f, n, mu)) and \
+                    all(in_cone(fi, ni, mi) for fi, ni, mi in zip(f, n, mu)) and \
                     all(exact_sign(f[0][j] + f[1][j] + f[2][j]) == 0 for j in range(3)):
                 return "forces", f
         return None
@@ -871,7 +861,7 @@ def thin_separator(c, n, mu):
             h = _follow_centre([eye] * 3, n, mu)
         finally:
             flint.ctx.prec = old
-        if h is None or not all(_in_dual_strict(h, ni, mi) for ni, mi in zip(n, mu)):
+        if h is None or not all(in_dual(h, ni, mi, strict=True) for ni, mi in zip(n, mu)):
             return None
         return [-x for x in h], [Fraction(0)] * 3
     S = _Setup(c, n, mu)
@@ -889,7 +879,7 @@ def thin_separator(c, n, mu):
     wf = list(y[:3])
     for i in range(3):
         g = [a + b for a, b in zip(wf, cross3(wt, sub(c[i], c[0])))]
-        if not _in_dual_strict([-x for x in g], n[i], mu[i]):
+        if not in_dual([-x for x in g], n[i], mu[i], strict=True):
             return None
     return wf, wt
 

@@ -23,12 +23,12 @@ from fractions import Fraction
 from closure.core import internal_force as IF
 from closure.core.context import Ctx
 from closure.core.certificate import encode, interior_point, some_point
+from closure.core.cone import ConeKind, in_cone
 from closure.exact.filtered import AF
 from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
 from closure.core.point_test import test_cone
 from closure.verdict import Verdict
 from closure.exact.vector import cross3, sub
-from closure.exact.vector import dot
 from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
 
 __all__ = ["decide"]
@@ -114,7 +114,7 @@ def decide(grasp, certify: bool = True):
             return cache[0]
 
     details["contacts"] = kind
-    details["cones"] = [cone.kind for cone in cones]
+    details["cones"] = [cone.kind.value for cone in cones]
     rows_af = [r for cone in cones for r in cone.rows]
     generating = [g for cone in cones for g in cone.generating]
     need_strict = [g for cone in cones for g in cone.need_strict]
@@ -136,7 +136,7 @@ def decide(grasp, certify: bool = True):
         accept = None
         if dim == 3:  # check the rounded forces against the true cones: no planar surds needed
             c_ex, n_ex, mu_ex = ctx.exact
-            accept = lambda x: all(_strictly_inside(f, n_ex[i], mu_ex[i])  # noqa: E731
+            accept = lambda x: all(in_cone(f, n_ex[i], mu_ex[i], strict=True)  # noqa: E731
                                    for i, f in enumerate(IF.force(M_exact(), x)))
         forces = IF.force(M_exact(), interior_point(t, accept))
         cert = encode(verdict, dim, forces=forces)
@@ -150,11 +150,6 @@ def decide(grasp, certify: bool = True):
     return verdict, cert, details
 
 
-def _strictly_inside(f, n, mu) -> bool:
-    fn = dot(f, n)
-    return fn > 0 and dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn < 0
-
-
 def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
     """Does G map the span of the cones onto the wrench space (rank 3)?
 
@@ -164,7 +159,7 @@ def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
     """
     if kind == "coincident":
         return False
-    if all(cone.kind == "wedge" for cone in cones):
+    if all(cone.kind is ConeKind.WEDGE for cone in cones):
         return True
 
     def wrenches(c, gens):
@@ -205,7 +200,7 @@ def _dual(ctx, cones, strict):
         wf, wt = [w[0], w[1]], w[2]
     else:
         kinds = [cone.kind for cone in cones]
-        if not strict and any(k != "wedge" for k in kinds):
+        if not strict and any(k is not ConeKind.WEDGE for k in kinds):
             wt_planar = None
         else:
             rows_af = dual_rows_3d(ctx.cf, gens_af)

@@ -29,16 +29,18 @@ projection of n, whose preimage is ``y_n = adj(Gram(u, v)) (u.n, v.n)``.
 
 from __future__ import annotations
 
-from closure.exact.filtered import AF
+from closure.core.cone import ConeKind
 from closure.core.internal_force import PAIR
+from closure.exact.filtered import AF
 from closure.exact.vector import dot
 
-__all__ = ["contact_cones_2d", "contact_cones_3d", "Cone"]
+__all__ = ["contact_cones_2d", "contact_cones_3d", "Cone", "ConeKind"]
 
 
 class Cone:
     """One contact's planar cone, in both number systems.
 
+    kind: a `ConeKind`;
     rows / rows_exact(): constraint covectors on x (length m), each with a
         flag saying whether it generates candidate rays;
     gens / gens_exact(): generator forces (edges) in R^d, for the dual test.
@@ -101,7 +103,7 @@ def contact_cones_2d(ctx, M_af, M_ex):
         generating = [True, False, True] if frictionless else [True, True, False]
         cones.append(
             Cone(
-                "ray" if frictionless else "wedge",
+                ConeKind.RAY if frictionless else ConeKind.WEDGE,
                 rows,
                 (lambda i=i, exact=exact: _covector_rows(exact()[0], M_ex()[i])),
                 gens,
@@ -198,7 +200,7 @@ def plane_cone(ctx, fa, form_ex, embed):
         unit = [[1, 0], [-1, 0], [0, 1], [0, -1]]
         rows = [embed([zero_af + a, zero_af + b], zero_af) for a, b in unit]
         rows_ex = [embed(r2, 0) for r2 in unit]
-        return Cone("zero", rows, rows_ex, [], [], [True, False, True, False])
+        return Cone(ConeKind.ZERO, rows, rows_ex, [], [], [True, False, True, False])
     if ctx.sign(fa["A"], lambda: form_ex()["A"]) != 0:
         which = "A"
     elif ctx.sign(fa["C"], lambda: form_ex()["C"]) != 0:
@@ -219,7 +221,7 @@ def plane_cone(ctx, fa, form_ex, embed):
             L = _ray_L(f, which)
             return [[L, [-L[0], -L[1]], f["l"]], _kernel(L, s_l)]
 
-        return _make_3d("ray", rows2, gen_y, fa, ex, embed, zero_af, [True, False, True], form_ex)
+        return _make_3d(ConeKind.RAY, rows2, gen_y, fa, ex, embed, zero_af, [True, False, True], form_ex)
     r = fa["D"].sqrt()
     Lp, Lm = _factors(fa, r, which)
     roots: list = []
@@ -247,7 +249,7 @@ def plane_cone(ctx, fa, form_ex, embed):
         Lm = [Lm[0] * sm, Lm[1] * sm]
         return [[Lp, Lm, f["l"]], [_kernel(Lm, o1), _kernel(Lp, o2)]]
 
-    return _make_3d("wedge", [Lp, Lm, fa["l"]], gens_y, fa, ex, embed, zero_af, [True, True, False], form_ex)
+    return _make_3d(ConeKind.WEDGE, [Lp, Lm, fa["l"]], gens_y, fa, ex, embed, zero_af, [True, True, False], form_ex)
 
 
 def _ray_L(f, which):
@@ -267,7 +269,7 @@ def _force(form, y):
 
 def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
     """A 3-D cone from its rows and edge directions in y (AF), `ex()` exact."""
-    if kind == "ray":
+    if kind is ConeKind.RAY:
         gens_y = [gens_y]
     rows = [embed(r2, zero_af) for r2 in rows2]
     gens = [_force(fa, y) for y in gens_y]
@@ -276,7 +278,7 @@ def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
     def exact_parts():
         if not state:
             rows2_ex, gy = ex()
-            if kind == "ray":
+            if kind is ConeKind.RAY:
                 gy = [gy]
             f = form_ex()
             state["rows"] = [embed(r2, 0) for r2 in rows2_ex]
@@ -285,4 +287,4 @@ def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
 
     return Cone(kind, rows, lambda: exact_parts()["rows"], gens,
                 lambda: exact_parts()["gens"], generating,
-                [True, True, False] if kind == "wedge" else None)
+                [True, True, False] if kind is ConeKind.WEDGE else None)

@@ -36,6 +36,7 @@ from itertools import product
 from closure.exact.vector import cross3
 from closure.core.context import Ctx
 from closure.core.decide import collinear
+from closure.core.cone import ConeKind
 from closure.core.friction_cone import contact_cones_3d
 from closure.core.point_test import dot
 from closure.exact.surd import exact_sign
@@ -71,8 +72,8 @@ def decide_paper(grasp):
         edges = []
         for cone in cones:
             g = cone.gens_exact()
-            edges.append([] if cone.kind == "zero" else (g * 2 if cone.kind == "ray" else g))
-        details["cones"] = [cone.kind for cone in cones]
+            edges.append([] if cone.kind is ConeKind.ZERO else (g * 2 if cone.kind is ConeKind.RAY else g))
+        details["cones"] = [cone.kind.value for cone in cones]
 
     details["disposition"] = _disposition(c, n, edges, cross)
     best = Verdict.NO_EQUILIBRIUM

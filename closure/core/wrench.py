@@ -25,6 +25,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from closure.core.cone import ConeKind, in_dual
 from closure.core.point_test import test_cone
 from closure.exact.surd import exact_sign
 from closure.exact.vector import cross3, dot, sub
@@ -145,29 +146,22 @@ def dual_holds(c, n, mu, wf, wt, strict) -> bool:
     """-g_i in K_i* (interior if strict) for every contact; 3-D, moments about c[0]."""
     for ci, ni, mi in zip(c, n, mu):
         g = [a + b for a, b in zip(wf, cross3(wt, sub(ci, c[0])))]
-        if not _in_dual([-x for x in g], ni, mi, strict):
+        if not in_dual([-x for x in g], ni, mi, strict):
             return False
     return True
 
 
-def _in_dual(h, n, mu, strict):
-    hn = dot(h, n)
-    q = mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn
-    sh, sq = exact_sign(hn), exact_sign(q)
-    if strict:
-        return sh > 0 and sq < 0
-    return sh >= 0 and sq <= 0
-
-
 def lift_3d(c, n, mu, kinds, wt, strict: bool):
     """3-D wrench (w_f, w_t), moments about c[0], from the planar one wt = (p, q, tau).
+
+    kinds: each contact's planar `ConeKind`.
 
     wt None means the pure out-of-plane wrench (closed condition only).
     """
     u0, v0 = sub(c[1], c[0]), sub(c[2], c[0])
     nu = cross3(u0, v0)
     if wt is None:
-        i = next(t for t in range(3) if kinds[t] != "wedge")
+        i = next(t for t in range(3) if kinds[t] is not ConeKind.WEDGE)
         sv = exact_sign(dot(nu, n[i]))
         s = [0, 0, 0]
         s[i] = -sv if sv else 1
@@ -181,7 +175,7 @@ def lift_3d(c, n, mu, kinds, wt, strict: bool):
             g = [wf[j] + x for j, x in enumerate(cross3(wtq, sub(c[i], c[0])))]
             h0 = [-x for x in g]
             a, b, cc = _dual_quadratic(h0, nu, n[i], mu[i])
-            if kinds[i] == "wedge":
+            if kinds[i] is ConeKind.WEDGE:
                 si = -b / (2 * a)
             else:
                 si = _far_offset(h0, nu, n[i], mu[i], strict)
@@ -212,7 +206,7 @@ def _far_offset(h0, nu, n, mu, strict):
 
     def works(k):
         s = -sv * Fraction(2) ** k
-        return _in_dual([a - s * b for a, b in zip(h0, nu)], n, mu, strict)
+        return in_dual([a - s * b for a, b in zip(h0, nu)], n, mu, strict)
 
     if works(0):
         return Fraction(-sv)

@@ -23,7 +23,7 @@ Inputs. The grasp goes through `closure.contact.as_grasp`, the validation
 `check` uses: a grasp `check` rejects raises the same `InvalidGrasp` here.
 The certificate is untrusted data, read in two passes: first its shape
 (exact keys and types, list lengths before any list is read, canonical
-rational strings within `closure.core.certificate.BOUNDS`), with no arithmetic;
+rational strings within `closure.checker.format.BOUNDS`), with no arithmetic;
 then the numbers, with every big-integer product, division and gcd charged
 to a work budget (`work_budget`, far above what any certificate `check`
 writes needs). Anything malformed, beyond the bounds or over the budget
@@ -46,7 +46,7 @@ import math
 import re
 from fractions import Fraction
 
-from closure.core.certificate import FORMAT, MAX_INT_DIGITS, MAX_NUMBER_DIGITS, MAX_RADICANDS, MAX_TOTAL_DIGITS
+from closure.checker.format import FORMAT, MAX_INT_DIGITS, MAX_NUMBER_DIGITS, MAX_RADICANDS, MAX_TOTAL_DIGITS
 from closure.contact import as_grasp
 
 __all__ = ["verify", "work_budget"]
@@ -529,6 +529,10 @@ def _norm2(A: _Arith, X: list) -> dict:
     return out
 
 
+# The cone and dual-cone tests below are a second, independent copy of
+# `closure.core.cone.in_cone` / `in_dual` on purpose: the checker must not share
+# decision code with what it checks (an error there would otherwise be confirmed by
+# its own copy). tests/test_architecture.py holds verify to that.
 def _in_cone(A: _Arith, X, N, mu: Fraction, strict: bool) -> bool:
     """X in the friction cone of (N, mu) (relative interior if strict); X, N up to positive scale."""
     a, b = mu.numerator, mu.denominator
@@ -656,7 +660,7 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
     `closure.Grasp` (then normals and mu are omitted, e.g.
     ``verify(grasp, certificate=cert)``). A grasp that `check` rejects raises
     the same `closure.InvalidGrasp`; a certificate that is not well formed,
-    is beyond `closure.core.certificate.BOUNDS` or over `work_budget` gives False,
+    is beyond `closure.checker.format.BOUNDS` or over `work_budget` gives False,
     never an error.
     """
     if certificate is _MISSING:

@@ -1,6 +1,6 @@
 """check's certificates fit verify's bounds and work budget with room to spare.
 
-The bounds (closure.core.certificate.BOUNDS) and the budget (closure.verify.work_budget)
+The bounds (closure.checker.format.BOUNDS) and the budget (closure.verify.work_budget)
 were measured on what check writes; if check starts writing bigger evidence
 (more radicands, longer numbers), this fails before a campaign finds a
 certified verdict whose certificate verify rejects.

@@ -29,28 +29,9 @@ rationals > 0 (perfect squares and products of other radicands are allowed:
 every square root is the positive one, and `closure.verify` takes signs
 exactly without assuming independence).
 
-Bounds (`BOUNDS`, checked by `closure.verify` before any arithmetic; each
-admits everything `check` writes for a three-contact grasp with headroom,
-measured over reports/cases, reports/campaigns/*/cases and 300-1,000 grasps
-of every generator family):
-
-=================  =========  ================================================
-bound              value      why
-=================  =========  ================================================
-MAX_RADICANDS      16         check writes <= 3 for a planar cone per contact,
-                              and up to 12 for collinear 3-D equilibria
-MAX_INT_DIGITS     64,000     digits of one numerator or denominator
-                              (radicands included); check writes <= 5,800 at
-                              ordinary scales, 16,300 for grasps that mix
-                              coordinates from 1e-300 to 1e300
-MAX_NUMBER_DIGITS  600,000    digits of one number, all its 2^R coefficients;
-                              check writes <= 56,200 (near-marginal 3-D)
-MAX_TOTAL_DIGITS   4,000,000  digits of the whole certificate; check writes
-                              <= 320,000 (near-marginal 3-D), 842,000 for
-                              mixed-scale grasps
-=================  =========  ================================================
-
-A list is rejected by its length before it is read. The exact arithmetic
+The size bounds (`BOUNDS`, with the table of why each is what it is) live in
+`closure.checker.format`, shared with `closure.verify`, which checks them
+before any arithmetic. A list is rejected by its length before it is read. The exact arithmetic
 then has a work budget growing with the digits (`closure.verify.work_budget`).
 Everything else has a fixed size: 3 force rows of d entries, a wrench of
 d + (1 or 3) numbers. `closure.verify` checks all of it with integers and
@@ -64,20 +45,11 @@ from fractions import Fraction
 
 import numpy as np
 
+from closure.checker.format import BOUNDS, FORMAT  # BOUNDS: re-exported, part of this module's API
 from closure.exact.surd import Surd, exact_sign
 from closure.exact.vector import dot
 
 __all__ = ["interior_point", "some_point", "encode", "rational_str", "FORMAT", "BOUNDS"]
-
-FORMAT = "closure-certificate/1"
-
-#: The size bounds of the format (see the table in the module docstring).
-MAX_RADICANDS = 16
-MAX_INT_DIGITS = 64_000
-MAX_NUMBER_DIGITS = 600_000
-MAX_TOTAL_DIGITS = 4_000_000
-BOUNDS = {"MAX_RADICANDS": MAX_RADICANDS, "MAX_INT_DIGITS": MAX_INT_DIGITS,
-          "MAX_NUMBER_DIGITS": MAX_NUMBER_DIGITS, "MAX_TOTAL_DIGITS": MAX_TOTAL_DIGITS}
 
 #: str(int) refuses more digits than sys.get_int_max_str_digits() (>= 640 unless 0,
 #: unlimited): write big integers in pieces of at most this many digits instead of

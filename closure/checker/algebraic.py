@@ -317,6 +317,8 @@ def check_algebraic_force(c, n, mu, spec) -> bool:
             return False
         if not any(x.sign() != 0 for row in f for x in row):
             return False
+        # the closed-cone test, written here again on purpose (as in `closure.verify`): the
+        # checker shares no code with `closure.core.cone`, which it checks
         for fi, ni, mi in zip(f, n, mu):
             N = [F.const(x) for x in ni]
             fn = _dot(fi, N)

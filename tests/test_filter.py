@@ -6,7 +6,7 @@ from fractions import Fraction
 import numpy as np
 
 import closure
-from closure.exact.filtered import AA, AF
+from closure.exact.filtered import AA, AF, UNDECIDED
 
 
 def exact_and_approx(depth, rng):
@@ -30,7 +30,7 @@ def test_af_bound_contains_the_true_value():
         exact, approx = exact_and_approx(rng.randint(1, 6), rng)
         assert abs(Fraction(approx.v) - exact) <= Fraction(approx.e) * Fraction(closure.exact.filtered.SAFETY)
         s = approx.sign()
-        if s is not None:
+        if s != UNDECIDED:
             assert s == (exact > 0) - (exact < 0)
 
 
@@ -50,12 +50,12 @@ def test_exact_zero_decided_without_fallback():
     x = AF(0.5) * AF(3.0) - AF(1.5)
     assert x.e == 0 and x.sign() == 0
     y = AF(0.1) * AF(3.0) - AF(0.3)  # inexact, true value 0.1*3 - 0.3 != 0 in binary
-    assert y.sign() is not None and y.sign() == (Fraction(0.1) * 3 > Fraction(0.3)) - (Fraction(0.1) * 3 < Fraction(0.3))
+    assert y.sign() != UNDECIDED and y.sign() == (Fraction(0.1) * 3 > Fraction(0.3)) - (Fraction(0.1) * 3 < Fraction(0.3))
 
 
 def test_overflow_is_undecided():
     big = AF(1e300) * AF(1e300)
-    assert big.sign() is None
+    assert big.sign() == UNDECIDED
 
 
 def test_fallback_counts_are_visible():

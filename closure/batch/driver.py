@@ -44,6 +44,8 @@ from itertools import combinations
 import numpy as np
 
 from closure.contact import as_grasp
+from closure.exact.roundoff import BATCH_SAFETY as SAFETY
+from closure.exact.roundoff import BATCH_SQRT_PROP, ETA, U2
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
 from closure.errors import InvalidGrasp
@@ -52,9 +54,6 @@ __all__ = ["check_batch", "INVALID", "plain_float"]
 
 #: code of a row rejected with on_invalid="code" (not a Verdict)
 INVALID = -2
-U2 = 2.0 ** -52
-ETA = 2.0 ** -1074
-SAFETY = 1.0 + 2.0 ** -40
 PAIRS = list(combinations(range(6), 2))
 FC, EQ, NO = int(Verdict.FORCE_CLOSURE), int(Verdict.EQUILIBRIUM), int(Verdict.NO_EQUILIBRIUM)
 
@@ -91,10 +90,15 @@ class F:
         v = np.sqrt(np.maximum(self.v, 0.0))
         with np.errstate(divide="ignore", invalid="ignore"):
             prop = np.minimum(np.sqrt(self.e), np.where(v > 0, self.e / v, np.inf))
-        return F(v, prop * (1.0 + 2.0 ** -50) + U2 * v + ETA)
+        return F(v, prop * BATCH_SQRT_PROP + U2 * v + ETA)
 
     def sign(self):
-        """(sign, certain): sign in {-1, 0, 1}, certain where |v| > e."""
+        """(sign, certain): the face-value sign in {-1, 0, 1}, certain where |v| > e.
+
+        Not `UNDECIDED`-coded like the other filters: the kernels compute a code
+        for every row from the face-value signs (`plain_float` reports exactly
+        those) and the certain masks say for which rows that code is certified.
+        """
         with np.errstate(invalid="ignore"):
             ok = np.isfinite(self.v) & np.isfinite(self.e) & (np.abs(self.v) > self.e * SAFETY)
         return np.sign(np.nan_to_num(self.v)).astype(np.int8), ok

@@ -19,9 +19,13 @@ import math
 import numpy as np
 from numba import njit, prange
 
-U2 = 2.0 ** -52
-ETA = 2.0 ** -1074
-SAFETY = 1.0 + 2.0 ** -40
+# numba freezes these module globals as compile-time constants (`closure.exact.roundoff`
+# holds their derivations); SAFETY here is the batch kernels' factor, not the scalar one
+from closure.exact.filtered import UNDECIDED
+from closure.exact.roundoff import BATCH_SAFETY as SAFETY
+from closure.exact.roundoff import (BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA,
+                                    RANGE_HI, RANGE_LO, RHO_MAX, U2)
+
 FC, EQ, NO = 2, 1, 0
 PAIRS = [(a, b) for a in range(6) for b in range(a + 1, 6)]  # the point test's 15 candidates
 PA = np.array([a for a, _ in PAIRS], dtype=np.int64)
@@ -50,12 +54,12 @@ def _sub(a, ae, b, be):
 
 @njit(inline="always", cache=True)
 def _sign(v, e):
-    """-1, 0 (never certain here), 1, or 2 for unsure."""
+    """-1, 0 (never certain here), 1, or UNDECIDED."""
     if not (math.isfinite(v) and math.isfinite(e)):
-        return 2
+        return UNDECIDED
     if abs(v) > e * SAFETY:
         return 1 if v > 0 else -1
-    return 2
+    return UNDECIDED
 
 
 @njit(inline="always", cache=True)
@@ -67,13 +71,9 @@ def _dot3(x, xe, y, ye):
     return _add(s, se, t, te)
 
 
-#: the point test works in relative error: every structural non-zero entry of H
-#: must lie in [RANGE_LO, RANGE_HI] (so products of three neither underflow nor
-#: overflow) and carry a relative error bound rho <= RHO_MAX (so the first-order
-#: constants below are safe); otherwise the row goes to the exact path
-RANGE_LO = 2.0 ** -300
-RANGE_HI = 2.0 ** 300
-RHO_MAX = 2.0 ** -20
+# the point test works in relative error: every structural non-zero entry of H must lie
+# in [RANGE_LO, RANGE_HI] and carry a relative error bound rho <= RHO_MAX (`roundoff`);
+# otherwise the row goes to the exact path
 
 
 @njit(inline="always", cache=True)
@@ -116,8 +116,8 @@ def _probe_is_interior(H, rho, probe):
     plane: their minor is non-zero for wedges), so the cone is pointed and its extreme rays,
     the passing candidates, make every row strict somewhere. With |H - H*| <= rho |H|
     entrywise and two roundings in each row's value, |H* X - fl(H X)| <= (rho + 3u) sum |H X|
-    to first order (rho <= 2^-20), bounded by C below."""
-    c = (1.01 * rho + 4.0 * U2) * SAFETY
+    to first order (rho <= RHO_MAX = 2^-20), bounded by C1 (`roundoff`)."""
+    c = (C1_REL * rho + C1_ABS * U2) * SAFETY  # `roundoff.C1_REL`
     npos = nneg = 0
     for r in range(6):
         t1, t2 = (3 - r // 2) % 3, (4 - r // 2) % 3  # the two columns other than 2 - r // 2
@@ -140,7 +140,7 @@ def _point_test(H, rho, sg, strict, probe):
     products as coordinates, and a row's value on it is a sum of two triple
     products T1 + T2 of H entries. With rho the largest relative error of an
     H entry, |exact - float| <= (3 rho + 3u)(|T1| + |T2|) to first order
-    (rho, u <= 2^-20), bounded by C3 below; the two rows of one contact give
+    (rho, u <= 2^-20), bounded by C3 (`roundoff`); the two rows of one contact give
     a candidate with one coordinate, a 2x2 determinant, bounded by C2, and
     every other row's value on it is a single product whose sign is exact.
     Same-sign terms need no bound at all.
@@ -150,7 +150,7 @@ def _point_test(H, rho, sg, strict, probe):
     into a probe point: if every row is certainly strict there, force closure
     is certain whatever the unsure candidates are.
     """
-    c3, c2 = 3.02 * rho + 4.0 * U2, 2.02 * rho + 3.0 * U2
+    c3, c2 = C3_REL * rho + C3_ABS * U2, C2_REL * rho + C2_ABS * U2  # `roundoff.C3_REL`, `C2_REL`
     passing = False
     unsure_seen = False
     for r in range(6):
@@ -296,7 +296,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         b, be = _mul(b, be, nn2, nn2e)
         z, ze = _sub(a, ae, b, be)
         sz = _sign(z, ze)
-        if sz == 2:
+        if sz == UNDECIDED:
             return NO, False
         if sz > 0:
             nzero += 1
@@ -343,13 +343,13 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
         y, ye = _mul(A, Ae, C, Ce)
         D, De = _sub(x, xe, y, ye)
         sA = _sign(A, Ae)
-        if sA == 2:
+        if sA == UNDECIDED:
             return NO, False
         r = math.sqrt(max(D, 0.0))
         prop = math.sqrt(De)
         if r > 0.0:
             prop = min(prop, De / r)
-        re = prop * (1.0 + 2.0 ** -50) + U2 * r + ETA
+        re = prop * BATCH_SQRT_PROP + U2 * r + ETA
         x, xe = _mul(vv, vve, un, une)
         y, ye = _mul(uv, uve, vn, vne)
         yn0, yn0e = _sub(x, xe, y, ye)
@@ -365,7 +365,7 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
             y, ye = _mul(L1, L1e, yn1, yn1e)
             s, se = _add(x, xe, y, ye)
             orient = _sign(s, se)
-            if orient == 2:
+            if orient == UNDECIDED:
                 return NO, False
             row = 2 * i + h
             H[row, COORD[i, 0]] = A * orient
@@ -394,11 +394,11 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
         ff, ffe = _dot3(d, de, d, de)
         qq, qqe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, W[q], We[q])
         a_, q_ = _sign(fn, fne), _sign(qq, qqe)
-        if q_ == 2:
+        if q_ == UNDECIDED:
             return NO, False
         if q_ > 0:
             a_ = 0  # outside the double cone: f.n does not matter (it may be exactly 0)
-        elif a_ == 2:
+        elif a_ == UNDECIDED:
             return NO, False
         if h == 0:
             sa0, sq0 = a_, q_
@@ -422,7 +422,7 @@ def _rows_2d(c, n, mu, H, He):
     a, ae = _mul(ux, uxe, vy, vye)
     b, be = _mul(uy, uye, vx, vxe)
     o, oe = _sub(a, ae, b, be)
-    if _sign(o, oe) == 2:
+    if _sign(o, oe) == UNDECIDED:
         return False
     H[:, :] = 0.0
     He[:, :] = 0.0
@@ -630,7 +630,7 @@ def _lane_rows(IN, S, C3, SO, good, RHO, m):
                     good[g] = min(good[g], 1.0 if fine else 0.0)
                     RHO[g] = max(RHO[g], vale / av)
     for g in range(m):
-        C3[g] = (3.02 * RHO[g] + 4.0 * U2) * SAFETY
+        C3[g] = (C3_REL * RHO[g] + C3_ABS * U2) * SAFETY
 
 
 @njit(cache=True, error_model="numpy")

@@ -18,7 +18,8 @@ import numpy as np
 
 from closure.contact import Grasp
 from closure.exact.filtered import AF, Stats
-from closure.exact.surd import Field, exact_sign
+from closure.exact.predicate import filtered_sign
+from closure.exact.surd import Field
 
 __all__ = ["Ctx", "STATS"]
 
@@ -86,13 +87,8 @@ class Ctx:
         return self._exact
 
     def sign(self, approx: AF, exact_value) -> int:
-        """Sign of a predicate: the float bound decides, else `exact_value()`."""
-        s = approx.sign()
-        if s is None:
-            self.stats.exact += 1
-            return exact_sign(exact_value())
-        self.stats.decided += 1
-        return s
+        """Sign of a predicate: the float bound decides, else `exact_value()` (`filtered_sign`)."""
+        return filtered_sign(self.stats, approx, exact_value)
 
     def finish(self) -> None:
         STATS.add(self.stats)

@@ -24,10 +24,11 @@ from closure.core import internal_force as IF
 from closure.core.context import Ctx
 from closure.core.certificate import encode, interior_point, some_point
 from closure.exact.filtered import AF
+from closure.exact.predicate import lazy
 from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
 from closure.core.point_test import test_cone
 from closure.verdict import Verdict
-from closure.exact.vector import cross3, sub
+from closure.exact.vector import cross3, det3, sub
 from closure.exact.vector import dot
 from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
 
@@ -91,13 +92,7 @@ def decide(grasp, certify: bool = True):
             kind = "triangle"
             M_af = IF.squeeze(c, AF(0.0))
             M_ex = lambda: IF.squeeze(ctx.exact[0], 0)  # noqa: E731
-        cache = []
-
-        def M_exact():
-            if not cache:
-                cache.append(M_ex())
-            return cache[0]
-
+        M_exact = lazy(M_ex)
         cones = contact_cones_2d(ctx, M_af, M_exact)
         m = 4 if kind == "coincident" else 3
         full_rank = _spans_wrench_space_2d(ctx, cones, kind)
@@ -106,12 +101,7 @@ def decide(grasp, certify: bool = True):
         cones = contact_cones_3d(ctx)
         m = 3
         full_rank = True
-        cache = []
-
-        def M_exact():
-            if not cache:
-                cache.append(IF.squeeze(ctx.exact[0], 0))
-            return cache[0]
+        M_exact = lazy(lambda: IF.squeeze(ctx.exact[0], 0))
 
     details["contacts"] = kind
     details["cones"] = [cone.kind for cone in cones]
@@ -176,19 +166,12 @@ def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
         return out
 
     W = wrenches(ctx.cf, [cone.gens for cone in cones])
-    cache = []
-
-    def W_ex():
-        if not cache:
-            cache.append(wrenches(ctx.exact[0], [cone.gens_exact() for cone in cones]))
-        return cache[0]
+    W_ex = lazy(lambda: wrenches(ctx.exact[0], [cone.gens_exact() for cone in cones]))
 
     from itertools import combinations
 
-    from closure.core.point_test import _det3
-
     for a, b, c in combinations(range(len(W)), 3):
-        if ctx.sign(_det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: _det3(W_ex()[a], W_ex()[b], W_ex()[c])) != 0:
+        if ctx.sign(det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: det3(W_ex()[a], W_ex()[b], W_ex()[c])) != 0:
             return True
     return False
 

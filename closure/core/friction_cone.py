@@ -30,6 +30,7 @@ projection of n, whose preimage is ``y_n = adj(Gram(u, v)) (u.n, v.n)``.
 from __future__ import annotations
 
 from closure.exact.filtered import AF
+from closure.exact.predicate import lazy, lazy_by_key
 from closure.core.internal_force import PAIR
 from closure.exact.vector import dot
 
@@ -174,13 +175,11 @@ def _kernel(L, orient):
 def contact_cones_3d(ctx):
     """Planar cones of a non-collinear 3-D grasp (squeeze coordinates)."""
     forms_af = [planar_form(ctx.cf, ctx.nf[i], ctx.muf[i], i) for i in range(3)]
-    cache: dict = {}
 
+    @lazy_by_key
     def form_ex(i):
-        if i not in cache:
-            c, n, mu = ctx.exact
-            cache[i] = planar_form(c, n[i], mu[i], i)
-        return cache[i]
+        c, n, mu = ctx.exact
+        return planar_form(c, n[i], mu[i], i)
 
     return [plane_cone(ctx, forms_af[i], lambda i=i: form_ex(i),
                        lambda r2, z, pq=forms_af[i]["pq"]: _embed(r2, pq, z))
@@ -222,12 +221,7 @@ def plane_cone(ctx, fa, form_ex, embed):
         return _make_3d("ray", rows2, gen_y, fa, ex, embed, zero_af, [True, False, True], form_ex)
     r = fa["D"].sqrt()
     Lp, Lm = _factors(fa, r, which)
-    roots: list = []
-
-    def ex_root():
-        if not roots:
-            roots.append(ctx.field.root(form_ex()["D"]))
-        return roots[0]
+    ex_root = lazy(lambda: ctx.field.root(form_ex()["D"]))  # one radicand per cone, built on first use
 
     sp = ctx.sign(_lin(Lp, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[0], form_ex()["yn"]))
     sm = ctx.sign(_lin(Lm, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[1], form_ex()["yn"]))
@@ -271,17 +265,14 @@ def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
         gens_y = [gens_y]
     rows = [embed(r2, zero_af) for r2 in rows2]
     gens = [_force(fa, y) for y in gens_y]
-    state: dict = {}
 
+    @lazy
     def exact_parts():
-        if not state:
-            rows2_ex, gy = ex()
-            if kind == "ray":
-                gy = [gy]
-            f = form_ex()
-            state["rows"] = [embed(r2, 0) for r2 in rows2_ex]
-            state["gens"] = [_force(f, y) for y in gy]
-        return state
+        rows2_ex, gy = ex()
+        if kind == "ray":
+            gy = [gy]
+        f = form_ex()
+        return {"rows": [embed(r2, 0) for r2 in rows2_ex], "gens": [_force(f, y) for y in gy]}
 
     return Cone(kind, rows, lambda: exact_parts()["rows"], gens,
                 lambda: exact_parts()["gens"], generating,

@@ -41,18 +41,13 @@ from itertools import combinations
 
 import numpy as np
 
-from closure.exact.filtered import AA
+from closure.exact.filtered import AA, UNDECIDED
+from closure.exact.predicate import lazy, lazy_by_key
 from closure.exact.surd import exact_sign
-from closure.exact.vector import dot
+from closure.exact.vector import det3, dot
 
 __all__ = ["ConeTest", "test_cone", "nullvec", "dot"]
 
-
-
-def _det3(r0, r1, r2):
-    return (r0[0] * (r1[1] * r2[2] - r1[2] * r2[1])
-            - r0[1] * (r1[0] * r2[2] - r1[2] * r2[0])
-            + r0[2] * (r1[0] * r2[1] - r1[1] * r2[0]))
 
 
 def nullvec(rows, m):
@@ -70,7 +65,7 @@ def nullvec(rows, m):
         out = []
         for j in range(4):
             cols = [t for t in range(4) if t != j]
-            minor = _det3(*[[r[t] for t in cols] for r in rows])
+            minor = det3(*[[r[t] for t in cols] for r in rows])
             out.append(minor if j % 2 == 0 else -minor)
         return out
     raise ValueError(m)
@@ -93,8 +88,8 @@ class ConeTest:
     approx: np.ndarray  # (candidates, m) float values of the candidates
     passing: list
     strict: bool
-    _exact_rows: object
-    _exact_cands: dict
+    _exact_rows: object  # thunk: the exact rows (built once, `lazy`)
+    _exact_cand: object  # p -> the exact candidate p (built once each, `lazy_by_key`)
     need_strict: np.ndarray = None
 
     @property
@@ -102,10 +97,7 @@ class ConeTest:
         return bool(self.passing)
 
     def exact_candidate(self, p):
-        if p not in self._exact_cands:
-            rows = self._exact_rows()
-            self._exact_cands[p] = nullvec([rows[t] for t in self.subsets[p]], self.m)
-        return self._exact_cands[p]
+        return self._exact_cand(p)
 
 
 def test_cone(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> ConeTest:
@@ -132,19 +124,8 @@ def test_cone(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> Cone
         S[idx[:, s_], np.arange(P)] = 0
     Xs = np.stack([x.signs() for x in X], axis=1)  # (P, m)
 
-    exact_cache: dict = {}
-    exact_rows_cache: list = []
-
-    def ex_rows():
-        if not exact_rows_cache:
-            exact_rows_cache.append(rows_exact())
-        return exact_rows_cache[0]
-
-    def ex_cand(p):
-        if p not in exact_cache:
-            rows = ex_rows()
-            exact_cache[p] = nullvec([rows[t] for t in subsets[p]], m)
-        return exact_cache[p]
+    ex_rows = lazy(rows_exact)
+    ex_cand = lazy_by_key(lambda p: nullvec([ex_rows()[t] for t in subsets[p]], m))
 
     # zero test of each candidate
     certain_nz = np.any((Xs == 1) | (Xs == -1), axis=1)
@@ -154,13 +135,11 @@ def test_cone(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> Cone
     for p in np.flatnonzero(~certain_nz & ~certain_z):
         n_unsure += 1
         nonzero[p] = any(exact_sign(x) != 0 for x in ex_cand(p))
-    ctx.stats.decided += P - n_unsure
-    ctx.stats.exact += n_unsure
+    ctx.stats.count(P - n_unsure, n_unsure)
 
     live = np.flatnonzero(nonzero)
-    unsure = np.argwhere(S[:, live] == 2)
-    ctx.stats.decided += (k - (m - 1)) * len(live) - len(unsure)
-    ctx.stats.exact += len(unsure)
+    unsure = np.argwhere(S[:, live] == UNDECIDED)
+    ctx.stats.count((k - (m - 1)) * len(live) - len(unsure), len(unsure))
     if len(unsure):
         rows = ex_rows()
         for r, q in unsure:
@@ -181,5 +160,5 @@ def test_cone(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> Cone
     approx = np.stack([x.v for x in X], axis=1) if P else np.zeros((0, m))
     need = np.ones(k, dtype=bool) if need_strict is None else np.asarray(need_strict, dtype=bool)
     t = ConeTest(m, subsets, S, nonzero, approx, passing, bool(passing) and bool(strict_rows[need].all()),
-                 ex_rows, exact_cache, need)
+                 ex_rows, ex_cand, need)
     return t

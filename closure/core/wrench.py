@@ -26,6 +26,7 @@ from fractions import Fraction
 import numpy as np
 
 from closure.core.point_test import test_cone
+from closure.exact.predicate import lazy
 from closure.exact.surd import exact_sign
 from closure.exact.vector import cross3, dot, sub
 
@@ -64,6 +65,7 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
     k = len(rows_af)
     if k == 0:
         return [0, 0, 0] if strict else None
+    rows_ex = lazy(rows_ex)  # the exact rows, built once for every test below
     t = test_cone(ctx, rows_af, rows_ex, [True] * k, 3)
     if strict and t.strict:
         return interior_point(t, accept)

@@ -17,7 +17,16 @@ rounding of nonnegative sums and products (relative ``2u`` per operation),
 which `SAFETY` covers for chains of up to 2**30 operations.
 So ``e == 0`` means the float computation was exact (dyadic marginal cases
 decide in the fast path), and ``|v| > e * SAFETY`` fixes the sign.
-Anything non-finite is undecided and goes to the exact path.
+Anything non-finite is undecided and goes to the exact path. The constants
+and their derivations are in `roundoff`.
+
+A sign is -1, 0 or 1, or `UNDECIDED` (2) where the bound cannot fix it: the
+one encoding of "cannot decide" for every filter (`AF.sign`, `AA.signs`, the
+compiled batch kernel; it fits the int8 sign arrays). The numpy batch kernel
+alone keeps (face-value sign, certain) pairs, since `plain_float` reads its
+face values (`closure.batch.driver.F.sign`). `predicate` evaluates a
+filtered predicate (approximate value, exact value only when undecided) and
+counts it.
 
 `AF` works on Python floats (scalar set-up code), `AA` on numpy arrays
 (the vectorised candidate tests). Both count nothing; counting is the
@@ -30,17 +39,15 @@ import math
 
 import numpy as np
 
-__all__ = ["AF", "AA", "Stats", "SAFETY"]
+from closure.exact.roundoff import BIG as _BIG
+from closure.exact.roundoff import ETA, SAFETY, SQRT_PROP, U
+from closure.exact.roundoff import SPLIT as _SPLIT
+from closure.exact.roundoff import TINY as _TINY
 
-U = 2.0 ** -53  # unit roundoff of binary64
-ETA = 2.0 ** -1074  # smallest subnormal: absolute error of an underflowing product
-SAFETY = 1.0 + 2.0 ** -22
-_SPLIT = 134217729.0  # 2**27 + 1, Veltkamp's splitter
-_BIG = 2.0 ** 995  # above this, splitting may overflow
-# below this, TwoProduct's error term may underflow: a b - fl(a b) is a multiple of
-# ulp(a) ulp(b) > 2^-106 |a b|, a float only while that is >= 2^-1074; at 2^-969 the
-# margin was one binade (and |a b| may sit just under a p that rounded up to it)
-_TINY = 2.0 ** -960
+__all__ = ["AF", "AA", "Stats", "SAFETY", "UNDECIDED"]
+
+#: the sign of a value the bound cannot decide (see the module docstring)
+UNDECIDED = 2
 
 
 def _two_prod_err(a: float, b: float, p: float) -> float | None:
@@ -110,18 +117,18 @@ class AF:
         if self.e == 0.0 and r * r == v and _two_prod_err(r, r, v) == 0.0:
             return AF(r, 0.0)
         prop = math.sqrt(self.e) if r == 0.0 else min(math.sqrt(self.e), self.e / r)
-        return AF(r, prop * (1.0 + 4 * U) + U * r + ETA)
+        return AF(r, prop * SQRT_PROP + U * r + ETA)
 
-    def sign(self) -> int | None:
-        """-1, 0 or 1 if the bound decides, else None."""
+    def sign(self) -> int:
+        """-1, 0 or 1 if the bound decides, else UNDECIDED."""
         v, e = self.v, self.e
         if not (math.isfinite(v) and math.isfinite(e)):
-            return None
+            return UNDECIDED
         if e == 0.0:
             return (v > 0) - (v < 0)
         if abs(v) > e * SAFETY:
             return 1 if v > 0 else -1
-        return None
+        return UNDECIDED
 
     def __repr__(self):
         return f"AF({self.v!r} +- {self.e!r})"
@@ -178,12 +185,12 @@ class AA:
             return AA(np.where(exact0, 0.0, p), e)
 
     def signs(self) -> np.ndarray:
-        """int8 array: -1, 0, 1 where decided, 2 where the bound cannot decide."""
+        """int8 array: -1, 0, 1 where decided, UNDECIDED where the bound cannot decide."""
         v, e = self.v, self.e
         with np.errstate(all="ignore"):
             ok = np.isfinite(v) & np.isfinite(e) & ((e == 0.0) | (np.abs(v) > e * SAFETY))
         s = np.sign(np.nan_to_num(v)).astype(np.int8)
-        return np.where(ok, s, np.int8(2)).astype(np.int8)
+        return np.where(ok, s, np.int8(UNDECIDED)).astype(np.int8)
 
 
 class Stats:
@@ -194,6 +201,11 @@ class Stats:
     def __init__(self):
         self.decided = 0
         self.exact = 0
+
+    def count(self, decided: int, exact: int) -> None:
+        """Record `decided` signs fixed by the bound and `exact` that fell back."""
+        self.decided += decided
+        self.exact += exact
 
     def add(self, other: "Stats") -> None:
         self.decided += other.decided

@@ -1,6 +1,6 @@
 """Small vector helpers, generic over the number type (float, AF, Fraction, Surd)."""
 
-__all__ = ["dot", "cross3", "sub"]
+__all__ = ["dot", "cross3", "sub", "det3"]
 
 
 def dot(a, b):
@@ -16,3 +16,10 @@ def cross3(a, b):
 
 def sub(a, b):
     return [x - y for x, y in zip(a, b)]
+
+
+def det3(r0, r1, r2):
+    """det of the rows r0, r1, r2, expanded along r0 (this order: the float filter's bounds follow it)."""
+    return (r0[0] * (r1[1] * r2[2] - r1[2] * r2[1])
+            - r0[1] * (r1[0] * r2[2] - r1[2] * r2[0])
+            + r0[2] * (r1[0] * r2[1] - r1[1] * r2[0]))

@@ -1,0 +1,95 @@
+"""The error model: unit roundoff, safety factors and every named bound constant.
+
+binary64, round to nearest: for an operation that neither overflows nor
+underflows, ``fl(x op y) = (x op y)(1 + d)`` with ``|d| <= U``; a product
+that underflows is off by at most ``ETA`` absolutely. Every float filter
+(the scalar `closure.exact.filtered` and the two batch kernels,
+`closure.batch.driver` and `closure.batch.numba_kernel`) takes its constants
+from here, each named once with its derivation beside it (as in Shewchuk's
+predicates). Changing a value changes which signs the filters decide, and so
+the filter statistics in reports: the values are fixed.
+
+numba freezes module-level floats as compile-time constants, so the kernels
+import them from here like any other module.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "U", "U2", "ETA", "SAFETY", "SQRT_PROP", "SPLIT", "BIG", "TINY",
+    "BATCH_SAFETY", "BATCH_SQRT_PROP", "RANGE_LO", "RANGE_HI", "RHO_MAX",
+    "C1_REL", "C1_ABS", "C2_REL", "C2_ABS", "C3_REL", "C3_ABS",
+]
+
+# --- the arithmetic -----------------------------------------------------------------
+
+#: unit roundoff of binary64: half an ulp of 1, the relative error of one rounding
+U = 2.0 ** -53
+#: 2U (machine epsilon): the batch kernels charge this per operation, twice the true
+#: rounding, so that the bound's own rounding needs only a small `BATCH_SAFETY`
+U2 = 2.0 ** -52
+#: smallest subnormal: the absolute error of a product that underflows
+ETA = 2.0 ** -1074
+
+# --- the scalar filter (`closure.exact.filtered`: AF, AA) ---------------------------
+
+#: The bound e is itself computed in floats, from nonnegative sums and products: each
+#: such operation loses at most a relative 2U (charged conservatively), so over a chain
+#: of n <= 2^30 of them the computed e falls short of the true bound by at most a factor
+#: 1 + n 2U = 1 + 2^-22 (to first order), and ``|v| > e * SAFETY`` is a sign.
+#: Scalar set-up chains have no fixed length, hence the generous n.
+SAFETY = 1.0 + 2.0 ** -22
+#: sqrt: the propagated part ``min(sqrt(e), e / r)`` is itself rounded (a square root
+#: or a division: relative U each); the factor 1 + 4U covers that with room to spare
+SQRT_PROP = 1.0 + 4 * U
+#: Veltkamp's splitter 2^27 + 1: a = ah + al with ah, al of 26 bits (Dekker's TwoProduct)
+SPLIT = 134217729.0
+#: above this, SPLIT * a may overflow (2^995 * 2^27 < 2^1023 with room for the sums)
+BIG = 2.0 ** 995
+#: below this, TwoProduct's error term may underflow: a b - fl(a b) is a multiple of
+#: ulp(a) ulp(b) > 2^-106 |a b|, a float only while that is >= 2^-1074; at 2^-969 the
+#: margin was one binade (and |a b| may sit just under a p that rounded up to it)
+TINY = 2.0 ** -960
+
+# --- the batch kernels (`closure.batch.driver` F, `closure.batch.numba_kernel`) -----
+
+#: The kernels' bound, too, is computed in floats (2U per nonnegative operation, as for
+#: SAFETY); their chains are fixed and short, and 1 + 2^-40 covers n <= 2^11 of them
+#: (n 2U = 2^-41, to first order). A separate factor from the scalar SAFETY, on
+#: purpose: the kernels also charge U2 = 2U per operation where a rounding costs U, so
+#: their bound already has slack; each factor is the one its filter's recorded decided
+#: counts were measured with.
+BATCH_SAFETY = 1.0 + 2.0 ** -40
+#: sqrt in the kernels: as `SQRT_PROP`, written in U2 (1 + 4 U2 = 1 + 2^-50)
+BATCH_SQRT_PROP = 1.0 + 4 * U2
+
+#: The compiled point test works in relative error: every structural non-zero entry
+#: of H must lie in [RANGE_LO, RANGE_HI], so products of three entries (and of three
+#: entries and a probe coordinate near 1) neither underflow nor overflow
+#: (2^-900 and 2^900 are far inside binary64), ...
+RANGE_LO = 2.0 ** -300
+RANGE_HI = 2.0 ** 300
+#: ... and carry a relative error bound rho <= RHO_MAX, so the second-order terms of
+#: the constants below (rho^2, rho U, U^2, each at most 2^-20 times a first-order
+#: term) fit in their margins
+RHO_MAX = 2.0 ** -20
+
+#: Each constant C = C_REL * rho + C_ABS * U2 bounds |exact - float| / (|T1| + |T2|)
+#: of one value of the point test (rho: the largest relative error of an H entry);
+#: the comparison is then ``|v| > C (|T1| + |T2|) * BATCH_SAFETY``.
+#:
+#: C3, a row's value on a candidate of two contacts' rows: T1 + T2, each term a
+#: triple product of H entries (three factors within rho: 3 rho + O(rho^2)) and
+#: three roundings (two products and the sum: 3U); 0.02 rho absorbs the second-order
+#: terms ((1 + rho)^3 - 1 - 3 rho <= 3.001 rho^2 <= 0.01 rho for rho <= RHO_MAX, plus
+#: the cross terms with U), and 4 U2 = 8U covers 3U with the same slack.
+C3_REL, C3_ABS = 3.02, 4.0
+#: C2, the candidate of one contact's own two rows: a 2x2 minor p1 - p2, each product
+#: of two entries within rho (2 rho) and three roundings (two products, one
+#: difference: 3U <= 3 U2); 0.02 rho absorbs the second-order terms as for C3.
+C2_REL, C2_ABS = 2.02, 3.0
+#: C1, a row's value at the probe point (`_probe_is_interior`): T1 + T2 with one H
+#: entry (rho) times an exact probe coordinate in each term, each term through two
+#: roundings (its product and the sum): rho + 3U to first order, as derived there;
+#: 0.01 rho and 4 U2 = 8U absorb the second-order terms.
+C1_REL, C1_ABS = 1.01, 4.0

@@ -209,6 +209,8 @@ def decide_collinear_3d(ctx, details):
         cert["algebraic_force"] = spec
         return verdict, cert
     M = _ray_basis(_kernel_basis(c, coincident), n, muf)
+    # search levels (pyramid edges, shrink of the cones): tuning of float searches whose
+    # finds are proved exactly, not error bounds (those are in `closure.exact.roundoff`)
     for level, (q, shrink) in enumerate([(8, 2.0 ** -10), (16, 2.0 ** -20), (64, 2.0 ** -30), (256, 2.0 ** -40)]):
         if level == 1:
             # 3. exact point tests in the planes that contain the contacts' line (or
@@ -629,6 +631,7 @@ def _try_separation(c, n, mu, cf, nf, muf, q):
         if muf[i] < _RAY_MU or i in thin:  # a ray (or nearly), or a dual kept on its axis
             cand = [nf[i] / np.linalg.norm(nf[i])]
         else:
+            # circumscribed, with a float margin of 2^-20: only a search (the wrench is checked exactly)
             cand = _pyramid(nf[i], muf[i], q, 1.0 / math.cos(math.pi / q) * (1 + 2.0 ** -20))
         for g in cand:
             rows.append(_wrench(cf[i], g))

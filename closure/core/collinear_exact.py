@@ -983,6 +983,8 @@ def _follow_centre(Hrows, n, mu):
                 break
         return y
 
+    # start from cones shrunk by 2^-10 (a search's tuning, not an error bound: the point is
+    # refined and proved inside the true set below)
     z0 = _float_point(Hrows, n, mu, 2.0 ** -10)
     if z0 is None:
         return None

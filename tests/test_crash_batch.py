@@ -203,3 +203,22 @@ def test_subnormal_scale_rows_are_rescaled_by_the_kernel(d):
     assert np.array_equal(codes, base)
     _, decided_base = closure.check_batch(P, N, 0.5, return_filter=True, kernel="numba")
     assert decided.sum() == decided_base.sum()  # the same rows as at scale 1
+
+
+@pytest.mark.numba
+def test_a_cache_compiled_with_other_error_bounds_is_recompiled(tmp_path):
+    # numba keys its cache by the kernel module's source only: kernels compiled before an edit of
+    # closure.exact.roundoff must not keep the old constants. Simulated by compiling the constants
+    # probe with a doubled U2 into a fresh cache, then loading it as a later process would.
+    probe = ("import sys\nfrom closure.batch import driver, numba_kernel as nb\n"
+             "driver._refresh_stale_cache(nb)\n"
+             "print(tuple(nb.compiled_constants()) == tuple(nb.CONSTANTS))")
+    edited = ("import closure.exact.roundoff as r\nr.U2 = 2 * r.U2\n"
+              "from closure.batch import numba_kernel as nb\nprint(nb.compiled_constants()[-1] == r.U2)")
+    first = _python(edited, NUMBA_CACHE_DIR=str(tmp_path))
+    assert first.stdout.strip() == "True", first.stderr
+    later = _python(probe, NUMBA_CACHE_DIR=str(tmp_path))
+    assert later.returncode == 0 and later.stdout.strip() == "True", later.stderr
+    assert later.stderr == batch.STALE_NOTE
+    again = _python(probe, NUMBA_CACHE_DIR=str(tmp_path))  # the cache now agrees: no note
+    assert again.stdout.strip() == "True" and again.stderr == "", again.stderr

@@ -372,6 +372,7 @@ def _numba_kernel(dim):
     except ImportError:  # numba not installed: the numpy kernel serves
         return None
 
+    _refresh_stale_cache(nb)
     fn = nb.kernel_2d if dim == 2 else nb.kernel_3d
 
     def run(P, N, M):
@@ -385,6 +386,30 @@ def _numba_kernel(dim):
         return codes, ok, bad
 
     return run
+
+
+_checked: list = []  # [True] once this process compared the constants
+STALE_NOTE = ("closure: numba's cache holds batch kernels compiled with other error-bound constants than "
+              "closure.exact.roundoff has now: they are recompiled\n")
+
+
+def _refresh_stale_cache(nb) -> None:
+    """Make sure the kernels this process runs hold the error-bound constants of
+    `closure.exact.roundoff`. numba's cache is keyed by the kernel module's own source, so an edit
+    of roundoff alone would leave the old constants in cached kernels: if the cached
+    `compiled_constants` differ from the module's, clear every kernel's cache entry before any
+    kernel is loaded, so that the first call compiles them from the current constants."""
+    if _checked:
+        return
+    _checked.append(True)
+    if tuple(nb.compiled_constants()) == tuple(nb.CONSTANTS):
+        return
+    sys.stderr.write(STALE_NOTE)
+    for fn in vars(nb).values():
+        cache = getattr(fn, "_cache", None)
+        if fn is not nb.compiled_constants and cache is not None and hasattr(cache, "flush"):
+            cache.flush()
+    nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
 
 
 COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 1-2 minutes...\n"

@@ -26,6 +26,21 @@ from closure.exact.roundoff import BATCH_SAFETY as SAFETY
 from closure.exact.roundoff import (BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA,
                                     RANGE_HI, RANGE_LO, RHO_MAX, U2)
 
+#: the constants above as Python holds them now (compared with `compiled_constants`)
+CONSTANTS = (UNDECIDED, SAFETY, BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA, RANGE_HI,
+             RANGE_LO, RHO_MAX, U2)
+
+
+@njit(cache=True)
+def compiled_constants():
+    """The constants as this module's compiled code holds them. numba's on-disk cache is keyed by
+    this file's own source, not by `closure.exact.roundoff`: after an edit of roundoff alone, cached
+    kernels would keep the old values. `closure.batch.driver` compares this with CONSTANTS before
+    the first kernel call and, on a difference, refuses the cached kernels."""
+    return (UNDECIDED, SAFETY, BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA, RANGE_HI,
+            RANGE_LO, RHO_MAX, U2)
+
+
 FC, EQ, NO = 2, 1, 0
 PAIRS = [(a, b) for a in range(6) for b in range(a + 1, 6)]  # the point test's 15 candidates
 PA = np.array([a for a, _ in PAIRS], dtype=np.int64)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from closure.contact import as_grasp
 from closure.result import Result
 from closure.verdict import Verdict
-from closure.errors import InvalidGrasp
+from closure.errors import InvalidArgument
 
 __all__ = ["check"]
 
@@ -19,7 +19,8 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     inward (the direction a finger pushes), any nonzero length. mu: one
     friction coefficient, or one per contact (>= 0). Or ``check(grasp)``
     with one `closure.Grasp` (validated when it was made) and normals and mu
-    omitted: giving them beside a Grasp raises InvalidGrasp.
+    omitted: giving them beside a Grasp raises InvalidGrasp. Any other `method` raises
+    InvalidArgument.
 
     method="exact" (default): the completed geometric algorithm; exact for
     the floats given, every result certified. method="paper": the paper's
@@ -36,4 +37,4 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
 
         verdict, details = decide_paper(grasp)
         return Result(Verdict(verdict), False, None, "paper", details)
-    raise InvalidGrasp(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")
+    raise InvalidArgument(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")

@@ -11,7 +11,7 @@ import shlex
 import sys
 
 from closure.api import check
-from closure.errors import InvalidGrasp
+from closure.errors import InvalidArgument, InvalidGrasp
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
 FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
@@ -389,7 +389,7 @@ def main(argv=None) -> int:
         return 2
     try:
         rc = args.func(args)
-    except (_Fail, InvalidGrasp) as exc:
+    except (_Fail, InvalidGrasp, InvalidArgument) as exc:
         rc = 2
         print(f"closure: error: {exc}", file=sys.stderr)
     except BrokenPipeError:

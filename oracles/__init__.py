@@ -30,50 +30,83 @@ tolerance, inside which the answer is UNKNOWN. The tolerances, all in
   force closure" asked with the hull's tolerance, not the offset's sign.
 * ``peers.DEXNET_THRESHOLD`` (1e-3): Dex-Net's own convention, not a
   rounding tolerance.
+
+Each oracle and peer convention declares itself as data (`oracles.method.Method`:
+name, approximation, the dimensions where it applies, tolerances, status map)
+and is found through the ``closure.methods`` entry points (`oracles.registry`).
+Importing this package imports no oracle: each module is imported when its
+method, or the module itself (``oracles.socp``), is first used.
 """
 
-from functools import partial
+import importlib
 
-from . import hull, lp, peers, socp
+from .method import Method
+from . import registry
 
-__all__ = ["available", "get", "hull", "socp", "lp", "peers", "TOLERANCES"]
+__all__ = ["available", "get", "describe", "reset", "hull", "socp", "lp", "peers", "TOLERANCES", "BINARY", "Method",
+           "registry"]
 
-_ORACLES = {
-    "hull-inner": partial(hull.check, approximation="inner"),
-    "hull-outer": partial(hull.check, approximation="outer"),
-    "socp": partial(socp.check, path="direct"),
-    "socp-cvxpy": partial(socp.check, path="cvxpy"),
-    "lp": lp.check,
-    "graspit": peers.graspit,
-    "dexnet": peers.dexnet,
+_MODULES = ("hull", "socp", "lp", "peers")
+
+#: Every tolerance an oracle decides with: name -> why (the values are read from the modules, see
+#: `TOLERANCES`). Each method names the ones it uses in ``Method.tolerances``.
+_WHY = {
+    "socp.BAND": "cone margin band: 100 x Clarabel's feasibility and gap tolerances",
+    "lp.BAND": "cone margin band: 10 x HiGHS's primal/dual feasibility tolerance",
+    "hull.BAND": "facet offset band, times max(1, largest wrench entry): qhull roundoff ~1e-15 x points",
+    "socp.RANK_TOL": "relative singular value of a flat span: exact zeros round to ~1e-16",
+    "hull.RANK_TOL": "relative singular value of a flat wrench set: exact zeros round to ~1e-16",
+    "lp.MU_RESOLVED": "friction the float facet normals resolve (angle min(mu, 1/mu) >> 1e-16)",
+    "peers.ON_HULL": "GraspIt!'s on-hull test: an exactly zero offset rounds to either sign",
+    "peers.DEXNET_THRESHOLD": "Dex-Net's convention (its default), not a rounding tolerance",
 }
 
-#: oracles that only answer "force closure or not"
-BINARY = ("graspit", "dexnet")
 
-#: Every tolerance an oracle decides with: name -> (value, why). See the module docstring.
-TOLERANCES = {
-    "socp.BAND": (socp.BAND, "cone margin band: 100 x Clarabel's feasibility and gap tolerances"),
-    "lp.BAND": (lp.BAND, "cone margin band: 10 x HiGHS's primal/dual feasibility tolerance"),
-    "hull.BAND": (hull.BAND, "facet offset band, times max(1, largest wrench entry): qhull roundoff ~1e-15 x points"),
-    "socp.RANK_TOL": (socp.RANK_TOL, "relative singular value of a flat span: exact zeros round to ~1e-16"),
-    "hull.RANK_TOL": (hull.RANK_TOL, "relative singular value of a flat wrench set: exact zeros round to ~1e-16"),
-    "lp.MU_RESOLVED": (lp.MU_RESOLVED, "friction the float facet normals resolve (angle min(mu, 1/mu) >> 1e-16)"),
-    "peers.ON_HULL": (peers.ON_HULL, "GraspIt!'s on-hull test: an exactly zero offset rounds to either sign"),
-    "peers.DEXNET_THRESHOLD": (peers.DEXNET_THRESHOLD, "Dex-Net's convention (its default), not a rounding tolerance"),
-}
+def _tolerances() -> dict:
+    """name -> (value, why), in the order of `_WHY`."""
+    out = {}
+    for key, why in _WHY.items():
+        mod, _, attr = key.partition(".")
+        out[key] = (getattr(importlib.import_module(f"{__name__}.{mod}"), attr), why)
+    return out
+
+
+def __getattr__(name):
+    # the oracle modules (and what is read from them) are imported on first use
+    if name in _MODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    if name == "TOLERANCES":
+        return _tolerances()
+    if name == "BINARY":
+        #: oracles that only answer "force closure or not"
+        return tuple(n for n in available() if describe(n).approximation == "binary")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def available() -> list[str]:
-    """Names of the oracles, for the harness."""
-    return list(_ORACLES)
+    """Names of closure's own oracles and peer conventions (the registry's built-in names)."""
+    return list(registry.builtin_names())
 
 
-def get(name: str):
-    """The oracle called `name` (see available())."""
-    from closure.errors import InvalidGrasp
+def get(name: str) -> Method:
+    """The oracle called `name` (see available()): a `Method`, called like ``closure.check``."""
+    if name not in registry.BUILTIN:
+        from closure.errors import InvalidArgument
 
-    try:
-        return _ORACLES[name]
-    except KeyError:
-        raise InvalidGrasp(f"oracle is {name!r}: choose one of {', '.join(_ORACLES)}") from None
+        raise InvalidArgument(f"oracle is {name!r}: choose one of {', '.join(available())}")
+    return registry.load(name)
+
+
+def describe(name: str) -> Method:
+    """The description of oracle `name` (the same object as `get`)."""
+    return get(name)
+
+
+def reset() -> None:
+    """Forget state the oracles carry between calls (the compiled cvxpy models), so the next
+    answers do not depend on earlier problems. Imports nothing that was not already used."""
+    import sys
+
+    socp = sys.modules.get(f"{__name__}.socp")
+    if socp is not None:
+        socp.clear_cache()

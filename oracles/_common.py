@@ -17,9 +17,10 @@ import closure
 from closure.contact import as_grasp
 from closure.result import Result
 from closure.verdict import Verdict
-from closure.errors import InvalidGrasp
+from closure.errors import InvalidArgument
 
-__all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option"]
+__all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option",
+           "span_rank", "SPAN_RANK_TOL", "FLAT_SPAN"]
 
 
 def _sq_norms(a):
@@ -135,16 +136,16 @@ def prepare(points, normals, mu) -> Prepared:
 
 def option(name, value, allowed=None, *, positive=False, integer=False, minimum=None):
     if allowed is not None and value not in allowed:
-        raise InvalidGrasp(f"{name} is {value!r}: choose one of {', '.join(map(repr, allowed))}")
+        raise InvalidArgument(f"{name} is {value!r}: choose one of {', '.join(map(repr, allowed))}")
     if integer and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
-        raise InvalidGrasp(f"{name} is {value!r}: give an integer")
+        raise InvalidArgument(f"{name} is {value!r}: give an integer")
     if positive or minimum is not None:
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
-            raise InvalidGrasp(f"{name} is {value!r}: give a finite number")
+            raise InvalidArgument(f"{name} is {value!r}: give a finite number")
         if positive and value <= 0:
-            raise InvalidGrasp(f"{name} is {value!r}: it must be > 0")
+            raise InvalidArgument(f"{name} is {value!r}: it must be > 0")
         if minimum is not None and value < minimum:
-            raise InvalidGrasp(f"{name} is {value!r}: it must be >= {minimum}")
+            raise InvalidArgument(f"{name} is {value!r}: it must be >= {minimum}")
     return value
 
 
@@ -181,6 +182,28 @@ def wrench_rows(P: Prepared, edges_per_contact):
     return np.array(rows), owner
 
 
+#: Relative singular-value threshold of `span_rank` (``socp.RANK_TOL``, which the socp and lp oracles
+#: decide with): an exactly rank-deficient span has relative singular values near 1e-16; 1e-10 leaves
+#: six orders for rounding, and a span nearer to flat than that is UNKNOWN (`FLAT_SPAN`), never decided.
+SPAN_RANK_TOL = 1e-10
+#: the reason of that UNKNOWN
+FLAT_SPAN = ("an interior internal force exists but the cones' wrenches span fewer dimensions than the wrench "
+             "space to within the rank tolerance: equilibrium if exactly so, possibly force closure if not")
+
+
+def span_rank(P: Prepared) -> int:
+    """Numerical rank of the wrenches the cones span (the whole force space at a frictional
+    contact, the normal ray at a frictionless one), relative to `SPAN_RANK_TOL`."""
+    rows = []
+    d = P.dim
+    for i in range(3):
+        basis = [P.units[i]] if float(P.grasp.mu[i]) == 0.0 else list(np.eye(d))
+        for f in basis:
+            rows.append(np.r_[f, P.torque(i, f)])
+    sv = np.linalg.svd(np.array(rows), compute_uv=False)
+    return int(np.sum(sv > SPAN_RANK_TOL * sv[0]))
+
+
 def grasp_matrix(P: Prepared):
     """(D, 3 d) float grasp map in the oracle's frame (moments about the centroid / length)."""
     d = P.dim
@@ -196,7 +219,7 @@ def result(verdict, method, details, settings, *, reason=None, certificate=None)
 # ---- certification: round the solver's evidence, keep it only if it verifies ----
 
 def _exact_kernel(P: Prepared):
-    from closure.core.collinear import _nullspace
+    from closure.exact.vector import nullspace
 
     c = [[Fraction(float(x)) for x in row] for row in P.grasp.points]
     d = P.dim
@@ -213,7 +236,7 @@ def _exact_kernel(P: Prepared):
                 m = [[0, -ci[2], ci[1]], [ci[2], 0, -ci[0]], [-ci[1], ci[0], 0]]
                 row.extend(Fraction(x) for x in m[j])
             rows.append(row)
-    return _nullspace(rows, 3 * d)
+    return nullspace(rows, 3 * d)
 
 
 def certify_forces(P: Prepared, f, verdict):

@@ -24,8 +24,9 @@ import closure
 import oracles
 from closure.verdict import Verdict
 
-METHODS = ["closure.check", "socp", "socp-cvxpy", "socp-cvxpy-fresh", "hull-inner", "hull-outer", "lp",
-           "graspit", "dexnet"]
+#: closure.check, then every oracle of the registry, the cvxpy path also with a model compiled per grasp
+METHODS = ["closure.check"] + [m for name in oracles.available()
+                               for m in ((name, "socp-cvxpy-fresh") if name == "socp-cvxpy" else (name,))]
 
 
 def _call(name):
@@ -37,16 +38,18 @@ def _call(name):
 
 
 def _relation(name, verdict, truth, dim):
+    """agree, unknown, expected (allowed by the oracle's declared approximation) or wrong; a
+    binary convention is compared on "force closure or not" only (never expected here)."""
     if name == "closure.check" or verdict == truth:
         return "agree"
     if verdict == Verdict.UNKNOWN:
         return "unknown"
-    if name in oracles.BINARY:
+    m = oracles.describe("socp-cvxpy" if name == "socp-cvxpy-fresh" else name)
+    if m.approximation == "binary":
         return "agree" if (verdict == Verdict.FORCE_CLOSURE) == (truth == Verdict.FORCE_CLOSURE) else "wrong"
-    from_inner = name in ("hull-inner", "lp") and dim == 3
-    if from_inner and verdict != Verdict.FORCE_CLOSURE and truth >= verdict:
+    if m.approximation == "inner" and m.applies(dim) and verdict != Verdict.FORCE_CLOSURE and truth >= verdict:
         return "expected"
-    if name == "hull-outer" and dim == 3 and verdict != Verdict.NO_EQUILIBRIUM and truth <= verdict:
+    if m.approximation == "outer" and m.applies(dim) and verdict != Verdict.NO_EQUILIBRIUM and truth <= verdict:
         return "expected"
     return "wrong"
 

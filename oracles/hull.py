@@ -23,14 +23,17 @@ QhullError is UNKNOWN with qhull's message.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from closure.verdict import Verdict
 
 from ._common import cone_edges, option, prepare, result, wrench_rows
+from .method import Method
 
-__all__ = ["check", "BAND", "QHULL_OPTIONS", "band_scale"]
+__all__ = ["check", "BAND", "QHULL_OPTIONS", "band_scale", "INNER", "OUTER"]
 
 #: Facet offsets within this distance of zero are UNKNOWN, times
 #: max(1, the largest wrench entry) (`band_scale`): wrenches are O(1) for
@@ -131,6 +134,13 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhu
 
 
 def closure_error(name, value):
-    from closure.errors import InvalidGrasp
+    from closure.errors import InvalidArgument
 
-    return InvalidGrasp(f"{name} is {value!r}: joggling (QJ) perturbs the input; closure's oracles never use it")
+    return InvalidArgument(f"{name} is {value!r}: joggling (QJ) perturbs the input; closure's oracles never use it")
+
+
+# the pyramids approximate the cones in 3-D only (2-D cones have exactly two edges); qhull has no status
+INNER = Method("hull-inner", partial(check, approximation="inner"), approximation="inner", dims=(3,),
+               tolerances=("hull.BAND", "hull.RANK_TOL"))
+OUTER = Method("hull-outer", partial(check, approximation="outer"), approximation="outer", dims=(3,),
+               tolerances=("hull.BAND", "hull.RANK_TOL"))

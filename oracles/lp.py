@@ -23,10 +23,11 @@ from scipy.optimize import linprog
 
 from closure.verdict import Verdict
 
-from ._common import unit_rows, certify_forces, certify_wrench, grasp_matrix, option, prepare, result
-from .socp import _RANK, _span_rank
+from ._common import FLAT_SPAN, certify_forces, certify_wrench, grasp_matrix, option, prepare, result, span_rank
+from ._common import unit_rows
+from .method import FAILED, INFEASIBLE, SOLVED, Method
 
-__all__ = ["check", "BAND", "MU_RESOLVED"]
+__all__ = ["check", "BAND", "MU_RESOLVED", "STATUS", "STATUS_MAP", "METHOD"]
 
 #: HiGHS's primal/dual feasibility tolerance is 1e-7; margins within 1e-6 are UNKNOWN.
 BAND = 1e-6
@@ -36,7 +37,11 @@ BAND = 1e-6
 #: this range the LP's cone could lie on the wrong side of its true facets
 #: by more than its own width. Such a grasp is UNKNOWN.
 MU_RESOLVED = (1e-8, 1e8)
+#: scipy's HiGHS status codes, by name
 STATUS = {0: "optimal", 1: "iteration limit", 2: "infeasible", 3: "unbounded", 4: "numerical difficulties"}
+#: optimal decides by the band, infeasible is NO_EQUILIBRIUM, the rest (and any other code) UNKNOWN
+STATUS_MAP = {"optimal": SOLVED, "iteration limit": FAILED, "infeasible": INFEASIBLE, "unbounded": FAILED,
+              "numerical difficulties": FAILED}
 
 
 def _facets(P, i, edges, approximation):
@@ -124,11 +129,12 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND):
     res = linprog(c, A_ub=np.array(A_ub), b_ub=b_ub, A_eq=np.array(A_eq), b_eq=b_eq,
                   bounds=[(None, None)] * (nv - 1) + [(None, 1.0)], method="highs")
     status = STATUS.get(res.status, f"status {res.status}")
-    rank = _span_rank(P)
+    rank = span_rank(P)
     details = {"status": status, "iterations": int(getattr(res, "nit", 0) or 0), "span_rank": rank}
-    if res.status == 2:
+    outcome = METHOD.outcome(status)
+    if outcome == INFEASIBLE:
         return result(Verdict.NO_EQUILIBRIUM, "lp", details, settings)
-    if res.status != 0:
+    if outcome != SOLVED:
         return result(Verdict.UNKNOWN, "lp", details, settings, reason=f"HiGHS: {status}")
     margin = float(res.x[-1])
     details["margin"] = margin
@@ -136,9 +142,14 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND):
         if rank == D:
             cert = certify_forces(P, res.x[:-1].reshape(3, d), Verdict.FORCE_CLOSURE)
             return result(Verdict.FORCE_CLOSURE, "lp", details, settings, certificate=cert)
-        return result(Verdict.UNKNOWN, "lp", details, settings, reason=_RANK)
+        return result(Verdict.UNKNOWN, "lp", details, settings, reason=FLAT_SPAN)
     if margin < -band:
         w = getattr(getattr(res, "eqlin", None), "marginals", None)
         cert = certify_wrench(P, np.asarray(w)[:D]) if w is not None else None
         return result(Verdict.NO_EQUILIBRIUM, "lp", details, settings, certificate=cert)
     return result(Verdict.UNKNOWN, "lp", details, settings, reason=f"margin {margin:.3g} within band {band:g}")
+
+
+# inscribed pyramids in 3-D (2-D cones have exactly two edges); its span rank uses socp's tolerance
+METHOD = Method("lp", check, approximation="inner", dims=(3,),
+                tolerances=("lp.BAND", "lp.MU_RESOLVED", "socp.RANK_TOL"), status_map=STATUS_MAP)

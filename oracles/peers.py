@@ -31,13 +31,22 @@ from closure.verdict import Verdict
 
 from . import hull
 from ._common import cone_edges, prepare, result, wrench_rows
+from .method import FAILED, SOLVED, Method
 
-__all__ = ["graspit", "dexnet", "DEXNET_THRESHOLD", "ON_HULL"]
+__all__ = ["graspit", "dexnet", "DEXNET_THRESHOLD", "ON_HULL", "DEXNET_STATUS_MAP", "GRASPIT", "DEXNET"]
 
 EDGES = 8
 DEXNET_THRESHOLD = 1e-3
 #: |offset| within this (times hull.band_scale) is "on the hull": the hull oracle's band.
 ON_HULL = hull.BAND
+#: Clarabel's statuses of Dex-Net's min-norm QP: a solved or almost solved QP gives its distance;
+#: any other status (or one not listed) is "not force closure"
+DEXNET_STATUS_MAP = {
+    "Solved": SOLVED, "AlmostSolved": SOLVED,
+    "Unsolved": FAILED, "PrimalInfeasible": FAILED, "DualInfeasible": FAILED, "AlmostPrimalInfeasible": FAILED,
+    "AlmostDualInfeasible": FAILED, "MaxIterations": FAILED, "MaxTime": FAILED, "NumericalError": FAILED,
+    "InsufficientProgress": FAILED, "CallbackTerminated": FAILED,
+}
 
 
 def graspit(points, normals, mu):
@@ -87,5 +96,11 @@ def dexnet(points, normals, mu):
     settings = {"edges": EDGES, "approximation": "inner", "threshold": DEXNET_THRESHOLD, "solver": "clarabel QP",
                 **P.settings()}
     details = {"binary": True, "min_norm": dist, "status": status}
-    fc = status in ("Solved", "AlmostSolved") and dist < DEXNET_THRESHOLD
+    fc = DEXNET.outcome(status) == SOLVED and dist < DEXNET_THRESHOLD
     return result(Verdict.FORCE_CLOSURE if fc else Verdict.NO_EQUILIBRIUM, "dexnet", details, settings)
+
+
+# both use inscribed 8-edge pyramids: in 3-D they may miss force closure (2-D cones are exact)
+GRASPIT = Method("graspit", graspit, approximation="binary", dims=(3,), tolerances=("peers.ON_HULL", "hull.RANK_TOL"))
+DEXNET = Method("dexnet", dexnet, approximation="binary", dims=(3,), tolerances=("peers.DEXNET_THRESHOLD",),
+                status_map=DEXNET_STATUS_MAP)

@@ -30,38 +30,42 @@ is certified only if they pass.
 from __future__ import annotations
 
 import warnings
+from functools import partial
 
 import numpy as np
 from scipy import sparse
 
 from closure.verdict import Verdict
 
-from ._common import certify_forces, certify_wrench, grasp_matrix, option, prepare, result
+from . import _common
+from ._common import FLAT_SPAN, certify_forces, certify_wrench, grasp_matrix, option, prepare, result, span_rank
+from .method import FAILED, INFEASIBLE, SOLVED, Method
 
-__all__ = ["check", "BAND", "SETTINGS"]
+__all__ = ["check", "BAND", "SETTINGS", "STATUS_MAP", "CVXPY_STATUS", "clear_cache", "METHOD", "METHOD_CVXPY"]
 
 #: Clarabel settings used (its defaults, written out so results record them).
 SETTINGS = {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8, "max_iter": 200}
 #: |t| below this is UNKNOWN: 100 times the feasibility and gap tolerances,
 #: so a margin the solver could have produced by its own slack never decides.
 BAND = 1e-6
-#: Relative singular-value threshold of `_span_rank`: an exactly rank-deficient span has
-#: relative singular values near 1e-16; 1e-10 leaves six orders for rounding, and a span
-#: nearer to flat than that is UNKNOWN (`_RANK`), never decided.
-RANK_TOL = 1e-10
-_RANK = ("an interior internal force exists but the cones' wrenches span fewer dimensions than the wrench space "
-         "to within the rank tolerance: equilibrium if exactly so, possibly force closure if not")
+#: Relative singular-value threshold of the cones' span rank (`_common.span_rank`): an exactly
+#: rank-deficient span has relative singular values near 1e-16; 1e-10 leaves six orders for rounding,
+#: and a span nearer to flat than that is UNKNOWN (`_common.FLAT_SPAN`), never decided.
+RANK_TOL = _common.SPAN_RANK_TOL
 
-
-def _span_rank(P) -> int:
-    rows = []
-    d = P.dim
-    for i in range(3):
-        basis = [P.units[i]] if float(P.grasp.mu[i]) == 0.0 else list(np.eye(d))
-        for f in basis:
-            rows.append(np.r_[f, P.torque(i, f)])
-    sv = np.linalg.svd(np.array(rows), compute_uv=False)
-    return int(np.sum(sv > RANK_TOL * sv[0]))
+#: Clarabel's statuses (every one its solver reports): Solved decides by the band, PrimalInfeasible
+#: is NO_EQUILIBRIUM, the rest are UNKNOWN; a status not listed is a failure too.
+STATUS_MAP = {
+    "Solved": SOLVED, "PrimalInfeasible": INFEASIBLE,
+    "Unsolved": FAILED, "DualInfeasible": FAILED, "AlmostSolved": FAILED, "AlmostPrimalInfeasible": FAILED,
+    "AlmostDualInfeasible": FAILED, "MaxIterations": FAILED, "MaxTime": FAILED, "NumericalError": FAILED,
+    "InsufficientProgress": FAILED, "CallbackTerminated": FAILED,
+}
+#: cvxpy's statuses named as Clarabel's, so both paths record and map the same names
+#: (any other is recorded as "cvxpy:<status>", a failure)
+CVXPY_STATUS = {"optimal": "Solved", "infeasible": "PrimalInfeasible", "optimal_inaccurate": "AlmostSolved",
+                "infeasible_inaccurate": "AlmostPrimalInfeasible", "unbounded": "DualInfeasible",
+                "unbounded_inaccurate": "AlmostDualInfeasible"}
 
 
 def _conic_data(P):
@@ -137,6 +141,12 @@ def _solve_direct(P, settings):
 _CVXPY_CACHE: dict = {}
 
 
+def clear_cache() -> None:
+    """Drop the compiled cvxpy models. A model carries state between solves (margins move by
+    ~1e-13 with the order of earlier problems): clear it for answers that do not depend on it."""
+    _CVXPY_CACHE.clear()
+
+
 def _cvxpy_model(d, frictionless):
     """A DPP model per (dimension, which contacts are frictionless), compiled once."""
     import cvxpy as cp
@@ -186,9 +196,7 @@ def _solve_cvxpy(P, settings, fresh=False):
         return f"SolverError: {exc}", None, None, 0
     if fresh:
         _CVXPY_CACHE.pop((d, frictionless), None)
-    status = {"optimal": "Solved", "infeasible": "PrimalInfeasible", "optimal_inaccurate": "AlmostSolved",
-              "infeasible_inaccurate": "AlmostPrimalInfeasible", "unbounded": "DualInfeasible",
-              "unbounded_inaccurate": "AlmostDualInfeasible"}.get(prob.status, f"cvxpy:{prob.status}")
+    status = CVXPY_STATUS.get(prob.status, f"cvxpy:{prob.status}")
     x = None
     if f[0].value is not None:
         x = np.r_[np.concatenate([fi.value for fi in f]), t.value]
@@ -207,7 +215,7 @@ def check(points, normals, mu, *, band=BAND, path="direct", solver_settings=None
     settings = dict(SETTINGS)
     if solver_settings:
         settings.update(solver_settings)
-    rank = _span_rank(P)
+    rank = span_rank(P)
     D = 3 if P.dim == 2 else 6
     rec = {"band": band, "path": path, "clarabel": settings, "rank_tol": RANK_TOL, **P.settings()}
     name = "socp" if path == "direct" else "socp-cvxpy"
@@ -216,10 +224,11 @@ def check(points, normals, mu, *, band=BAND, path="direct", solver_settings=None
     else:
         status, x, w, iters = _solve_cvxpy(P, settings, fresh=path == "cvxpy-fresh")
     details = {"status": status, "iterations": iters, "span_rank": rank, "wrench_space": D}
-    if status == "PrimalInfeasible":
+    outcome = METHOD.outcome(status)
+    if outcome == INFEASIBLE:
         cert = certify_wrench(P, w) if w is not None else None
         return result(Verdict.NO_EQUILIBRIUM, name, details, rec, certificate=cert)
-    if status != "Solved" or x is None or not np.all(np.isfinite(x)):
+    if outcome != SOLVED or x is None or not np.all(np.isfinite(x)):
         return result(Verdict.UNKNOWN, name, details, rec, reason=f"solver status {status}")
     margin = float(x[-1])
     details["margin"] = margin
@@ -228,9 +237,15 @@ def check(points, normals, mu, *, band=BAND, path="direct", solver_settings=None
         if rank == D:
             cert = certify_forces(P, forces, Verdict.FORCE_CLOSURE)
             return result(Verdict.FORCE_CLOSURE, name, details, rec, certificate=cert)
-        return result(Verdict.UNKNOWN, name, details, rec, reason=_RANK)
+        return result(Verdict.UNKNOWN, name, details, rec, reason=FLAT_SPAN)
     if margin < -band:
         cert = certify_wrench(P, w) if w is not None else None
         return result(Verdict.NO_EQUILIBRIUM, name, details, rec, certificate=cert)
     return result(Verdict.UNKNOWN, name, details, rec, reason=f"margin {margin:.3g} within band {band:g}")
 
+
+# exact cones in 2-D and 3-D: the approximation applies nowhere
+METHOD = Method("socp", partial(check, path="direct"), approximation="exact",
+                tolerances=("socp.BAND", "socp.RANK_TOL"), status_map=STATUS_MAP)
+METHOD_CVXPY = Method("socp-cvxpy", partial(check, path="cvxpy"), approximation="exact",
+                      tolerances=("socp.BAND", "socp.RANK_TOL"), status_map=STATUS_MAP)

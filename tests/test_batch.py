@@ -98,7 +98,7 @@ def test_bad_input():
     mu[3] = np.nan
     with pytest.raises(closure.InvalidGrasp, match="row 3"):
         closure.check_batch(P + np.arange(3)[None, :, None] * [1, 0, 0], np.ones((4, 3, 3)), mu)
-    with pytest.raises(closure.InvalidGrasp, match="on_invalid"):
+    with pytest.raises(closure.InvalidArgument, match="on_invalid"):
         closure.check_batch(P, np.ones((4, 3, 3)), 0.5, on_invalid="skip")
 
 
@@ -120,7 +120,7 @@ def test_numba_and_numpy_kernels_agree(d):
 
 
 def test_unknown_kernel():
-    with pytest.raises(closure.InvalidGrasp, match="kernel is 'gpu'"):
+    with pytest.raises(closure.InvalidArgument, match="kernel is 'gpu'"):
         closure.check_batch(np.zeros((1, 3, 2)), np.ones((1, 3, 2)), 0.5, kernel="gpu")
 
 

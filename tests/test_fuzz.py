@@ -36,7 +36,7 @@ def test_generators_deterministic_and_valid():
         assert P.shape == (3, G.FAMILIES[fam].dim) and M.shape == (3,)
         closure.contact.as_grasp(P, N, M)  # valid input: finite, nonzero normals, mu >= 0
     assert not np.array_equal(G.case("random-3d", 0, 0)[0], G.case("random-3d", 0, 1)[0])
-    with pytest.raises(closure.InvalidGrasp, match="family is 'nope'"):
+    with pytest.raises(closure.InvalidArgument, match="family is 'nope'"):
         G.case("nope", 0, 0)
 
 
@@ -87,10 +87,10 @@ def test_plugin_answers_and_crashes_are_recorded():
     assert v in ("FORCE_CLOSURE", "NO_EQUILIBRIUM")  # a bool
     v, _, raw = H.run_method("math:sqrt", P, N, M, plugins=plugins)  # wrong signature: a crash is an answer
     assert v == H.ERROR and "TypeError" in raw["error"]
-    with pytest.raises(closure.InvalidGrasp, match="cannot import"):
+    with pytest.raises(closure.InvalidArgument, match="cannot import"):
         H.load_plugin("no_such_module_x:f")
     # a plug-in name that was not loaded explicitly is never imported by resolve or run_method
-    with pytest.raises(closure.InvalidGrasp, match="--method wrong_plugin:right"):
+    with pytest.raises(closure.InvalidArgument, match="--method wrong_plugin:right"):
         H.resolve("wrong_plugin:right")
     v, _, raw = H.run_method("wrong_plugin:right", P, N, M)
     assert v == H.ERROR and "not given explicitly" in raw["error"]

@@ -68,7 +68,7 @@ def test_at_least_fifteen_kinds():
 
 
 def test_unknown_method_is_named():
-    with pytest.raises(closure.InvalidGrasp, match="method is 'fast'"):
+    with pytest.raises(closure.InvalidArgument, match="method is 'fast'"):
         closure.check(P2, N2, 0.5, method="fast")
 
 

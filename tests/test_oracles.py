@@ -21,21 +21,35 @@ def implied(name, verdict, dim):
     """What an oracle's verdict proves about the true one: the set of true verdicts allowed."""
     if verdict == UNK:
         return {FC, EQ, NO}
-    if name in oracles.BINARY:
+    m = oracles.describe(name)
+    if m.approximation == "binary":
         return {FC, EQ, NO}  # peers are conventions, not proofs (see test_peer_findings)
-    exact_cones = dim == 2 or name.startswith("socp")
-    if exact_cones:
+    if m.approximation == "exact" or not m.applies(dim):  # exact cones
         return {verdict}
-    if name in ("hull-inner", "lp"):  # inscribed pyramids: their forces are true forces
+    if m.approximation == "inner":  # inscribed pyramids: their forces are true forces
         return {FC} if verdict == FC else ({FC, EQ} if verdict == EQ else {FC, EQ, NO})
-    if name == "hull-outer":  # circumscribed: what it rules out is ruled out
+    if m.approximation == "outer":  # circumscribed: what it rules out is ruled out
         return {NO} if verdict == NO else ({EQ, NO} if verdict == EQ else {FC, EQ, NO})
     raise AssertionError(name)
 
 
+def test_descriptions_are_the_declared_approximations():
+    # what the harness classifies by: inscribed and circumscribed pyramids only in 3-D, exact cones
+    # for the SOCP paths, the peers binary conventions on 3-D pyramids
+    got = {n: (oracles.describe(n).approximation, oracles.describe(n).dims) for n in NAMES}
+    assert got == {"socp": ("exact", ()), "socp-cvxpy": ("exact", ()), "hull-inner": ("inner", (3,)),
+                   "hull-outer": ("outer", (3,)), "lp": ("inner", (3,)), "graspit": ("binary", (3,)),
+                   "dexnet": ("binary", (3,))}
+    assert oracles.BINARY == ("graspit", "dexnet")
+    for n in NAMES:
+        assert oracles.describe(n).name == n
+        assert set(oracles.describe(n).tolerances) <= set(oracles.TOLERANCES)
+    assert {t for n in NAMES for t in oracles.describe(n).tolerances} == set(oracles.TOLERANCES)
+
+
 def test_available_and_get():
     assert {"hull-inner", "hull-outer", "socp", "socp-cvxpy", "lp", "graspit", "dexnet"} <= set(NAMES)
-    with pytest.raises(closure.InvalidGrasp, match="oracle is 'qp'"):
+    with pytest.raises(closure.InvalidArgument, match="oracle is 'qp'"):
         oracles.get("qp")
 
 
@@ -78,7 +92,7 @@ def test_hull_reports_epsilon_and_never_joggles():
     r = run("hull-inner", "disc-120-mu-quarter")
     assert r.verdict == FC and r.details["epsilon_l1"] > 0
     assert "QJ" not in r.settings["qhull_options"]
-    with pytest.raises(closure.InvalidGrasp, match="QJ"):
+    with pytest.raises(closure.InvalidArgument, match="QJ"):
         oracles.hull.check([[0, 0], [1, 0], [0, 1]], [[1, 0], [0, 1], [1, 1]], 0.5, qhull_options="QJ")
 
 
@@ -119,7 +133,7 @@ def test_bad_input_is_invalid_grasp(oracle):
     (lambda: oracles.lp.check(*BY_NAME["disc-120-mu-quarter"][1:4], edges=True), "edges"),
 ])
 def test_bad_settings_are_named(call, needle):
-    with pytest.raises(closure.InvalidGrasp, match=needle):
+    with pytest.raises(closure.InvalidArgument, match=needle):
         call()
 
 

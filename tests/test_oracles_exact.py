@@ -205,7 +205,7 @@ def _ideal_wrenches(points, normals, mu):
 @settings(max_examples=150, deadline=None)
 @given(pyth_grasps())
 def test_rank_decisions_equal_exact_ranks(g):
-    from oracles.socp import _span_rank
+    from oracles._common import span_rank
 
     p, n, mu = g
     W = _ideal_wrenches(p, n, mu)
@@ -220,7 +220,7 @@ def test_rank_decisions_equal_exact_ranks(g):
         cx, cy = F(float(c[0])), F(float(c[1]))
         for f in ([[F(float(nr[0])), F(float(nr[1]))]] if m == 0 else [[F(1), F(0)], [F(0), F(1)]]):
             span.append([f[0], f[1], cx * f[1] - cy * f[0]])
-    assert _span_rank(_common.prepare(p, n, mu)) == _frank(span)
+    assert span_rank(_common.prepare(p, n, mu)) == _frank(span)
 
 
 def _graspit_exact(truth, W):
@@ -277,7 +277,7 @@ def test_every_tolerance_is_in_one_documented_place():
 @given(grasp_strategies.grasps(d=3) | grasp_strategies.grasps(d=3, collinear=True))
 def test_span_rank_3d_equals_exact_rank(g):
     # socp and lp call force closure only at full span rank: the float rank must be the exact one
-    from oracles.socp import _span_rank
+    from oracles._common import span_rank
 
     p, n, mu = g
     mus = mu if isinstance(mu, list) else [mu] * 3
@@ -286,7 +286,7 @@ def test_span_rank_3d_equals_exact_rank(g):
         c = [F(float(x)) for x in c]
         for f in ([[F(float(x)) for x in nr]] if m == 0 else [[F(int(i == j)) for j in range(3)] for i in range(3)]):
             rows.append(f + [c[1] * f[2] - c[2] * f[1], c[2] * f[0] - c[0] * f[2], c[0] * f[1] - c[1] * f[0]])
-    assert _span_rank(_common.prepare(p, n, mu)) == _frank(rows)
+    assert span_rank(_common.prepare(p, n, mu)) == _frank(rows)
 
 
 def test_answers_on_exact_equilibria_do_not_depend_on_rounding():

@@ -46,7 +46,7 @@ import numpy as np
 from closure.contact import as_grasp
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
-from closure.errors import InvalidGrasp
+from closure.errors import InvalidArgument, InvalidGrasp
 
 __all__ = ["check_batch", "INVALID", "plain_float"]
 
@@ -439,11 +439,11 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     from closure.core.decide import decide
 
     if on_invalid not in ("raise", "code"):
-        raise InvalidGrasp(f"on_invalid is {on_invalid!r}: choose 'raise' or 'code'")
+        raise InvalidArgument(f"on_invalid is {on_invalid!r}: choose 'raise' or 'code'")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise InvalidGrasp(f"chunk is {chunk!r}: give a positive integer")
+        raise InvalidArgument(f"chunk is {chunk!r}: give a positive integer")
     if kernel not in KERNELS:
-        raise InvalidGrasp(f"kernel is {kernel!r}: choose one of {', '.join(map(repr, KERNELS))}")
+        raise InvalidArgument(f"kernel is {kernel!r}: choose one of {', '.join(map(repr, KERNELS))}")
     P, Nn, M = _as_batch(points, normals, mu)
     N, d = P.shape[0], P.shape[2]
     codes = np.empty(N, dtype=np.int8)
@@ -451,7 +451,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     run = None if kernel == "numpy" else _numba_kernel(d)
     if run is None:
         if kernel == "numba":
-            raise InvalidGrasp("kernel is 'numba' but numba is not installed: pip install numba, or use kernel='numpy'")
+            raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, or use kernel='numpy'")
         numpy_kernel = _kernel_2d if d == 2 else _kernel_3d
 
         def run(P, N, M):

@@ -56,7 +56,7 @@ import numpy as np
 
 from closure.core.certificate import encode
 from closure.verdict import Verdict
-from closure.exact.vector import cross3, dot
+from closure.exact.vector import cross3, dot, nullspace
 
 from closure.errors import ExactnessLimit
 
@@ -77,35 +77,6 @@ def _in_cone(f, n, mu, strict=False):
 def _in_dual_strict(h, n, mu):
     hn = dot(h, n)
     return hn > 0 and mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn < 0
-
-
-def _nullspace(rows, ncols):
-    """Exact null space basis of a Fraction matrix (list of rows)."""
-    A = [list(r) for r in rows]
-    pivots = []
-    r = 0
-    for col in range(ncols):
-        piv = next((i for i in range(r, len(A)) if A[i][col] != 0), None)
-        if piv is None:
-            continue
-        A[r], A[piv] = A[piv], A[r]
-        inv = 1 / A[r][col]
-        A[r] = [x * inv for x in A[r]]
-        for i in range(len(A)):
-            if i != r and A[i][col] != 0:
-                fac = A[i][col]
-                A[i] = [a - fac * b for a, b in zip(A[i], A[r])]
-        pivots.append(col)
-        r += 1
-    free = [c for c in range(ncols) if c not in pivots]
-    basis = []
-    for fc in free:
-        v = [Fraction(0)] * ncols
-        v[fc] = Fraction(1)
-        for i, pc in enumerate(pivots):
-            v[pc] = -A[i][fc]
-        basis.append(v)
-    return basis
 
 
 def _frame(n):
@@ -426,7 +397,7 @@ def _ray_basis(M, n, muf):
     m = len(M[0])
     rows = [cross3(n[i], M[i][k]) for i in rays for k in range(m)]  # per (i, k): 3 values
     eqs = [[rows[a * m + k][j] for k in range(m)] for a in range(len(rays)) for j in range(3)]
-    Z = _nullspace(eqs, m)
+    Z = nullspace(eqs, m)
     if not Z:
         return None
     return [[[sum((z[k] * M[i][k][j] for k in range(m)), Fraction(0)) for j in range(3)] for z in Z]
@@ -481,40 +452,28 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
 def _clarabel(q, A, b, cones):
     """Solve min q.z s.t. A z + s = b, s in cones; z or None. Only a search: the
     caller proves what it finds exactly."""
-    import clarabel
-    from scipy import sparse
+    from closure.core.conic import solve
 
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    settings.tol_gap_abs = settings.tol_gap_rel = 1e-12
-    settings.tol_feas = 1e-12
-    n = A.shape[1]
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
-        return None
-    solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, sparse.csc_matrix(A), b, cones, settings)
-    sol = solver.solve()
-    if str(sol.status) not in ("Solved", "AlmostSolved"):
-        return None
-    x = np.array(sol.x)
-    return x if np.all(np.isfinite(x)) else None
+    return solve(q, A, b, cones, tol=1e-12)
 
 
 def _assemble(zero, nonneg, socs, nvar):
     """Rows of A z + s = b in Clarabel's order: zero cone, nonnegative cone, SOCs.
 
-    Each entry is (row, b); socs is a list of blocks of such entries.
+    Each entry is (row, b); socs is a list of blocks of such entries. The cones are
+    `closure.core.conic` (kind, size) pairs.
     """
-    import clarabel
+    from closure.core.conic import NONNEG, SOC, ZERO
 
     entries = list(zero) + list(nonneg) + [e for block in socs for e in block]
     A = np.array([r for r, _ in entries]).reshape(len(entries), nvar)
     b = np.array([v for _, v in entries], dtype=float)
     cones = []
     if zero:
-        cones.append(clarabel.ZeroConeT(len(zero)))
+        cones.append((ZERO, len(zero)))
     if nonneg:
-        cones.append(clarabel.NonnegativeConeT(len(nonneg)))
-    cones += [clarabel.SecondOrderConeT(len(block)) for block in socs]
+        cones.append((NONNEG, len(nonneg)))
+    cones += [(SOC, len(block)) for block in socs]
     return A, b, cones
 
 
@@ -569,7 +528,7 @@ def _axis_basis(c, n, mu):
             col += cross3(n[i], g)
         cols.append(col)
     rows = [[cols[k][r] for k in range(6)] for r in range(len(cols[0]))]
-    Z = _nullspace(rows, 6)
+    Z = nullspace(rows, 6)
     return (thin, Z) if Z else None
 
 

@@ -1012,9 +1012,9 @@ def _follow_centre(Hrows, n, mu):
 
 def _float_point(Hrows, n, mu, eta):
     """A float point deep inside the set for mu (1 - eta): Clarabel, max margin, |y| <= 1/2."""
-    import clarabel
     import numpy as np
-    from scipy import sparse
+
+    from closure.core.conic import SOC, solve
 
     rows, b, cones = [], [], []
     for i in range(3):
@@ -1026,27 +1026,19 @@ def _float_point(Hrows, n, mu, eta):
         rows.append(np.r_[-(nh @ H), 1.0]); b.append(0.0)  # n.h - s >= m |P h|
         for r in range(3):
             rows.append(np.r_[-m * (P @ H)[r], 0.0]); b.append(0.0)
-        cones.append(clarabel.SecondOrderConeT(4))
+        cones.append((SOC, 4))
     K = len(Hrows[0][0])
     rows.append(np.zeros(K + 1)); b.append(0.5)
     for k in range(K):
         e = np.zeros(K + 1); e[k] = -1.0
         rows.append(e); b.append(0.0)
-    cones.append(clarabel.SecondOrderConeT(K + 1))
+    cones.append((SOC, K + 1))
     A = np.array(rows)
-    if not np.all(np.isfinite(A)):
-        return None
     q = np.zeros(K + 1); q[-1] = -1.0
-    st = clarabel.DefaultSettings()
-    st.verbose = False
     try:
-        sol = clarabel.DefaultSolver(sparse.csc_matrix((K + 1, K + 1)), q, sparse.csc_matrix(A), np.array(b), cones,
-                                     st).solve()
+        z = solve(q, A, np.array(b), cones)  # Clarabel's default tolerances
     except Exception:  # only a search
         return None
-    if str(sol.status) not in ("Solved", "AlmostSolved"):
-        return None
-    z = np.array(sol.x)
-    if not (np.all(np.isfinite(z)) and z[-1] > 0):
+    if z is None or not z[-1] > 0:
         return None
     return z[:K]

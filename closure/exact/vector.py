@@ -1,6 +1,8 @@
 """Small vector helpers, generic over the number type (float, AF, Fraction, Surd)."""
 
-__all__ = ["dot", "cross3", "sub"]
+from fractions import Fraction
+
+__all__ = ["dot", "cross3", "sub", "nullspace"]
 
 
 def dot(a, b):
@@ -16,3 +18,33 @@ def cross3(a, b):
 
 def sub(a, b):
     return [x - y for x, y in zip(a, b)]
+
+
+def nullspace(rows, ncols):
+    """Exact null space basis of a Fraction matrix (list of rows, `ncols` columns): a list of
+    Fraction vectors, one per free column of the reduced row echelon form."""
+    A = [list(r) for r in rows]
+    pivots = []
+    r = 0
+    for col in range(ncols):
+        piv = next((i for i in range(r, len(A)) if A[i][col] != 0), None)
+        if piv is None:
+            continue
+        A[r], A[piv] = A[piv], A[r]
+        inv = 1 / A[r][col]
+        A[r] = [x * inv for x in A[r]]
+        for i in range(len(A)):
+            if i != r and A[i][col] != 0:
+                fac = A[i][col]
+                A[i] = [a - fac * b for a, b in zip(A[i], A[r])]
+        pivots.append(col)
+        r += 1
+    free = [c for c in range(ncols) if c not in pivots]
+    basis = []
+    for fc in free:
+        v = [Fraction(0)] * ncols
+        v[fc] = Fraction(1)
+        for i, pc in enumerate(pivots):
+            v[pc] = -A[i][fc]
+        basis.append(v)
+    return basis

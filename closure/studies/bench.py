@@ -87,7 +87,9 @@ def workload(name, n, seed):
         return _cube(rng, n)
     if name == "near-degenerate":
         return _near_degenerate(rng, n)
-    raise ValueError(name)
+    from closure.errors import InvalidArgument
+
+    raise InvalidArgument(f"workload is {name!r}: choose one of {', '.join(WORKLOADS)}")
 
 
 WORKLOADS = ("3d-random", "2d-random", "cube", "near-degenerate")

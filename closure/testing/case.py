@@ -16,20 +16,19 @@ import hashlib
 import json
 import math
 import os
-import platform
 import re
 from fractions import Fraction
 
 import numpy as np
 
-from closure.api import check
+from closure.api import METHODS, check
 from closure.contact import as_grasp
 from closure.errors import FileError, InvalidGrasp
+from closure.testing.versions import ARRAYS, versions
 
 __all__ = ["make_case", "load_case", "replay", "replay_report", "hexfloat", "FORMAT"]
 
 FORMAT = "closure-case/1"
-METHODS = ("exact", "paper")
 
 
 def _hex(a) -> list:
@@ -40,14 +39,6 @@ def case_id(grasp) -> str:
     canon = json.dumps({"points": _hex(grasp.points), "normals": _hex(grasp.normals),
                         "mu": [float(x).hex() for x in grasp.mu]}, sort_keys=True)
     return hashlib.sha256(canon.encode()).hexdigest()[:16]
-
-
-def versions() -> dict:
-    import scipy
-
-    from closure import __version__
-    return {"closure": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__}
 
 
 def make_case(points, normals, mu, *, methods=METHODS, generator=None, note=None) -> dict:
@@ -64,7 +55,7 @@ def make_case(points, normals, mu, *, methods=METHODS, generator=None, note=None
         "generator": generator or {"family": "hand-made", "seed": None, "index": None},
         "note": note,
         "results": results,
-        "versions": versions(),
+        "versions": versions(ARRAYS, qhull=False),  # closure.check needs only numpy and scipy
     }
 
 
@@ -219,11 +210,12 @@ def _check_case(data, path):
     res = data.get("results")
     if not isinstance(res, dict) or not res or len(res) > 64:
         _fail(path, "results must be an object of 1 to 64 methods")
-    from closure.testing.harness import METHODS, _PLUGIN_NAME
+    from closure.testing.harness import is_method_name
 
     for m, r in res.items():
-        # names are printed by replay: only the harness's names or module:function (no control characters)
-        if not (_str(m, 200) and (m in METHODS or m == "exact" or _PLUGIN_NAME.fullmatch(m))):
+        # names are printed by replay: only the harness's names, module:function or a registered plug-in
+        # (no control characters); checking a name imports nothing
+        if not (_str(m, 200) and (m == "exact" or is_method_name(m))):
             _fail(path, f"results has the method name {m!r:.40}: not a method of closure nor module:function")
         if not isinstance(r, dict) or r.get("verdict") not in VERDICTS:
             _fail(path, f"results[{m!r:.80}].verdict must be one of {', '.join(VERDICTS)}")

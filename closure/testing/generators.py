@@ -336,9 +336,9 @@ def _family_key(name):
 def case(family, seed, index):
     """One case: (points (3, d), normals (3, d), mu (3,)) floats, the same for the same arguments."""
     if family not in FAMILIES:
-        from closure.errors import InvalidGrasp
+        from closure.errors import InvalidArgument
 
-        raise InvalidGrasp(f"family is {family!r}: choose from {', '.join(FAMILIES)}")
+        raise InvalidArgument(f"family is {family!r}: choose from {', '.join(FAMILIES)}")
     rng = np.random.default_rng([int(seed), _family_key(family), int(index)])
     P, N, M = FAMILIES[family].make(RngDraw(rng))
     return (np.asarray(P, dtype=np.float64), np.asarray(N, dtype=np.float64),

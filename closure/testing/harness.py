@@ -13,43 +13,56 @@ is data and never imported):
   no answer: collinear contacts, frictionless planar contacts);
 * ``batch-numpy``: `check_batch`'s numpy kernel (the truth uses numba's);
 * the oracles ``socp``, ``socp-cvxpy``, ``hull-inner``, ``hull-outer``,
-  ``lp`` and the peer conventions ``graspit``, ``dexnet``.
+  ``lp`` and the peer conventions ``graspit``, ``dexnet``: the built-in names of the
+  method registry (`oracles.registry`, the ``closure.methods`` entry points);
+* plug-ins: ``module:function``, or a name an installed package registers in
+  ``closure.methods``; both are imported only by `load_plugin`.
 
 The truth of a case is `check_batch` (numba kernel and exact fallback),
 equal to `closure.check` row for row. Against it every other answer is one
 of ``RELATIONS``: agree; unknown (the method said UNKNOWN: inside its band);
-expected (allowed by its declared approximation: an inscribed pyramid,
-``hull-inner`` / ``lp`` and the peers in 3-D, may say less than the
-truth; a circumscribed one, ``hull-outer``, more); real (anything else, including an
-exception, which is an answer "ERROR"). Binary methods (peers, plug-ins
-returning bool) are compared on "force closure or not" only.
+expected (allowed by the approximation the method declares, `oracles.method.Method`,
+in the dimensions where it applies: "inner", inscribed pyramids, may say less than
+the truth; "outer", circumscribed ones, more; "binary", a convention, may miss force
+closure); real (anything else, including an exception, which is an answer "ERROR").
+Binary methods (the peers, every plug-in) are compared on "force closure or not"
+only. A plug-in is classified without its description: a name read from a log
+imports nothing, and every process classifies it alike.
 """
 
 from __future__ import annotations
 
-import importlib
 import re
 import time
 import traceback
 
 import numpy as np
 
-from closure.errors import ExactnessLimit
+from closure.errors import ExactnessLimit, InvalidArgument
 from closure.verdict import Verdict
-from closure.errors import InvalidGrasp
+from oracles import registry
 
 __all__ = ["METHODS", "RELATIONS", "CLASSES", "resolve", "load_plugin", "load_plugins", "method_class", "run_method",
-           "relation", "truth"]
+           "relation", "truth", "describe", "is_plugin", "is_binary", "is_method_name"]
 
 RELATIONS = ("agree", "unknown", "expected", "real")
-ORACLE_METHODS = ("socp", "socp-cvxpy", "hull-inner", "hull-outer", "lp", "graspit", "dexnet")
-METHODS = ("check", "paper", "plain-float", "batch-numpy") + ORACLE_METHODS
+#: the harness's own methods (closure itself); the oracles and peers come from the registry
+OWN_METHODS = ("check", "paper", "plain-float", "batch-numpy")
+ORACLE_METHODS = registry.builtin_names()
+METHODS = OWN_METHODS + ORACLE_METHODS
 #: methods that decide a whole shard at once
 VECTOR = ("plain-float", "batch-numpy")
-#: methods answering only "force closure or not"
-BINARY = ("graspit", "dexnet")
 #: verdict names beyond closure.Verdict that the harness records
 ERROR, UNVERIFIED, LIMIT = "ERROR", "UNVERIFIED", "EXACTNESS_LIMIT"
+
+
+def __getattr__(name):
+    if name == "BINARY":
+        #: built-in methods answering only "force closure or not" (their modules are imported to read it)
+        return tuple(m for m in ORACLE_METHODS if registry.load(m).approximation == "binary")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 
 
 def _margin(details):
@@ -68,27 +81,51 @@ _PLUGIN_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A
 
 
 def is_plugin(name):
-    return isinstance(name, str) and ":" in name
+    """A plug-in: ``module:function``, or a name an installed package registers (not closure's own)."""
+    return isinstance(name, str) and (":" in name or (name not in METHODS and name in registry.plugin_names()))
+
+
+def is_method_name(name):
+    """A name a file may record: closure's, a well-formed ``module:function``, or a registered
+    plug-in. Checking it imports nothing."""
+    if not isinstance(name, str):
+        return False
+    return name in METHODS or bool(_PLUGIN_NAME.fullmatch(name)) or (":" not in name and is_plugin(name))
+
+
+def describe(name):
+    """The `oracles.method.Method` of a built-in oracle or peer (its module is imported), else None."""
+    return registry.load(name) if name in ORACLE_METHODS else None
+
+
+def _approximation(name):
+    """(approximation, dims) the answers of `name` are classified by. A plug-in is "binary"
+    everywhere (never "expected"); closure's own non-oracle methods and unknown names are "exact"."""
+    if is_plugin(name):
+        return "binary", ()
+    m = describe(name)
+    return (m.approximation, m.dims) if m is not None else ("exact", ())
 
 
 def load_plugin(name):
     """Import the plug-in checker ``module:function`` and return it.
 
-    The one place the harness imports a name. Call it only for names given
-    explicitly by a person (``--method`` on the command line, a test, a
-    script); `resolve` and `closure.testing.case.replay` never call it.
+    `name` is ``module:function`` or a plug-in's name in the ``closure.methods``
+    entry points. The one place the harness imports a name. Call it only for
+    names given explicitly by a person (``--method`` on the command line, a
+    test, a script); `resolve` and `closure.testing.case.replay` never call it.
     """
-    if not isinstance(name, str) or not _PLUGIN_NAME.fullmatch(name):
-        raise InvalidGrasp(f"method is {name!r:.80}: a plug-in is module:function (for example mypkg.checks:is_fc)")
-    mod, _, fn = name.partition(":")
+    registered = isinstance(name, str) and ":" not in name and is_plugin(name)
+    if not registered and (not isinstance(name, str) or not _PLUGIN_NAME.fullmatch(name)):
+        raise InvalidArgument(f"method is {name!r:.80}: a plug-in is module:function (for example mypkg.checks:is_fc)"
+                              " or a name registered in the closure.methods entry points")
     try:
-        f = getattr(importlib.import_module(mod), fn)
+        return registry.load(name) if registered else registry.load_target(name)
     except (ImportError, AttributeError) as exc:
-        raise InvalidGrasp(f"method {name!r}: cannot import it ({exc}); give module:function of a module "
-                           "on sys.path (PYTHONPATH)") from None
-    if not callable(f):
-        raise InvalidGrasp(f"method {name!r} is not callable")
-    return f
+        where = "its entry point" if registered else "module:function of a module on sys.path (PYTHONPATH)"
+        raise InvalidArgument(f"method {name!r}: cannot import it ({exc}); give {where}") from None
+    except TypeError:
+        raise InvalidArgument(f"method {name!r} is not callable") from None
 
 
 def load_plugins(names):
@@ -106,22 +143,21 @@ def resolve(name, plugins=None):
     if name == "paper":
         return lambda p, n, m: check(p, n, m, method="paper")
     if name in ORACLE_METHODS:
-        import oracles
-
-        return oracles.get(name)
+        return registry.load(name)
     if name in VECTOR:
         return lambda p, n, m: _vector(name, np.asarray(p, float)[None], np.asarray(n, float)[None],
                                        np.broadcast_to(np.asarray(m, float), (3,))[None])[0][0]
     if is_plugin(name):
         if plugins and name in plugins:
             return plugins[name]
-        raise InvalidGrasp(f"method {name!r:.80} is a plug-in not given explicitly: pass --method {name:.80} "
+        raise InvalidArgument(f"method {name!r:.80} is a plug-in not given explicitly: pass --method {name:.80} "
                            "(plug-ins are imported only when named on the command line)")
-    raise InvalidGrasp(f"method is {name!r}: choose from {', '.join(METHODS)} or give module:function")
+    raise InvalidArgument(f"method is {name!r}: choose from {', '.join(METHODS)} or give module:function")
 
 
 def is_binary(name):
-    return name in BINARY or is_plugin(name)
+    """Compared on "force closure or not" only: a peer convention or a plug-in."""
+    return _approximation(name)[0] == "binary"
 
 
 #: what each kind of method claims, for the report and ``--fail-on``: certified methods claim exact
@@ -139,10 +175,10 @@ def method_class(name):
         return "certified"
     if name in BASELINE:
         return "baseline"
-    if name in BINARY:
-        return "peer"
     if is_plugin(name):
         return "plugin"
+    if is_binary(name):
+        return "peer"
     return "oracle"
 
 
@@ -228,16 +264,19 @@ def relation(name, verdict, true, dim):
         return "unknown"
     if verdict in (ERROR, UNVERIFIED, LIMIT):
         return "real"
-    if is_binary(name):
+    approximation, dims = _approximation(name)
+    applies = dim in dims
+    if approximation == "binary":
         fc = true == "FORCE_CLOSURE"
         if (verdict == "FORCE_CLOSURE") == fc:
             return "agree"
-        # the peer conventions use inscribed 8-edge pyramids: in 3-D they may miss force closure
-        return "expected" if (name in BINARY and dim == 3 and fc) else "real"
+        # a convention on approximate cones (the peers' inscribed pyramids) may miss force closure
+        return "expected" if (applies and fc) else "real"
     rank = {"NO_EQUILIBRIUM": 0, "EQUILIBRIUM": 1, "FORCE_CLOSURE": 2}
-    if name in ("hull-inner", "lp") and dim == 3 and verdict != "FORCE_CLOSURE" and rank[true] >= rank[verdict]:
+    # inscribed cones: an answer weaker than the truth; circumscribed: a stronger one
+    if approximation == "inner" and applies and verdict != "FORCE_CLOSURE" and rank[true] >= rank[verdict]:
         return "expected"
-    if name == "hull-outer" and dim == 3 and verdict != "NO_EQUILIBRIUM" and rank[true] <= rank[verdict]:
+    if approximation == "outer" and applies and verdict != "NO_EQUILIBRIUM" and rank[true] <= rank[verdict]:
         return "expected"
     return "real"
 

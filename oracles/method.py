@@ -25,7 +25,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 __all__ = ["Method", "APPROXIMATIONS", "SOLVED", "INFEASIBLE", "FAILED", "OUTCOMES"]
 
@@ -57,7 +56,7 @@ class Method:
             raise ValueError(f"method {self.name!r}: status_map values must be among {', '.join(OUTCOMES)}: {bad}")
         object.__setattr__(self, "dims", tuple(self.dims))
         object.__setattr__(self, "tolerances", tuple(self.tolerances))
-        object.__setattr__(self, "status_map", MappingProxyType(dict(self.status_map)))
+        object.__setattr__(self, "status_map", dict(self.status_map))  # a copy: the caller's dict may change
 
     def __call__(self, points, normals, mu, **settings):
         return self.run(points, normals, mu, **settings)

@@ -10,7 +10,7 @@ import os
 import shlex
 import sys
 
-from closure.api import check
+from closure.api import METHODS, check
 from closure.errors import InvalidArgument, InvalidGrasp
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
@@ -234,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("file", metavar="FILE", help="grasp JSON file, or - for standard input")
-    p.add_argument("--method", choices=["exact", "paper"], default="exact",
+    p.add_argument("--method", choices=list(METHODS), default="exact",
                    help="exact: certified (default); paper: the paper's literal procedure, uncertified")
     p.add_argument("--compact", action="store_true", help="print the JSON on one line")
     p.set_defaults(func=_cmd_check)

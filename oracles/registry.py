@@ -71,14 +71,12 @@ def plugin_names() -> tuple:
 
 def load_target(target):
     """Import ``module:attribute`` and return it (a `Method`, or a plain function with the
-    signature of `closure.check`). ImportError, AttributeError and TypeError (not callable)
-    pass to the caller, which names the method."""
+    signature of `closure.check`). ImportError and AttributeError pass to the caller, which
+    names the method (and checks that it is callable)."""
     mod, _, attr = target.partition(":")
     obj = importlib.import_module(mod)
     for part in attr.split("."):
         obj = getattr(obj, part)
-    if not callable(obj):
-        raise TypeError(f"{target} is not callable")
     return obj
 
 

@@ -58,11 +58,11 @@ ERROR, UNVERIFIED, LIMIT = "ERROR", "UNVERIFIED", "EXACTNESS_LIMIT"
 
 def __getattr__(name):
     if name == "BINARY":
-        #: built-in methods answering only "force closure or not" (their modules are imported to read it)
-        return tuple(m for m in ORACLE_METHODS if registry.load(m).approximation == "binary")
+        # built-in methods answering only "force closure or not" (their modules are imported to read it)
+        import oracles
+
+        return oracles.BINARY
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 
 
 def _margin(details):
@@ -120,12 +120,13 @@ def load_plugin(name):
         raise InvalidArgument(f"method is {name!r:.80}: a plug-in is module:function (for example mypkg.checks:is_fc)"
                               " or a name registered in the closure.methods entry points")
     try:
-        return registry.load(name) if registered else registry.load_target(name)
+        f = registry.load(name) if registered else registry.load_target(name)
     except (ImportError, AttributeError) as exc:
         where = "its entry point" if registered else "module:function of a module on sys.path (PYTHONPATH)"
         raise InvalidArgument(f"method {name!r}: cannot import it ({exc}); give {where}") from None
-    except TypeError:
-        raise InvalidArgument(f"method {name!r} is not callable") from None
+    if not callable(f):
+        raise InvalidArgument(f"method {name!r} is not callable")
+    return f
 
 
 def load_plugins(names):

@@ -10,8 +10,8 @@ import os
 import shlex
 import sys
 
-from closure.api import check
-from closure.errors import InvalidGrasp
+from closure.api import METHODS, check
+from closure.errors import InvalidArgument, InvalidGrasp
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
 FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
@@ -234,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("file", metavar="FILE", help="grasp JSON file, or - for standard input")
-    p.add_argument("--method", choices=["exact", "paper"], default="exact",
+    p.add_argument("--method", choices=list(METHODS), default="exact",
                    help="exact: certified (default); paper: the paper's literal procedure, uncertified")
     p.add_argument("--compact", action="store_true", help="print the JSON on one line")
     p.set_defaults(func=_cmd_check)
@@ -389,7 +389,7 @@ def main(argv=None) -> int:
         return 2
     try:
         rc = args.func(args)
-    except (_Fail, InvalidGrasp) as exc:
+    except (_Fail, InvalidGrasp, InvalidArgument) as exc:
         rc = 2
         print(f"closure: error: {exc}", file=sys.stderr)
     except BrokenPipeError:

@@ -11,7 +11,7 @@ import shlex
 import sys
 
 from closure.api import check
-from closure.errors import InvalidGrasp
+from closure.errors import InvalidArgument, InvalidGrasp
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
 FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
@@ -149,6 +149,7 @@ def _prog():
 def _cmd_fuzz(args) -> int:
     from closure.testing import fuzz as F
     from closure.testing import harness as H
+    from closure.testing.fuzz.files import LOG
     from closure.testing.generators import FAMILIES
 
     if not args.out:
@@ -168,7 +169,7 @@ def _cmd_fuzz(args) -> int:
         again = " ".join([_prog(), "fuzz", "--out", shlex.quote(args.out), "--resume"]
                          + [f"--method {shlex.quote(m)}" for m in stop.plugins])
         print(f"closure fuzz: interrupted after {stop.done} of {stop.total} cases; every finished shard is in "
-              f"{os.path.join(args.out, F.LOG)}. Resume with: {again}", file=sys.stderr)
+              f"{os.path.join(args.out, LOG)}. Resume with: {again}", file=sys.stderr)
         return 130
     f = s["findings"]
     total = sum(d["count"] for d in s["disagreements"])
@@ -389,7 +390,7 @@ def main(argv=None) -> int:
         return 2
     try:
         rc = args.func(args)
-    except (_Fail, InvalidGrasp) as exc:
+    except (_Fail, InvalidGrasp, InvalidArgument) as exc:
         rc = 2
         print(f"closure: error: {exc}", file=sys.stderr)
     except BrokenPipeError:

@@ -16,6 +16,9 @@ import pytest
 
 import closure
 from closure.testing import fuzz as F
+from closure.testing.fuzz.files import LOG, PARAMS, REJECTED
+from closure.testing.fuzz.log import MAX_LINE
+from closure.testing.fuzz.settings import FORMAT, LEGACY, SETTINGS, campaign_id
 from closure.testing.case import FileError
 from closure.cli import main
 
@@ -47,7 +50,7 @@ def test_out_on_a_folder_that_is_not_a_campaign_touches_nothing(tmp_path, capsys
     (d / "log.jsonl").write_text("my notes\n{\"a\": 1}\n")
     (d / "summary.md").write_text("my summary\n")
     before = _tree(d)
-    with pytest.raises(FileError, match="not a closure campaign"):
+    with pytest.raises(closure.InvalidArgument, match="not a closure campaign"):
         F.campaign(str(d), **KW)
     assert main(["fuzz", "--out", str(d), "--n", "4", "--families", "random-2d", "--methods", "check", "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -71,7 +74,7 @@ def test_out_on_a_folder_that_is_not_a_campaign_touches_nothing(tmp_path, capsys
 def test_bad_campaign_json_is_one_line(tmp_path, capsys, text):
     d = tmp_path / "c"
     d.mkdir()
-    (d / F.PARAMS).write_text(text)
+    (d / PARAMS).write_text(text)
     with pytest.raises(FileError):
         F.summarize(str(d), write=False)
     assert main(["fuzz", "--out", str(d), "--resume", "--quiet"]) == 2
@@ -81,10 +84,10 @@ def test_bad_campaign_json_is_one_line(tmp_path, capsys, text):
 
 def test_campaign_json_is_written_whole(whole):
     out, _ = whole
-    params = json.loads((out / F.PARAMS).read_text())
-    assert params["format"] == F.FORMAT and params["id"] == F.campaign_id(params)
+    params = json.loads((out / PARAMS).read_text())
+    assert params["format"] == FORMAT and params["id"] == campaign_id(params)
     assert not list(out.glob("*.tmp"))
-    for raw in (out / F.LOG).read_bytes().splitlines():
+    for raw in (out / LOG).read_bytes().splitlines():
         assert json.loads(raw)["campaign"] == params["id"]
 
 
@@ -92,12 +95,12 @@ def test_foreign_and_malformed_log_lines_are_not_counted(whole, tmp_path, capsys
     out, ref = whole
     other = tmp_path / "other"  # the same shard keys, other settings (one method fewer)
     F.campaign(str(other), **{**KW, "methods": ["check", "paper"]})
-    assert F.campaign_id({**KW, "methods": ["check", "paper"]}) != F.read_params(str(out))["id"]
+    assert campaign_id({**KW, "methods": ["check", "paper"]}) != F.read_params(str(out))["id"]
     c = tmp_path / "c"
     F.campaign(str(c), **KW)
-    log = c / F.LOG
+    log = c / LOG
     good = log.read_bytes().splitlines(keepends=True)
-    foreign = (other / F.LOG).read_bytes().splitlines(keepends=True)
+    foreign = (other / LOG).read_bytes().splitlines(keepends=True)
     mine = json.loads(good[0])
     wrong = [b"{}\n", b"[]\n", b"1\n", b"null\n", b'"x"\n',
              json.dumps({**mine, "n": mine["n"] + 1}).encode() + b"\n",             # counts that do not add up
@@ -108,7 +111,7 @@ def test_foreign_and_malformed_log_lines_are_not_counted(whole, tmp_path, capsys
              json.dumps({**mine, "speed": {"| injected |": 1.0}}).encode() + b"\n",
              json.dumps({**mine, "verdicts": {**mine["verdicts"], "truth": {"MAYBE": mine["n"]}}}).encode() + b"\n",
              b'{"deep": ' + b"[" * 50000 + b"]" * 50000 + b"}\n",
-             b'{"big": "' + b"x" * (F.MAX_LINE + 10) + b'"}\n']
+             b'{"big": "' + b"x" * (MAX_LINE + 10) + b'"}\n']
     # the foreign lines first: if they were merged they would win (first line per shard counts)
     log.write_bytes(b"".join(foreign + wrong + good))
     s = F.summarize(str(c), write=False)
@@ -123,7 +126,7 @@ def test_foreign_and_malformed_log_lines_are_not_counted(whole, tmp_path, capsys
     again = F.campaign(str(c), **KW)
     assert "log lines did not belong" in capsys.readouterr().err
     assert log.read_bytes() == b"".join(good)
-    assert (c / F.REJECTED).read_bytes().count(b"\n") == len(foreign) + len(wrong)
+    assert (c / REJECTED).read_bytes().count(b"\n") == len(foreign) + len(wrong)
     assert _strip(again) == _strip(ref)
     # and a torn last line of its own (a kill -9) is re-run on resume
     log.write_bytes(b"".join(good[:-1]) + good[-1][:-20])
@@ -133,12 +136,12 @@ def test_foreign_and_malformed_log_lines_are_not_counted(whole, tmp_path, capsys
 def test_a_log_that_is_not_a_file(tmp_path, capsys):
     c = tmp_path / "c"
     F.campaign(str(c), **{**KW, "n": 4, "families": ["random-2d"]})
-    (c / F.LOG).unlink()
-    (c / F.LOG).symlink_to("/dev/zero")  # would never end
+    (c / LOG).unlink()
+    (c / LOG).symlink_to("/dev/zero")  # would never end
     assert main(["fuzz", "--out", str(c), "--resume", "--quiet"]) == 2
     assert "symbolic link" in capsys.readouterr().err  # never followed inside a campaign folder
-    (c / F.LOG).unlink()
-    os.mkfifo(c / F.LOG)  # would block, then never end
+    (c / LOG).unlink()
+    os.mkfifo(c / LOG)  # would block, then never end
     assert main(["fuzz", "--out", str(c), "--resume", "--quiet"]) == 2
     assert "not a regular file" in capsys.readouterr().err
 
@@ -148,12 +151,12 @@ def test_campaigns_written_before_ids_still_read(whole, tmp_path):
     out, ref = whole
     legacy = tmp_path / "legacy"
     legacy.mkdir()
-    params = json.loads((out / F.PARAMS).read_text())
-    (legacy / F.PARAMS).write_text(json.dumps({k: params[k] for k in F.SETTINGS} | {"format": F.LEGACY}))
-    lines = [json.loads(x) for x in (out / F.LOG).read_bytes().splitlines()]
+    params = json.loads((out / PARAMS).read_text())
+    (legacy / PARAMS).write_text(json.dumps({k: params[k] for k in SETTINGS} | {"format": LEGACY}))
+    lines = [json.loads(x) for x in (out / LOG).read_bytes().splitlines()]
     for ln in lines:
         ln.pop("campaign")
-    (legacy / F.LOG).write_text("".join(json.dumps(ln) + "\n" for ln in lines))
+    (legacy / LOG).write_text("".join(json.dumps(ln) + "\n" for ln in lines))
     s = F.summarize(str(legacy), write=False)
     assert s["relations"] == ref["relations"] and s["findings"] == ref["findings"] and not s["rejected_lines"]
 

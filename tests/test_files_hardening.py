@@ -26,6 +26,9 @@ from hypothesis import strategies as st
 
 from closure import InvalidGrasp
 from closure.testing import fuzz as F
+from closure.testing.fuzz.files import LOG, PARAMS, REJECTED
+from closure.testing.fuzz.log import read_log, shape_ok
+from closure.testing.fuzz.settings import FORMAT, campaign_id, shard_key
 from closure.testing.case import FileError, _depth, load_case, parse_json, read_bytes
 from closure.cli import main
 
@@ -62,14 +65,14 @@ def _copy(src, dst):
 
 # ---- 1. symbolic links in a campaign folder --------------------------------------------------
 
-@pytest.mark.parametrize("name", [F.REJECTED, "summary.md", "summary.json", "agreement.png", F.PARAMS, F.LOG])
+@pytest.mark.parametrize("name", [REJECTED, "summary.md", "summary.json", "agreement.png", PARAMS, LOG])
 def test_a_link_where_closure_writes_is_refused_and_its_target_untouched(done, tmp_path, capsys, name):
     # before: `--resume` appended the raw bytes of rejected lines to log.rejected's target (a
     # ~/.bashrc), and savefig / the summaries wrote through links
     c = _copy(done, tmp_path / "c")
     victim = tmp_path / "victim"
     victim.write_text("# victim\n")
-    with open(c / F.LOG, "a") as fh:
+    with open(c / LOG, "a") as fh:
         fh.write("touch /tmp/PWNED # \n")
     if (c / name).exists():
         (c / name).unlink()
@@ -97,12 +100,12 @@ def test_temporary_files_never_follow_a_link(done, tmp_path):
     # before: _write_atomic wrote summary.md.tmp (a link left there) over the link's target
     c = _copy(done, tmp_path / "c")
     victims = {}
-    for name in ("summary.md", "summary.json", F.PARAMS, F.LOG, "agreement.png"):
+    for name in ("summary.md", "summary.json", PARAMS, LOG, "agreement.png"):
         v = tmp_path / f"victim-{name}"
         v.write_text("# victim\n")
         (c / f"{name}.tmp").symlink_to(v)
         victims[name] = v
-    with open(c / F.LOG, "a") as fh:
+    with open(c / LOG, "a") as fh:
         fh.write("not json\n")  # the log is rewritten on resume
     F.campaign(str(c), resume=True, **KW)
     assert all(v.read_text() == "# victim\n" for v in victims.values())
@@ -114,10 +117,10 @@ def test_read_log_sets_aside_never_through_a_link(done, tmp_path):
     victim = tmp_path / "victim"
     victim.write_text("")
     (c / "aside").symlink_to(victim)
-    with open(c / F.LOG, "a") as fh:
+    with open(c / LOG, "a") as fh:
         fh.write("1\n")
     with pytest.raises(OSError):
-        F._read_log(str(c / F.LOG), F.read_params(str(c)), aside=str(c / "aside"))
+        read_log(str(c / LOG), F.read_params(str(c)), aside=str(c / "aside"))
     assert victim.read_text() == ""
 
 
@@ -189,7 +192,7 @@ def test_a_fifo_case_grasp_or_campaign_file_is_refused_at_once(tmp_path):
     os.mkfifo(tmp_path / "case.json")
     os.mkfifo(tmp_path / "grasp.json")
     (tmp_path / "c").mkdir()
-    os.mkfifo(tmp_path / "c" / F.PARAMS)
+    os.mkfifo(tmp_path / "c" / PARAMS)
     for args in (["replay", "case.json"], ["check", "grasp.json"], ["fuzz", "--out", "c", "--resume", "--quiet"]):
         r = _run(*args, cwd=tmp_path, timeout=60)
         assert r.returncode == 2 and "not a regular file" in r.stderr and r.stderr.count("\n") == 1, (args, r.stderr)
@@ -209,7 +212,7 @@ def test_a_log_of_a_million_short_lines_resumes_in_bounded_memory(tmp_path):
     # before: a (start, end) tuple per rejected line: 3 million lines of "1" took 583 MB
     c = tmp_path / "c"
     ref = F.campaign(str(c), **SMALL)
-    with open(c / F.LOG, "a") as fh:
+    with open(c / LOG, "a") as fh:
         fh.write("1\n" * 1_000_000)
     import matplotlib.pyplot  # noqa: F401  (its import is not the log's memory)
 
@@ -220,7 +223,7 @@ def test_a_log_of_a_million_short_lines_resumes_in_bounded_memory(tmp_path):
     finally:
         tracemalloc.stop()
     assert peak < 30 << 20, peak  # a list of a million offsets alone is above 100 MB
-    assert (c / F.REJECTED).read_bytes() == b"1\n" * 1_000_000
+    assert (c / REJECTED).read_bytes() == b"1\n" * 1_000_000
     assert again["cases"] == ref["cases"] and again["verdicts"] == ref["verdicts"]
 
 
@@ -238,7 +241,7 @@ def test_two_ctrl_c_50_ms_apart_exit_130_quietly(tmp_path):
                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         try:
             t0 = time.time()
-            while time.time() - t0 < 120 and not ((out / F.LOG).exists() and (out / F.LOG).stat().st_size):
+            while time.time() - t0 < 120 and not ((out / LOG).exists() and (out / LOG).stat().st_size):
                 time.sleep(0.05)  # the workers are computing shards
             time.sleep(0.2 * k)
             os.killpg(p.pid, signal.SIGINT)
@@ -252,7 +255,7 @@ def test_two_ctrl_c_50_ms_apart_exit_130_quietly(tmp_path):
         assert p.returncode == 130, (k, p.returncode, err)
         assert "Traceback" not in err and "Exception ignored" not in err, err
         assert "Resume with" in err or "interrupted" in err
-        lines, rejected, _ = F._read_log(str(out / F.LOG), F.read_params(str(out)))
+        lines, rejected, _ = read_log(str(out / LOG), F.read_params(str(out)))
         assert not rejected  # whole lines only
 
 
@@ -274,7 +277,7 @@ def test_a_forged_campaign_json_with_huge_shards_is_refused(tmp_path, capsys):
     c = tmp_path / "c"
     c.mkdir()
     s = {"n": 10 ** 9, "seed": 0, "families": ["random-2d"], "methods": ["check"], "shard_size": 10 ** 8}
-    (c / F.PARAMS).write_text(json.dumps({"format": F.FORMAT, "id": F.campaign_id(s), **s}))
+    (c / PARAMS).write_text(json.dumps({"format": FORMAT, "id": campaign_id(s), **s}))
     assert main(["fuzz", "--out", str(c), "--resume", "--quiet"]) == 2
     assert "shard_size" in capsys.readouterr().err
 
@@ -284,12 +287,12 @@ def test_a_forged_campaign_json_with_huge_shards_is_refused(tmp_path, capsys):
 def test_a_second_line_for_one_shard_is_rejected(done, tmp_path, capsys):
     # before: the first line of a key won, the second was dropped without a word
     c = _copy(done, tmp_path / "c")
-    lines = (c / F.LOG).read_text().splitlines(keepends=True)
-    (c / F.LOG).write_text("".join(lines) + lines[0])
+    lines = (c / LOG).read_text().splitlines(keepends=True)
+    (c / LOG).write_text("".join(lines) + lines[0])
     assert F.summarize(str(c), write=False)["rejected_lines"] == {"duplicate": 1}
     s = F.campaign(str(c), resume=True, **KW)  # reported, and moved aside
     assert "1 duplicate" in capsys.readouterr().err and s["cases"] == KW["n"]
-    assert (c / F.REJECTED).read_text() == lines[0]
+    assert (c / REJECTED).read_text() == lines[0]
 
 
 def test_a_line_whose_findings_were_moved_to_agree_is_rejected(done, tmp_path):
@@ -297,14 +300,14 @@ def test_a_line_whose_findings_were_moved_to_agree_is_rejected(done, tmp_path):
     # examples emptied, placed first; its verdict counts still show the disagreement
     c = _copy(done, tmp_path / "c")
     ref = F.summarize(str(c), write=False)
-    L = [json.loads(x) for x in (c / F.LOG).read_text().splitlines()]
+    L = [json.loads(x) for x in (c / LOG).read_text().splitlines()]
     ln = next(x for x in L if x["real"])
     f = json.loads(json.dumps(ln))
     for sig in f["real"]:
         r = f["relations"][sig.split(": ")[0]]
         r["agree"] = r.get("agree", 0) + r.pop("real")
     f["real"], f["examples"] = {}, {}
-    (c / F.LOG).write_text("".join(json.dumps(x, sort_keys=True) + "\n" for x in [f] + L))
+    (c / LOG).write_text("".join(json.dumps(x, sort_keys=True) + "\n" for x in [f] + L))
     s = F.summarize(str(c), write=False)
     assert s["rejected_lines"] == {"wrong-shape": 1}
     assert s["findings"] == ref["findings"] and s["disagreements"] == ref["disagreements"]
@@ -313,9 +316,9 @@ def test_a_line_whose_findings_were_moved_to_agree_is_rejected(done, tmp_path):
 @pytest.mark.parametrize("edit", ["real-count", "example-sig", "no-truth", "examples-short"])
 def test_lines_whose_counts_disagree_with_themselves_are_rejected(done, edit):
     params = F.read_params(str(done))
-    specs = {F._key(s): s for s in F.plan(params["n"], params["seed"], params["families"], params["shard_size"])}
-    ln = next(json.loads(x) for x in (done / F.LOG).read_text().splitlines() if json.loads(x)["real"])
-    assert F._shape_ok(ln, specs[ln["key"]], params["methods"])
+    specs = {shard_key(s): s for s in F.plan(params["n"], params["seed"], params["families"], params["shard_size"])}
+    ln = next(json.loads(x) for x in (done / LOG).read_text().splitlines() if json.loads(x)["real"])
+    assert shape_ok(ln, specs[ln["key"]], params["methods"])
     sig = next(iter(ln["real"]))
     m = sig.split(": ")[0]
     if edit == "real-count":
@@ -327,7 +330,7 @@ def test_lines_whose_counts_disagree_with_themselves_are_rejected(done, edit):
         ln["relations"][m]["agree"] -= 1
     else:
         ln["examples"][sig] = []
-    assert not F._shape_ok(ln, specs[ln["key"]], params["methods"])
+    assert not shape_ok(ln, specs[ln["key"]], params["methods"])
 
 
 # ---- 9. load_mesh ---------------------------------------------------------------------------------

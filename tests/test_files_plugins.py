@@ -20,6 +20,8 @@ from closure.testing import fuzz as F
 from closure.testing import generators as G
 from closure.testing import harness as H
 from closure.testing.case import load_case, replay, replay_report
+from closure.testing.fuzz.files import LOG, PARAMS
+from closure.testing.fuzz.settings import campaign_id
 
 ROOT = Path(__file__).resolve().parent.parent
 HOSTILE = "import pathlib\npathlib.Path({marker!r}).write_text('imported')\n\ndef run(p, n, m):\n    return True\n"
@@ -77,10 +79,10 @@ def test_replay_with_the_plugin_given_runs_it(hostile, monkeypatch):
 
 def _forge_plugin_into(out, plugin):
     """What an attacker can do to a campaign folder: add a method and recompute the id."""
-    p = out / F.PARAMS
+    p = out / PARAMS
     data = json.loads(p.read_text())
     data["methods"].append(plugin)
-    data["id"] = F.campaign_id(data)
+    data["id"] = campaign_id(data)
     p.write_text(json.dumps(data))
 
 
@@ -107,7 +109,7 @@ def test_resume_of_a_plugin_campaign_needs_the_plugin_again(tmp_path):
     kw = dict(n=20, seed=1, families=["marginal-2d"], shard_size=5, progress=False)
     whole = F.campaign(str(tmp_path / "whole"), methods=["check", "wrong_plugin:flat_is_fc"], **kw)
     F.campaign(str(out), methods=["check", "wrong_plugin:flat_is_fc"], **kw)
-    log = out / F.LOG
+    log = out / LOG
     log.write_bytes(b"".join(log.read_bytes().splitlines(keepends=True)[:2]))
     with pytest.raises(closure.InvalidGrasp, match="--method wrong_plugin:flat_is_fc"):
         F.campaign(str(out), resume=True, progress=False)

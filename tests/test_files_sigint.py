@@ -17,6 +17,8 @@ from pathlib import Path
 import pytest
 
 from closure.testing import fuzz as F
+from closure.testing.fuzz.files import LOG
+from closure.testing.fuzz.log import read_log
 ROOT = Path(__file__).resolve().parent.parent
 ARGS = ["--n", "60", "--seed", "5", "--families", "random-2d", "marginal-2d", "--methods", "check", "paper",
         "plain-float", "--shard-size", "3", "--quiet"]
@@ -60,7 +62,7 @@ def _strip(summary):
 def test_one_sigint_stops_the_campaign_and_it_resumes(tmp_path, jobs, to):
     """to="group": Ctrl-C in a terminal (the workers get it too); "parent": kill -INT of the main process."""
     out = tmp_path / "camp"
-    log = out / F.LOG
+    log = out / LOG
     # start_new_session: the signal goes to this process only, as `kill -INT` would send it
     proc = subprocess.Popen([sys.executable, "-m", "closure", "fuzz", "--out", str(out), "--jobs", jobs, *ARGS],
                             env=_env(), cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -90,7 +92,7 @@ def test_one_sigint_stops_the_campaign_and_it_resumes(tmp_path, jobs, to):
     lines = raw.splitlines()
     assert 2 <= len(lines) < len(F.plan(60, 5, ["random-2d", "marginal-2d"], 3))
     params = F.read_params(str(out))
-    good, rejected, _ = F._read_log(str(log), params)
+    good, rejected, _ = read_log(str(log), params)
     assert len(good) == len(lines) and not rejected
     # the printed command resumes it, and the summary is an uninterrupted run's
     again = stderr.split("Resume with: ", 1)[1].strip().split()

@@ -9,6 +9,9 @@ from hypothesis import given, settings
 
 import closure
 from closure.testing import fuzz as F
+from closure.testing.fuzz.files import LOG
+from closure.testing.fuzz.log import read_log
+from closure.testing.fuzz.shrinking import complexity
 from closure.testing import generators as G
 from closure.testing import harness as H
 from closure.testing.case import load_case, replay
@@ -109,7 +112,7 @@ def test_wrong_plugin_is_caught_classified_and_shrunk(tmp_path):
     # shrunk: small dyadic numbers, and no bigger than the case it came from
     pts = np.vectorize(float.fromhex)(np.array(case["inputs"]["points"], dtype=object)).astype(float)
     orig = np.vectorize(float.fromhex)(np.array(case["original_inputs"]["points"], dtype=object)).astype(float)
-    assert F._complexity(pts, [[1.0]], [0.0]) <= F._complexity(orig, [[1.0]], [0.0])
+    assert complexity(pts, [[1.0]], [0.0]) <= complexity(orig, [[1.0]], [0.0])
     assert np.all(pts * 4 == np.round(pts * 4))
     assert (out / "summary.md").read_text().count("wrong_plugin:flat_is_fc") >= 1
     assert (out / "agreement.png").exists() and (out / "throughput.png").exists()
@@ -135,17 +138,17 @@ def test_resume_after_kill_gives_the_same_summary(tmp_path):
     whole = F.campaign(str(tmp_path / "a"), **kw)
     b = tmp_path / "b"
     F.campaign(str(b), **kw)
-    log = b / F.LOG
+    log = b / LOG
     lines = log.read_bytes().split(b"\n")
     # a kill -9 in the middle of writing: five shards logged, the sixth cut mid-line
     log.write_bytes(b"\n".join(lines[:5]) + b"\n" + lines[5][: len(lines[5]) // 2])
     for f in (b / "summary.json", b / "summary.md"):
         f.unlink()
-    with pytest.raises(closure.InvalidGrasp, match="--resume"):
+    with pytest.raises(closure.InvalidArgument, match="--resume"):
         F.campaign(str(b), **{**kw, "n": 50})  # other settings: refused, nothing lost
     resumed = F.campaign(str(b), resume=True, **{**kw, "n": 999})  # resume keeps the stored settings
     assert _strip(resumed) == _strip(whole)
-    assert len(F._read_log(str(log))[0]) == len(F.plan(48, 2, kw["families"], 4))
+    assert len(read_log(str(log))[0]) == len(F.plan(48, 2, kw["families"], 4))
 
 
 def test_same_seed_same_case_ids(tmp_path):
@@ -187,7 +190,7 @@ def test_real_kill_9_then_resume(tmp_path):
                                                         os.path.dirname(__file__)])}
     killed = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-m", "closure", "fuzz", "--out", str(killed), *args], env=env)
-    log = killed / F.LOG
+    log = killed / LOG
     deadline = time.time() + 120
     while time.time() < deadline and (not log.exists() or log.read_bytes().count(b"\n") < 3):
         time.sleep(0.05)

@@ -27,15 +27,15 @@ def _matrix(summary):
 
 
 def _save(fig, path):
-    """A PNG written whole, never through a link (`closure.testing.fuzz._write_atomic`); a failed write (a
+    """A PNG written whole, never through a link (`closure.testing.fuzz.files.write_atomic`); a failed write (a
     full disk) names the file."""
     import io
 
-    from closure.testing.fuzz import _write_atomic
+    from closure.testing.fuzz.files import write_atomic
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
-    _write_atomic(path, buf.getvalue())
+    write_atomic(path, buf.getvalue())
 
 
 def plots(summary, out):

@@ -6,14 +6,11 @@ were measured on what check writes; if check starts writing bigger evidence
 certified verdict whose certificate verify rejects.
 """
 
-import sys
-
 import pytest
 
 import closure
+from closure.checker import arith
 from closure.testing.generators import cases
-
-verify_module = sys.modules["closure.verify"]
 
 #: check's certificates must need at most this share of the budget
 SHARE = 0.6
@@ -25,12 +22,12 @@ def spend(monkeypatch):
     """The work of the last verify call, as a share of its budget."""
     seen = {}
 
-    class Counting(verify_module._Arith):
+    class Counting(arith.Arith):
         def __init__(self, budget):
             super().__init__(budget)
             seen["arith"] = self
 
-    monkeypatch.setattr(verify_module, "_Arith", Counting)
+    monkeypatch.setattr(arith, "Arith", Counting)
     return lambda: seen["arith"].work / seen["arith"].budget
 
 

@@ -18,11 +18,11 @@ import pytest
 
 import closure
 from cases_known import CASES
+from closure.checker.arith import Arith, parse_int
 from closure.core.certificate import BOUNDS, rational_str
 from forgeries import zero_root_fc_forgery, zero_root_forgery
 
 BY_NAME = {c[0]: c for c in CASES}
-verify_module = sys.modules["closure.verify"]
 
 
 def grasp(name):
@@ -163,7 +163,7 @@ def test_signs_agree_with_high_precision_evaluation():
             rads[0], rads[1] = Fraction(2), Fraction(8)
             k = Fraction(rng.randint(1, 9))
             c[1], c[2] = 2 * k, -k  # 2k sqrt 2 - k sqrt 8 = 0
-        A = verify_module._Arith(10**12)
+        A = Arith(10**12)
         A.set_radicands([rational_str(d) for d in rads])
         num = A.number([rational_str(x) for x in c])[0]
         s = A.sign(num)
@@ -245,7 +245,7 @@ def test_ten_thousand_digit_numbers_round_trip_without_the_int_limit():
     K = 10**9999 + 7
     s = rational_str(Fraction(K, 2**5))
     num, den = s.split("/")
-    assert len(num) == 10_000 and den == "32" and verify_module._int(num, {}) == K
+    assert len(num) == 10_000 and den == "32" and parse_int(num, {}) == K
     scaled = copy.deepcopy(cert)
     scaled["internal_force"] = [[rational_str(Fraction(x) * K) for x in f] for f in cert["internal_force"]]
     assert closure.verify(p, n, mu, scaled)

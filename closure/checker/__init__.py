@@ -1,1 +1,1 @@
-"""Pieces of the independent certificate checker (`closure.verify`): the certificate format and the algebraic-force check. Fraction-only; imports nothing from the decision code."""
+"""Pieces of the independent certificate checker (`closure.verify`): the certificate's shape (pass 1), exact budgeted arithmetic and the claims it checks (pass 2), and the algebraic-force check. Fraction-only; imports nothing from the decision code."""

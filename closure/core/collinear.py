@@ -36,12 +36,12 @@ with -g_i along n_i, so rounding keeps what no rounded point could reach.
    gap between them; an equilibrium exists iff one of them carries one,
    found there exactly (in Q(sqrt ...), or over a real algebraic t* with the
    certificate field ``algebraic_force``, checked by
-   `closure.checker.algebraic`). `closure.core.collinear_exact.coincident` (all
+   `closure.checker.algebraic`). `closure.core.collinear_coincident.coincident` (all
    contacts at one point) tries the rays shared by two dual cones' boundaries,
    where every marginal equilibrium is orthogonal to a common dual ray.
    When the sweep finds none, a separating wrench exists; if it lies in a
    sliver thinner than a rounded SOCP point (a near-marginal grasp),
-   `closure.core.collinear_exact.thin_separator` follows the analytic centre of
+   `closure.core.collinear_thin.thin_separator` follows the analytic centre of
    widened duals down to the true ones in 320-bit balls. `ExactnessLimit`
    remains as a guard (root isolation or the centre failing, certificate
    caps); no test or measured campaign reaches it.
@@ -250,14 +250,14 @@ def decide_collinear_3d(ctx, details):
         if got is not None and got[0] == "none":
             # no equilibrium, so a strict separator exists: one in a sliver too thin to
             # round into, from the analytic centre followed in 320-bit balls
-            from closure.core.collinear_exact import thin_separator
+            from closure.core.collinear_thin import thin_separator
 
             w = thin_separator(c, n, mu)
             if w is not None:
                 details["evidence"] = "analytic centre in 320-bit balls, wrench"
                 return separated(w)
     else:
-        from closure.core.collinear_exact import coincident as _marginal_at_a_point
+        from closure.core.collinear_coincident import coincident as _marginal_at_a_point
 
         got = _marginal_at_a_point(c, n, mu)
         if got is not None and got[0] == "forces":
@@ -272,7 +272,7 @@ def decide_collinear_3d(ctx, details):
             return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3,
                                                   wrench=([-x for x in got[1]], [Fraction(0)] * 3))
         if got is None:
-            from closure.core.collinear_exact import thin_separator
+            from closure.core.collinear_thin import thin_separator
 
             w = thin_separator(c, n, mu)
             if w is not None:

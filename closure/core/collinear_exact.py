@@ -39,6 +39,10 @@ arithmetic (python-flint), and a witness is kept only after an exact check:
 in Q(sqrt ...) for a rational t (`closure.exact.surd`), and by the Fraction-only
 `closure.checker.algebraic` for an algebraic t* (the irreducible factor of a
 candidate polynomial, an isolating interval, and the radicands N E_i(t*)).
+
+Two neighbours use this module's flint helpers (`locked`, `fq`, `Tower`, ...):
+`closure.core.collinear_coincident` (all three contacts at one point) and
+`closure.core.collinear_thin` (a separator too thin for a rounded SOCP point).
 """
 
 from __future__ import annotations
@@ -65,7 +69,7 @@ INF = None  # an infinite interval end
 _FLINT = threading.RLock()
 
 
-def _locked(fn):
+def locked(fn):
     @functools.wraps(fn)
     def run(*args, **kwargs):
         with _FLINT:
@@ -73,7 +77,7 @@ def _locked(fn):
     return run
 
 
-def _fq(x: Fraction) -> fmpq:
+def fq(x: Fraction) -> fmpq:
     return fmpq(x.numerator, x.denominator)
 
 
@@ -86,7 +90,7 @@ def _sgn(x):
     return (x > 0) - (x < 0)
 
 
-def _rsqrt(x: Fraction):
+def rsqrt(x: Fraction):
     """sqrt(x) if rational (x >= 0), else None."""
     if x < 0:
         return None
@@ -100,7 +104,7 @@ class _Contact:
     __slots__ = ("gam", "nu", "N", "kap", "A", "o1", "o2", "kind", "fixed")
 
 
-class _Setup:
+class Setup:
     """Exact data of the sweep (Fractions)."""
 
     def __init__(self, c, n, mu):
@@ -152,14 +156,14 @@ class _Setup:
 
 # ---- candidate polynomials --------------------------------------------------------------
 
-_X = fmpq_poly([0, 1])
+POLY_X = fmpq_poly([0, 1])
 
 
 def _pk(x):
-    return fmpq_poly([_fq(Fraction(x))])
+    return fmpq_poly([fq(Fraction(x))])
 
 
-def _sum_poly(S: _Setup, upper: bool):
+def _sum_poly(S: Setup, upper: bool):
     """L (upper=False) or H as (P0, [(u_i, R_i)]) with the A = 0 denominators cleared,
     or None if an end is infinite."""
     qs = S.contacts
@@ -169,7 +173,7 @@ def _sum_poly(S: _Setup, upper: bool):
             return None
         if q.kind in (("lower", "lin_lower") if upper else ("upper", "lin_upper")):
             return None
-    parts = [S.parts(q, _pk(1), _X, _pk) for q in qs]
+    parts = [S.parts(q, _pk(1), POLY_X, _pk) for q in qs]
     lin = [i for i, q in enumerate(qs) if q.kind.startswith("lin")]
     Dn = _pk(1)
     for i in lin:
@@ -213,12 +217,12 @@ def _canonical(rad):
                 s = -m1 / 2  # R = c (t - s)^2
                 breaks.append(s)
                 m = _pk(1)
-        if m == 1 and c > 0 and _rsqrt(c) is not None:
-            rat.append((u * _pk(_rsqrt(c)), s))
+        if m == 1 and c > 0 and rsqrt(c) is not None:
+            rat.append((u * _pk(rsqrt(c)), s))
             continue
         for g, (cg, mg) in enumerate(classes):
-            if mg == m and c * cg > 0 and _rsqrt(c / cg) is not None:
-                irr.append((u * _pk(_rsqrt(c / cg)), s, g))
+            if mg == m and c * cg > 0 and rsqrt(c / cg) is not None:
+                irr.append((u * _pk(rsqrt(c / cg)), s, g))
                 break
         else:
             classes.append((c, m))
@@ -238,7 +242,7 @@ def _norms(P0, rad):
         def lin(s, k):  # |t - s| on this piece: (t - s) or (s - t)
             if s is None:
                 return _pk(1)
-            v = _X - _pk(s)
+            v = POLY_X - _pk(s)
             return -v if k in flip else v
 
         el = {0: P0}
@@ -296,7 +300,7 @@ def _arb_fraction(x) -> Fraction:
     return Fraction(m * 2 ** e) if e >= 0 else Fraction(m, 2 ** -e)
 
 
-def _roots(polys, prec):
+def real_roots(polys, prec):
     """Real roots of the polynomials: Fractions and _Alg, sorted, distinct."""
     seen, out = set(), []
     for p in polys:
@@ -351,13 +355,13 @@ def _between(a: Fraction, b: Fraction) -> Fraction:
         k += 1
 
 
-def _samples(S: _Setup):
+def _samples(S: Setup):
     """Sample directions: ('t', Fraction), ('alg', _Alg) or ('inf',), in order of cost."""
     polys = []
     for q in S.contacts:
         if q.kind == "fixed":
             continue
-        om, E, C, B = S.parts(q, _pk(1), _X, _pk)
+        om, E, C, B = S.parts(q, _pk(1), POLY_X, _pk)
         polys.append(om)
         if q.kind == "seg":
             polys.append(_pk(q.N) * E)
@@ -368,10 +372,10 @@ def _samples(S: _Setup):
             ns, br = _norms(*got)
             polys += ns
             breaks += br
-    polys += [_X - _pk(r) for r in breaks]
+    polys += [POLY_X - _pk(r) for r in breaks]
     polys = [p for p in polys if p != 0]
     for prec in (PREC, 4 * PREC, 16 * PREC):
-        got = _roots(polys, prec)
+        got = real_roots(polys, prec)
         if got is not None:
             break
     else:
@@ -397,7 +401,7 @@ def _samples(S: _Setup):
 def _ends_numeric(S, q, w1, w2):
     """(nonempty-ish, lo, hi) in balls' midpoints; None for an infinite end."""
     def k(x):
-        return arb(_fq(Fraction(x)))
+        return arb(fq(Fraction(x)))
     if q.kind == "fixed":
         lo, hi = q.fixed
         return True, (None if lo is None else arb(0)), (None if hi is None else arb(0))
@@ -478,7 +482,7 @@ def _forces(S, w1, w2, k, sqrt, inv, m, e):
     return [[k(q.gam) * Wj + a[i] * k(dj) for Wj, dj in zip(W, S.d)] for i, q in enumerate(S.contacts)]
 
 
-def _in_cone_exact(f, n, mu):
+def in_cone_exact(f, n, mu):
     fn = dot(f, n)
     q = dot(n, n) * dot(f, f) - (1 + mu * mu) * fn * fn
     return exact_sign(fn) >= 0 and exact_sign(q) <= 0
@@ -503,12 +507,12 @@ def _rational_witness(S, w1: Fraction, w2: Fraction, choices):
             f = _forces(S, w1, w2, k, root, inv, m, e)
         except (ValueError, ZeroDivisionError):
             continue
-        if all(_in_cone_exact(fi, ni, mi) for fi, ni, mi in zip(f, S.n, S.mu)):
+        if all(in_cone_exact(fi, ni, mi) for fi, ni, mi in zip(f, S.n, S.mu)):
             return f
     return None
 
 
-class _Tower:
+class Tower:
     """Q(t*)[sqrt R_0, ...] for the decision side: dicts mask -> fmpq_poly mod P."""
 
     def __init__(self, P):
@@ -516,7 +520,7 @@ class _Tower:
         self.rad: list = []
 
     def k(self, x):
-        return _TNum(self, {0: _pk(x) % self.P})
+        return TNum(self, {0: _pk(x) % self.P})
 
     def sqrt(self, x):
         v = x.c.get(0, fmpq_poly([]))
@@ -526,9 +530,9 @@ class _Tower:
             return self.k(0)
         for j, r in enumerate(self.rad):
             if r == v:
-                return _TNum(self, {1 << j: _pk(1)})
+                return TNum(self, {1 << j: _pk(1)})
         self.rad.append(v)
-        return _TNum(self, {1 << (len(self.rad) - 1): _pk(1)})
+        return TNum(self, {1 << (len(self.rad) - 1): _pk(1)})
 
     def inv(self, x):
         if len(x.c) > 1:
@@ -537,10 +541,10 @@ class _Tower:
         g, s, _ = v.xgcd(self.P)
         if g.degree() != 0:
             raise ZeroDivisionError
-        return _TNum(self, {0: (s / g) % self.P})
+        return TNum(self, {0: (s / g) % self.P})
 
 
-class _TNum:
+class TNum:
     __slots__ = ("T", "c")
 
     def __init__(self, T, c):
@@ -548,26 +552,26 @@ class _TNum:
         self.c = {m: v for m, v in c.items() if v != 0}
 
     def _lift(self, o):
-        return o if isinstance(o, _TNum) else self.T.k(o)
+        return o if isinstance(o, TNum) else self.T.k(o)
 
     def __add__(self, o):
         o = self._lift(o)
         c = dict(self.c)
         for m, v in o.c.items():
             c[m] = c.get(m, fmpq_poly([])) + v
-        return _TNum(self.T, c)
+        return TNum(self.T, c)
 
     __radd__ = __add__
 
     def __neg__(self):
-        return _TNum(self.T, {m: -v for m, v in self.c.items()})
+        return TNum(self.T, {m: -v for m, v in self.c.items()})
 
     def __sub__(self, o):
         return self + (-self._lift(o))
 
     def __mul__(self, o):
         o = self._lift(o)
-        return _TNum(self.T, _tmul(self.c, o.c, self.T.rad, self.T.P))
+        return TNum(self.T, _tmul(self.c, o.c, self.T.rad, self.T.P))
 
     __rmul__ = __mul__
 
@@ -580,20 +584,20 @@ def _algebraic_witness(S, r: _Alg, choices, sign):
     from closure.checker.algebraic import check_algebraic_force
 
     for m, e in choices:
-        T = _Tower(r.P)
+        T = Tower(r.P)
         w1 = T.k(sign)
-        w2 = _TNum(T, {0: _pk(sign) * _X % T.P})
+        w2 = TNum(T, {0: _pk(sign) * POLY_X % T.P})
         try:
             f = _forces(S, w1, w2, T.k, T.sqrt, T.inv, m, e)
         except (ZeroDivisionError, ValueError):
             continue
-        spec = _spec(T, r, f)
+        spec = algebraic_spec(T, r, f)
         if check_algebraic_force(S.c, S.n, S.mu, spec):
             return spec
     return None
 
 
-def _spec(T, r, f):
+def algebraic_spec(T, r, f):
     """The certificate field of forces f over the tower T of the root r."""
     # keep only the radicands the forces use (often none: the witness lies in Q(t*))
     used = 0
@@ -616,12 +620,12 @@ def _spec(T, r, f):
     return spec
 
 
-@_locked
+@locked
 def sweep(c, n, mu):
     """An equilibrium with W != 0 of the collinear grasp (exact Fractions, contacts not
     all equal): ("forces", rational or surd forces), ("algebraic", spec), ("none", None)
     when there is none, or None if the sweep could not finish (root isolation)."""
-    S = _Setup(c, n, mu)
+    S = Setup(c, n, mu)
     samples = _samples(S)
     if samples is None:
         return None
@@ -639,7 +643,7 @@ def sweep(c, n, mu):
                             return "algebraic", got
                     continue
                 w1, w2 = (Fraction(0), Fraction(sign)) if kind == "inf" else (Fraction(sign), sign * v)
-                choices = _screen(S, arb(_fq(w1)), arb(_fq(w2)))
+                choices = _screen(S, arb(fq(w1)), arb(fq(w2)))
                 if choices:
                     got = _rational_witness(S, w1, w2, choices)
                     if got is not None:
@@ -647,406 +651,3 @@ def sweep(c, n, mu):
         return "none", None
     finally:
         flint.ctx.prec = old
-
-
-# ---- all three contacts at one point ------------------------------------------------------
-#
-# An equilibrium f_0 + f_1 + f_2 = 0 exists iff the open dual cones int K_i* have no common
-# point h (Gordan). If the closed duals still share an h != 0 (a marginal equilibrium), every
-# equilibrium is orthogonal to it: f_i in K_i with h.f_i = 0, so f_i = lambda_i r_i with
-# r_i = |h|^2 n_i - (h.n_i) h when h is on the boundary of K_i*, and f_i = 0 when it is
-# inside. Such an h lies on the boundaries of two duals (the duals are strictly convex, or
-# half-spaces for mu = 0), so it is among the finitely many rays of dK_i* n dK_j*: with
-# h.n_i = 1, h.n_j = rho = sqrt((1 + mu_i^2) mu_j^2 |n_j|^2 / ((1 + mu_j^2) mu_i^2 |n_i|^2)),
-# h = alpha n_i + beta n_j +- sqrt(D) (n_i x n_j), alpha, beta in Q(rho), D in Q(rho): an
-# algebraic certificate over t* = rho (degree 2) with one radicand. The lambdas are the 2x2
-# minors of the r_i in the plane orthogonal to h (or a two-finger squeeze r_i, r_j).
-
-def _det3(a, b, c):
-    return dot(a, cross3(b, c))
-
-
-def _coincident_candidates(n, mu, ring, only=None):
-    """[(pair, h)] over the ring (k, sqrt, rho(R)): boundary rays of two duals, two per pair
-    (or none), for every pair or `only` one."""
-    k, sqrt, rho_of = ring
-    out = []
-    for i in range(3):
-        for j in range(i + 1, 3):
-            a, b = (i, j) if mu[i] > 0 or mu[j] == 0 else (j, i)  # a frictionless one second
-            if only is not None and (a, b) != only:
-                continue
-            m = cross3(n[a], n[b])
-            det = dot(m, m)
-            if det == 0:
-                continue
-            Na, Nb, G = dot(n[a], n[a]), dot(n[b], n[b]), dot(n[a], n[b])
-            if mu[a] > 0 and mu[b] > 0:
-                R = (1 + mu[a] ** 2) * mu[b] ** 2 * Nb / ((1 + mu[b] ** 2) * mu[a] ** 2 * Na)
-                rho = rho_of(R)
-                if rho is None:
-                    continue
-                al = (k(Nb) - k(G) * rho) * k(1 / det)
-                be = (k(Na) * rho - k(G)) * k(1 / det)
-                H2 = k((1 + mu[a] ** 2) / (mu[a] ** 2 * Na))
-            elif mu[a] > 0:  # b frictionless: h.n_b = 0, h.n_a = 1
-                al, be = k(Nb / det), k(-G / det)
-                H2 = k((1 + mu[a] ** 2) / (mu[a] ** 2 * Na))
-            else:
-                al = be = k(0)
-                H2 = k(det)
-            base = [al * k(x) + be * k(y) for x, y in zip(n[a], n[b])]
-            D = (H2 - dot(base, base)) * k(1 / det)
-            z = sqrt(D)
-            if z is None:
-                continue
-            for s in (1, -1):
-                out.append(((a, b), [x + k(s * w) * z for x, w in zip(base, m)]))
-    return out
-
-
-def _coincident_forces(n, mu, h, k, choice):
-    """Forces for a tangent set: ("three",) minors or ("pair", i, j)."""
-    hh = dot(h, h)
-    r = [[hh * k(x) for x in ni] for ni in n]
-    r = [[x - dot(h, [k(y) for y in ni]) * y for x, y in zip(ri, h)] for ri, ni in zip(r, n)]
-    zero = [k(0)] * 3
-    if choice[0] == "three":
-        lam = [_det3(r[1], r[2], h), _det3(r[2], r[0], h), _det3(r[0], r[1], h)]
-        sgn = choice[1]
-        return [[k(sgn) * lam[i] * x for x in r[i]] for i in range(3)]
-    _, i, j = choice
-    f = [zero, zero, zero]
-    f[i] = [dot(r[j], r[j]) * x for x in r[i]]
-    f[j] = [-dot(r[i], r[j]) * x for x in r[j]]
-    return f
-
-
-@_locked
-def coincident(c, n, mu):
-    """A marginal equilibrium of three contacts at one point (Fractions): ("forces", ...),
-    ("algebraic", spec) or None."""
-    from closure.checker.algebraic import check_algebraic_force
-
-    old = flint.ctx.prec
-    flint.ctx.prec = PREC
-    try:
-        def ak(x):
-            return arb(_fq(Fraction(x)))
-
-        def asqrt(x):  # a tangency has D = 0 exactly: a tiny negative ball is a zero
-            v = x.mid()
-            return v.sqrt() if v >= 0 else (arb(0) if v > -arb(2) ** (-PREC // 2) else None)
-
-        num = _coincident_candidates(n, mu, (ak, asqrt, lambda R: ak(R).sqrt()))
-        tol = arb(2) ** (-PREC // 3)
-        inside = []  # candidates in every closed dual: corners of the common part, if any
-        for idx, (pair, h) in enumerate(num):
-            hn = [dot(h, [ak(x) for x in ni]) for ni in n]
-            hh = dot(h, h)
-            choices = []
-            tangent = []
-            ok = True
-            for l in range(3):
-                S = ak(1 + mu[l] ** 2) * hn[l] * hn[l] - ak(mu[l] ** 2 * dot(n[l], n[l])) * hh
-                scale = tol * (1 + abs(hh.mid()) * ak(dot(n[l], n[l])))
-                if hn[l].mid() < -scale or S.mid() < -scale * (1 + abs(S.mid())):
-                    ok = False  # h is outside K_l*
-                if abs(S.mid()) <= scale * (1 + hh.mid()) or (mu[l] == 0 and abs(hn[l].mid()) <= scale):
-                    tangent.append(l)
-            if ok:
-                inside.append(h)
-            if not ok or len(tangent) < 2:
-                continue
-            if len(tangent) == 3:
-                choices += [("three", 1), ("three", -1)]
-            choices += [("pair", a, b) for a in tangent for b in tangent if a < b]
-            got = _coincident_witness(c, n, mu, pair, idx, choices, check_algebraic_force)
-            if got is not None:
-                return got
-        return _coincident_separator(n, mu, inside)
-    finally:
-        flint.ctx.prec = old
-
-
-def _coincident_separator(n, mu, corners):
-    """No marginal equilibrium: the open duals may still share only a sliver (a lens of two
-    cones, or a triangle of three) too thin for a rounded SOCP point. The mean of its corners
-    is strictly inside; rounded at 2^-250 it is kept if h.n_i > 0 and
-    mu_i^2 |n_i|^2 |h|^2 < (1 + mu_i^2)(h.n_i)^2 for every contact, exactly.
-    ("separator", h) or None."""
-    from itertools import combinations
-
-    unit = []
-    for h in corners:
-        norm = dot(h, h).sqrt()
-        unit.append([x / norm for x in h])
-    for size in (2, 3, 1):
-        for sub_ in combinations(unit, size):
-            mean = [sum((v[j] for v in sub_), arb(0)) for j in range(3)]
-            h = [Fraction(int((x * arb(2) ** 250).mid().floor().unique_fmpz()), 2 ** 250) for x in mean]
-            if all(_in_dual_strict(h, ni, mi) for ni, mi in zip(n, mu)):
-                return "separator", h
-    return None
-
-
-def _in_dual_strict(h, n, mu):
-    hn = dot(h, n)
-    return hn > 0 and mu * mu * dot(n, n) * dot(h, h) - (1 + mu * mu) * hn * hn < 0
-
-
-def _coincident_witness(c, n, mu, pair, idx, choices, checker):
-    a, b = pair
-    if mu[a] > 0 and mu[b] > 0:
-        R = (1 + mu[a] ** 2) * mu[b] ** 2 * dot(n[b], n[b]) / ((1 + mu[b] ** 2) * mu[a] ** 2 * dot(n[a], n[a]))
-        irrational = _rsqrt(R) is None
-    else:
-        irrational = False
-    if not irrational:
-        field = Field()
-
-        def root(x):
-            return field.root(x) if x >= 0 else None
-
-        def k(x):
-            return Fraction(x)
-        h = [hh for (p, hh) in _coincident_candidates(n, mu, (k, root, _rsqrt), only=pair)]
-        h = h[idx % 2] if len(h) == 2 else None
-        if h is None:
-            return None
-        for ch in choices:
-            f = _coincident_forces(n, mu, h, k, ch)
-            if any(exact_sign(x) != 0 for fi in f for x in fi) and \
-                    all(_in_cone_exact(fi, ni, mi) for fi, ni, mi in zip(f, n, mu)) and \
-                    all(exact_sign(f[0][j] + f[1][j] + f[2][j]) == 0 for j in range(3)):
-                return "forces", f
-        return None
-    P = fmpq_poly([_fq(-R), 0, 1])
-    got = _roots([P], PREC)
-    if got is None:
-        return None
-    roots = [r for r in got[0] if not isinstance(r, Fraction) and r.lo > 0]
-    if len(roots) != 1:
-        return None
-    rt = roots[0]
-    for ch in choices:
-        T = _Tower(rt.P)
-        tstar = _TNum(T, {0: _X % T.P})
-
-        def tsqrt(x, T=T):
-            try:
-                return T.sqrt(x)
-            except ValueError:
-                return None
-        h = [hh for (p, hh) in _coincident_candidates(n, mu, (T.k, tsqrt, lambda R, t=tstar: t), only=pair)]
-        if len(h) != 2:
-            return None
-        f = _coincident_forces(n, mu, h[idx % 2], T.k, ch)
-        spec = _spec(T, rt, f)
-        if checker(c, n, mu, spec):
-            return "algebraic", spec
-    return None
-
-
-# ---- a separating wrench too thin for a rounded SOCP point (collinear contacts) ------------
-#
-# With g_i = u + tau_i v (c_i = c_0 + tau_i d, v orthogonal to d) a separator needs
-# h_i = -g_i in int K_i*: h.n_i > 0 and phi_i = (1 + mu_i^2)(h.n_i)^2 - mu_i^2 |n_i|^2 |h|^2 > 0
-# (h.n_i > 0 alone if mu_i = 0). When the set of such y = (u, v1, v2) is a sliver thinner
-# than a float solver resolves (a near-marginal NO_EQUILIBRIUM), follow the analytic centre
-# of the same sets for mu_i (1 - eta) (wider duals, nested, shrinking to the true one as
-# eta -> 0) with damped Newton steps in 320-bit balls, from eta = 2^-10 where a float SOCP
-# point is deep inside, halving eta until the centre is strictly inside the true set; that
-# point, rounded at 2^-250, is kept only if it passes the exact strict dual test.
-
-@_locked
-def thin_separator(c, n, mu):
-    """(w_f, w_t) about c_0 (Fractions) with -g_i strictly in every dual cone, or None.
-    All contacts at one point: h itself is the unknown (y = h, w = (-h, 0))."""
-    if c[0] == c[1] == c[2]:
-        eye = [[Fraction(int(r == k)) for k in range(3)] for r in range(3)]
-        old = flint.ctx.prec
-        flint.ctx.prec = PREC
-        try:
-            h = _follow_centre([eye] * 3, n, mu)
-        finally:
-            flint.ctx.prec = old
-        if h is None or not all(_in_dual_strict(h, ni, mi) for ni, mi in zip(n, mu)):
-            return None
-        return [-x for x in h], [Fraction(0)] * 3
-    S = _Setup(c, n, mu)
-    tau = [dot(sub(ci, c[0]), S.d) / S.delta for ci in c]
-    old = flint.ctx.prec
-    flint.ctx.prec = PREC
-    try:
-        y = _follow_centre([_Hrows(S, t) for t in tau], n, mu)
-    finally:
-        flint.ctx.prec = old
-    if y is None:
-        return None
-    v = [y[3] * a + y[4] * b for a, b in zip(S.b1, S.b2)]
-    wt = [x / S.delta for x in cross3(S.d, v)]  # w_t x (tau d) = tau v
-    wf = list(y[:3])
-    for i in range(3):
-        g = [a + b for a, b in zip(wf, cross3(wt, sub(c[i], c[0])))]
-        if not _in_dual_strict([-x for x in g], n[i], mu[i]):
-            return None
-    return wf, wt
-
-
-def _Hrows(S, t):
-    """h = H y for y = (u, v1, v2): rows of H (Fractions)."""
-    return [[-Fraction(int(r == k)) for k in range(3)] + [-t * S.b1[r], -t * S.b2[r]] for r in range(3)]
-
-
-def _follow_centre(Hrows, n, mu):
-    """y with h_i = H_i y strictly inside every dual cone (Fractions), or None."""
-    def A(x):
-        return arb(_fq(Fraction(x)))
-
-    K = len(Hrows[0][0])  # number of unknowns
-    Hs = [[[A(x) for x in r] for r in H] for H in Hrows]
-    lin = [[sum((Hs[i][r][k] * A(n[i][r]) for r in range(3)), arb(0)) for k in range(K)] for i in range(3)]
-
-    def forms(eta):
-        """Q_i (K x K) with phi_i = y^T Q_i y, for mu_i (1 - eta)."""
-        out = []
-        for i in range(3):
-            if mu[i] == 0:
-                out.append(None)
-                continue
-            m2 = A(mu[i]) * A(mu[i]) * (1 - eta) * (1 - eta)
-            N = A(dot(n[i], n[i]))
-            H = Hs[i]
-            HtH = [[sum((H[r][a] * H[r][b] for r in range(3)), arb(0)) for b in range(K)] for a in range(K)]
-            out.append([[((1 + m2) * lin[i][a] * lin[i][b] - m2 * N * HtH[a][b]).mid() for b in range(K)]
-                        for a in range(K)])
-        return out
-
-    def barrier(y, Q):
-        vals = []
-        for i in range(3):
-            hn = sum((a * b for a, b in zip(lin[i], y)), arb(0))
-            if not hn > 0:
-                return None
-            if Q[i] is not None:
-                phi = sum((y[a] * Q[i][a][b] * y[b] for a in range(K) for b in range(K)), arb(0))
-                if not phi > 0:
-                    return None
-                vals.append(phi)
-            else:
-                vals.append(hn)
-        rr = 1 - sum((x * x for x in y), arb(0))
-        if not rr > 0:
-            return None
-        return vals, rr
-
-    def newton(y, Q, steps=30):
-        for _ in range(steps):
-            got = barrier(y, Q)
-            if got is None:
-                return None
-            vals, rr = got
-            g = [2 * y[a] / rr for a in range(K)]
-            Hm = [[(2 if a == b else 0) / rr + 4 * y[a] * y[b] / (rr * rr) for b in range(K)] for a in range(K)]
-            for i in range(3):
-                phi = vals[i]
-                if Q[i] is None:
-                    l = lin[i]
-                    for a in range(K):
-                        g[a] -= l[a] / phi
-                        for b in range(K):
-                            Hm[a][b] += l[a] * l[b] / (phi * phi)
-                    continue
-                Qy = [sum((Q[i][a][b] * y[b] for b in range(K)), arb(0)) for a in range(K)]
-                for a in range(K):
-                    g[a] -= 2 * Qy[a] / phi
-                    for b in range(K):
-                        Hm[a][b] += -2 * Q[i][a][b] / phi + 4 * Qy[a] * Qy[b] / (phi * phi)
-            try:
-                dlt = flint.arb_mat([[x.mid() for x in row] for row in Hm]).solve(
-                    flint.arb_mat([[(-x).mid()] for x in g]))
-            except (ZeroDivisionError, ValueError):
-                return None
-            dlt = [dlt[k, 0].mid() for k in range(K)]
-            dec = sum((-a * b for a, b in zip(g, dlt)), arb(0))  # Newton decrement^2
-            t = arb(1)
-            for _ in range(60):
-                z = [(a + t * b).mid() for a, b in zip(y, dlt)]
-                if barrier(z, Q) is not None:
-                    break
-                t = t / 2
-            else:
-                return None
-            y = z
-            if dec.mid() < arb(2) ** (-2 * PREC // 3):
-                break
-        return y
-
-    z0 = _float_point(Hrows, n, mu, 2.0 ** -10)
-    if z0 is None:
-        return None
-    y = [arb(float(x)) for x in z0]
-    eta = arb(2) ** -10
-    y = newton(y, forms(eta), steps=200)
-    if y is None:
-        return None
-    Q0 = forms(arb(0))
-    factor = arb(3) / 4
-    for _ in range(600):
-        if barrier(y, Q0) is not None:  # inside the true set: done
-            return [Fraction(int((x * arb(2) ** 250).mid().floor().unique_fmpz()), 2 ** 250) for x in y]
-        # shrink eta; where the centre leaves the smaller set, shrink it less
-        y2 = newton(y, forms(eta * factor), steps=200)
-        if y2 is None:
-            factor = (1 + factor) / 2
-            if factor.mid() > 1 - arb(2) ** -30:
-                return None
-            continue
-        y, eta = y2, eta * factor
-        factor = arb(3) / 4
-        if eta.mid() < arb(2) ** (-PREC // 2):
-            return None
-    return None
-
-
-def _float_point(Hrows, n, mu, eta):
-    """A float point deep inside the set for mu (1 - eta): Clarabel, max margin, |y| <= 1/2."""
-    import clarabel
-    import numpy as np
-    from scipy import sparse
-
-    rows, b, cones = [], [], []
-    for i in range(3):
-        H = np.array([[float(x) for x in r] for r in Hrows[i]])
-        nf = np.array([float(x) for x in n[i]])
-        nh = nf / np.linalg.norm(nf)
-        P = np.eye(3) - np.outer(nh, nh)
-        m = float(mu[i]) * (1 - eta)
-        rows.append(np.r_[-(nh @ H), 1.0]); b.append(0.0)  # n.h - s >= m |P h|
-        for r in range(3):
-            rows.append(np.r_[-m * (P @ H)[r], 0.0]); b.append(0.0)
-        cones.append(clarabel.SecondOrderConeT(4))
-    K = len(Hrows[0][0])
-    rows.append(np.zeros(K + 1)); b.append(0.5)
-    for k in range(K):
-        e = np.zeros(K + 1); e[k] = -1.0
-        rows.append(e); b.append(0.0)
-    cones.append(clarabel.SecondOrderConeT(K + 1))
-    A = np.array(rows)
-    if not np.all(np.isfinite(A)):
-        return None
-    q = np.zeros(K + 1); q[-1] = -1.0
-    st = clarabel.DefaultSettings()
-    st.verbose = False
-    try:
-        sol = clarabel.DefaultSolver(sparse.csc_matrix((K + 1, K + 1)), q, sparse.csc_matrix(A), np.array(b), cones,
-                                     st).solve()
-    except Exception:  # only a search
-        return None
-    if str(sol.status) not in ("Solved", "AlmostSolved"):
-        return None
-    z = np.array(sol.x)
-    if not (np.all(np.isfinite(z)) and z[-1] > 0):
-        return None
-    return z[:K]

@@ -98,7 +98,8 @@ def _prepare_folder(out, resume):
     """Settings already in `out` (None for a new campaign); refuses folders that are not ours
     (InvalidArgument: --out names no campaign; FileError: a file in it is not what it claims)."""
     if os.path.lexists(out) and not os.path.isdir(out):
-        raise InvalidArgument(f"out {out!r} is a file, not a folder: give a new folder (or a campaign folder) for --out")
+        raise InvalidArgument(f"out {out!r} is a file, not a folder: give a new folder (or a campaign folder) "
+                              "for --out")
     if not os.path.isdir(out):
         if resume:
             raise InvalidArgument(f"out {out!r} holds no campaign to resume (no such folder)")
@@ -108,8 +109,8 @@ def _prepare_folder(out, resume):
         if resume:
             raise InvalidArgument(f"out {out!r} holds no campaign to resume (no {PARAMS})")
         if os.listdir(out):
-            raise InvalidArgument(f"out {out!r} is a folder that is not a closure campaign (no {PARAMS}) and not empty: "
-                            "nothing was touched; give a new or empty folder for --out")
+            raise InvalidArgument(f"out {out!r} is a folder that is not a closure campaign (no {PARAMS}) and not "
+                                  "empty: nothing was touched; give a new or empty folder for --out")
         return None
     return read_params(out)
 

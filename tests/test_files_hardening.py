@@ -97,7 +97,7 @@ def test_a_linked_cases_folder_is_refused(done, tmp_path, capsys):
 
 
 def test_temporary_files_never_follow_a_link(done, tmp_path):
-    # before: _write_atomic wrote summary.md.tmp (a link left there) over the link's target
+    # before: write_atomic wrote summary.md.tmp (a link left there) over the link's target
     c = _copy(done, tmp_path / "c")
     victims = {}
     for name in ("summary.md", "summary.json", PARAMS, LOG, "agreement.png"):

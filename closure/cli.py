@@ -11,7 +11,7 @@ import shlex
 import sys
 
 from closure.api import METHODS, check
-from closure.errors import InvalidArgument, InvalidGrasp
+from closure.errors import ClosureError
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
 FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
@@ -146,6 +146,20 @@ def _prog():
     return "closure"
 
 
+def _default_families(families) -> list:
+    """Every family, less those whose optional library is missing (said once on stderr); a family
+    named with --families that needs one fails on its first case with the extra to install."""
+    try:
+        import trimesh  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        return list(families)
+    print("closure fuzz: the mesh family needs trimesh, which is not installed (pip install "
+          "'closure[mesh]'): this campaign leaves it out", file=sys.stderr)
+    return [f for f in families if f != "mesh"]
+
+
 def _cmd_fuzz(args) -> int:
     from closure.testing import fuzz as F
     from closure.testing import harness as H
@@ -157,7 +171,7 @@ def _cmd_fuzz(args) -> int:
     if "never" in args.fail_on and len(set(args.fail_on)) > 1:
         raise _Fail(f"--fail-on {' '.join(args.fail_on)}: 'never' contradicts the other classes; give never "
                     "alone, or only the classes that should fail the run")
-    families = args.families or list(FAMILIES)
+    families = args.families or _default_families(FAMILIES)
     methods = args.methods or list(H.METHODS)
     if args.method:
         methods = methods + [m for m in args.method if m not in methods]
@@ -390,7 +404,7 @@ def main(argv=None) -> int:
         return 2
     try:
         rc = args.func(args)
-    except (_Fail, InvalidGrasp, InvalidArgument) as exc:
+    except (_Fail, ClosureError) as exc:  # bad input, bad options, a missing extra: one line
         rc = 2
         print(f"closure: error: {exc}", file=sys.stderr)
     except BrokenPipeError:

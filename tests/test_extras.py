@@ -70,3 +70,26 @@ def test_a_campaign_report_without_matplotlib_has_no_plots_and_says_why():
                "print(plots({}, '.'))\n", blocked=("matplotlib",))
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "{}"
+
+
+def test_a_campaign_without_trimesh_leaves_the_mesh_family_out_and_says_so(tmp_path):
+    run = _run("import sys\nfrom closure.cli import main\n"
+               f"sys.exit(main(['fuzz', '--n', '27', '--quiet', '--methods', 'check', '--out', {str(tmp_path / 'c')!r}]))",
+               blocked=("trimesh",))
+    assert run.returncode == 0, run.stderr
+    assert "mesh family needs trimesh" in run.stderr and "closure[mesh]" in run.stderr
+    import json
+
+    families = json.loads((tmp_path / "c" / "campaign.json").read_text())["families"]
+    assert "mesh" not in families and "box" in families
+
+
+def test_a_missing_extra_is_a_one_line_error_of_the_command(tmp_path):
+    grasp = tmp_path / "g.json"
+    grasp.write_text('{"points": [[0, 0], [1, 0], [0, 1]], "normals": [[0, 1], [-1, 0], [1, -1]], "mu": 0.5}')
+    run = _run("import sys\nfrom closure.cli import main\n"
+               f"sys.exit(main(['plot', {str(grasp)!r}, '--output', {str(tmp_path / 'g.png')!r}]))",
+               blocked=("matplotlib",))
+    assert run.returncode == 2, run.stderr
+    assert run.stderr.startswith("closure: error:") and "closure[plot]" in run.stderr
+    assert "Traceback" not in run.stderr

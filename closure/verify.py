@@ -1,4 +1,4 @@
-"""Independent exact checker for certificates (design section 5).
+"""Independent exact checker for certificates (docs/design.md, section "Certificates").
 
 Uses only integers and `fractions.Fraction` (and, for algebraic certificate
 numbers, a few lines of arithmetic in Q(sqrt D_0, sqrt D_1, ...) written

@@ -39,7 +39,14 @@ _safe_path()
 from closure.core.context import STATS as filter_stats  # noqa: E402
 from closure.api import check  # noqa: E402
 from closure.batch.driver import INVALID, check_batch  # noqa: E402
-from closure.errors import ClosureError, ExactnessLimit, FileError, InvalidArgument, InvalidGrasp  # noqa: E402
+from closure.errors import (  # noqa: E402
+    ClosureError,
+    ExactnessLimit,
+    FileError,
+    InvalidArgument,
+    InvalidGrasp,
+    MissingExtra,
+)
 from closure.contact import Grasp  # noqa: E402
 from closure.result import Result  # noqa: E402
 from closure.verdict import Verdict  # noqa: E402
@@ -47,5 +54,5 @@ from closure.verify import verify  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "ClosureError", "InvalidGrasp", "InvalidArgument", "FileError", "ExactnessLimit", "Grasp", "filter_stats",
+__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "ClosureError", "InvalidGrasp", "InvalidArgument", "FileError", "MissingExtra", "ExactnessLimit", "Grasp", "filter_stats",
            "__version__"]

@@ -1,4 +1,4 @@
-"""The public entry points: `check` and `verify`."""
+"""The public entry point `check` (the independent checker `verify` is closure/verify.py)."""
 
 from __future__ import annotations
 

@@ -26,7 +26,7 @@ rows to the exact path. Work proceeds in chunks, so memory stays bounded:
 inputs keep their dtype and each chunk is converted to float64 on its own
 (`_chunk`; values float64 does not hold exactly are invalid rows, as in
 `closure.check`), which also gives the compiled kernel one argument type.
-The same kernel is compiled with numba (`_batch_numba`, the default when
+The same kernel is compiled with numba (`closure.batch.numba_kernel`, the default when
 numba is installed); there the planar cones of a 3-D grasp are classified
 first from the contact plane's normal nu,
 ``Z = (1+mu^2)(n.nu)^2 - mu^2|n|^2|nu|^2`` (> 0: only zero force; its sign is
@@ -457,7 +457,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     kernel: "numba" (compiled, parallel; the first call compiles it, then it
     is cached on disk), "numpy" (vectorised), or "auto" (numba if
     installed). Both give the same codes, exactly; the compiled kernel leaves
-    fewer rows to the exact path (see `_batch_numba`).
+    fewer rows to the exact path (see `closure.batch.numba_kernel`).
     on_invalid="raise" raises InvalidGrasp naming the first bad row;
     "code" returns INVALID (-2) for every bad row and decides the rest.
     return_filter=True also returns a bool array: True where the float

@@ -10,6 +10,13 @@ per loop iteration; planar grasps run LANES at a time, rows and point test
 alike, in branch-free loops that the compiler vectorises, where two identities
 of planar rows leave only 24 of the point test's 60 signs to a bound
 (`_lane_point_test`). Rows are spread over the cores with ``prange``.
+
+One file on purpose, although it is longer than the others: numba keys its
+on-disk cache by the file that defines each compiled function, not by the files
+of the functions it calls, so kernels split over modules could load stale
+helpers from the cache. The error-bound constants come from
+`closure.exact.roundoff`; `compiled_constants` guards against a stale cache
+there (docs/design.md, section "The filter and its error model").
 """
 
 from __future__ import annotations

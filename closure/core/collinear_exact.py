@@ -43,6 +43,11 @@ candidate polynomial, an isolating interval, and the radicands N E_i(t*)).
 Two neighbours use this module's flint helpers (`locked`, `fq`, `Tower`, ...):
 `closure.core.collinear_coincident` (all three contacts at one point) and
 `closure.core.collinear_thin` (a separator too thin for a rounded SOCP point).
+
+Longer than the package's other modules: the sweep is one algorithm (events,
+gaps, samples, witnesses) over one tower of exact numbers; the coincident case
+and the thin separator, which share only its helpers, live in
+`closure.core.collinear_coincident` and `closure.core.collinear_thin`.
 """
 
 from __future__ import annotations

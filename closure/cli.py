@@ -105,6 +105,10 @@ def _cmd_paper(args) -> int:
     for e in args.experiments or []:
         if e not in names:
             raise _Fail(f"experiment {e!r}: choose from {', '.join(names)}")
+    if args.figures:  # before the run (minutes), not after it
+        from closure.errors import import_extra
+
+        import_extra("matplotlib", "closure paper --figures")
 
     def progress(r):
         print(f"closure paper: {r['experiment']} {r['half_angle_degrees']} deg ({r['convention']}): "
@@ -146,15 +150,33 @@ def _prog():
     return "closure"
 
 
-def _default_families(families) -> list:
-    """Every family, less those whose optional library is missing (said once on stderr); a family
-    named with --families that needs one fails on its first case with the extra to install."""
+def _have_trimesh() -> bool:
     try:
         import trimesh  # noqa: F401
     except ImportError:
-        pass
-    else:
-        return list(families)
+        return False
+    return True
+
+
+def _families(args, families) -> list:
+    """The families of a new campaign: --families, else every family less those whose optional
+    library is missing (said on stderr). A resumed campaign keeps its own; one that needs the
+    missing library stops before any work, naming the extra to install."""
+    if args.resume:
+        from closure.testing.fuzz import read_params
+
+        try:
+            old = read_params(args.out)["families"]
+        except (OSError, ClosureError):
+            old = []  # no readable campaign: campaign() says what is wrong
+        if "mesh" in old and not _have_trimesh():
+            from closure.errors import MissingExtra
+
+            raise MissingExtra("the campaign being resumed has the mesh family, which needs trimesh: "
+                               "pip install 'closure[mesh]'")
+        return args.families or list(families)
+    if args.families or _have_trimesh():
+        return args.families or list(families)
     print("closure fuzz: the mesh family needs trimesh, which is not installed (pip install "
           "'closure[mesh]'): this campaign leaves it out", file=sys.stderr)
     return [f for f in families if f != "mesh"]
@@ -171,7 +193,7 @@ def _cmd_fuzz(args) -> int:
     if "never" in args.fail_on and len(set(args.fail_on)) > 1:
         raise _Fail(f"--fail-on {' '.join(args.fail_on)}: 'never' contradicts the other classes; give never "
                     "alone, or only the classes that should fail the run")
-    families = args.families or _default_families(FAMILIES)
+    families = _families(args, FAMILIES)
     methods = args.methods or list(H.METHODS)
     if args.method:
         methods = methods + [m for m in args.method if m not in methods]

@@ -44,7 +44,8 @@ class MissingExtra(ClosureError, ImportError):
 
 
 #: optional dependency -> the extra of pyproject.toml that installs it
-EXTRAS = {"matplotlib": "plot", "mpl_toolkits": "plot", "trimesh": "mesh", "rtree": "mesh", "networkx": "mesh"}
+EXTRAS = {"matplotlib": "plot", "mpl_toolkits": "plot", "trimesh": "mesh", "rtree": "mesh", "networkx": "mesh",
+          "distributed": "dask"}
 
 
 def import_extra(module: str, feature: str):

@@ -13,7 +13,7 @@ from fractions import Fraction
 
 import numpy as np
 
-import closure
+from closure.verify import verify
 from closure.contact import as_grasp
 from closure.result import Result
 from closure.verdict import Verdict
@@ -253,7 +253,7 @@ def certify_forces(P: Prepared, f, verdict):
     cert = {"format": "closure-certificate/1", "verdict": Verdict(verdict).name, "dimension": d,
             "internal_force": forces}
     g = P.grasp
-    return cert if closure.verify(g.points, g.normals, g.mu, cert) else None
+    return cert if verify(g.points, g.normals, g.mu, cert) else None
 
 
 def certify_wrench(P: Prepared, w, verdict=Verdict.NO_EQUILIBRIUM):
@@ -277,6 +277,6 @@ def certify_wrench(P: Prepared, w, verdict=Verdict.NO_EQUILIBRIUM):
                 "wrench": {"force": [str(Fraction(float(sign * x))) for x in wf],
                            "torque": (str(-Fraction(torque)) if sign < 0 else torque) if d == 2
                            else [str(Fraction(float(sign * float(Fraction(x))))) for x in torque]}}
-        if closure.verify(g.points, g.normals, g.mu, cert):
+        if verify(g.points, g.normals, g.mu, cert):
             return cert
     return None

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-import closure
+from closure.api import check
 import oracles
 from closure.verdict import Verdict
 
@@ -31,7 +31,7 @@ METHODS = ["closure.check"] + [m for name in oracles.available()
 
 def _call(name):
     if name == "closure.check":
-        return closure.check
+        return check
     if name == "socp-cvxpy-fresh":
         return lambda p, n, mu: oracles.socp.check(p, n, mu, path="cvxpy-fresh")
     return oracles.get(name)
@@ -61,7 +61,7 @@ def run(n=200, seed=0):
     for dim in (3, 2):
         P = rng.standard_normal((n, 3, dim))
         N = rng.standard_normal((n, 3, dim))
-        truth = [closure.check(P[k], N[k], 0.5).verdict for k in range(n)]
+        truth = [check(P[k], N[k], 0.5).verdict for k in range(n)]
         rows = {}
         for name in METHODS:
             f = _call(name)

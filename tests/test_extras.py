@@ -93,3 +93,15 @@ def test_a_missing_extra_is_a_one_line_error_of_the_command(tmp_path):
     assert run.returncode == 2, run.stderr
     assert run.stderr.startswith("closure: error:") and "closure[plot]" in run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_resuming_a_campaign_with_the_mesh_family_without_trimesh_stops_at_once(tmp_path):
+    out = tmp_path / "c"
+    from closure.cli import main
+
+    assert main(["fuzz", "--n", "27", "--quiet", "--methods", "check", "--families", "mesh", "box",
+                 "--out", str(out)]) == 0
+    run = _run("import sys\nfrom closure.cli import main\n"
+               f"sys.exit(main(['fuzz', '--resume', '--quiet', '--out', {str(out)!r}]))", blocked=("trimesh",))
+    assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
+    assert "closure[mesh]" in run.stderr and "leaves it out" not in run.stderr

@@ -3,7 +3,11 @@
 Every import statement of every module of closure/ and oracles/ (at any depth, inside functions
 too: the lazy imports are where upward imports would hide) is parsed with `ast` and mapped to its
 layer (docs/design.md, section "Architecture"). ``from closure import __version__`` is the one
-import of the package root allowed below the top (the version string lives there).
+import of the package root allowed below the top (the version string lives there); a bare
+``import closure`` reaches the whole flat API, the top layer. Imports by string
+(`importlib.import_module`) are not seen here: closure makes them only for plug-ins named on the
+command line (`oracles.registry`), optional libraries (`closure.errors.import_extra`) and the
+oracle modules, lazily (`oracles/__init__`).
 """
 
 from __future__ import annotations
@@ -79,7 +83,7 @@ def test_every_import_goes_to_the_same_or_a_lower_layer():
             if names == ("?",) and not os.path.exists(os.path.join(ROOT, *target.split("."))) and \
                     not os.path.exists(os.path.join(ROOT, *target.split(".")) + ".py"):
                 continue  # a name, not a submodule
-            if target == "closure" and set(names) <= {"__version__"}:
+            if target == "closure" and names and set(names) == {"__version__"}:
                 continue
             if layer(target) > here:
                 bad.append(f"{name}:{line} ({LAYERS[here][0]}) imports {target} ({LAYERS[layer(target)][0]})")
@@ -90,6 +94,12 @@ def test_the_core_never_imports_the_oracles():
     for name, path in modules():
         if name.startswith(("closure.core", "closure.exact", "closure.checker", "closure.batch")):
             assert not [t for t, _, _ in imports(name, path) if t.startswith("oracles")], name
+
+
+def test_only_the_registry_and_the_extras_import_by_string():
+    users = sorted(name for name, path in modules() if "import_module" in open(path, encoding="utf-8").read())
+    # oracles/__init__ imports only its own submodules that way (lazily, on first use)
+    assert users == ["closure.errors", "oracles", "oracles.registry"]
 
 
 def test_the_layer_check_sees_an_upward_import(tmp_path):

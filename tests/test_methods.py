@@ -118,11 +118,29 @@ def test_a_case_file_naming_a_registered_plugin_is_reported_not_loaded(monkeypat
     assert rep["skipped"] == ["myplug"] and "myplug_mod" not in sys.modules and not plugin.exists()
 
 
-def test_unregistered_plain_names_are_not_methods(monkeypatch):
+def test_a_plug_in_name_reads_the_same_whether_or_not_it_is_installed(monkeypatch):
+    # a case file or campaign naming an entry-point plug-in must be read alike on every machine:
+    # the name's grammar decides, never the installed metadata
     _fake_entry_points(monkeypatch, {})
-    assert not H.is_plugin("myplug") and not H.is_method_name("myplug") and not H.is_method_name("a:b;c")
-    with pytest.raises(closure.InvalidArgument, match="a plug-in is module:function"):
+    bare = (H.is_plugin("myplug"), H.is_method_name("myplug"), H.is_method_name("a:b;c"), H.is_plugin("socp"))
+    _fake_entry_points(monkeypatch, {"myplug": "json:dumps"})
+    assert bare == (H.is_plugin("myplug"), H.is_method_name("myplug"), H.is_method_name("a:b;c"),
+                    H.is_plugin("socp")) == (True, True, False, False)
+
+
+def test_loading_an_unregistered_or_broken_plug_in_is_one_clear_error(monkeypatch, tmp_path):
+    _fake_entry_points(monkeypatch, {})
+    with pytest.raises(closure.InvalidArgument, match="no installed package registers it"):
         H.load_plugin("myplug")
+    with pytest.raises(closure.InvalidArgument, match="a plug-in is module:function"):
+        H.load_plugin("a:b;c")
+    (tmp_path / "broken_plugin_mod.py").write_text("raise RuntimeError('half-installed')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    _fake_entry_points(monkeypatch, {"brk": "broken_plugin_mod:check"})
+    with pytest.raises(closure.InvalidArgument, match="RuntimeError: half-installed"):
+        H.load_plugin("brk")
+    with pytest.raises(closure.InvalidArgument, match="RuntimeError: half-installed"):
+        H.load_plugin("broken_plugin_mod:check")
 
 
 def test_listing_imports_no_oracle():
@@ -204,4 +222,4 @@ def test_options_raise_invalid_argument():
 def test_cli_reports_an_unknown_method_in_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "closure", "fuzz", "--n", "2", "--methods", "qp", "--out",
                         str(tmp_path / "o"), "--quiet"], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 2 and "method is 'qp'" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert r.returncode == 2 and "method 'qp': not one of closure's" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -77,20 +77,24 @@ def _margin(details):
     return None
 
 
+#: an entry point's name in the closure.methods group (the grammar, not what is installed)
+_ENTRY_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_.-]{0,63}")
 _PLUGIN_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*")
 
 
 def is_plugin(name):
-    """A plug-in: ``module:function``, or a name an installed package registers (not closure's own)."""
-    return isinstance(name, str) and (":" in name or (name not in METHODS and name in registry.plugin_names()))
+    """A plug-in's name: ``module:function``, or an entry-point name (letters, digits, ``_.-``)
+    that is not closure's own. Decided by the name alone, never by what is installed, so a file
+    reads the same on every machine."""
+    if not isinstance(name, str) or name in METHODS:
+        return False
+    return bool((_PLUGIN_NAME if ":" in name else _ENTRY_NAME).fullmatch(name))
 
 
 def is_method_name(name):
-    """A name a file may record: closure's, a well-formed ``module:function``, or a registered
-    plug-in. Checking it imports nothing."""
-    if not isinstance(name, str):
-        return False
-    return name in METHODS or bool(_PLUGIN_NAME.fullmatch(name)) or (":" not in name and is_plugin(name))
+    """A name a file may record: closure's own or a plug-in's (`is_plugin`). Checking it imports
+    nothing and reads no package metadata."""
+    return isinstance(name, str) and (name in METHODS or is_plugin(name))
 
 
 def describe(name):
@@ -115,15 +119,20 @@ def load_plugin(name):
     names given explicitly by a person (``--method`` on the command line, a
     test, a script); `resolve` and `closure.testing.case.replay` never call it.
     """
-    registered = isinstance(name, str) and ":" not in name and is_plugin(name)
-    if not registered and (not isinstance(name, str) or not _PLUGIN_NAME.fullmatch(name)):
+    if not is_plugin(name):
         raise InvalidArgument(f"method is {name!r:.80}: a plug-in is module:function (for example mypkg.checks:is_fc)"
                               " or a name registered in the closure.methods entry points")
+    registered = ":" not in name
+    if registered and name not in registry.plugin_names():
+        raise InvalidArgument(f"method {name!r}: not one of closure's ({', '.join(METHODS)}), and no installed "
+                              "package registers it in the closure.methods entry points; give module:function, "
+                              "or install the package that provides it")
     try:
         f = registry.load(name) if registered else registry.load_target(name)
-    except (ImportError, AttributeError) as exc:
+    except Exception as exc:  # a plug-in's import may fail any way (SyntaxError, RuntimeError, ...)
         where = "its entry point" if registered else "module:function of a module on sys.path (PYTHONPATH)"
-        raise InvalidArgument(f"method {name!r}: cannot import it ({exc}); give {where}") from None
+        raise InvalidArgument(f"method {name!r}: cannot import it ({type(exc).__name__}: {str(exc)[:200]}); "
+                              f"check {where}") from None
     if not callable(f):
         raise InvalidArgument(f"method {name!r} is not callable")
     return f

@@ -16,7 +16,7 @@ import sys
 import threading
 import time
 
-from closure.errors import InvalidArgument
+from closure.errors import MissingExtra, InvalidArgument
 from closure.testing import harness as H
 from closure.testing.fuzz.files import (
     LOG,
@@ -221,7 +221,8 @@ def _execute(specs, methods, jobs, scheduler, plugins=()):
         try:
             from distributed import Client, as_completed
         except ImportError:
-            raise InvalidArgument("--scheduler needs dask.distributed: pip install 'closure[dask]'") from None
+            raise MissingExtra("--scheduler needs dask.distributed, which is not installed: pip install "
+                               "'closure[dask]'") from None
 
         try:
             client = scheduler if isinstance(scheduler, Client) else Client(scheduler)

@@ -36,11 +36,11 @@ def _safe_path():
 
 _safe_path()
 
-from closure.core.context import STATS as filter_stats  # noqa: E402
 from closure.api import check  # noqa: E402
 from closure.batch.driver import INVALID, check_batch  # noqa: E402
-from closure.errors import ClosureError, ExactnessLimit, FileError, InvalidArgument, InvalidGrasp  # noqa: E402
 from closure.contact import Grasp  # noqa: E402
+from closure.core.context import STATS as filter_stats  # noqa: E402
+from closure.errors import ClosureError, ExactnessLimit, FileError, InvalidArgument, InvalidGrasp  # noqa: E402
 from closure.result import Result  # noqa: E402
 from closure.verdict import Verdict  # noqa: E402
 from closure.verify import verify  # noqa: E402

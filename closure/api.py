@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from closure.contact import as_grasp
+from closure.errors import InvalidArgument
 from closure.result import Result
 from closure.verdict import Verdict
-from closure.errors import InvalidArgument
 
 __all__ = ["check"]
 

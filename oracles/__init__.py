@@ -40,8 +40,8 @@ method, or the module itself (``oracles.socp``), is first used.
 
 import importlib
 
-from .method import Method
 from . import registry
+from .method import Method
 
 __all__ = ["available", "get", "describe", "reset", "hull", "socp", "lp", "peers", "TOLERANCES", "BINARY", "Method",
            "registry"]

@@ -15,9 +15,9 @@ import numpy as np
 
 import closure
 from closure.contact import as_grasp
+from closure.errors import InvalidArgument
 from closure.result import Result
 from closure.verdict import Verdict
-from closure.errors import InvalidArgument
 
 __all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option",
            "span_rank", "SPAN_RANK_TOL", "FLAT_SPAN"]

@@ -23,8 +23,17 @@ from scipy.optimize import linprog
 
 from closure.verdict import Verdict
 
-from ._common import FLAT_SPAN, certify_forces, certify_wrench, grasp_matrix, option, prepare, result, span_rank
-from ._common import unit_rows
+from ._common import (
+    FLAT_SPAN,
+    certify_forces,
+    certify_wrench,
+    grasp_matrix,
+    option,
+    prepare,
+    result,
+    span_rank,
+    unit_rows,
+)
 from .method import FAILED, INFEASIBLE, SOLVED, Method
 
 __all__ = ["check", "BAND", "MU_RESOLVED", "STATUS", "STATUS_MAP", "METHOD"]

@@ -22,7 +22,6 @@ import functools
 import importlib
 import importlib.metadata
 
-
 __all__ = ["GROUP", "BUILTIN", "builtin_names", "installed", "plugin_names", "source", "load", "load_target",
            "clear"]
 

@@ -7,6 +7,7 @@ None when it agrees, reason).
 """
 
 from closure import Verdict
+
 FC, EQ, NO = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM
 S3 = 0.8660254037844386  # float(sqrt(3)/2)
 MU10 = 0.17632698070846498  # tan(radians(10)) as a float

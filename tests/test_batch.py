@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
+from cases_known import CASES
+from conftest import KERNELS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import grasps
 
 import closure
-from conftest import KERNELS
-from cases_known import CASES
 from closure.batch.driver import INVALID
-from strategies import grasps
 
 
 def reference(P, N, M):

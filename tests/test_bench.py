@@ -6,6 +6,8 @@ import numpy as np
 
 import closure
 from closure.studies import bench
+
+
 def test_workloads_are_seeded_and_valid():
     for wl in bench.WORKLOADS:
         a = bench.workload(wl, 50, 3)

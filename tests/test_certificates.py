@@ -5,9 +5,9 @@ import math
 from fractions import Fraction
 
 import pytest
+from cases_known import CASES
 
 import closure
-from cases_known import CASES
 
 BY_NAME = {c[0]: c for c in CASES}
 

@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 import closure
 from closure import Verdict
-from closure.core.collinear_exact import sweep
 from closure.checker.algebraic import check_algebraic_force
+from closure.core.collinear_exact import sweep
 
 # Issue 11, item 7: both raised ExactnessLimit. Exactly marginal equilibria: the only
 # internal forces lie in one plane through the contacts' line (SOCP margin ~1e-9, i.e. 0).

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import KERNELS
 
 import closure
-from conftest import KERNELS
 from closure.batch import driver as batch
 from closure.batch.driver import INVALID
 

@@ -12,11 +12,11 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from conftest import KERNELS
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import closure
-from conftest import KERNELS
 from closure.core.context import _pow2_scale
 
 BIG = 1.7976931348623157e308

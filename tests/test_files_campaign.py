@@ -15,12 +15,12 @@ from pathlib import Path
 import pytest
 
 import closure
+from closure.cli import main
 from closure.testing import fuzz as F
+from closure.testing.case import FileError
 from closure.testing.fuzz.files import LOG, PARAMS, REJECTED
 from closure.testing.fuzz.log import MAX_LINE
 from closure.testing.fuzz.settings import FORMAT, LEGACY, SETTINGS, campaign_id
-from closure.testing.case import FileError
-from closure.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 KW = dict(n=24, seed=2, families=["random-2d", "marginal-2d"], methods=["check", "paper", "plain-float"],

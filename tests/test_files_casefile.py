@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import closure
 from closure.testing.case import MAX_CASE_BYTES, FileError, case_id, load_case, replay

@@ -25,12 +25,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from closure import InvalidGrasp
+from closure.cli import main
 from closure.testing import fuzz as F
+from closure.testing.case import FileError, _depth, load_case, parse_json, read_bytes
 from closure.testing.fuzz.files import LOG, PARAMS, REJECTED
 from closure.testing.fuzz.log import read_log, shape_ok
 from closure.testing.fuzz.settings import FORMAT, campaign_id, shard_key
-from closure.testing.case import FileError, _depth, load_case, parse_json, read_bytes
-from closure.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable

@@ -19,6 +19,7 @@ import pytest
 from closure.testing import fuzz as F
 from closure.testing.fuzz.files import LOG
 from closure.testing.fuzz.log import read_log
+
 ROOT = Path(__file__).resolve().parent.parent
 ARGS = ["--n", "60", "--seed", "5", "--families", "random-2d", "marginal-2d", "--methods", "check", "paper",
         "plain-float", "--shard-size", "3", "--quiet"]

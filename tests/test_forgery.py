@@ -13,12 +13,12 @@ import json
 import time
 from fractions import Fraction
 
+from forgeries import zero_root_fc_forgery, zero_root_forgery
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import closure
 from closure.testing.strategies import grasps
-from forgeries import zero_root_fc_forgery, zero_root_forgery
 
 VERDICTS = ["FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM"]
 FAMILIES = ["random-2d", "random-3d", "marginal-2d", "marginal-3d", "parallel-2d", "parallel-3d", "collinear-2d",

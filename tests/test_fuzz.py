@@ -8,14 +8,14 @@ import pytest
 from hypothesis import given, settings
 
 import closure
+from closure.cli import main
 from closure.testing import fuzz as F
-from closure.testing.fuzz.files import LOG
-from closure.testing.fuzz.log import read_log
-from closure.testing.fuzz.shrinking import complexity
 from closure.testing import generators as G
 from closure.testing import harness as H
 from closure.testing.case import load_case, replay
-from closure.cli import main
+from closure.testing.fuzz.files import LOG
+from closure.testing.fuzz.log import read_log
+from closure.testing.fuzz.shrinking import complexity
 from closure.testing.strategies import grasps
 
 FAST = ["check", "paper", "plain-float", "batch-numpy"]

@@ -1,9 +1,9 @@
 """Known answers: each case carries its reason (tests/cases_known.py)."""
 
 import pytest
+from cases_known import CASES
 
 import closure
-from cases_known import CASES
 
 
 @pytest.mark.parametrize("name,points,normals,mu,expected,paper,reason", CASES, ids=[c[0] for c in CASES])

@@ -3,14 +3,14 @@ wherever their declared approximation allows a conclusion."""
 
 import numpy as np
 import pytest
+from cases_known import CASES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import grasps
 
 import closure
 import oracles
-from cases_known import CASES
 from closure import Verdict
-from strategies import grasps
 
 FC, EQ, NO, UNK = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM, Verdict.UNKNOWN
 NAMES = oracles.available()

@@ -11,12 +11,12 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+import strategies as grasp_strategies
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import closure
 import oracles
-import strategies as grasp_strategies
 from oracles import _common, lp
 
 F = Fraction

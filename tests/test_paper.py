@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 
-from closure.studies import reproduce as R
 from closure.cli import main
+from closure.studies import reproduce as R
 from closure.testing.objects import Box, Cone
 
 

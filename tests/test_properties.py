@@ -3,9 +3,9 @@
 import numpy as np
 from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
+from strategies import ROTATIONS, grasps
 
 import closure
-from strategies import ROTATIONS, grasps
 
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

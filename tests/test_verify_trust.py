@@ -15,12 +15,12 @@ from decimal import Decimal, getcontext
 from fractions import Fraction
 
 import pytest
+from cases_known import CASES
+from forgeries import zero_root_fc_forgery, zero_root_forgery
 
 import closure
-from cases_known import CASES
 from closure.checker.arith import Arith, parse_int
 from closure.core.certificate import BOUNDS, rational_str
-from forgeries import zero_root_fc_forgery, zero_root_forgery
 
 BY_NAME = {c[0]: c for c in CASES}
 

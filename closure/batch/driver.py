@@ -46,11 +46,11 @@ import numpy as np
 from closure.contact import as_grasp
 from closure.core.cone import cone_form
 from closure.core.internal_force import PAIR
+from closure.errors import InvalidArgument, InvalidGrasp
 from closure.exact.roundoff import BATCH_SAFETY as SAFETY
 from closure.exact.roundoff import BATCH_SQRT_PROP, ETA, U2
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
-from closure.errors import InvalidArgument, InvalidGrasp
 
 __all__ = ["check_batch", "INVALID", "plain_float"]
 

@@ -23,8 +23,20 @@ from numba import njit, prange
 # holds their derivations); SAFETY here is the batch kernels' factor, not the scalar one
 from closure.exact.filtered import UNDECIDED
 from closure.exact.roundoff import BATCH_SAFETY as SAFETY
-from closure.exact.roundoff import (BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA,
-                                    RANGE_HI, RANGE_LO, RHO_MAX, U2)
+from closure.exact.roundoff import (
+    BATCH_SQRT_PROP,
+    C1_ABS,
+    C1_REL,
+    C2_ABS,
+    C2_REL,
+    C3_ABS,
+    C3_REL,
+    ETA,
+    RANGE_HI,
+    RANGE_LO,
+    RHO_MAX,
+    U2,
+)
 
 #: the constants above as Python holds them now (compared with `compiled_constants`)
 CONSTANTS = (UNDECIDED, SAFETY, BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA, RANGE_HI,

@@ -56,10 +56,9 @@ import numpy as np
 
 from closure.core.certificate import encode
 from closure.core.cone import ConeKind, in_cone, in_dual
-from closure.verdict import Verdict
-from closure.exact.vector import cross3, dot, nullspace
-
 from closure.errors import ExactnessLimit
+from closure.exact.vector import cross3, dot, nullspace
+from closure.verdict import Verdict
 
 __all__ = ["decide_collinear_3d", "ExactnessLimit"]
 
@@ -266,9 +265,9 @@ def _touching(ctx, a, mua, b, mub):
 
 def _candidate_planes(ctx, coincident):
     """Exact planar point tests in the candidate planes; internal forces or None."""
-    from closure.exact.filtered import AF
     from closure.core.friction_cone import Cone, form_uv, plane_cone
     from closure.core.point_test import test_cone
+    from closure.exact.filtered import AF
 
     def sub(a, b):
         return [x - y for x, y in zip(a, b)]

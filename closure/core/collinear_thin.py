@@ -17,8 +17,8 @@ from fractions import Fraction
 import flint
 from flint import arb
 
-from closure.core.cone import in_dual
 from closure.core.collinear_exact import PREC, Setup, fq, locked
+from closure.core.cone import in_dual
 from closure.exact.vector import cross3, dot, sub
 
 __all__ = ["thin_separator"]

@@ -21,16 +21,16 @@ from __future__ import annotations
 from fractions import Fraction
 
 from closure.core import internal_force as IF
-from closure.core.context import Ctx
 from closure.core.certificate import encode, interior_point, some_point
 from closure.core.cone import ConeKind, in_cone
-from closure.exact.filtered import AF
-from closure.exact.predicate import lazy
+from closure.core.context import Ctx
 from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
 from closure.core.point_test import test_cone
-from closure.verdict import Verdict
-from closure.exact.vector import cross3, det3, sub
 from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
+from closure.exact.filtered import AF
+from closure.exact.predicate import lazy
+from closure.exact.vector import cross3, det3, sub
+from closure.verdict import Verdict
 
 __all__ = ["decide"]
 

@@ -30,9 +30,9 @@ projection of n, whose preimage is ``y_n = adj(Gram(u, v)) (u.n, v.n)``.
 from __future__ import annotations
 
 from closure.core.cone import ConeKind
-from closure.exact.predicate import lazy, lazy_by_key
 from closure.core.internal_force import PAIR
 from closure.exact.filtered import AF
+from closure.exact.predicate import lazy, lazy_by_key
 from closure.exact.vector import dot
 
 __all__ = ["contact_cones_2d", "contact_cones_3d", "Cone", "ConeKind"]

@@ -20,6 +20,7 @@ Formulas are generic over the number type (AF, Fraction, Surd).
 from __future__ import annotations
 
 from closure.exact.vector import sub
+
 __all__ = ["PAIR", "squeeze", "collinear_2d", "coincident_2d", "force"]
 
 # coordinate of the squeeze between contacts (i, j): a = (0, 1), b = (0, 2), c = (1, 2)

@@ -33,13 +33,13 @@ from __future__ import annotations
 
 from itertools import product
 
-from closure.exact.vector import cross3
+from closure.core.cone import ConeKind
 from closure.core.context import Ctx
 from closure.core.decide import collinear
-from closure.core.cone import ConeKind
 from closure.core.friction_cone import contact_cones_3d
 from closure.core.point_test import dot
 from closure.exact.surd import exact_sign
+from closure.exact.vector import cross3
 from closure.verdict import Verdict
 
 __all__ = ["decide_paper"]

@@ -111,8 +111,8 @@ def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None, plugins=None):
 def write_case(directory, P, N, M, methods, *, generator, signature=None, original=None, note=None, plugins=None):
     """Run every method on one case and write its case file; returns (id, path). Plug-ins run
     from `plugins` ({name: callable}) only."""
-    from closure.testing.case import FORMAT, case_id
     from closure.contact import as_grasp
+    from closure.testing.case import FORMAT, case_id
 
     g = as_grasp(P, N, M)
     results = {}

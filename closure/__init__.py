@@ -47,5 +47,5 @@ from closure.verify import verify  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "ClosureError", "InvalidGrasp", "InvalidArgument", "FileError", "ExactnessLimit", "Grasp", "filter_stats",
-           "__version__"]
+__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "ClosureError", "InvalidGrasp",
+           "InvalidArgument", "FileError", "ExactnessLimit", "Grasp", "filter_stats", "__version__"]

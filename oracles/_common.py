@@ -140,7 +140,8 @@ def option(name, value, allowed=None, *, positive=False, integer=False, minimum=
     if integer and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
         raise InvalidArgument(f"{name} is {value!r}: give an integer")
     if positive or minimum is not None:
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+        number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+        if not number or not math.isfinite(value):
             raise InvalidArgument(f"{name} is {value!r}: give a finite number")
         if positive and value <= 0:
             raise InvalidArgument(f"{name} is {value!r}: it must be > 0")

@@ -56,8 +56,9 @@ def _relation(name, verdict, truth, dim):
 
 def run(n=200, seed=0):
     rng = np.random.default_rng(seed)
-    out = {"n": n, "seed": seed, "machine": {"python": platform.python_version(), "cpu_count": __import__("os").cpu_count(),
-                                             "platform": platform.platform()}, "workloads": {}}
+    machine = {"python": platform.python_version(), "cpu_count": __import__("os").cpu_count(),
+               "platform": platform.platform()}
+    out = {"n": n, "seed": seed, "machine": machine, "workloads": {}}
     for dim in (3, 2):
         P = rng.standard_normal((n, 3, dim))
         N = rng.standard_normal((n, 3, dim))

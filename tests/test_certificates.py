@@ -34,7 +34,8 @@ def test_fc_force_tampering(name):
     p, n, mu, cert = case(name)
     assert cert["verdict"] == "FORCE_CLOSURE"
     flipped = copy.deepcopy(cert)
-    flipped["internal_force"] = [[("-" + x if not x.startswith("-") else x[1:]) for x in f] for f in cert["internal_force"]]
+    flipped["internal_force"] = [[("-" + x if not x.startswith("-") else x[1:]) for x in f]
+                                 for f in cert["internal_force"]]
     assert not closure.verify(p, n, mu, flipped), "negated forces point out of the cones"
     swapped = copy.deepcopy(cert)
     swapped["internal_force"] = [cert["internal_force"][1], cert["internal_force"][0], cert["internal_force"][2]]
@@ -96,7 +97,8 @@ def test_algebraic_numbers_are_checked_exactly():
     r = closure.check(p, n, 1.0)
     assert r.verdict == closure.Verdict.EQUILIBRIUM and closure.verify(p, n, 1.0, r.certificate)
     forged = {"format": "closure-certificate/1", "verdict": "EQUILIBRIUM", "dimension": 3,
-              "radicands": ["2"], "internal_force": [["0", ["0", "-1"], ["0", "1"]], ["0"] * 3, ["0", ["0", "1"], ["0", "-1"]]],
+              "radicands": ["2"],
+              "internal_force": [["0", ["0", "-1"], ["0", "1"]], ["0"] * 3, ["0", ["0", "1"], ["0", "-1"]]],
               "wrench": r.certificate["wrench"]}
     assert closure.verify(p, n, 1.0, forged)
     forged["radicands"] = ["3"]  # same shape, still on the boundary: scaling does not matter

@@ -76,8 +76,10 @@ NEAR = [(ALGEBRAIC, 0.5, -40, Verdict.NO_EQUILIBRIUM), (ALGEBRAIC, 0.5, -53, Ver
 # Two fingers at one point and mu = 4/3 rounded to a float: their dual cones would touch, and
 # overlap in a lens ~1e-8 wide instead; the analytic centre must shrink eta adaptively there
 # (found by a degenerate-case generator; ExactnessLimit before).
-PAIR_LENS = [([[-2.5, 1.0, -1.0], [-2.5, 1.0, -1.0], [-1.5, 1.0, -1.0]], [[2, 0, 2], [0, 1, 1], [-6, 0, -8]], [4 / 3] * 3),
-             ([[-1.0, 1.5, 0.5], [-0.5, 1.5, 0.5], [-1.0, 1.5, 0.5]], [[-1, 0, 1], [6, 0, 8], [-2, 2, 0]], [0.0, 4 / 3, 2.0])]
+PAIR_LENS = [([[-2.5, 1.0, -1.0], [-2.5, 1.0, -1.0], [-1.5, 1.0, -1.0]],
+              [[2, 0, 2], [0, 1, 1], [-6, 0, -8]], [4 / 3] * 3),
+             ([[-1.0, 1.5, 0.5], [-0.5, 1.5, 0.5], [-1.0, 1.5, 0.5]],
+              [[-1, 0, 1], [6, 0, 8], [-2, 2, 0]], [0.0, 4 / 3, 2.0])]
 
 
 @pytest.mark.parametrize("points,normals,mu", PAIR_LENS)
@@ -86,7 +88,8 @@ def test_near_marginal_pair_lens(points, normals, mu):
     assert r.verdict == Verdict.NO_EQUILIBRIUM
 
 
-@pytest.mark.parametrize("grasp,mu,k,expected", NEAR, ids=[f"{m}{'+' if k > 0 else '-'}2^-{abs(k)}" for _, m, k, _ in NEAR])
+@pytest.mark.parametrize("grasp,mu,k,expected", NEAR,
+                         ids=[f"{m}{'+' if k > 0 else '-'}2^-{abs(k)}" for _, m, k, _ in NEAR])
 def test_near_marginal(grasp, mu, k, expected):
     m = mu * (1 + (1 if k > 0 else -1) * 2.0 ** -abs(k))
     r = _certified(grasp[0], grasp[1], m)

@@ -152,7 +152,8 @@ def _python(code, **env):
 def test_cold_cache_is_detected(tmp_path):
     # a fresh NUMBA_CACHE_DIR has no compiled kernel: the first check_batch would compile (minutes)
     code = ("import numpy as np\nfrom closure.batch import driver as batch, numba_kernel as nb\n"
-            "a = (np.zeros((1, 3, 3)),) * 2 + (np.zeros((1, 3)), np.zeros(1, np.int8), np.zeros(1, bool), np.zeros(1, bool))\n"
+            "a = (np.zeros((1, 3, 3)),) * 2 + (np.zeros((1, 3)), np.zeros(1, np.int8),\n"
+            "     np.zeros(1, bool), np.zeros(1, bool))\n"
             "print(batch._cache_is_cold(nb.kernel_3d, a))")
     cold = _python(code, NUMBA_CACHE_DIR=str(tmp_path))
     assert cold.stdout.strip() == "True", cold.stderr

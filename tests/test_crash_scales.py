@@ -59,7 +59,8 @@ def test_huge_and_tiny_points_in_one_grasp():
     assert decided_everywhere(p, n, 0.5) == closure.Verdict.NO_EQUILIBRIUM
     # where no scaling can help (1e300 next to 5e-324) the float guess is skipped
     assert decided_everywhere(p, n, 1e300) == closure.Verdict.FORCE_CLOSURE
-    decided_everywhere([[0, -1e300, 0], [0, 0, 0], [5e-324, 0, 0]], [[2, 1e-300, 2], [-2, 2e300, 1], [1, 1, 2e-300]], 0.5)
+    decided_everywhere([[0, -1e300, 0], [0, 0, 0], [5e-324, 0, 0]],
+                       [[2, 1e-300, 2], [-2, 2e300, 1], [1, 1, 2e-300]], 0.5)
 
 
 def test_no_offset_found():
@@ -80,7 +81,8 @@ FINITE = st.floats(allow_nan=False, allow_infinity=False, allow_subnormal=True)
 def test_pow2_scale_is_exact_and_brings_the_maximum_near_one(xs):
     a = np.array(xs)
     b, s = _pow2_scale(a)
-    assert isinstance(s, Fraction) and s > 0 and s.numerator & (s.numerator - 1) == 0 == s.denominator & (s.denominator - 1)
+    assert isinstance(s, Fraction) and s > 0
+    assert s.numerator & (s.numerator - 1) == 0 == s.denominator & (s.denominator - 1)  # a power of two
     assert all(Fraction(float(y)) == Fraction(float(x)) * s for x, y in zip(a, b))
     m = float(np.max(np.abs(b)))
     if m > 0:

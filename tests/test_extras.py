@@ -74,7 +74,8 @@ def test_a_campaign_report_without_matplotlib_has_no_plots_and_says_why():
 
 def test_a_campaign_without_trimesh_leaves_the_mesh_family_out_and_says_so(tmp_path):
     run = _run("import sys\nfrom closure.cli import main\n"
-               f"sys.exit(main(['fuzz', '--n', '27', '--quiet', '--methods', 'check', '--out', {str(tmp_path / 'c')!r}]))",
+               "sys.exit(main(['fuzz', '--n', '27', '--quiet', '--methods', 'check', "
+               f"'--out', {str(tmp_path / 'c')!r}]))",
                blocked=("trimesh",))
     assert run.returncode == 0, run.stderr
     assert "mesh family needs trimesh" in run.stderr and "closure[mesh]" in run.stderr

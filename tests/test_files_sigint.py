@@ -81,7 +81,7 @@ def test_one_sigint_stops_the_campaign_and_it_resumes(tmp_path, jobs, to):
         stdout, stderr = proc.communicate(timeout=20)
     except subprocess.TimeoutExpired:
         proc.kill()
-        raise AssertionError("closure fuzz did not stop within 20 s of one SIGINT")
+        raise AssertionError("closure fuzz did not stop within 20 s of one SIGINT") from None
     assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr
     assert "--resume" in stderr and str(out) in stderr

@@ -50,7 +50,8 @@ def test_exact_zero_decided_without_fallback():
     x = AF(0.5) * AF(3.0) - AF(1.5)
     assert x.e == 0 and x.sign() == 0
     y = AF(0.1) * AF(3.0) - AF(0.3)  # inexact, true value 0.1*3 - 0.3 != 0 in binary
-    assert y.sign() != UNDECIDED and y.sign() == (Fraction(0.1) * 3 > Fraction(0.3)) - (Fraction(0.1) * 3 < Fraction(0.3))
+    exact = Fraction(0.1) * 3 - Fraction(0.3)
+    assert y.sign() != UNDECIDED and y.sign() == (exact > 0) - (exact < 0)
 
 
 def test_overflow_is_undecided():

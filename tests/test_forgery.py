@@ -122,9 +122,11 @@ def mutated(draw, cert, dim):
     elif kind == "size":
         target = draw(st.sampled_from(["rows", "row", "wrench", "radicands"]))
         if target == "rows" and "internal_force" in c:
-            c["internal_force"] = c["internal_force"] + [["0"] * dim] if draw(st.booleans()) else c["internal_force"][:2]
+            f = c["internal_force"]
+            c["internal_force"] = f + [["0"] * dim] if draw(st.booleans()) else f[:2]
         elif target == "row" and "internal_force" in c:
-            c["internal_force"][0] = c["internal_force"][0] + ["0"] if draw(st.booleans()) else c["internal_force"][0][:-1]
+            f0 = c["internal_force"][0]
+            c["internal_force"][0] = f0 + ["0"] if draw(st.booleans()) else f0[:-1]
         elif target == "wrench" and "wrench" in c:
             c["wrench"]["force"] = c["wrench"]["force"] + ["0"]
         else:

@@ -48,7 +48,8 @@ BAD = [
     ("decimal mu", P2, N2, Decimal("0.1"), ["mu", "Decimal"]),
     ("dict points", {"a": 1}, N2, 0.5, ["points"]),
     ("nested too deep", [[[0.0, 0.0]]] * 3, N2, 0.5, ["points[0][0]"]),
-    ("object array with None", np.array([[0.0, None], [1.0, 0.0], [0.0, 1.0]], dtype=object), N2, 0.5, ["points[0][1]", "None"]),
+    ("object array with None", np.array([[0.0, None], [1.0, 0.0], [0.0, 1.0]], dtype=object), N2, 0.5,
+     ["points[0][1]", "None"]),
     ("complex array", np.zeros((3, 2), dtype=complex), N2, 0.5, ["points", "complex"]),
 ]
 

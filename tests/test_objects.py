@@ -235,7 +235,8 @@ def test_multibody_meshes_are_rejected_unless_asked(tmp_path):
     # each body must be closed and outward on its own: an inside-out part is not hidden by the total volume
     flipped = b.copy()
     flipped.invert()
-    mixed = trimesh.util.concatenate([trimesh.creation.box(extents=(3.0, 3.0, 3.0)), flipped.apply_translation([5, 0, 0])])
+    box = trimesh.creation.box(extents=(3.0, 3.0, 3.0))
+    mixed = trimesh.util.concatenate([box, flipped.apply_translation([5, 0, 0])])
     assert mixed.volume > 0
     with pytest.raises(closure.InvalidGrasp, match="body 1 of 2 is wound inside out"):
         Mesh(mixed, multibody=True)

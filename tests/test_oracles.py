@@ -81,7 +81,7 @@ def test_socp_is_unknown_on_exact_two_finger_equilibria():
 
 
 def test_socp_paths_agree_and_certify():
-    for name, p, n, mu, expected, *_ in CASES:
+    for name, p, n, mu, _expected, *_ in CASES:
         a, b = oracles.socp.check(p, n, mu), oracles.socp.check(p, n, mu, path="cvxpy")
         assert a.verdict == b.verdict or UNK in (a.verdict, b.verdict), name
     assert run("socp", "cube-two-opposite-one-side").certified

@@ -178,7 +178,8 @@ def pyth_grasps(draw):
         pts = [[draw(COORD), draw(COORD)] for _ in range(3)]
     elif kind == "collinear":
         base, dirn = [draw(COORD), draw(COORD)], draw(st.sampled_from(PYTH_EXACT))
-        pts = [[base[0] + t * dirn[0] / 4, base[1] + t * dirn[1] / 4] for t in draw(st.lists(st.integers(-3, 3), min_size=3, max_size=3))]
+        ts = draw(st.lists(st.integers(-3, 3), min_size=3, max_size=3))
+        pts = [[base[0] + t * dirn[0] / 4, base[1] + t * dirn[1] / 4] for t in ts]
     else:
         pts = [[draw(COORD), draw(COORD)]] * 3
     normals = [list(draw(st.sampled_from(PYTH_EXACT))) for _ in range(3)]
@@ -248,7 +249,8 @@ def test_lp_refuses_friction_it_cannot_resolve():
     for mu in (1e-12, 1e12):
         r = oracles.lp.check(p, n, mu)
         assert r.verdict == closure.Verdict.UNKNOWN and "mu[0]" in r.reason
-    assert oracles.lp.check(p, n, [0.0, 0.5, 0.5]).reason is None or "mu" not in oracles.lp.check(p, n, [0.0, 0.5, 0.5]).reason
+    reason = oracles.lp.check(p, n, [0.0, 0.5, 0.5]).reason
+    assert reason is None or "mu" not in reason
 
 
 def test_tiny_and_huge_inputs_keep_their_geometry():

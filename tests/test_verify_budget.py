@@ -14,7 +14,8 @@ from closure.testing.generators import cases
 
 #: check's certificates must need at most this share of the budget
 SHARE = 0.6
-HEAVY = ["near-marginal-3d", "marginal-3d", "collinear-3d", "tangent-plane-3d", "near-marginal-2d", "huge-3d", "tiny-3d"]
+HEAVY = ["near-marginal-3d", "marginal-3d", "collinear-3d", "tangent-plane-3d", "near-marginal-2d", "huge-3d",
+         "tiny-3d"]
 
 
 @pytest.fixture

@@ -125,7 +125,8 @@ def test_squares_and_dependent_radicands_are_exact():
     for name in ("edge-on-both-cone-boundaries", "tangent-plane", "plane-misses-cone", "squeeze-plus-pusher"):
         p, n, mu, cert = cert_of(name)
         rads = ["2", "8", "9/4"]
-        pos = [Fraction(1), Fraction(3), Fraction(-1), Fraction(0), Fraction(2, 7), Fraction(0), Fraction(0), Fraction(1)]
+        pos = [Fraction(1), Fraction(3), Fraction(-1), Fraction(0), Fraction(2, 7), Fraction(0), Fraction(0),
+               Fraction(1)]
         # value 1 + 3 sqrt2 - 2 sqrt2 + 0 + (2/7)(3/2) + ... > 0
         assert closure.verify(p, n, mu, times(cert, pos, rads)), name
         neg = [-x for x in pos]

@@ -478,7 +478,8 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     run = None if kernel == "numpy" else _numba_kernel(d)
     if run is None:
         if kernel == "numba":
-            raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, or use kernel='numpy'")
+            raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
+                                  "or use kernel='numpy'")
         numpy_kernel = _kernel_2d if d == 2 else _kernel_3d
 
         def run(P, N, M):

@@ -592,7 +592,7 @@ def _cross_table():
             continue
         zi, zj = 2 - i, 2 - j
 
-        def component(t):  # X[t] = H[a, t+1] H[b, t+2] - H[a, t+2] H[b, t+1], the non-zero term
+        def component(t, zi=zi, zj=zj):  # X[t] = H[a, t+1] H[b, t+2] - H[a, t+2] H[b, t+1], the non-zero term
             t1, t2 = (t + 1) % 3, (t + 2) % 3
             return (1, t1, t2) if not (t1 == zi or t2 == zj) else (-1, t2, t1)
 

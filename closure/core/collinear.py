@@ -302,7 +302,7 @@ def _candidate_planes(ctx, coincident):
     c_af, n_af = ctx.cf, ctx.nf
     c_ex, n_ex, mu_ex = ctx.exact
     plans_af, plans_ex = setups(c_af, n_af), setups(c_ex, n_ex)
-    for (e1, e2, per, m), (e1x, e2x, perx, _) in zip(plans_af, plans_ex):
+    for (_e1, _e2, per, m), (e1x, e2x, perx, _) in zip(plans_af, plans_ex):
         if not any(x != 0 for x in cross3(e1x, e2x)):
             continue  # the two vectors do not span a plane
         cones = []
@@ -329,7 +329,7 @@ def _candidate_planes(ctx, coincident):
             cones.append(plane_cone(ctx, fa, lambda fx=fx: fx, embed))
         rows_af = [r for k in cones for r in k.rows]
         gen = [g for k in cones for g in k.generating]
-        res = test_cone(ctx, rows_af, lambda: [r for k in cones for r in k.rows_exact()], gen, m)
+        res = test_cone(ctx, rows_af, lambda cones=cones: [r for k in cones for r in k.rows_exact()], gen, m)
         if not res.nonempty:
             continue
         from closure.core.certificate import some_point

@@ -122,13 +122,13 @@ def coincident(c, n, mu):
             choices = []
             tangent = []
             ok = True
-            for l in range(3):
-                S = ak(1 + mu[l] ** 2) * hn[l] * hn[l] - ak(mu[l] ** 2 * dot(n[l], n[l])) * hh
-                scale = tol * (1 + abs(hh.mid()) * ak(dot(n[l], n[l])))
-                if hn[l].mid() < -scale or S.mid() < -scale * (1 + abs(S.mid())):
-                    ok = False  # h is outside K_l*
-                if abs(S.mid()) <= scale * (1 + hh.mid()) or (mu[l] == 0 and abs(hn[l].mid()) <= scale):
-                    tangent.append(l)
+            for j in range(3):
+                S = ak(1 + mu[j] ** 2) * hn[j] * hn[j] - ak(mu[j] ** 2 * dot(n[j], n[j])) * hh
+                scale = tol * (1 + abs(hh.mid()) * ak(dot(n[j], n[j])))
+                if hn[j].mid() < -scale or S.mid() < -scale * (1 + abs(S.mid())):
+                    ok = False  # h is outside K_j*
+                if abs(S.mid()) <= scale * (1 + hh.mid()) or (mu[j] == 0 and abs(hn[j].mid()) <= scale):
+                    tangent.append(j)
             if ok:
                 inside.append(h)
             if not ok or len(tangent) < 2:

@@ -240,7 +240,7 @@ def _norms(P0, rad):
     for pattern in range(1 << len(absterms)):
         flip = {k for b, k in enumerate(absterms) if pattern >> b & 1}
 
-        def lin(s, k):  # |t - s| on this piece: (t - s) or (s - t)
+        def lin(s, k, flip=flip):  # |t - s| on this piece: (t - s) or (s - t)
             if s is None:
                 return _pk(1)
             v = POLY_X - _pk(s)

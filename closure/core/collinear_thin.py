@@ -117,11 +117,11 @@ def _follow_centre(Hrows, n, mu):
             for i in range(3):
                 phi = vals[i]
                 if Q[i] is None:
-                    l = lin[i]
+                    li = lin[i]
                     for a in range(K):
-                        g[a] -= l[a] / phi
+                        g[a] -= li[a] / phi
                         for b in range(K):
-                            Hm[a][b] += l[a] * l[b] / (phi * phi)
+                            Hm[a][b] += li[a] * li[b] / (phi * phi)
                     continue
                 Qy = [sum((Q[i][a][b] * y[b] for b in range(K)), arb(0)) for a in range(K)]
                 for a in range(K):
@@ -188,20 +188,26 @@ def _float_point(Hrows, n, mu, eta):
         nh = nf / np.linalg.norm(nf)
         P = np.eye(3) - np.outer(nh, nh)
         m = float(mu[i]) * (1 - eta)
-        rows.append(np.r_[-(nh @ H), 1.0]); b.append(0.0)  # n.h - s >= m |P h|
+        rows.append(np.r_[-(nh @ H), 1.0])  # n.h - s >= m |P h|
+        b.append(0.0)
         for r in range(3):
-            rows.append(np.r_[-m * (P @ H)[r], 0.0]); b.append(0.0)
+            rows.append(np.r_[-m * (P @ H)[r], 0.0])
+            b.append(0.0)
         cones.append(clarabel.SecondOrderConeT(4))
     K = len(Hrows[0][0])
-    rows.append(np.zeros(K + 1)); b.append(0.5)
+    rows.append(np.zeros(K + 1))
+    b.append(0.5)
     for k in range(K):
-        e = np.zeros(K + 1); e[k] = -1.0
-        rows.append(e); b.append(0.0)
+        e = np.zeros(K + 1)
+        e[k] = -1.0
+        rows.append(e)
+        b.append(0.0)
     cones.append(clarabel.SecondOrderConeT(K + 1))
     A = np.array(rows)
     if not np.all(np.isfinite(A)):
         return None
-    q = np.zeros(K + 1); q[-1] = -1.0
+    q = np.zeros(K + 1)
+    q[-1] = -1.0
     st = clarabel.DefaultSettings()
     st.verbose = False
     try:

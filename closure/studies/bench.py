@@ -121,14 +121,14 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
         rows_n = min(n, FIXED_ROWS.get(wl, n))
         P, N, M = workload(wl, rows_n, seed)
         dim = P.shape[2]
-        (codes, decided), dt = _timed(lambda: check_batch(P, N, M, return_filter=True))
+        (codes, decided), dt = _timed(lambda P=P, N=N, M=M: check_batch(P, N, M, return_filter=True))
         times = [dt]
         while sum(times) < REPEAT_BELOW and len(times) < 3:  # fast runs: the median of three, less noise
-            times.append(_timed(lambda: check_batch(P, N, M))[1])
+            times.append(_timed(lambda P=P, N=N, M=M: check_batch(P, N, M))[1])
         base = rows_n / float(np.median(times))
         rows = {"check_batch": {"grasps_per_second": base, "ratio": 1.0, "sample": rows_n, "wrong": 0,
                                 "runs_grasps_per_second": [rows_n / t for t in times]}}
-        plain, dtp = _timed(lambda: plain_float(P, N, M))
+        plain, dtp = _timed(lambda P=P, N=N, M=M: plain_float(P, N, M))
         rows["plain-float"] = {"grasps_per_second": rows_n / dtp, "ratio": (rows_n / dtp) / base, "sample": rows_n,
                                "unknown": int(np.sum(plain == -1)),
                                "wrong": int(np.sum((plain != codes) & (plain != -1)))}
@@ -140,7 +140,7 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
                             "socp-direct": O.get("socp"), "lp": O.get("lp")})
         for name, f in methods.items():
             f(P[0], N[0], M[0])
-            verdicts, dts = _timed(lambda f=f: [f(P[i], N[i], M[i]).verdict for i in range(k)])
+            verdicts, dts = _timed(lambda f=f, P=P, N=N, M=M, k=k: [f(P[i], N[i], M[i]).verdict for i in range(k)])
             rel = {"agree": 0, "unknown": 0, "expected": 0, "wrong": 0}
             oname = {"socp-direct": "socp"}.get(name, name)
             for v, t in zip(verdicts, codes[:k]):

@@ -81,8 +81,9 @@ VERDICTS = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "UNKNOWN", "ERROR"
 
 def read_bytes(path, *, what, max_bytes, too_big="not a file closure wrote"):
     """At most `max_bytes` of a regular file (``-``: standard input); longer is an error (`too_big`
-    says what to do), refused by its size before reading where the size is known. A FIFO, device or socket is refused before it is read (it could block forever or never
-    end): stat first, open without blocking, and check the opened file again."""
+    says what to do), refused by its size before reading where the size is known. A FIFO, device or
+    socket is refused before it is read (it could block forever or never end): stat first, open
+    without blocking, and check the opened file again."""
     import stat
     import sys
 

@@ -77,7 +77,8 @@ def summarize(out, wall_seconds=None, write=True, plugins=None):
         "filter_fallback_rate": (1 - decided / cases_n) if cases_n else 0.0,
         "verdicts": {m: {f: dict(sorted(c.items())) for f, c in fams.items()} for m, fams in verdicts.items()},
         "relations": {m: dict(sorted(c.items())) for m, c in sorted(relations.items())},
-        "agreement": {p: {"both_decided": b, "equal": e, "rate": (e / b if b else None)} for p, (b, e) in pairs.items()},
+        "agreement": {p: {"both_decided": b, "equal": e, "rate": (e / b if b else None)}
+                      for p, (b, e) in pairs.items()},
         "margin_bins": MARGIN_EDGES[1:-1], "margins": margins,
         "disagreements": [], "versions": versions(),
         "classes": {m: H.method_class(m) for m in methods},

@@ -266,7 +266,7 @@ def _touching(ctx, a, mua, b, mub):
 def _candidate_planes(ctx, coincident):
     """Exact planar point tests in the candidate planes; internal forces or None."""
     from closure.core.friction_cone import Cone, form_uv, plane_cone
-    from closure.core.point_test import test_cone
+    from closure.core.point_test import run_point_test
     from closure.exact.filtered import AF
 
     def sub(a, b):
@@ -329,7 +329,7 @@ def _candidate_planes(ctx, coincident):
             cones.append(plane_cone(ctx, fa, lambda fx=fx: fx, embed))
         rows_af = [r for k in cones for r in k.rows]
         gen = [g for k in cones for g in k.generating]
-        res = test_cone(ctx, rows_af, lambda cones=cones: [r for k in cones for r in k.rows_exact()], gen, m)
+        res = run_point_test(ctx, rows_af, lambda cones=cones: [r for k in cones for r in k.rows_exact()], gen, m)
         if not res.nonempty:
             continue
         from closure.core.certificate import some_point

@@ -25,7 +25,7 @@ from closure.core.certificate import encode, interior_point, some_point
 from closure.core.cone import ConeKind, in_cone
 from closure.core.context import Ctx
 from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
-from closure.core.point_test import test_cone
+from closure.core.point_test import run_point_test
 from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
 from closure.exact.filtered import AF
 from closure.exact.predicate import lazy
@@ -54,14 +54,6 @@ def collinear(ctx) -> bool:
         if ctx.sign(nu[j], ex) != 0:
             return False
     return True
-
-
-def _flatten(cones, attr):
-    rows, gen = [], []
-    for cone in cones:
-        rows.extend(getattr(cone, attr)() if callable(getattr(cone, attr)) else getattr(cone, attr))
-        gen.extend(cone.generating)
-    return rows, gen
 
 
 def decide(grasp, certify: bool = True):
@@ -112,7 +104,7 @@ def decide(grasp, certify: bool = True):
     def rows_ex():
         return [r for cone in cones for r in cone.rows_exact()]
 
-    t = test_cone(ctx, rows_af, rows_ex, generating, m, need_strict)
+    t = run_point_test(ctx, rows_af, rows_ex, generating, m, need_strict)
     details["candidates"] = len(t.subsets)
     details["passing"] = len(t.passing)
     if not certify:

@@ -46,7 +46,7 @@ from closure.exact.predicate import lazy, lazy_by_key
 from closure.exact.surd import exact_sign
 from closure.exact.vector import det3, dot
 
-__all__ = ["ConeTest", "test_cone", "nullvec", "dot"]
+__all__ = ["ConeTest", "run_point_test", "nullvec", "dot"]
 
 
 
@@ -100,7 +100,7 @@ class ConeTest:
         return self._exact_cand(p)
 
 
-def test_cone(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> ConeTest:
+def run_point_test(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> ConeTest:
     """Run the point test. rows_af: list of rows of AF; rows_exact(): exact rows.
 
     need_strict: the rows that must be strict for `strict` (default all).

@@ -26,7 +26,7 @@ from fractions import Fraction
 import numpy as np
 
 from closure.core.cone import ConeKind, in_dual
-from closure.core.point_test import test_cone
+from closure.core.point_test import run_point_test
 from closure.exact.predicate import lazy
 from closure.exact.surd import exact_sign
 from closure.exact.vector import cross3, dot, sub
@@ -67,7 +67,7 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
     if k == 0:
         return [0, 0, 0] if strict else None
     rows_ex = lazy(rows_ex)  # the exact rows, built once for every test below
-    t = test_cone(ctx, rows_af, rows_ex, [True] * k, 3)
+    t = run_point_test(ctx, rows_af, rows_ex, [True] * k, 3)
     if strict and t.strict:
         return interior_point(t, accept)
     if not strict and t.nonempty:
@@ -83,7 +83,7 @@ def planar_wrench(ctx, rows_af, rows_ex, strict: bool, accept=None):
             R = rows_ex()
             return [[dot(r, R[a]), dot(r, R[b])] for r in R]
 
-        t2 = test_cone(ctx, r2_af, r2_ex, [True] * k, 2)
+        t2 = run_point_test(ctx, r2_af, r2_ex, [True] * k, 2)
         if strict:
             if not t2.strict:
                 return None

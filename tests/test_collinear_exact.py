@@ -3,9 +3,9 @@ forces over a real algebraic number (closure.core.collinear_exact, closure.check
 
 import copy
 import json
-import time
 import warnings
 from fractions import Fraction
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 import closure
 from closure import Verdict
+from closure.checker import algebraic as alg
 from closure.checker.algebraic import check_algebraic_force
 from closure.core.collinear_exact import sweep
 
@@ -206,11 +207,38 @@ def _forge(cert, fn):
     return c
 
 
+def _algebraic_work(fn):
+    """(fn(), bisections, polynomial evaluations): the algebraic checker's work, counted.
+
+    Each step of its work is one evaluation of a polynomial of degree <= MAX_DEGREE at a
+    rational whose size grows by one bit per bisection, so the two counts bound it."""
+    roots, evals = [], [0]
+    init, evaluate = alg._Root.__init__, alg._eval
+
+    def counting_init(self, *args):
+        init(self, *args)
+        roots.append((self, self.budget))
+
+    def counting_eval(p, x):
+        evals[0] += 1
+        return evaluate(p, x)
+
+    with mock.patch.object(alg._Root, "__init__", counting_init), mock.patch.object(alg, "_eval", counting_eval):
+        out = fn()
+    return out, sum(start - r.budget for r, start in roots), evals[0]
+
+
+#: the work a hostile certificate may cost (issue 11, item 3), counted rather than timed: the
+#: checker's bisection cap (64 per certificate) and the evaluations that go with it (two per
+#: bisection and a few per sign; the most measured here is 136, a reducible P that takes every
+#: bisection)
+MAX_BISECTIONS = 64
+MAX_EVALS = 300
+
+
 def _rejected(cert):
-    t = time.perf_counter()
-    ok = closure.verify(*ALGEBRAIC, cert)
-    # hostile certificates must be rejected quickly (issue 11, item 3); 10x headroom
-    assert time.perf_counter() - t < 5.0
+    ok, bisections, evals = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, cert))
+    assert bisections <= MAX_BISECTIONS and evals <= MAX_EVALS, (bisections, evals)
     return not ok
 
 
@@ -336,8 +364,7 @@ def test_any_changed_force_coefficient_is_rejected(algebraic, row, col, k, delta
 def test_forged_reducible_polynomial_is_rejected_quickly(algebraic, degree):
     # P times (t - 7...7) up to the degree cap keeps one root in the interval, so every
     # sign the forces need must be settled by bisection, none by P | q: the bisection
-    # budget (MAX_BISECTIONS) bounds the work. Measured here: 6-22 ms (was 0.3-0.9 s at
-    # 1,500 bisections); the bound asked for is 50 ms, asserted with 10x headroom.
+    # budget (MAX_BISECTIONS) bounds the work (it took 1,500 bisections before the cap).
     def grow(s):
         P = [Fraction(x) for x in s["root"]["polynomial"]]
         b = Fraction(int("7" * 40))
@@ -345,9 +372,9 @@ def test_forged_reducible_polynomial_is_rejected_quickly(algebraic, degree):
             P = [-b * P[0]] + [P[k - 1] - b * P[k] for k in range(1, len(P))] + [P[-1]]
         s["root"]["polynomial"] = [str(int(x)) for x in P]
     forged = _forge(algebraic, grow)
-    t = time.process_time()
-    assert not closure.verify(*ALGEBRAIC, forged)
-    assert time.process_time() - t < 0.5
+    ok, bisections, evals = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, forged))
+    assert not ok
+    assert bisections <= MAX_BISECTIONS and evals <= MAX_EVALS, (bisections, evals)
 
 
 def test_near_coincident_contacts_with_extreme_mu_per_contact():

@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 from closure import InvalidGrasp
 from closure.cli import main
 from closure.testing import fuzz as F
-from closure.testing.case import FileError, _depth, load_case, parse_json, read_bytes
+from closure.testing.case import _STRINGS, FileError, _depth, load_case, parse_json, read_bytes
 from closure.testing.fuzz.files import LOG, PARAMS, REJECTED
 from closure.testing.fuzz.log import read_log, shape_ok
 from closure.testing.fuzz.settings import FORMAT, campaign_id, shard_key
@@ -157,10 +157,13 @@ def test_python_m_closure_still_runs_from_a_source_checkout():
 def test_depth_scan_of_unterminated_escaped_quotes_is_linear(tail):
     # before: the string regex restarted at every quote of '"\"\"\"...': 64 KB took 40 s, 1 MB hours
     text = '"' + '\\"' * ((1 << 19) - 1) + tail  # about 1 MB
-    t = time.perf_counter()
+    # the work, bounded without a clock: the scan's first match, from the first quote, reaches the
+    # end of the text, so no later quote starts another scan (each of which would read on to the
+    # end: quadratic in all)
+    first = _STRINGS.match(text)
+    assert first is not None and first.end() == len(text)
     with pytest.raises(FileError):
         parse_json(text.encode(), what="case file", name="x")
-    assert time.perf_counter() - t < 1.0  # about 0.03 s measured: 30x headroom
 
 
 def _true_depth(x):

@@ -4,18 +4,18 @@ For random and degenerate grasps (the generator families, through
 closure.testing.strategies) take check's certificate, mutate it (radicands, signs,
 verdict, dimension, forces, wrench, sizes, types, extra keys, nesting) and
 claim any verdict: `verify` may accept only the verdict check found, and
-answers every input under 64 KB quickly (issue 11: a generous 0.5 s bound
-per call here; the measured worst in this suite is about 12 ms).
+answers every input under 64 KB with bounded work (issue 11), counted in function
+calls and arithmetic units (tests/verifier_work.py), never timed.
 """
 
 import copy
 import json
-import time
 from fractions import Fraction
 
 from forgeries import zero_root_fc_forgery, zero_root_forgery
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from verifier_work import counted
 
 import closure
 from closure.testing.strategies import grasps
@@ -29,7 +29,12 @@ NUMBERS = ["0", "1", "-1", "1/2", "-3/7", "1" + "0" * 60, "-0", "01", "1/1", "2/
            " 1", "1 ", "0x1p+2000", "inf", "nan", "\u0661", "1/-2", "--1", ""]
 ODD = [1, 0, -1, 1.5, float("inf"), float("nan"), True, None, Fraction(1, 3), b"1", {}, [], ["1"], [[["1"]]]]
 LIMIT = 64 * 1024
-worst = [0.0]
+#: the work any input under LIMIT may cost, counted (tests/verifier_work.py) rather than timed:
+#: function calls and the arithmetic units `Arith` charges; the most measured in this suite is
+#: about 9,000 calls and 11,000 units, a hundredth of these bounds (and of arith.WORK_MIN, the
+#: smallest work budget, 3,000,000 units)
+MAX_CALLS = 1_000_000
+MAX_UNITS = 1_000_000
 
 
 def negate(x):
@@ -157,15 +162,12 @@ def size(cert):
 
 
 def check_claim(p, n, mu, cert, truth):
-    t = time.perf_counter()
-    ok = closure.verify(p, n, mu, cert)
-    dt = time.perf_counter() - t
+    ok, calls, units = counted(lambda: closure.verify(p, n, mu, cert))
     assert ok in (True, False)
     if ok:
         assert cert["verdict"] == truth, ("forged", cert)
     if size(cert) < LIMIT:
-        worst[0] = max(worst[0], dt)
-        assert dt < 0.5, dt
+        assert calls <= MAX_CALLS and units <= MAX_UNITS, (calls, units)
 
 
 def certified(g):

@@ -4,19 +4,18 @@ Each test says what it guards against; the reproducers are the issue's.
 """
 
 import copy
-import gc
 import json
 import math
 import random
 import sys
 import threading
-import time
 from decimal import Decimal, getcontext
 from fractions import Fraction
 
 import pytest
 from cases_known import CASES
 from forgeries import zero_root_fc_forgery, zero_root_forgery
+from verifier_work import counted
 
 import closure
 from closure.checker.arith import Arith, parse_int
@@ -181,50 +180,54 @@ def test_signs_agree_with_high_precision_evaluation():
 # -- item 3: bounded cost ----------------------------------------------------------------
 
 
-def _timed(fn):
-    t = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t
+#: issue 11, item 3: a small hostile input is refused by its shape, before any arithmetic and
+#: with no list or string read whole (SHAPE_CALLS calls; about 360 measured), or within the
+#: minimum work budget (arith.WORK_MIN, for any certificate of fewer than ~32,000 digits)
+SHAPE_CALLS = 1_000
+WORK_MIN = 3_000_000
 
 
 def test_issue_small_hostile_inputs_are_rejected_fast():
     p, n, mu, cert = cert_of("squeeze-plus-pusher")
-    hostile = [
+    hostile = [  # (refused by its shape, input): what each cost before, in the comment
         # an 11-character exponent (took > 120 s)
-        lambda: dict(cert, internal_force=[["1e100000000", "0"], ["0", "0"], ["0", "0"]]),
+        (True, lambda: dict(cert, internal_force=[["1e100000000", "0"], ["0", "0"], ["0", "0"]])),
         # a 10^6-digit string (6.7 s)
-        lambda: dict(cert, internal_force=[["1" * 10**6, "0"], ["0", "0"], ["0", "0"]]),
-        # ten radicands, 8 KB of JSON (27 s, 4.5x per radicand)
-        lambda: dict(cert, radicands=[str(k) for k in range(2, 12)],
-                     internal_force=[[[str(j + 1) for j in range(1024)], "0"], ["0", "0"], ["0", "0"]]),
+        (True, lambda: dict(cert, internal_force=[["1" * 10**6, "0"], ["0", "0"], ["0", "0"]])),
+        # ten radicands, 8 KB of JSON (27 s, 4.5x per radicand): well formed, so it is computed
+        (False, lambda: dict(cert, radicands=[str(k) for k in range(2, 12)],
+                             internal_force=[[[str(j + 1) for j in range(1024)], "0"], ["0", "0"], ["0", "0"]])),
         # 10^7 force rows, rejected by their count before any is read (900 MB before)
-        lambda: dict(cert, internal_force=[object()] * 10**7),
-        lambda: dict(cert, internal_force=[["1", "0"]] * 10**7),
+        (True, lambda: dict(cert, internal_force=[object()] * 10**7)),
+        (True, lambda: dict(cert, internal_force=[["1", "0"]] * 10**7)),
         # a 10^7-entry algebraic number
-        lambda: dict(cert, radicands=["2"], internal_force=[[["1"] * 10**7, "0"], ["0", "0"], ["0", "0"]]),
+        (True, lambda: dict(cert, radicands=["2"], internal_force=[[["1"] * 10**7, "0"], ["0", "0"], ["0", "0"]])),
     ]
-    for make in hostile:
+    for by_shape, make in hostile:
         bad = make()
-        gc.collect()  # the huge lists above must not be collected inside the timing
-        ok, dt = _timed(lambda: closure.verify(p, n, mu, bad))
+        ok, calls, units = counted(lambda bad=bad: closure.verify(p, n, mu, bad))
         del bad
         assert ok is False
-        assert dt < 0.5, dt  # generous: each is a few ms here
+        if by_shape:
+            assert units == 0 and calls <= SHAPE_CALLS, (calls, units)
+        else:
+            assert units <= WORK_MIN, units
 
 
 def test_valid_but_oversized_evidence_is_bounded():
     # a valid certificate times a positive algebraic number over 6-8 dependent radicands:
     # every test passes and every exact zero takes the recursion, the costliest input
     # found; under 64 KB it is answered within the work budget (True while the budget
-    # lasts, False beyond it; about 32 ms of CPU at worst here)
+    # lasts, False beyond it), at most work_budget(64,000 digits) = 12,288,000 units
+    # (about 3,000,000 are charged here)
     p, n, mu, cert = cert_of("edge-on-both-cone-boundaries")
     rng = random.Random(5)
     for R, digits in ((6, 200), (7, 50), (8, 10)):
         lam = [Fraction(rng.randrange(10 ** (digits - 1), 10 ** digits)) for _ in range(1 << R)]
         big = times(cert, lam, [str(2 * (j + 1) ** 2) for j in range(R)])
         assert len(json.dumps(big)) < 64 * 1024
-        _, dt = _timed(lambda: closure.verify(p, n, mu, big))
-        assert dt < 0.5, (R, digits, dt)
+        ok, _, units = counted(lambda big=big: closure.verify(p, n, mu, big))
+        assert ok in (True, False) and units <= 12_288_000, (R, digits, units)
 
 
 def test_bounds_admit_what_check_writes():

@@ -208,11 +208,13 @@ def _forge(cert, fn):
 
 
 def _algebraic_work(fn):
-    """(fn(), bisections, polynomial evaluations): the algebraic checker's work, counted.
+    """(fn(), bisections, terms): the algebraic checker's work, counted.
 
-    Each step of its work is one evaluation of a polynomial of degree <= MAX_DEGREE at a
-    rational whose size grows by one bit per bisection, so the two counts bound it."""
-    roots, evals = [], [0]
+    Its work is evaluating polynomials at rationals whose size grows by one bit per
+    bisection: terms counts the coefficients of every evaluation. Over MAX_TERMS it fails
+    at once, before evaluating (so a checker that lets a huge polynomial through fails
+    here rather than running for hours)."""
+    roots, terms = [], [0]
     init, evaluate = alg._Root.__init__, alg._eval
 
     def counting_init(self, *args):
@@ -220,25 +222,26 @@ def _algebraic_work(fn):
         roots.append((self, self.budget))
 
     def counting_eval(p, x):
-        evals[0] += 1
+        terms[0] += len(p)
+        assert terms[0] <= MAX_TERMS, f"over {MAX_TERMS} polynomial terms evaluated"
         return evaluate(p, x)
 
     with mock.patch.object(alg._Root, "__init__", counting_init), mock.patch.object(alg, "_eval", counting_eval):
         out = fn()
-    return out, sum(start - r.budget for r, start in roots), evals[0]
+    return out, sum(start - r.budget for r, start in roots), terms[0]
 
 
 #: the work a hostile certificate may cost (issue 11, item 3), counted rather than timed: the
-#: checker's bisection cap (64 per certificate) and the evaluations that go with it (two per
-#: bisection and a few per sign; the most measured here is 136, a reducible P that takes every
-#: bisection)
+#: checker's bisection cap (64 per certificate) and the polynomial terms evaluated with it (a
+#: few evaluations per bisection and per sign, of degree <= 8; the most measured here is
+#: 807 terms, a reducible P that takes every bisection)
 MAX_BISECTIONS = 64
-MAX_EVALS = 300
+MAX_TERMS = 2_000
 
 
 def _rejected(cert):
-    ok, bisections, evals = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, cert))
-    assert bisections <= MAX_BISECTIONS and evals <= MAX_EVALS, (bisections, evals)
+    ok, bisections, terms = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, cert))
+    assert bisections <= MAX_BISECTIONS and terms <= MAX_TERMS, (bisections, terms)
     return not ok
 
 
@@ -372,9 +375,9 @@ def test_forged_reducible_polynomial_is_rejected_quickly(algebraic, degree):
             P = [-b * P[0]] + [P[k - 1] - b * P[k] for k in range(1, len(P))] + [P[-1]]
         s["root"]["polynomial"] = [str(int(x)) for x in P]
     forged = _forge(algebraic, grow)
-    ok, bisections, evals = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, forged))
+    ok, bisections, terms = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, forged))
     assert not ok
-    assert bisections <= MAX_BISECTIONS and evals <= MAX_EVALS, (bisections, evals)
+    assert bisections <= MAX_BISECTIONS and terms <= MAX_TERMS, (bisections, terms)
 
 
 def test_near_coincident_contacts_with_extreme_mu_per_contact():

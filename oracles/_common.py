@@ -13,11 +13,11 @@ from fractions import Fraction
 
 import numpy as np
 
-from closure.verify import verify
 from closure.contact import as_grasp
+from closure.errors import InvalidArgument
 from closure.result import Result
 from closure.verdict import Verdict
-from closure.errors import InvalidArgument
+from closure.verify import verify
 
 __all__ = ["prepare", "unit_rows", "cone_edges", "wrench_rows", "result", "certify_forces", "certify_wrench", "option",
            "span_rank", "SPAN_RANK_TOL", "FLAT_SPAN"]
@@ -140,7 +140,8 @@ def option(name, value, allowed=None, *, positive=False, integer=False, minimum=
     if integer and (isinstance(value, bool) or not isinstance(value, (int, np.integer))):
         raise InvalidArgument(f"{name} is {value!r}: give an integer")
     if positive or minimum is not None:
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+        number = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+        if not number or not math.isfinite(value):
             raise InvalidArgument(f"{name} is {value!r}: give a finite number")
         if positive and value <= 0:
             raise InvalidArgument(f"{name} is {value!r}: it must be > 0")

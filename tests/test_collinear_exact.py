@@ -3,9 +3,9 @@ forces over a real algebraic number (closure.core.collinear_exact, closure.check
 
 import copy
 import json
-import time
 import warnings
 from fractions import Fraction
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -14,8 +14,9 @@ from hypothesis import strategies as st
 
 import closure
 from closure import Verdict
-from closure.core.collinear_exact import sweep
+from closure.checker import algebraic as alg
 from closure.checker.algebraic import check_algebraic_force
+from closure.core.collinear_exact import sweep
 
 # Issue 11, item 7: both raised ExactnessLimit. Exactly marginal equilibria: the only
 # internal forces lie in one plane through the contacts' line (SOCP margin ~1e-9, i.e. 0).
@@ -76,8 +77,10 @@ NEAR = [(ALGEBRAIC, 0.5, -40, Verdict.NO_EQUILIBRIUM), (ALGEBRAIC, 0.5, -53, Ver
 # Two fingers at one point and mu = 4/3 rounded to a float: their dual cones would touch, and
 # overlap in a lens ~1e-8 wide instead; the analytic centre must shrink eta adaptively there
 # (found by a degenerate-case generator; ExactnessLimit before).
-PAIR_LENS = [([[-2.5, 1.0, -1.0], [-2.5, 1.0, -1.0], [-1.5, 1.0, -1.0]], [[2, 0, 2], [0, 1, 1], [-6, 0, -8]], [4 / 3] * 3),
-             ([[-1.0, 1.5, 0.5], [-0.5, 1.5, 0.5], [-1.0, 1.5, 0.5]], [[-1, 0, 1], [6, 0, 8], [-2, 2, 0]], [0.0, 4 / 3, 2.0])]
+PAIR_LENS = [([[-2.5, 1.0, -1.0], [-2.5, 1.0, -1.0], [-1.5, 1.0, -1.0]],
+              [[2, 0, 2], [0, 1, 1], [-6, 0, -8]], [4 / 3] * 3),
+             ([[-1.0, 1.5, 0.5], [-0.5, 1.5, 0.5], [-1.0, 1.5, 0.5]],
+              [[-1, 0, 1], [6, 0, 8], [-2, 2, 0]], [0.0, 4 / 3, 2.0])]
 
 
 @pytest.mark.parametrize("points,normals,mu", PAIR_LENS)
@@ -86,7 +89,8 @@ def test_near_marginal_pair_lens(points, normals, mu):
     assert r.verdict == Verdict.NO_EQUILIBRIUM
 
 
-@pytest.mark.parametrize("grasp,mu,k,expected", NEAR, ids=[f"{m}{'+' if k > 0 else '-'}2^-{abs(k)}" for _, m, k, _ in NEAR])
+@pytest.mark.parametrize("grasp,mu,k,expected", NEAR,
+                         ids=[f"{m}{'+' if k > 0 else '-'}2^-{abs(k)}" for _, m, k, _ in NEAR])
 def test_near_marginal(grasp, mu, k, expected):
     m = mu * (1 + (1 if k > 0 else -1) * 2.0 ** -abs(k))
     r = _certified(grasp[0], grasp[1], m)
@@ -203,11 +207,41 @@ def _forge(cert, fn):
     return c
 
 
+def _algebraic_work(fn):
+    """(fn(), bisections, terms): the algebraic checker's work, counted.
+
+    Its work is evaluating polynomials at rationals whose size grows by one bit per
+    bisection: terms counts the coefficients of every evaluation. Over MAX_TERMS it fails
+    at once, before evaluating (so a checker that lets a huge polynomial through fails
+    here rather than running for hours)."""
+    roots, terms = [], [0]
+    init, evaluate = alg._Root.__init__, alg._eval
+
+    def counting_init(self, *args):
+        init(self, *args)
+        roots.append((self, self.budget))
+
+    def counting_eval(p, x):
+        terms[0] += len(p)
+        assert terms[0] <= MAX_TERMS, f"over {MAX_TERMS} polynomial terms evaluated"
+        return evaluate(p, x)
+
+    with mock.patch.object(alg._Root, "__init__", counting_init), mock.patch.object(alg, "_eval", counting_eval):
+        out = fn()
+    return out, sum(start - r.budget for r, start in roots), terms[0]
+
+
+#: the work a hostile certificate may cost (issue 11, item 3), counted rather than timed: the
+#: checker's bisection cap (64 per certificate) and the polynomial terms evaluated with it (a
+#: few evaluations per bisection and per sign, of degree <= 8; the most measured here is
+#: 807 terms, a reducible P that takes every bisection)
+MAX_BISECTIONS = 64
+MAX_TERMS = 2_000
+
+
 def _rejected(cert):
-    t = time.perf_counter()
-    ok = closure.verify(*ALGEBRAIC, cert)
-    # hostile certificates must be rejected quickly (issue 11, item 3); 10x headroom
-    assert time.perf_counter() - t < 5.0
+    ok, bisections, terms = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, cert))
+    assert bisections <= MAX_BISECTIONS and terms <= MAX_TERMS, (bisections, terms)
     return not ok
 
 
@@ -333,8 +367,7 @@ def test_any_changed_force_coefficient_is_rejected(algebraic, row, col, k, delta
 def test_forged_reducible_polynomial_is_rejected_quickly(algebraic, degree):
     # P times (t - 7...7) up to the degree cap keeps one root in the interval, so every
     # sign the forces need must be settled by bisection, none by P | q: the bisection
-    # budget (MAX_BISECTIONS) bounds the work. Measured here: 6-22 ms (was 0.3-0.9 s at
-    # 1,500 bisections); the bound asked for is 50 ms, asserted with 10x headroom.
+    # budget (MAX_BISECTIONS) bounds the work (it took 1,500 bisections before the cap).
     def grow(s):
         P = [Fraction(x) for x in s["root"]["polynomial"]]
         b = Fraction(int("7" * 40))
@@ -342,9 +375,9 @@ def test_forged_reducible_polynomial_is_rejected_quickly(algebraic, degree):
             P = [-b * P[0]] + [P[k - 1] - b * P[k] for k in range(1, len(P))] + [P[-1]]
         s["root"]["polynomial"] = [str(int(x)) for x in P]
     forged = _forge(algebraic, grow)
-    t = time.process_time()
-    assert not closure.verify(*ALGEBRAIC, forged)
-    assert time.process_time() - t < 0.5
+    ok, bisections, terms = _algebraic_work(lambda: closure.verify(*ALGEBRAIC, forged))
+    assert not ok
+    assert bisections <= MAX_BISECTIONS and terms <= MAX_TERMS, (bisections, terms)
 
 
 def test_near_coincident_contacts_with_extreme_mu_per_contact():

@@ -5,11 +5,11 @@ import importlib.metadata
 import json
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
 
 import closure
 import oracles
@@ -222,4 +222,5 @@ def test_options_raise_invalid_argument():
 def test_cli_reports_an_unknown_method_in_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "closure", "fuzz", "--n", "2", "--methods", "qp", "--out",
                         str(tmp_path / "o"), "--quiet"], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 2 and "method 'qp': not one of closure's" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert r.returncode == 2 and "method 'qp': not one of closure's" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

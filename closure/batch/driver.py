@@ -46,11 +46,11 @@ import numpy as np
 from closure.contact import as_grasp
 from closure.core.cone import cone_form
 from closure.core.internal_force import PAIR
+from closure.errors import InvalidArgument, InvalidGrasp
 from closure.exact.roundoff import BATCH_SAFETY as SAFETY
 from closure.exact.roundoff import BATCH_SQRT_PROP, ETA, U2
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
-from closure.errors import InvalidArgument, InvalidGrasp
 
 __all__ = ["check_batch", "INVALID", "plain_float"]
 
@@ -478,7 +478,8 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     run = None if kernel == "numpy" else _numba_kernel(d)
     if run is None:
         if kernel == "numba":
-            raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, or use kernel='numpy'")
+            raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
+                                  "or use kernel='numpy'")
         numpy_kernel = _kernel_2d if d == 2 else _kernel_3d
 
         def run(P, N, M):

@@ -30,8 +30,20 @@ from numba import njit, prange
 # holds their derivations); SAFETY here is the batch kernels' factor, not the scalar one
 from closure.exact.filtered import UNDECIDED
 from closure.exact.roundoff import BATCH_SAFETY as SAFETY
-from closure.exact.roundoff import (BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA,
-                                    RANGE_HI, RANGE_LO, RHO_MAX, U2)
+from closure.exact.roundoff import (
+    BATCH_SQRT_PROP,
+    C1_ABS,
+    C1_REL,
+    C2_ABS,
+    C2_REL,
+    C3_ABS,
+    C3_REL,
+    ETA,
+    RANGE_HI,
+    RANGE_LO,
+    RHO_MAX,
+    U2,
+)
 
 #: the constants above as Python holds them now (compared with `compiled_constants`)
 CONSTANTS = (UNDECIDED, SAFETY, BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL, C3_ABS, C3_REL, ETA, RANGE_HI,
@@ -587,7 +599,7 @@ def _cross_table():
             continue
         zi, zj = 2 - i, 2 - j
 
-        def component(t):  # X[t] = H[a, t+1] H[b, t+2] - H[a, t+2] H[b, t+1], the non-zero term
+        def component(t, zi=zi, zj=zj):  # X[t] = H[a, t+1] H[b, t+2] - H[a, t+2] H[b, t+1], the non-zero term
             t1, t2 = (t + 1) % 3, (t + 2) % 3
             return (1, t1, t2) if not (t1 == zi or t2 == zj) else (-1, t2, t1)
 

@@ -16,7 +16,7 @@ import sys
 import threading
 import time
 
-from closure.errors import MissingExtra, InvalidArgument
+from closure.errors import InvalidArgument, MissingExtra
 from closure.testing import harness as H
 from closure.testing.fuzz.files import (
     LOG,

@@ -11,7 +11,7 @@ import shlex
 import sys
 
 from closure.api import METHODS, check
-from closure.errors import ClosureError
+from closure.errors import ClosureError, ExactnessLimit
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
 FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real", "any")
@@ -267,7 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="decide one grasp and print the certified result as JSON",
         description="Decide one grasp (FORCE_CLOSURE, EQUILIBRIUM or NO_EQUILIBRIUM) "
         "and print the result with its certificate as JSON.",
-        epilog=CONVENTION + "\nExit status: 0 decided, 2 bad input.\n",
+        epilog=CONVENTION + "\nExit status: 0 decided, 2 bad input, 3 no exact answer (ExactnessLimit).\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("file", metavar="FILE", help="grasp JSON file, or - for standard input")
@@ -405,7 +405,8 @@ def _flush_stdout():
 
 def main(argv=None) -> int:
     """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on), 2 bad input or
-    an I/O error (one line on standard error, never a traceback), 130 interrupted."""
+    an I/O error (one line on standard error, never a traceback), 3 no exact answer
+    (ExactnessLimit, one line), 130 interrupted."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -426,6 +427,9 @@ def main(argv=None) -> int:
         return 2
     try:
         rc = args.func(args)
+    except ExactnessLimit as exc:  # not bad input: closure found exact evidence for neither answer
+        rc = 3
+        print(f"closure: no exact answer: {exc}", file=sys.stderr)
     except (_Fail, ClosureError) as exc:  # bad input, bad options, a missing extra: one line
         rc = 2
         print(f"closure: error: {exc}", file=sys.stderr)

@@ -74,3 +74,19 @@ def test_help_explains_the_convention():
     assert top.returncode == 0 and sub.returncode == 0
     for text in (top.stdout, sub.stdout):
         assert "INTO the" in text and "points" in text and "mu" in text
+
+
+def test_no_exact_answer_is_its_own_exit_status(tmp_path, monkeypatch, capsys):
+    # ExactnessLimit is not bad input: exit status 3 and one line, never a traceback
+    import closure.cli as C
+    from closure.errors import ExactnessLimit
+
+    def limit(*args, **kwargs):
+        raise ExactnessLimit("no exact evidence (forced)")
+
+    monkeypatch.setattr(C, "check", limit)
+    f = tmp_path / "g.json"
+    f.write_text('{"points": [[0, 0], [1, 0], [0, 1]], "normals": [[0, 1], [-1, 0], [1, -1]], "mu": 0.5}')
+    assert C.main(["check", str(f)]) == 3
+    err = capsys.readouterr().err
+    assert err == "closure: no exact answer: no exact evidence (forced)\n"

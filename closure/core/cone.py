@@ -13,6 +13,10 @@ bounds, `closure.batch.driver.F`); `in_cone` and `in_dual` take their signs
 exactly with `exact_sign` (Fraction, Surd, int or float scalars). The
 compiled batch kernel keeps its own copy (`closure.batch.numba_kernel._cone_form`),
 and `closure.verify` keeps its own on purpose (the independent checker).
+Elsewhere the quadratic appears only inside searches whose results are then
+proved with these tests: the plane-restricted form of `friction_cone.form_uv`
+(on filtered floats), the ball arithmetic screen of `collinear_coincident` and
+the barrier of `collinear_thin`.
 """
 
 from __future__ import annotations

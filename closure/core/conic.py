@@ -1,4 +1,7 @@
-"""Clarabel for closure's decision: the one place closure/core calls a conic solver.
+"""Clarabel for closure's decision: the max-margin searches of `closure.core.collinear`.
+
+(`closure.core.collinear_thin` builds its one other Clarabel problem, a feasible start for its
+analytic centre, beside the code that reads it.)
 
 Only a search: the collinear procedures (`closure.core.collinear`,
 `closure.core.collinear_exact`) round what it finds to rationals and prove it

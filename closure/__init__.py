@@ -37,6 +37,7 @@ def _safe_path():
 _safe_path()
 
 from closure.api import check  # noqa: E402
+from closure.audit import AuditReport, audit  # noqa: E402
 from closure.batch.driver import INVALID, check_batch  # noqa: E402
 from closure.contact import Grasp  # noqa: E402
 from closure.core.context import STATS as filter_stats  # noqa: E402
@@ -54,5 +55,6 @@ from closure.verify import verify  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = ["check", "check_batch", "INVALID", "verify", "Verdict", "Result", "ClosureError", "InvalidGrasp",
-           "InvalidArgument", "FileError", "MissingExtra", "ExactnessLimit", "Grasp", "filter_stats", "__version__"]
+__all__ = ["check", "check_batch", "audit", "AuditReport", "INVALID", "verify", "Verdict", "Result", "ClosureError",
+           "InvalidGrasp", "InvalidArgument", "FileError", "MissingExtra", "ExactnessLimit", "Grasp",
+           "filter_stats", "__version__"]

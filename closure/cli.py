@@ -243,6 +243,31 @@ def _cmd_replay(args) -> int:
     return 1 if changed_any else 0
 
 
+def _cmd_audit(args) -> int:
+    from closure.audit import Interrupted, audit_file
+
+    try:
+        s = audit_file(args.grasps, args.out, claimed=args.claimed, threshold=args.claimed_threshold,
+                       certificates=args.certificates, max_cases=args.max_cases, chunk=args.chunk,
+                       progress=not args.quiet)
+    except Interrupted as stop:
+        print(f"closure audit: interrupted after {stop.summary['rows']} rows; {args.out} holds exactly those "
+              "(summary.json: complete false)", file=sys.stderr)
+        return 130
+    c, m = s["counts"], s["miscalled"]
+    claims = ""
+    if s["claims"]["rows_with_claim"]:
+        claims = (f"; miscalled {m['all']['count']} (claimed FC but not: {m['false_force_closure']['count']}, "
+                  f"of which EQUILIBRIUM: {m['equilibrium_claimed_force_closure']['count']}; claimed not FC but FC: "
+                  f"{m['missed_force_closure']['count']}); {s['cases_written']} case files")
+    print(f"closure audit: {s['rows']} grasps: {c['FORCE_CLOSURE']} FORCE_CLOSURE, {c['EQUILIBRIUM']} EQUILIBRIUM, "
+          f"{c['NO_EQUILIBRIUM']} NO_EQUILIBRIUM, {c['INVALID']} INVALID{claims}; report: "
+          f"{os.path.join(args.out, 'summary.md')}")
+    if args.fail_on_miscall and m["all"]["count"]:
+        return 1
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     def _print_message(self, message, file=None):
         # argparse ignores a failed write (help into a full disk would exit 0): let main report it
@@ -369,6 +394,38 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--method", action="append", metavar="MODULE:FUNCTION",
                    help="a plug-in checker recorded in the cases to run again (repeatable)")
     r.set_defaults(func=_cmd_replay)
+    a = sub.add_parser(
+        "audit",
+        help="certified verdicts, a claimed x certified table and miscall case files for a file of grasps",
+        description="Decide every grasp of GRASPS (.npz, .npy, .jsonl or .csv) with check_batch, compare the "
+        "planner's claims with the certified verdicts, and write OUT/verdicts.npy, verdicts.jsonl, invalid.jsonl, "
+        "summary.json, summary.md, confusion.png and case files of the miscalled grasps under OUT/cases/ "
+        "(closure replay re-checks them).",
+        epilog=_paragraphs("Formats: .npz members points (N, 3, d), normals (N, 3, d), mu (scalar, (N,) or "
+        "(N, 3)), optional claimed (N,) and ids (N,); .npy one structured array with those fields; .jsonl one "
+        "object {\"points\", \"normals\", \"mu\"[, \"claimed\", \"id\"]} per line; .csv columns p0x, p0y[, p0z], "
+        "..., n0x, ..., mu or mu0, mu1, mu2, optional claimed and id. A claim is a bool, a verdict name or code, "
+        "or a quality score with --claimed-threshold (score > T: claimed force closure). A row that is not a "
+        "valid grasp is INVALID with its reason in invalid.jsonl; a file that is not what its name says is "
+        "a one-line error.\n\n"
+        "Exit status: 0 done; 1 --fail-on-miscall and some claim is wrong; 2 bad input or a file that cannot "
+        "be read or written; 130 interrupted (the folder then holds exactly the rows audited)."),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    a.add_argument("grasps", metavar="GRASPS", help="file of grasps: .npz, .npy, .jsonl or .csv")
+    a.add_argument("--out", required=True, metavar="DIR", help="folder for the report (made if missing)")
+    a.add_argument("--claimed", metavar="FIELD", help="the claims' member, field, key or column (default: claimed, "
+                   "if present)")
+    a.add_argument("--claimed-threshold", type=float, metavar="T",
+                   help="claims are quality scores: score > T means claimed force closure")
+    a.add_argument("--certificates", action="store_true",
+                   help="also write OUT/certificates.jsonl, one certificate per row (closure.verify accepts each)")
+    a.add_argument("--max-cases", type=int, default=100, help="case files for miscalled grasps, at most (default 100)")
+    a.add_argument("--fail-on-miscall", action="store_true", help="exit 1 if any claim is wrong")
+    a.add_argument("--chunk", type=int, default=65536, help="rows per chunk: memory is bounded by it (default 65536)")
+    a.add_argument("--quiet", action="store_true", help="no progress bar (there is none unless standard error is "
+                   "a terminal)")
+    a.set_defaults(func=_cmd_audit)
     return parser
 
 

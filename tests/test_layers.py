@@ -29,6 +29,7 @@ LAYERS = [
     ("api", ("closure.api",)),
     ("testing", ("closure.testing", "oracles")),
     ("studies", ("closure.studies",)),
+    ("audit", ("closure.audit",)),
     ("cli", ("closure.cli", "closure.__main__", "closure")),
 ]
 

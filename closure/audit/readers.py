@@ -1,0 +1,531 @@
+"""Files of grasps, read chunk by chunk into arrays (docs/design.md, section "Auditing").
+
+Formats (k contacts, d = 2 or 3 coordinates; k = 3 is what `closure.check` accepts today):
+
+* ``.npz``: members ``points`` (N, k, d), ``normals`` (N, k, d), ``mu`` (scalar, (N,) or (N, k)),
+  optional ``claimed`` (N,) and ``ids`` (N,) (integers or strings). Each member is streamed row by
+  row out of the zip (stored or deflated), so memory is bounded by the chunk, not by N.
+* ``.npy``: one structured array of shape (N,) with the fields ``points`` ((k, d) sub-arrays),
+  ``normals``, ``mu`` (scalar or (k,)), optional ``claimed`` and ``ids``; opened with
+  ``mmap_mode="r"``.
+* ``.jsonl``: one object per line, ``{"points": [[...], ...], "normals": ..., "mu": ...}`` plus
+  optional ``"claimed"`` and ``"id"``; numbers are JSON numbers or float.hex strings.
+* ``.csv``: a header line, then one grasp per line; columns ``p0x, p0y[, p0z], p1x, ...`` for the
+  points, ``n0x, ...`` for the normals, ``mu`` or ``mu0, mu1, ...``, optional ``claimed`` and
+  ``id``; other columns are ignored. Numbers are decimal or float.hex; no newline inside a field.
+
+``--claimed FIELD`` names the claim member, field, key or column when it is not ``claimed``.
+Arrays are never unpickled (object arrays are refused), text lines are at most MAX_LINE_BYTES,
+sizes are checked against the headers before any data is read, and nothing read is imported or
+executed. A file that is not what its name says, or lacks a column, is one `closure.FileError`
+line; a row whose values are bad (NaN, a zero normal, mu < 0, a word where a number belongs) is
+only that row's problem: it is INVALID, with its reason.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+import stat
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from closure.audit.claims import NONE, claim_text, claim_value, claims_array
+from closure.errors import FileError
+
+__all__ = ["Chunk", "open_grasps", "FORMATS", "MAX_LINE_BYTES", "MAX_ID_CHARS"]
+
+FORMATS = ("npz", "npy", "jsonl", "csv")
+#: a three-contact grasp is a few hundred bytes of JSON or CSV
+MAX_LINE_BYTES = 1 << 16
+#: ids are names, not data
+MAX_ID_CHARS = 1000
+MAX_EXACT_INT = 2 ** 53
+_INT = re.compile(r"[+-]?[0-9]+")
+
+
+@dataclass
+class Chunk:
+    """Rows start .. start + n - 1 of a file.
+
+    groups    [(rows, P, N, M)]: local row indices (int ndarray) and their arrays, one group per
+              shape (k, d); P, N (m, k, d), M (m, k) or (m,)
+    rejected  {local row: reason} for rows whose values could not even be read as numbers
+    claims    (n,) int8 claim codes (`closure.audit.claims`)
+    ids       n ids (int or str), or None: the row numbers are the ids
+    """
+
+    start: int
+    n: int
+    groups: list
+    rejected: dict = field(default_factory=dict)
+    claims: np.ndarray | None = None
+    ids: list | None = None
+
+
+class _Bad(Exception):
+    """A value of one row that is not a number (the row is INVALID, the audit goes on)."""
+
+
+def _regular(path, what):
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise FileError(f"{what} {path}: cannot read it ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FileError(f"{what} {path} is not a regular file (a pipe, device or folder): give a file")
+    return st.st_size
+
+
+def open_grasps(path, *, claimed=None, threshold=None, chunk=65536):
+    """The reader of `path` by its extension: an object with ``kind``, ``rows`` (N, or None for text
+    files), ``size`` (bytes), ``unit`` ("row" or "B") and ``chunks()``, which yields
+    (Chunk, progress) pairs; a context manager."""
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext not in FORMATS:
+        raise FileError(f"grasps file {path}: unknown format {('.' + ext) if ext else '(no extension)'}: "
+                        f"give .npz, .npy, .jsonl or .csv")
+    size = _regular(path, "grasps file")
+    cls = {"npz": _Npz, "npy": _Npy, "jsonl": _Jsonl, "csv": _Csv}[ext]
+    return cls(path, size, claimed, threshold, chunk)
+
+
+class _Reader:
+    unit = "row"
+    rows = None
+
+    def __init__(self, path, size, claimed, threshold, chunk):
+        self.path, self.size, self.threshold, self.chunk = path, size, threshold, int(chunk)
+        self.claim_name = claimed or "claimed"
+        self.claim_required = claimed is not None
+        self.kind = type(self).__name__[1:].lower()
+        self._open()
+
+    def _open(self):
+        pass
+
+    def close(self):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def fail(self, msg):
+        raise FileError(f"grasps file {self.path}: {msg}")
+
+
+# ---- binary arrays -----------------------------------------------------------------------------
+
+def _header(fh, fail):
+    """(shape, fortran_order, dtype, header bytes) of a .npy stream; refuses object dtypes."""
+    from numpy.lib import format as npf
+
+    try:
+        version = npf.read_magic(fh)
+        if version == (1, 0):
+            shape, fortran, dtype = npf.read_array_header_1_0(fh)
+        elif version == (2, 0):
+            shape, fortran, dtype = npf.read_array_header_2_0(fh)
+        else:
+            fail(f"npy format version {version} is not supported (1.0 or 2.0)")
+    except FileError:
+        raise
+    except Exception as exc:  # numpy's own ValueError on a bad magic string or header
+        fail(f"not a valid .npy array ({str(exc).splitlines()[0][:120]})")
+    if dtype.hasobject:
+        fail("holds Python objects (an object dtype): closure never unpickles; give numbers or strings")
+    return tuple(shape), fortran, dtype
+
+
+def _check_shapes(P, Nn, M, fail, k_d=None):
+    if len(P) != 3 or P[1] < 1 or P[2] < 1:
+        fail(f"points has shape {P}: expected (N, k, d), k contacts of d coordinates")
+    if Nn != P:
+        fail(f"normals has shape {Nn} but points has shape {P}")
+    if M not in ((), (P[0],), (P[0], P[1])):
+        fail(f"mu has shape {M}: give a scalar, (N,) or (N, k) for points of shape {P}")
+
+
+class _Member:
+    """One array of an .npz, read sequentially in rows (never whole)."""
+
+    def __init__(self, zf, name, fail):
+        self.name, self.fail = name, fail
+        try:
+            info = zf.getinfo(name)
+            self.fh = zf.open(info)
+        except Exception as exc:
+            fail(f"cannot open member {name} ({exc})")
+        self.shape, fortran, self.dtype = _header(self.fh, lambda m: fail(f"member {name}: {m}"))
+        if fortran and len(self.shape) > 1:
+            fail(f"member {name} is in Fortran order: save a C-ordered array (np.ascontiguousarray)")
+        self.row_bytes = self.dtype.itemsize * math.prod(self.shape[1:])
+        need = self.fh.tell() + self.row_bytes * (self.shape[0] if self.shape else 1)
+        if self.shape == ():
+            need = self.fh.tell() + self.dtype.itemsize
+        if info.file_size != need:
+            fail(f"member {name} holds {info.file_size} bytes but its header promises {need}: truncated or "
+                 "not written by numpy")
+
+    def whole_scalar(self):
+        data = self.fh.read(self.dtype.itemsize)
+        return np.frombuffer(data, dtype=self.dtype).reshape(())
+
+    def rows(self, m):
+        nbytes = m * self.row_bytes
+        data = self.fh.read(nbytes)
+        if len(data) != nbytes:
+            self.fail(f"member {self.name} ends early: truncated")
+        return np.frombuffer(data, dtype=self.dtype).reshape((m,) + self.shape[1:])
+
+    def close(self):
+        self.fh.close()
+
+
+def _ids_list(a, fail):
+    if a.dtype.kind in "iu":
+        return a.tolist()
+    if a.dtype.kind == "U":
+        return [s[:MAX_ID_CHARS] for s in a.tolist()]
+    if a.dtype.kind == "S":
+        return [s.decode("utf-8", "replace")[:MAX_ID_CHARS] for s in a.tolist()]
+    fail(f"ids has dtype {a.dtype}: give integers or strings")
+
+
+class _Arrays(_Reader):
+    """Shared by .npz and .npy: per chunk, slices of points, normals, mu, claims, ids."""
+
+    def _setup(self, P, Nn, M, C, Ids):
+        _check_shapes(P, Nn, M, self.fail)
+        self.rows = P[0]
+        for name, s in (("claimed", C), ("ids", Ids)):
+            if s is not None and s != (self.rows,):
+                self.fail(f"{name if name == 'ids' else self.claim_name} has shape {s}: expected ({self.rows},)")
+        if C is None and self.claim_required:
+            self.fail(f"has no claims named {self.claim_name!r} (--claimed)")
+
+    def chunks(self):
+        for s in range(0, self.rows, self.chunk):
+            m = min(self.chunk, self.rows - s)
+            P, Nn, M, C, Ids = self._slice(s, m)
+            claims = None if C is None else claims_array(
+                C, self.threshold, where=self.claim_name, error=self._claim_error(s))
+            ids = None if Ids is None else _ids_list(Ids, self.fail)
+            yield Chunk(s, m, [(np.arange(m), P, Nn, M)], {}, claims, ids), m
+
+    def _claim_error(self, s):
+        path = self.path
+
+        def err(msg):
+            # claims_array names the row inside the chunk: give the file's row
+            m = re.match(r"(\w+)\[(\d+)\](.*)", msg, re.S)
+            if m:
+                msg = f"{m.group(1)}[{int(m.group(2)) + s}]{m.group(3)}"
+            return FileError(f"grasps file {path}: {msg}")
+
+        return err
+
+
+class _Npz(_Arrays):
+    def _open(self):
+        import zipfile
+
+        try:
+            self.zf = zipfile.ZipFile(self.path)
+        except Exception as exc:
+            self.fail(f"not a valid .npz (zip) file ({exc})")
+        names = set(self.zf.namelist())
+        self.members = {}
+        try:
+            for key in ("points", "normals", "mu", self.claim_name, "ids"):
+                if key + ".npy" in names:
+                    self.members[key] = _Member(self.zf, key + ".npy", self.fail)
+                elif key in ("points", "normals", "mu"):
+                    self.fail(f"has no array {key!r} (members: {', '.join(sorted(names))[:200]})")
+        except BaseException:
+            self.close()
+            raise
+        g = self.members.get
+        self._setup(g("points").shape, g("normals").shape, g("mu").shape,
+                    g(self.claim_name).shape if g(self.claim_name) else None, g("ids").shape if g("ids") else None)
+        for key in ("points", "normals", "mu"):
+            if self.members[key].dtype.kind not in "iuf":
+                self.fail(f"{key} has dtype {self.members[key].dtype}: give real numbers")
+        self.mu_scalar = self.members["mu"].whole_scalar() if self.members["mu"].shape == () else None
+
+    def _slice(self, s, m):
+        mem = self.members
+        M = self.mu_scalar if self.mu_scalar is not None else mem["mu"].rows(m)
+        C = mem[self.claim_name].rows(m) if self.claim_name in mem else None
+        Ids = mem["ids"].rows(m) if "ids" in mem else None
+        return mem["points"].rows(m), mem["normals"].rows(m), M, C, Ids
+
+    def close(self):
+        for m in getattr(self, "members", {}).values():
+            m.close()
+        if hasattr(self, "zf"):
+            self.zf.close()
+
+
+class _Npy(_Arrays):
+    def _open(self):
+        with open(self.path, "rb") as fh:
+            shape, fortran, dtype = _header(fh, self.fail)
+            start = fh.tell()
+        if dtype.names is None:
+            self.fail(f"holds a plain {dtype} array of shape {shape}: a .npy of grasps is one structured array "
+                      "with fields points, normals and mu (or use .npz)")
+        if len(shape) != 1:
+            self.fail(f"holds a structured array of shape {shape}: expected (N,)")
+        need = start + dtype.itemsize * shape[0]
+        if self.size != need:
+            self.fail(f"holds {self.size} bytes but its header promises {need}: truncated or not written by numpy")
+        for key in ("points", "normals", "mu"):
+            if key not in dtype.names:
+                self.fail(f"has no field {key!r} (fields: {', '.join(dtype.names)[:200]})")
+            if dtype[key].base.kind not in "iuf":
+                self.fail(f"{key} has dtype {dtype[key].base}: give real numbers")
+        try:
+            self.arr = np.load(self.path, mmap_mode="r", allow_pickle=False) if shape[0] else np.zeros(0, dtype)
+        except Exception as exc:
+            self.fail(f"cannot map it ({str(exc).splitlines()[0][:120]})")
+        n = shape[0]
+        sub = {k: dtype[k].shape for k in dtype.names}
+        self._setup((n,) + sub["points"], (n,) + sub["normals"], (n,) + sub["mu"],
+                    (n,) + sub[self.claim_name] if self.claim_name in sub else None,
+                    (n,) + sub["ids"] if "ids" in sub else None)
+
+    def _slice(self, s, m):
+        a = self.arr[s:s + m]
+        names = a.dtype.names
+        return (a["points"], a["normals"], a["mu"], a[self.claim_name] if self.claim_name in names else None,
+                a["ids"] if "ids" in names else None)
+
+
+# ---- text, one grasp per line ------------------------------------------------------------------
+
+def _number(x, where):
+    """A JSON value as a float, exactly: numbers, integers up to 2^53, float.hex strings."""
+    from closure.errors import InvalidGrasp
+    from closure.testing.case import hexfloat
+
+    if isinstance(x, bool) or x is None or isinstance(x, (dict, list)):
+        raise _Bad(f"{where} is {str(x)[:40]}: not a number")
+    if isinstance(x, str):
+        try:
+            return hexfloat(x, where)
+        except InvalidGrasp as exc:
+            raise _Bad(str(exc)) from None
+    if isinstance(x, int) and abs(x) > MAX_EXACT_INT:
+        raise _Bad(f"{where} is an integer of {len(str(abs(x)))} digits, beyond 2^53: not exactly a float")
+    return float(x)
+
+
+def _numbers(obj, where):
+    if isinstance(obj, list):
+        return [_numbers(x, f"{where}[{i}]") for i, x in enumerate(obj)]
+    return _number(obj, where)
+
+
+def _text_number(s, where):
+    from closure.errors import InvalidGrasp
+    from closure.testing.case import hexfloat
+
+    s = s.strip()
+    if not s:
+        raise _Bad(f"{where} is empty")
+    if "0x" in s.lower():
+        try:
+            return hexfloat(s, where)
+        except InvalidGrasp as exc:
+            raise _Bad(str(exc)) from None
+    if _INT.fullmatch(s) and abs(int(s)) > MAX_EXACT_INT:
+        raise _Bad(f"{where} is an integer of {len(s.lstrip('+-'))} digits, beyond 2^53: not exactly a float")
+    try:
+        return float(s)
+    except ValueError:
+        raise _Bad(f"{where} is {s!r:.40}: not a number") from None
+
+
+def _reason(P, Nn, M):
+    """Why closure.check refuses this row (its InvalidGrasp message)."""
+    from closure.api import check
+    from closure.errors import InvalidGrasp
+
+    try:
+        check(P, Nn, M)
+    except InvalidGrasp as exc:
+        return str(exc)
+    except Exception as exc:  # pragma: no cover
+        return f"{type(exc).__name__}: {exc}"
+    return None
+
+
+def _group(rows, start):
+    """Rows [(P, N, M)] (or a reason string) -> Chunk.groups and .rejected."""
+    groups, rejected = {}, {}
+    for i, r in enumerate(rows):
+        if isinstance(r, str):
+            rejected[i] = r
+            continue
+        P, Nn, M = r
+        try:
+            Pa, Na = np.array(P, dtype=np.float64), np.array(Nn, dtype=np.float64)
+            Ma = np.array(M, dtype=np.float64)
+            ok = Pa.ndim == 2 and Na.shape == Pa.shape and Ma.shape in ((), (Pa.shape[0],))
+        except (ValueError, TypeError):
+            ok = False
+        if not ok:
+            rejected[i] = _reason(P, Nn, M) or "points, normals and mu do not form one grasp"
+            continue
+        if Ma.shape == ():
+            Ma = np.full(Pa.shape[0], float(Ma))
+        groups.setdefault(Pa.shape, []).append((i, Pa, Na, Ma))
+    out = []
+    for rs in groups.values():
+        out.append((np.array([r[0] for r in rs]), np.stack([r[1] for r in rs]), np.stack([r[2] for r in rs]),
+                    np.stack([r[3] for r in rs])))
+    return out, rejected
+
+
+class _Lines(_Reader):
+    unit = "B"
+
+    def _open(self):
+        self.fh = open(self.path, "rb")
+
+    def close(self):
+        self.fh.close()
+
+    def lines(self):
+        """(line number, bytes) of every line, each at most MAX_LINE_BYTES."""
+        ln = 0
+        while True:
+            line = self.fh.readline(MAX_LINE_BYTES + 1)
+            if not line:
+                return
+            ln += 1
+            if len(line) > MAX_LINE_BYTES:
+                self.fail(f"line {ln} is longer than {MAX_LINE_BYTES} bytes: one grasp is a few hundred; "
+                          "not a file of grasps")
+            yield ln, line
+
+    def chunks(self):
+        start, rows, claims, ids, done = 0, [], [], [], 0
+        any_id = False
+        for ln, line in self.lines():
+            parsed = self.row(ln, line)
+            if parsed is None:
+                continue
+            r, c, i = parsed
+            rows.append(r)
+            claims.append(c)
+            ids.append(i)
+            any_id |= i is not None
+            if len(rows) == self.chunk:
+                yield self._make(start, rows, claims, ids if any_id else None), self.fh.tell() - done
+                done = self.fh.tell()
+                start, rows, claims, ids = start + len(rows), [], [], []
+        if rows:
+            yield self._make(start, rows, claims, ids if any_id else None), self.fh.tell() - done
+
+    def _make(self, start, rows, claims, ids):
+        groups, rejected = _group(rows, start)
+        if ids is not None:
+            ids = [start + k if x is None else x for k, x in enumerate(ids)]
+        return Chunk(start, len(rows), groups, rejected, np.asarray(claims, dtype=np.int8), ids)
+
+    def _err(self, ln):
+        path = self.path
+        return lambda msg: FileError(f"grasps file {path} line {ln}: {msg}")
+
+
+class _Jsonl(_Lines):
+    def row(self, ln, line):
+        from closure.testing.case import parse_json
+
+        if not line.strip():
+            return None
+        obj = parse_json(line, what="grasps file", name=f"{self.path} line {ln}", constants=True)
+        if not isinstance(obj, dict):
+            self.fail(f"line {ln} holds a JSON {type(obj).__name__}: expected an object with points, normals, mu")
+        missing = [k for k in ("points", "normals", "mu") if k not in obj]
+        if missing:
+            self.fail(f"line {ln} lacks {', '.join(missing)}")
+        if self.claim_required and self.claim_name not in obj:
+            self.fail(f"line {ln} has no claim {self.claim_name!r} (--claimed)")
+        c = claim_value(obj.get(self.claim_name), self.threshold, f"line {ln} {self.claim_name}", self._err(ln))
+        i = obj.get("id")
+        if not (i is None or (isinstance(i, str) and len(i) <= MAX_ID_CHARS)
+                or (isinstance(i, int) and not isinstance(i, bool))):
+            self.fail(f"line {ln}: id must be a string of at most {MAX_ID_CHARS} characters or an integer")
+        try:
+            r = tuple(_numbers(obj[k], k) for k in ("points", "normals", "mu"))
+        except _Bad as exc:
+            r = str(exc)
+        return r, c, i
+
+
+class _Csv(_Lines):
+    def _open(self):
+        super()._open()
+        it = self.lines()
+        try:
+            ln, line = next(it)
+        except StopIteration:
+            self.close()
+            self.fail("is empty: expected a header line (p0x, p0y, ..., n0x, ..., mu)")
+        cols = [c.strip() for c in self._fields(line, ln)]
+        self.cols = {c: j for j, c in enumerate(cols)}
+        k = 0
+        while f"p{k}x" in self.cols:
+            k += 1
+        if k == 0:
+            self.fail("has no column p0x: the header names p0x, p0y[, p0z], ..., n0x, ..., mu")
+        axes = "xyz" if "p0z" in self.cols else "xy"
+        self.p = [[f"p{i}{a}" for a in axes] for i in range(k)]
+        self.n = [[f"n{i}{a}" for a in axes] for i in range(k)]
+        self.mu = ["mu"] if "mu" in self.cols else [f"mu{i}" for i in range(k)]
+        for name in [c for row in self.p + self.n for c in row] + self.mu:
+            if name not in self.cols:
+                self.fail(f"has no column {name} (a grasp of {k} contacts in {len(axes)}-D needs it)")
+        if self.claim_required and self.claim_name not in self.cols:
+            self.fail(f"has no column {self.claim_name!r} (--claimed)")
+        self.width = len(cols)
+        self.first = ln
+
+    def _fields(self, line, ln):
+        try:
+            text = line.decode("utf-8")
+        except UnicodeDecodeError:
+            self.fail(f"line {ln} is not UTF-8 text")
+        try:
+            return next(csv.reader([text.rstrip("\r\n")]), [])
+        except csv.Error as exc:
+            self.fail(f"line {ln} is not CSV ({exc})")
+
+    def row(self, ln, line):
+        if not line.strip():
+            return None
+        f = self._fields(line, ln)
+        if len(f) != self.width:
+            self.fail(f"line {ln} has {len(f)} fields but the header has {self.width}: a truncated line?")
+        cols = self.cols
+        c = NONE
+        if self.claim_name in cols:
+            c = claim_text(f[cols[self.claim_name]], self.threshold, f"line {ln} {self.claim_name}", self._err(ln))
+        i = (f[cols["id"]].strip()[:MAX_ID_CHARS] or None) if "id" in cols else None
+        try:
+            P = [[_text_number(f[cols[n]], n) for n in row] for row in self.p]
+            Nn = [[_text_number(f[cols[n]], n) for n in row] for row in self.n]
+            M = [_text_number(f[cols[n]], n) for n in self.mu]
+            r = (P, Nn, M[0] if len(M) == 1 else M)
+        except _Bad as exc:
+            r = str(exc)
+        return r, c, i

@@ -1,0 +1,369 @@
+"""Running an audit: verdicts per chunk, the report, and the output folder (docs/design.md,
+section "Auditing").
+
+Each chunk goes through `closure.check_batch(..., on_invalid="code", return_filter=True)`; a row it
+marks INVALID gets its reason from `closure.check` (the InvalidGrasp message). A group of rows whose
+shape check_batch does not take is decided row by row with `closure.check`, so the audit accepts
+whatever `closure.check` accepts. Certificates (``certificates=True``) come from
+``closure.check(row).certificate`` for every valid row, checked to carry the batch verdict.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from closure.audit.claims import LABELS, NONE, claims_array
+from closure.audit.readers import Chunk, open_grasps
+from closure.audit.summary import Tally, markdown, plot
+from closure.errors import InvalidArgument, InvalidGrasp
+
+__all__ = ["AuditReport", "audit", "audit_file", "decide_chunk", "Interrupted"]
+
+INVALID = -2
+NAMES = {2: "FORCE_CLOSURE", 1: "EQUILIBRIUM", 0: "NO_EQUILIBRIUM", INVALID: "INVALID"}
+#: what audit_file writes in its folder (and cases/)
+OUTPUTS = ("verdicts.npy", "verdicts.jsonl", "invalid.jsonl", "certificates.jsonl", "summary.json", "summary.md",
+           "confusion.png")
+
+
+def _mu_row(M, j):
+    return M if np.ndim(M) == 0 else M[j]
+
+
+def _reason(P, Nn, M):
+    from closure.api import check
+
+    try:
+        check(P, Nn, M)
+    except InvalidGrasp as exc:
+        return str(exc)
+    return "not a valid grasp"  # pragma: no cover (check_batch and check refuse the same rows)
+
+
+def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto"):
+    """(verdicts int8 (n,), filter-decided bool (n,), {local row: reason}, certificates or None)."""
+    from closure.api import check
+    from closure.batch.driver import check_batch
+
+    n = chunk.n
+    verdicts = np.full(n, INVALID, dtype=np.int8)
+    decided = np.zeros(n, dtype=bool)
+    reasons = dict(chunk.rejected)
+    certs = [None] * n if certificates else None
+    for rows, P, Nn, M in chunk.groups:
+        try:
+            codes, ok = check_batch(P, Nn, M, on_invalid="code", return_filter=True, kernel=kernel)
+        except InvalidGrasp:  # a shape check_batch does not take (yet): closure.check decides each row
+            codes, ok = np.full(len(rows), INVALID, dtype=np.int8), np.zeros(len(rows), dtype=bool)
+            for j in range(len(rows)):
+                try:
+                    codes[j] = int(check(P[j], Nn[j], _mu_row(M, j)).verdict)
+                except InvalidGrasp as exc:
+                    reasons[int(rows[j])] = str(exc)
+        verdicts[rows] = codes
+        decided[rows] = ok
+        for j in np.flatnonzero(codes == INVALID).tolist():
+            if int(rows[j]) not in reasons:
+                reasons[int(rows[j])] = _reason(P[j], Nn[j], _mu_row(M, j))
+        if certificates:
+            for j in np.flatnonzero(codes != INVALID).tolist():
+                r = check(P[j], Nn[j], _mu_row(M, j))
+                if int(r.verdict) != int(codes[j]):  # pragma: no cover (check_batch equals check, row for row)
+                    raise RuntimeError(f"row {chunk.start + int(rows[j])}: check gives {r.verdict.name}, "
+                                       f"check_batch {NAMES[int(codes[j])]}")
+                certs[int(rows[j])] = r.certificate
+    return verdicts, decided, reasons, certs
+
+
+def row_arrays(chunk: Chunk, local: int):
+    """(points, normals, mu) of one row of a chunk, or None if it was not readable as numbers."""
+    for rows, P, Nn, M in chunk.groups:
+        j = int(np.searchsorted(rows, local))
+        if j < len(rows) and rows[j] == local:
+            return P[j], Nn[j], _mu_row(M, j)
+    return None
+
+
+@dataclass(frozen=True)
+class AuditReport:
+    """An audit's result: the fields of summary.json, and the per-row arrays.
+
+    verdicts   (N,) int8: Verdict codes, closure.INVALID (-2) for rows that are not valid grasps
+    decided    (N,) bool: True where the float filter decided the row, False where the exact path did
+    claimed    (N,) int8 claim codes (`closure.audit.claims`; -9 where there is no claim)
+    counts     {FORCE_CLOSURE, EQUILIBRIUM, NO_EQUILIBRIUM, INVALID: rows}
+    confusion  {"claimed": labels, "certified": labels, "counts": claimed x certified table}
+    miscalled  {kind: {"count", "rows", "ids"}} for false_force_closure, missed_force_closure,
+               equilibrium_claimed_force_closure, wrong_verdict, all
+    invalid    [(row, id, reason)] of the invalid rows
+    certificates  one certificate (dict) per row (None for invalid rows), or None if not asked
+    """
+
+    rows: int
+    complete: bool
+    counts: dict
+    filter_decided: int
+    exact_path: int
+    claims: dict
+    confusion: dict
+    miscalled: dict
+    verdicts: np.ndarray
+    decided: np.ndarray
+    claimed: np.ndarray
+    invalid: tuple
+    certificates: tuple | None = None
+
+    def to_dict(self) -> dict:
+        """summary.json's fields (without the per-row arrays)."""
+        return {"rows": self.rows, "complete": self.complete, "counts": self.counts,
+                "filter_decided": self.filter_decided, "exact_path": self.exact_path, "claims": self.claims,
+                "confusion": self.confusion, "miscalled": self.miscalled, "invalid": len(self.invalid)}
+
+
+def _array_chunks(points, normals, mu, claimed, ids, threshold, chunk):
+    from closure.batch.driver import _as_batch
+
+    P, Nn, M = _as_batch(points, normals, mu) if np.ndim(points) == 3 and np.shape(points)[1] == 3 else \
+        (np.asarray(points), np.asarray(normals), np.asarray(mu))
+    N = len(P)
+    C = None if claimed is None else claims_array(claimed, threshold, error=InvalidArgument)
+    if C is not None and len(C) != N:
+        raise InvalidArgument(f"claimed has {len(C)} entries for {N} grasps")
+    if ids is not None and len(ids) != N:
+        raise InvalidArgument(f"ids has {len(ids)} entries for {N} grasps")
+    for s in range(0, N, chunk):
+        m = min(chunk, N - s)
+        Ms = M if np.ndim(M) == 0 else M[s:s + m]
+        yield Chunk(s, m, [(np.arange(m), P[s:s + m], Nn[s:s + m], Ms)], {},
+                    None if C is None else C[s:s + m], None if ids is None else list(ids[s:s + m])), m
+
+
+def audit(points, normals, mu, claimed=None, *, certificates=False, claimed_threshold=None, ids=None,
+          chunk=65536, kernel="auto") -> AuditReport:
+    """Audit N grasps against a planner's claims.
+
+    points, normals: (N, 3, d); mu: scalar, (N,) or (N, 3), as for `closure.check_batch`.
+    claimed: None, or (N,) bools (force closure or not), verdict codes or names, or quality scores
+    with `claimed_threshold` (score > threshold means "claimed force closure"). ids: N names for the
+    miscall lists (default: the row numbers). Bad rows are INVALID with a reason, never an error.
+    certificates=True also returns one certificate per row that `closure.verify` accepts.
+    """
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise InvalidArgument(f"chunk is {chunk!r}: give a positive integer")
+    tally = Tally("claimed" if claimed is not None else None, claimed_threshold)
+    V, D, C, bad, certs = [], [], [], [], [] if certificates else None
+    for ch, _ in _array_chunks(points, normals, mu, claimed, ids, claimed_threshold, int(chunk)):
+        v, d, reasons, cs = decide_chunk(ch, certificates=certificates, kernel=kernel)
+        tally.add(ch.start, ch.claims, v, d, ch.ids)
+        V.append(v)
+        D.append(d)
+        C.append(ch.claims if ch.claims is not None else np.full(ch.n, NONE, dtype=np.int8))
+        bad += [(ch.start + k, ch.start + k if ch.ids is None else ch.ids[k], r) for k, r in sorted(reasons.items())]
+        if certificates:
+            certs += cs
+    s = tally.to_dict()
+    cat = (lambda xs, t: np.concatenate(xs) if xs else np.zeros(0, dtype=t))
+    return AuditReport(s["rows"], True, s["counts"], s["filter_decided"], s["exact_path"], s["claims"],
+                       s["confusion"], s["miscalled"], cat(V, np.int8), cat(D, bool), cat(C, np.int8), tuple(bad),
+                       tuple(certs) if certificates else None)
+
+
+# ---- the output folder -------------------------------------------------------------------------
+
+class Interrupted(Exception):
+    """Ctrl-C during audit_file: the folder holds the rows audited so far (summary: complete false)."""
+
+    def __init__(self, summary):
+        super().__init__(f"interrupted after {summary['rows']} rows")
+        self.summary = summary
+
+
+def _prepare(out):
+    from closure.errors import FileError
+
+    if not out:
+        raise InvalidArgument("--out is empty: give the audit's folder")
+    try:
+        os.makedirs(os.path.join(out, "cases"), exist_ok=True)
+    except OSError as exc:
+        raise FileError(f"cannot make the folder {out} ({exc.strerror or exc})") from None
+    for name in OUTPUTS + ("cases",):
+        p = os.path.join(out, name)
+        if os.path.islink(p):
+            raise FileError(f"{p} is a symbolic link: closure never writes through links; remove it")
+
+
+class _Out:
+    """The streamed files of the folder: every chunk's lines are written whole, and Ctrl-C truncates each
+    file back to the last whole chunk (`rollback`)."""
+
+    def __init__(self, out, certificates):
+        from closure.testing.fuzz.files import open_nofollow
+
+        names = ["verdicts.jsonl", "invalid.jsonl", ".verdicts.raw"] + (["certificates.jsonl"] if certificates else [])
+        self.fh = {n: open_nofollow(os.path.join(out, n), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, "wb")
+                   for n in names}
+        self.mark = {n: 0 for n in names}
+
+    def write(self, name, data):
+        self.fh[name].write(data.encode("utf-8") if isinstance(data, str) else data)
+
+    def commit(self):
+        for n, fh in self.fh.items():
+            fh.flush()
+            self.mark[n] = fh.tell()
+
+    def rollback(self):
+        for n, fh in self.fh.items():
+            fh.flush()
+            fh.truncate(self.mark[n])
+
+    def close(self):
+        for fh in self.fh.values():
+            fh.close()
+
+
+def _dump(x):
+    return json.dumps(x, ensure_ascii=True)
+
+
+def _verdict_lines(start, v, d, ids):
+    names = {c: f'"{n}"' for c, n in NAMES.items()}
+    flags = ("false", "true")
+    rows = range(start, start + len(v))
+    idl = rows if ids is None else [_dump(i) for i in ids]
+    return "".join(f'{{"row": {r}, "id": {i}, "verdict": {names[c]}, "filter": {flags[f]}}}\n'
+                   for r, i, c, f in zip(rows, idl, v.tolist(), d.tolist()))
+
+
+def _write_npy(out, raw_path, n):
+    from closure.testing.fuzz.files import write_atomic
+
+    final = os.path.join(out, "verdicts.npy")
+    if n == 0:
+        import io
+
+        buf = io.BytesIO()
+        np.save(buf, np.zeros(0, dtype=np.int8))
+        write_atomic(final, buf.getvalue())
+        return
+    tmp = os.path.join(out, ".verdicts.npy.tmp")
+    if os.path.lexists(tmp):
+        os.unlink(tmp)
+    arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.int8, shape=(n,))
+    with open(raw_path, "rb") as fh:
+        pos = 0
+        while pos < n:
+            data = fh.read(min(1 << 24, n - pos))
+            arr[pos:pos + len(data)] = np.frombuffer(data, dtype=np.int8)
+            pos += len(data)
+    arr.flush()
+    del arr
+    os.replace(tmp, final)
+
+
+def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, max_cases=100, chunk=65536,
+               progress=True, kernel="auto") -> dict:
+    """Audit the grasps in `path` (`closure.audit.readers`) into the folder `out`; returns summary.json's
+    dictionary. Ctrl-C raises `Interrupted` after making the folder consistent with the rows done."""
+    from closure.testing.fuzz.files import write_atomic
+
+    if isinstance(max_cases, bool) or not isinstance(max_cases, int) or max_cases < 0:
+        raise InvalidArgument(f"--max-cases is {max_cases!r}: give an integer >= 0")
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise InvalidArgument(f"--chunk is {chunk!r}: give a positive integer")
+    src = open_grasps(path, claimed=claimed, threshold=threshold, chunk=chunk)
+    with src:
+        _prepare(out)
+        tally = Tally(src.claim_name, threshold)
+        files = _Out(out, certificates)
+        cases, seen, n_invalid, complete = [], {}, 0, False
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            # disable=None: no bar unless standard error is a terminal
+            bar = tqdm(total=src.rows if src.unit == "row" else src.size, unit=src.unit, unit_scale=src.unit == "B",
+                       dynamic_ncols=True, desc="closure audit", disable=None)
+        try:
+            for ch, step in src.chunks():
+                v, d, reasons, certs = decide_chunk(ch, certificates=certificates, kernel=kernel)
+                mis = tally.add(ch.start, ch.claims, v, d, ch.ids)
+                ident = _ident(ch)
+                files.write(".verdicts.raw", v.tobytes())
+                files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids))
+                files.write("invalid.jsonl", "".join(_dump({"row": ch.start + k, "id": ident(k), "reason": r}) + "\n"
+                                                     for k, r in sorted(reasons.items())))
+                n_invalid += len(reasons)
+                if certificates:
+                    files.write("certificates.jsonl", "".join(
+                        _dump({"row": ch.start + k, "id": ident(k), "verdict": NAMES[int(v[k])], "certificate": c})
+                        + "\n" for k, c in enumerate(certs)))
+                _cases(out, path, ch, v, mis, cases, seen, max_cases)
+                files.commit()
+                if bar is not None:
+                    bar.update(step)
+            complete = True
+        except KeyboardInterrupt:
+            files.rollback()
+        finally:
+            files.close()
+            if bar is not None:
+                bar.close()
+    s = tally.to_dict(complete)
+    rows_done = s["rows"]
+    _write_npy(out, os.path.join(out, ".verdicts.raw"), rows_done)
+    os.unlink(os.path.join(out, ".verdicts.raw"))
+    s = {"format": "closure-audit/1", "source": os.path.basename(path), "input_format": src.kind, **s,
+         "invalid": n_invalid, "cases": cases, "cases_written": len(seen), "max_cases": max_cases,
+         "files": {"verdicts": "verdicts.npy", "verdicts_jsonl": "verdicts.jsonl", "invalid": "invalid.jsonl",
+                   "certificates": "certificates.jsonl" if certificates else None}}
+    if not certificates and os.path.lexists(os.path.join(out, "certificates.jsonl")):
+        os.unlink(os.path.join(out, "certificates.jsonl"))  # a former run's, not this one's
+    note = plot(s, os.path.join(out, "confusion.png")) if complete else "No confusion.png: the audit was interrupted."
+    s["files"]["plot"] = None if note else "confusion.png"
+    s["plot_note"] = note
+    from closure import __version__
+
+    s["closure"] = __version__
+    write_atomic(os.path.join(out, "summary.json"), json.dumps(s, indent=1) + "\n")
+    write_atomic(os.path.join(out, "summary.md"), markdown(s))
+    if not complete:
+        raise Interrupted(s)
+    return s
+
+
+def _ident(ch):
+    return (lambda k: ch.start + k) if ch.ids is None else (lambda k: ch.ids[k])
+
+
+def _cases(out, path, ch, v, mis, cases, seen, max_cases):
+    """Case files (closure-case/1, `closure replay` re-checks them) for the miscalled rows of a chunk,
+    one per distinct grasp, at most `max_cases` in all."""
+    if not mis.any():
+        return
+    from closure.contact import as_grasp
+    from closure.testing.case import case_id
+    from closure.testing.fuzz.shrinking import write_case
+
+    claims = ch.claims
+    for k in np.flatnonzero(mis).tolist():
+        arrays = row_arrays(ch, k)
+        if arrays is None:  # pragma: no cover (a miscalled row has a verdict, so it was read)
+            continue
+        cid = case_id(as_grasp(*arrays))
+        row, ident = ch.start + k, ch.start + k if ch.ids is None else ch.ids[k]
+        if cid not in seen:
+            if len(seen) >= max_cases:
+                continue
+            note = (f"closure audit of {os.path.basename(path)}: row {row} (id {ident}) claimed "
+                    f"{LABELS[int(claims[k])]}, certified {NAMES[int(v[k])]}")
+            write_case(os.path.join(out, "cases"), *arrays, ["check"],
+                       generator={"family": "audit", "source": os.path.basename(path), "row": row, "id": ident},
+                       note=note)
+            seen[cid] = f"cases/{cid}.json"
+        cases.append({"row": row, "id": ident, "case": seen[cid]})

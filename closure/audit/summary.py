@@ -1,0 +1,168 @@
+"""Counting an audit as it goes: verdicts, the claimed x certified table, the miscalled rows
+(docs/design.md, section "Auditing"); and summary.md and the table's PNG."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from closure.audit.claims import FC, LABELS, NONE, NOT_FC, claimed_fc, claimed_not_fc
+
+__all__ = ["Tally", "CERTIFIED", "CLAIMED", "MISCALLS", "markdown", "plot"]
+
+INVALID = -2
+#: the certified axis of the table, in this order (INVALID: the row is not a valid grasp)
+CERTIFIED = ((2, "FORCE_CLOSURE"), (1, "EQUILIBRIUM"), (0, "NO_EQUILIBRIUM"), (INVALID, "INVALID"))
+#: the claimed axis, in this order (only the labels some row has are shown)
+CLAIMED = (2, 1, 0, -1, FC, NOT_FC, NONE)
+#: the kinds of miscall: claimed force closure but not; claimed not but it is; the equilibria claimed
+#: force closure (a subset of the first, the classic error); a wrong verdict with FC not at stake
+MISCALLS = {
+    "false_force_closure": "claimed force closure, certified not force closure",
+    "missed_force_closure": "claimed not force closure, certified force closure",
+    "equilibrium_claimed_force_closure": "certified EQUILIBRIUM (marginal or rank deficient), claimed force closure",
+    "wrong_verdict": "claimed EQUILIBRIUM or NO_EQUILIBRIUM, certified the other",
+}
+
+
+def miscall_masks(claims, verdicts) -> dict:
+    """{kind: bool mask} of the rows each kind of miscall holds, and "all" (their union)."""
+    valid = verdicts >= 0
+    fc = verdicts == 2
+    out = {
+        "false_force_closure": claimed_fc(claims) & valid & ~fc,
+        "missed_force_closure": claimed_not_fc(claims) & fc,
+        "equilibrium_claimed_force_closure": claimed_fc(claims) & (verdicts == 1),
+        "wrong_verdict": np.isin(claims, (0, 1)) & np.isin(verdicts, (0, 1)) & (claims != verdicts),
+    }
+    out["all"] = out["false_force_closure"] | out["missed_force_closure"] | out["wrong_verdict"]
+    return out
+
+
+class Tally:
+    """Counts over the chunks seen so far; memory grows only with the miscalled rows."""
+
+    def __init__(self, claim_field=None, threshold=None):
+        self.rows = 0
+        self.filter_decided = 0
+        self.table = {}  # (claim code, verdict code) -> count
+        self.miscalled = {k: ([], []) for k in list(MISCALLS) + ["all"]}
+        self.claim_field, self.threshold = claim_field, threshold
+
+    def add(self, start, claims, verdicts, decided, ids) -> np.ndarray:
+        """Count one chunk; returns its mask of miscalled rows."""
+        n = len(verdicts)
+        if claims is None:
+            claims = np.full(n, NONE, dtype=np.int8)
+        self.rows += n
+        self.filter_decided += int(decided.sum())
+        pairs, counts = np.unique(np.stack([claims.astype(np.int64), verdicts.astype(np.int64)]), axis=1,
+                                  return_counts=True)
+        for (c, v), k in zip(pairs.T.tolist(), counts.tolist()):
+            self.table[(c, v)] = self.table.get((c, v), 0) + k
+        masks = miscall_masks(claims, verdicts)
+        for kind, mask in masks.items():
+            local = np.flatnonzero(mask)
+            rows, idl = self.miscalled[kind]
+            rows.extend((local + start).tolist())
+            idl.extend((local + start).tolist() if ids is None else [ids[i] for i in local.tolist()])
+        return masks["all"]
+
+    def to_dict(self, complete=True) -> dict:
+        counts = {name: sum(k for (c, v), k in self.table.items() if v == code) for code, name in CERTIFIED}
+        present = [c for c in CLAIMED if any(cc == c for cc, _ in self.table)]
+        matrix = [[self.table.get((c, v), 0) for v, _ in CERTIFIED] for c in present]
+        with_claim = sum(k for (c, _), k in self.table.items() if c != NONE)
+        valid = self.rows - counts["INVALID"]
+        mis = {}
+        for kind, (rows, idl) in self.miscalled.items():
+            mis[kind] = {"count": len(rows), "rows": list(rows), "ids": list(idl)}
+            if kind in MISCALLS:
+                mis[kind]["meaning"] = MISCALLS[kind]
+        return {
+            "rows": self.rows,
+            "complete": complete,
+            "counts": counts,
+            "filter_decided": self.filter_decided,
+            "exact_path": valid - self.filter_decided,
+            "claims": {"field": self.claim_field, "threshold": self.threshold, "rows_with_claim": with_claim},
+            "confusion": {"claimed": [LABELS[c] for c in present], "certified": [n for _, n in CERTIFIED],
+                          "counts": matrix},
+            "miscalled": mis,
+        }
+
+
+def _ids(ids, limit=20):
+    shown = ", ".join(str(i) for i in ids[:limit])
+    return shown + (f", ... ({len(ids) - limit} more; all in summary.json)" if len(ids) > limit else "")
+
+
+def markdown(s: dict) -> str:
+    """summary.md from summary.json's dictionary."""
+    out = [f"# closure audit: {s.get('source', 'grasps')}", ""]
+    if not s["complete"]:
+        out += [f"**Interrupted**: the first {s['rows']} rows were audited; the files hold exactly those.", ""]
+    c = s["counts"]
+    out += [f"{s['rows']} grasps: " + ", ".join(f"{v} {k}" for k, v in c.items()) + "; "
+            f"{s['filter_decided']} decided by the float filter, {s['exact_path']} by the exact path. "
+            "Every verdict is exact for the floats in the file (docs/design.md).", ""]
+    conf = s["confusion"]
+    cl = s["claims"]
+    if cl["rows_with_claim"]:
+        how = f"scores above {cl['threshold']} count as claimed force closure" if cl["threshold"] is not None \
+            else "bools, verdict names or codes"
+        out += [f"## Claimed ({cl['field']}: {how}) x certified", "",
+                "| claimed \\ certified | " + " | ".join(conf["certified"]) + " |",
+                "|---|" + "---:|" * len(conf["certified"])]
+        out += [f"| {name} | " + " | ".join(str(x) for x in row) + " |"
+                for name, row in zip(conf["claimed"], conf["counts"])]
+        out += [""]
+        out += ["## Miscalled", ""]
+        for kind, meaning in MISCALLS.items():
+            m = s["miscalled"][kind]
+            out += [f"* {meaning}: **{m['count']}**" + (f" (ids: {_ids(m['ids'])})" if m["count"] else "")]
+        out += ["", f"{s['miscalled']['all']['count']} rows miscalled in all."]
+    else:
+        out += ["No claims in the file: verdicts only."]
+    if s.get("cases") is not None:
+        out += ["", f"Case files (`closure replay DIR/cases/*.json` re-checks them): {s['cases_written']} "
+                f"under cases/ (at most {s['max_cases']}, one per distinct grasp)."]
+    if s.get("invalid"):
+        out += ["", f"{s['invalid']} rows are not valid grasps: invalid.jsonl gives each row's reason."]
+    if s.get("plot_note"):
+        out += ["", s["plot_note"]]
+    return "\n".join(out) + "\n"
+
+
+def plot(s: dict, path):
+    """The confusion table as a PNG at `path`; None and a note if matplotlib is missing."""
+    from closure.errors import MissingExtra, import_extra
+
+    try:
+        matplotlib = import_extra("matplotlib", "the audit's confusion-table PNG")
+    except MissingExtra as exc:
+        return f"No confusion.png: {exc}."
+    matplotlib.use("Agg")
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from closure.testing.fuzz.files import write_atomic
+
+    conf = s["confusion"]
+    A = np.array(conf["counts"], dtype=float).reshape(len(conf["claimed"]), len(conf["certified"]))
+    fig, ax = plt.subplots(figsize=(2 + 1.3 * A.shape[1], 1 + 0.6 * max(A.shape[0], 1)))
+    ax.imshow(np.log1p(A) if A.size else np.zeros((1, 4)), cmap="Blues")
+    ax.set_xticks(range(len(conf["certified"])), conf["certified"], fontsize=8)
+    ax.set_yticks(range(len(conf["claimed"])), conf["claimed"], fontsize=8)
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            ax.text(j, i, str(int(A[i, j])), ha="center", va="center", fontsize=8)
+    ax.set_xlabel("certified")
+    ax.set_ylabel("claimed")
+    ax.set_title("claimed x certified", fontsize=10)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())
+    return None

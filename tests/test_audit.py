@@ -1,0 +1,355 @@
+"""closure audit: verdicts equal check_batch's row for row in every format, the confusion table and
+miscall lists, claims of every kind, bad rows and malformed files, case files that replay, and
+certificates that closure.verify accepts (docs/design.md, section "Auditing")."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+
+import numpy as np
+import pytest
+
+import closure
+from closure import cli as C
+from closure.audit import run as audit_run
+
+N = 240
+BAD = {5: "points", 7: "normals", 9: "mu"}
+
+
+def grasps(seed=0, n=N):
+    rng = np.random.default_rng(seed)
+    P = rng.normal(size=(n, 3, 3))
+    Nn = rng.normal(size=(n, 3, 3))
+    # force-closure-friendly rows: normals pointing to the centroid, wide cones
+    Nn[::4] = P[::4].mean(axis=1, keepdims=True) - P[::4]
+    mu = rng.choice([0.2, 0.5, 1.0], size=n)
+    if n > 20:
+        P[20, 1] = P[20, 0] + 0.5 * (P[20, 2] - P[20, 0])  # collinear contacts: the exact path
+    P[5, 0, 0] = np.nan
+    Nn[7, 1] = 0.0
+    mu[9] = -1.0
+    return P, Nn, mu
+
+
+def truth(P, Nn, mu):
+    return closure.check_batch(P, Nn, mu, on_invalid="code", return_filter=True)
+
+
+def flip_claims(codes, seed=1):
+    """Bool claims: the certified FC-ness, wrong on a few rows."""
+    rng = np.random.default_rng(seed)
+    claimed = codes == 2
+    flip = rng.random(len(codes)) < 0.15
+    return claimed ^ flip
+
+
+def write(fmt, path, P, Nn, mu, claimed=None, ids=None, claim_name="claimed"):
+    if fmt in ("npz", "npz-compressed"):
+        arrays = {"points": P, "normals": Nn, "mu": mu}
+        if claimed is not None:
+            arrays[claim_name] = np.asarray(claimed)
+        if ids is not None:
+            arrays["ids"] = np.asarray(ids)
+        (np.savez_compressed if fmt == "npz-compressed" else np.savez)(path, **arrays)
+    elif fmt == "npy":
+        fields = [("points", "f8", (3, 3)), ("normals", "f8", (3, 3)), ("mu", "f8")]
+        if claimed is not None:
+            fields.append((claim_name, np.asarray(claimed).dtype))
+        if ids is not None:
+            fields.append(("ids", np.asarray(ids).dtype))
+        a = np.zeros(len(P), dtype=fields)
+        a["points"], a["normals"], a["mu"] = P, Nn, mu
+        if claimed is not None:
+            a[claim_name] = claimed
+        if ids is not None:
+            a["ids"] = ids
+        np.save(path, a)
+    elif fmt == "jsonl":
+        with open(path, "w") as fh:
+            for k in range(len(P)):
+                obj = {"points": P[k].tolist(), "normals": Nn[k].tolist(), "mu": float(mu[k])}
+                if claimed is not None:
+                    c = claimed[k]
+                    obj[claim_name] = c.item() if hasattr(c, "item") else c
+                if ids is not None:
+                    obj["id"] = ids[k]
+                fh.write(json.dumps(obj) + "\n")
+    elif fmt == "csv":
+        cols = [f"{w}{i}{a}" for w in "pn" for i in range(3) for a in "xyz"] + ["mu"]
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols + ([claim_name] if claimed is not None else []) + (["id"] if ids is not None else []))
+            for k in range(len(P)):
+                row = [repr(float(x)) for x in [*P[k].ravel(), *Nn[k].ravel(), mu[k]]]
+                if claimed is not None:
+                    c = claimed[k]
+                    row.append(str(c.item() if hasattr(c, "item") else c).lower() if isinstance(c, (bool, np.bool_))
+                               else str(c))
+                if ids is not None:
+                    row.append(str(ids[k]))
+                w.writerow(row)
+    return str(path)
+
+
+EXT = {"npz": "npz", "npz-compressed": "npz", "npy": "npy", "jsonl": "jsonl", "csv": "csv"}
+
+
+def audit_cli(path, out, *extra):
+    return C.main(["audit", str(path), "--out", str(out), "--quiet", *extra])
+
+
+def summary(out):
+    with open(os.path.join(out, "summary.json")) as fh:
+        return json.load(fh)
+
+
+def lines(path):
+    with open(path) as fh:
+        return [json.loads(x) for x in fh]
+
+
+@pytest.fixture(scope="module")
+def data():
+    P, Nn, mu = grasps()
+    codes, decided = truth(P, Nn, mu)
+    return P, Nn, mu, codes, decided, flip_claims(codes)
+
+
+def hand_table(claims_fc, codes):
+    """claimed (FC / not FC) x certified, counted by hand."""
+    out = {}
+    for c, v in zip(claims_fc.tolist(), codes.tolist()):
+        key = ("FC" if c else "not FC", {2: "FORCE_CLOSURE", 1: "EQUILIBRIUM", 0: "NO_EQUILIBRIUM", -2: "INVALID"}[v])
+        out[key] = out.get(key, 0) + 1
+    return out
+
+
+@pytest.mark.parametrize("fmt", list(EXT))
+def test_every_format_gives_check_batch_verdicts_and_the_hand_table(tmp_path, data, capsys, fmt):
+    P, Nn, mu, codes, decided, claimed = data
+    ids = [f"g{k}" for k in range(N)]
+    f = write(fmt, tmp_path / f"grasps.{EXT[fmt]}", P, Nn, mu, claimed, ids)
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--chunk", "64") == 0
+    v = np.load(out / "verdicts.npy", allow_pickle=False)
+    assert v.dtype == np.int8 and np.array_equal(v, codes)
+    vl = lines(out / "verdicts.jsonl")
+    assert [x["row"] for x in vl] == list(range(N))
+    assert [x["id"] for x in vl] == ids
+    assert [x["filter"] for x in vl] == decided.tolist()
+    s = summary(out)
+    assert s["rows"] == N and s["complete"] and s["input_format"] == fmt.split("-")[0]
+    table = {(a, b): s["confusion"]["counts"][i][j] for i, a in enumerate(s["confusion"]["claimed"])
+             for j, b in enumerate(s["confusion"]["certified"]) if s["confusion"]["counts"][i][j]}
+    assert table == hand_table(claimed, codes)
+    valid = codes >= 0
+    false_fc = np.flatnonzero(claimed & valid & (codes != 2)).tolist()
+    missed = np.flatnonzero(~claimed & (codes == 2)).tolist()
+    eq = np.flatnonzero(claimed & (codes == 1)).tolist()
+    m = s["miscalled"]
+    assert m["false_force_closure"]["rows"] == false_fc and m["missed_force_closure"]["rows"] == missed
+    assert m["equilibrium_claimed_force_closure"]["rows"] == eq
+    assert m["false_force_closure"]["ids"] == [ids[k] for k in false_fc]
+    assert m["all"]["rows"] == sorted(false_fc + missed)
+    assert sorted(x["row"] for x in lines(out / "invalid.jsonl")) == sorted(BAD)
+    assert "closure audit: 240 grasps" in capsys.readouterr().out
+
+
+def test_bad_rows_go_to_invalid_jsonl_with_their_reason_and_the_rest_is_decided(tmp_path, data):
+    P, Nn, mu, codes, _, _ = data
+    out = tmp_path / "out"
+    assert audit_cli(write("jsonl", tmp_path / "g.jsonl", P, Nn, mu), out) == 0
+    bad = {x["row"]: x["reason"] for x in lines(out / "invalid.jsonl")}
+    assert set(bad) == set(BAD)
+    for row, word in BAD.items():
+        assert bad[row].startswith(word), bad[row]
+    v = np.load(out / "verdicts.npy")
+    assert (v[[k for k in range(N) if k not in BAD]] >= 0).all()
+    s = summary(out)
+    assert s["counts"]["INVALID"] == 3 and s["invalid"] == 3 and s["claims"]["rows_with_claim"] == 0
+
+
+def test_jsonl_rows_with_words_for_numbers_are_invalid_not_fatal(tmp_path):
+    P, Nn, mu = grasps(n=12)
+    f = tmp_path / "g.jsonl"
+    write("jsonl", f, P, Nn, mu)
+    text = f.read_text().splitlines()
+    obj = json.loads(text[1])
+    obj["points"][0][0] = "zero"
+    text[1] = json.dumps(obj)
+    obj = json.loads(text[2])
+    obj["normals"] = obj["normals"][:2]  # a ragged grasp
+    text[2] = json.dumps(obj)
+    f.write_text("\n".join(text) + "\n")
+    out = tmp_path / "out"
+    assert audit_cli(f, out) == 0
+    bad = {x["row"]: x["reason"] for x in lines(out / "invalid.jsonl")}
+    assert set(bad) == {1, 2, *BAD} and "float.hex" in bad[1] and "normals" in bad[2]
+
+
+@pytest.mark.parametrize("kind", ["bool", "names", "codes", "scores"])
+def test_claims_as_bools_names_codes_and_scores(tmp_path, data, kind):
+    P, Nn, mu, codes, _, _ = data
+    rng = np.random.default_rng(3)
+    wrong = rng.random(N) < 0.2
+    cert = np.where(codes < 0, 0, codes)
+    if kind == "bool":
+        claimed, fc = (cert == 2) ^ wrong, (cert == 2) ^ wrong
+        args, fmt = [], "npz"
+    elif kind in ("names", "codes"):
+        cl = np.where(wrong, (cert + 1) % 3, cert).astype(np.int64)
+        names = np.array(["NO_EQUILIBRIUM", "EQUILIBRIUM", "FORCE_CLOSURE"])
+        claimed = names[cl].tolist() if kind == "names" else cl
+        fc = cl == 2
+        args, fmt = [], "jsonl" if kind == "names" else "npz"
+    else:
+        score = np.where((cert == 2) ^ wrong, 0.9, 0.1) + rng.uniform(-0.05, 0.05, N)
+        claimed, fc = score, score > 0.5
+        args, fmt = ["--claimed-threshold", "0.5", "--claimed", "quality"], "csv"
+    f = write(fmt, tmp_path / f"g.{fmt}", P, Nn, mu, claimed,
+              claim_name="quality" if kind == "scores" else "claimed")
+    out = tmp_path / "out"
+    assert audit_cli(f, out, *args) == 0
+    m = summary(out)["miscalled"]
+    valid = codes >= 0
+    assert m["false_force_closure"]["rows"] == np.flatnonzero(fc & valid & (codes != 2)).tolist()
+    assert m["missed_force_closure"]["rows"] == np.flatnonzero(~fc & valid & (codes == 2)).tolist()
+    if kind in ("names", "codes"):
+        cl_ = np.asarray(cl)
+        wv = np.isin(cl_, (0, 1)) & np.isin(codes, (0, 1)) & (cl_ != codes)
+        assert m["wrong_verdict"]["rows"] == np.flatnonzero(wv).tolist()
+        assert summary(out)["confusion"]["claimed"] == ["FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM"]
+
+
+def test_fail_on_miscall_exit_status(tmp_path, data):
+    P, Nn, mu, codes, _, claimed = data
+    f = write("npz", tmp_path / "g.npz", P, Nn, mu, claimed)
+    assert audit_cli(f, tmp_path / "a", "--fail-on-miscall") == 1
+    assert audit_cli(f, tmp_path / "b") == 0
+    right = write("npz", tmp_path / "r.npz", P, Nn, mu, codes == 2)
+    assert audit_cli(right, tmp_path / "c", "--fail-on-miscall") == 0
+
+
+def test_case_files_replay_and_are_deduplicated(tmp_path, data, capsys):
+    P, Nn, mu, codes, _, claimed = data
+    P2, N2, mu2 = np.concatenate([P, P[:40]]), np.concatenate([Nn, Nn[:40]]), np.concatenate([mu, mu[:40]])
+    cl2 = np.concatenate([claimed, claimed[:40]])
+    f = write("npz", tmp_path / "g.npz", P2, N2, mu2, cl2)
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--max-cases", "1000") == 0
+    s = summary(out)
+    files = sorted(os.listdir(out / "cases"))
+    distinct = {x["case"] for x in s["cases"]}
+    assert len(files) == len(distinct) == s["cases_written"]
+    assert len(s["cases"]) == s["miscalled"]["all"]["count"] > len(files)  # repeats share one file
+    capsys.readouterr()
+    assert C.main(["replay", *[str(out / "cases" / x) for x in files]]) == 0
+    assert "CHANGED" not in capsys.readouterr().out
+    assert audit_cli(f, tmp_path / "few", "--max-cases", "3") == 0
+    assert len(os.listdir(tmp_path / "few" / "cases")) == 3
+
+
+def test_certificates_jsonl_verifies_line_by_line(tmp_path):
+    P, Nn, mu = grasps(seed=4, n=40)
+    f = write("csv", tmp_path / "g.csv", P, Nn, mu)
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--certificates") == 0
+    certs = lines(out / "certificates.jsonl")
+    assert [c["row"] for c in certs] == list(range(40))
+    codes = np.load(out / "verdicts.npy")
+    for c in certs:
+        k = c["row"]
+        if codes[k] == closure.INVALID:
+            assert c["certificate"] is None and c["verdict"] == "INVALID"
+            continue
+        assert c["verdict"] == closure.Verdict(int(codes[k])).name
+        assert closure.verify(P[k], Nn[k], mu[k], c["certificate"]), k
+
+
+def one_line_error(capsys, rc, *words):
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("closure: error: ") and err.count("\n") == 1, err
+    for w in words:
+        assert w in err, err
+
+
+def test_malformed_files_are_one_line_errors(tmp_path, capsys):
+    P, Nn, mu = grasps(n=20)
+    out = tmp_path / "out"
+    f = write("npy", tmp_path / "g.npy", P, Nn, mu)
+    data = open(f, "rb").read()
+    open(f, "wb").write(data[:-100])
+    one_line_error(capsys, audit_cli(f, out), "truncated")
+    f = write("npz", tmp_path / "g.npz", P, Nn, mu)
+    open(f, "wb").write(open(f, "rb").read()[:-300])
+    one_line_error(capsys, audit_cli(f, out), "g.npz")
+    f = write("jsonl", tmp_path / "g.jsonl", P, Nn, mu)
+    text = open(f).read().splitlines()
+    text[3] = text[3][:-5]
+    open(f, "w").write("\n".join(text) + "\n")
+    one_line_error(capsys, audit_cli(f, out), "line 4", "not valid JSON")
+    f = write("csv", tmp_path / "g.csv", P, Nn, mu)
+    text = open(f).read().splitlines()
+    text[0] = text[0].replace("n1y", "n1_y")
+    open(f, "w").write("\n".join(text) + "\n")
+    one_line_error(capsys, audit_cli(f, out), "no column n1y")
+    f = tmp_path / "big.jsonl"
+    f.write_text('{"points": [' + " " * 70000 + "]}\n")
+    one_line_error(capsys, audit_cli(f, out), "line 1 is longer than")
+    f = write("npz", tmp_path / "c.npz", P, Nn, mu)
+    one_line_error(capsys, audit_cli(f, out, "--claimed", "score"), "score")
+    f = write("npz", tmp_path / "s.npz", P, Nn, mu, np.linspace(0, 1, 20))
+    one_line_error(capsys, audit_cli(f, out), "--claimed-threshold")
+    bad = tmp_path / "g.txt"
+    bad.write_text("x")
+    one_line_error(capsys, audit_cli(bad, out), "unknown format")
+
+
+def test_object_arrays_are_never_unpickled(tmp_path, capsys):
+    f = tmp_path / "o.npz"
+    np.savez(f, points=np.zeros((1, 3, 3)), normals=np.ones((1, 3, 3)), mu=np.array([object()], dtype=object))
+    one_line_error(capsys, audit_cli(f, tmp_path / "out"), "never unpickles")
+
+
+def test_ctrl_c_leaves_the_rows_done_consistent(tmp_path, data, monkeypatch, capsys):
+    P, Nn, mu, codes, _, claimed = data
+    f = write("npz", tmp_path / "g.npz", P, Nn, mu, claimed)
+    real, calls = audit_run.decide_chunk, []
+
+    def interrupted(chunk, **kw):
+        calls.append(chunk.start)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(chunk, **kw)
+
+    monkeypatch.setattr(audit_run, "decide_chunk", interrupted)
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--chunk", "50", "--certificates") == 130
+    s = summary(out)
+    assert not s["complete"] and s["rows"] == 100
+    assert np.array_equal(np.load(out / "verdicts.npy"), codes[:100])
+    assert len(lines(out / "verdicts.jsonl")) == 100 and len(lines(out / "certificates.jsonl")) == 100
+    assert "interrupted after 100 rows" in capsys.readouterr().err
+
+
+def test_the_python_api(data):
+    P, Nn, mu, codes, decided, claimed = data
+    r = closure.audit(P, Nn, mu, claimed, chunk=100)
+    assert "audit" in closure.__all__ and "AuditReport" in closure.__all__
+    assert isinstance(r, closure.AuditReport)
+    assert np.array_equal(r.verdicts, codes) and np.array_equal(r.decided, decided)
+    assert r.counts["INVALID"] == 3 and sorted(x[0] for x in r.invalid) == sorted(BAD)
+    assert r.to_dict()["miscalled"]["all"]["count"] == int(((claimed & (codes >= 0) & (codes != 2))
+                                                             | (~claimed & (codes == 2))).sum())
+    with pytest.raises(AttributeError):  # frozen
+        r.rows = 0
+    r = closure.audit(P[:12], Nn[:12], mu[:12], certificates=True)
+    for k, c in enumerate(r.certificates):
+        assert (c is None) == (codes[k] < 0)
+        if c is not None:
+            assert closure.verify(P[k], Nn[k], mu[k], c)
+    with pytest.raises(closure.InvalidArgument):
+        closure.audit(P, Nn, mu, np.full(N, 7))

@@ -10,15 +10,17 @@ whatever `closure.check` accepts. Certificates (``certificates=True``) come from
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from dataclasses import dataclass
 
 import numpy as np
 
-from closure.audit.claims import LABELS, NONE, claims_array
+from closure.audit.cases import CaseWriter
+from closure.audit.claims import NONE, claims_array
 from closure.audit.readers import Chunk, open_grasps
-from closure.audit.summary import Tally, markdown, plot
+from closure.audit.summary import Tally, markdown, miscall_masks, plot
 from closure.errors import InvalidArgument, InvalidGrasp
 
 __all__ = ["AuditReport", "audit", "audit_file", "decide_chunk", "Interrupted"]
@@ -281,7 +283,8 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
         _prepare(out)
         tally = Tally(src.claim_name, threshold)
         files = _Out(out, certificates)
-        cases, seen, n_invalid, complete = [], {}, 0, False
+        cases, n_invalid, complete = [], 0, False
+        writer = CaseWriter(os.path.join(out, "cases"), os.path.basename(path), max_cases)
         bar = None
         if progress:
             from tqdm import tqdm
@@ -292,19 +295,23 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
         try:
             for ch, step in src.chunks():
                 v, d, reasons, certs = decide_chunk(ch, certificates=certificates, kernel=kernel)
-                mis = tally.add(ch.start, ch.claims, v, d, ch.ids)
+                claims = ch.claims if ch.claims is not None else np.full(ch.n, NONE, dtype=np.int8)
+                mis = miscall_masks(claims, v)["all"]
                 ident = _ident(ch)
                 files.write(".verdicts.raw", v.tobytes())
                 files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids))
                 files.write("invalid.jsonl", "".join(_dump({"row": ch.start + k, "id": ident(k), "reason": r}) + "\n"
                                                      for k, r in sorted(reasons.items())))
-                n_invalid += len(reasons)
                 if certificates:
                     files.write("certificates.jsonl", "".join(
                         _dump({"row": ch.start + k, "id": ident(k), "verdict": NAMES[int(v[k])], "certificate": c})
                         + "\n" for k, c in enumerate(certs)))
-                _cases(out, path, ch, v, mis, cases, seen, max_cases)
-                files.commit()
+                new = writer.rows(ch, v, mis, row_arrays)
+                with _sigint_deferred():  # the files, the counts and the case list move on together
+                    files.commit()
+                    tally.add(ch.start, ch.claims, v, d, ch.ids)
+                    cases += new
+                    n_invalid += len(reasons)
                 if bar is not None:
                     bar.update(step)
             complete = True
@@ -319,7 +326,7 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
     _write_npy(out, os.path.join(out, ".verdicts.raw"), rows_done)
     os.unlink(os.path.join(out, ".verdicts.raw"))
     s = {"format": "closure-audit/1", "source": os.path.basename(path), "input_format": src.kind, **s,
-         "invalid": n_invalid, "cases": cases, "cases_written": len(seen), "max_cases": max_cases,
+         "invalid": n_invalid, "cases": cases, "cases_written": writer.written, "max_cases": max_cases,
          "files": {"verdicts": "verdicts.npy", "verdicts_jsonl": "verdicts.jsonl", "invalid": "invalid.jsonl",
                    "certificates": "certificates.jsonl" if certificates else None}}
     if not certificates and os.path.lexists(os.path.join(out, "certificates.jsonl")):
@@ -341,29 +348,19 @@ def _ident(ch):
     return (lambda k: ch.start + k) if ch.ids is None else (lambda k: ch.ids[k])
 
 
-def _cases(out, path, ch, v, mis, cases, seen, max_cases):
-    """Case files (closure-case/1, `closure replay` re-checks them) for the miscalled rows of a chunk,
-    one per distinct grasp, at most `max_cases` in all."""
-    if not mis.any():
-        return
-    from closure.contact import as_grasp
-    from closure.testing.case import case_id
-    from closure.testing.fuzz.shrinking import write_case
+@contextlib.contextmanager
+def _sigint_deferred():
+    """Ctrl-C held back (POSIX: the signal blocked) while the folder's state moves from one whole
+    chunk to the next; it arrives, as KeyboardInterrupt, right after."""
+    import signal
+    import threading
 
-    claims = ch.claims
-    for k in np.flatnonzero(mis).tolist():
-        arrays = row_arrays(ch, k)
-        if arrays is None:  # pragma: no cover (a miscalled row has a verdict, so it was read)
-            continue
-        cid = case_id(as_grasp(*arrays))
-        row, ident = ch.start + k, ch.start + k if ch.ids is None else ch.ids[k]
-        if cid not in seen:
-            if len(seen) >= max_cases:
-                continue
-            note = (f"closure audit of {os.path.basename(path)}: row {row} (id {ident}) claimed "
-                    f"{LABELS[int(claims[k])]}, certified {NAMES[int(v[k])]}")
-            write_case(os.path.join(out, "cases"), *arrays, ["check"],
-                       generator={"family": "audit", "source": os.path.basename(path), "row": row, "id": ident},
-                       note=note)
-            seen[cid] = f"cases/{cid}.json"
-        cases.append({"row": row, "id": ident, "case": seen[cid]})
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    mask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        mask(signal.SIG_UNBLOCK, {signal.SIGINT})

@@ -33,7 +33,10 @@ class CaseWriter:
     def rows(self, ch, v, mis, row_arrays):
         """[{row, id, case}] for the miscalled rows of a chunk that have (or now get) a case file."""
         out = []
-        if not mis.any():
+        if not mis.any() or len(self.cids) >= self.max_cases:
+            # past the cap no row gets a file, and rows repeating a written grasp are no longer looked
+            # up (hashing every miscalled row of millions costs more than the audit): every miscalled
+            # row is still in summary.json's miscalled lists
             return out
         for k in np.flatnonzero(mis).tolist():
             arrays = row_arrays(ch, k)

@@ -337,7 +337,8 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
     from closure import __version__
 
     s["closure"] = __version__
-    write_atomic(os.path.join(out, "summary.json"), json.dumps(s, indent=1) + "\n")
+    # one line: its miscall lists hold a number per miscalled row (indenting millions costs seconds)
+    write_atomic(os.path.join(out, "summary.json"), json.dumps(s) + "\n")
     write_atomic(os.path.join(out, "summary.md"), markdown(s))
     if not complete:
         raise Interrupted(s)

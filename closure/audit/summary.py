@@ -47,6 +47,7 @@ class Tally:
         self.table = {}  # (claim code, verdict code) -> count
         self.miscalled = {k: ([], []) for k in list(MISCALLS) + ["all"]}
         self.claim_field, self.threshold = claim_field, threshold
+        self.has_ids = False
 
     def add(self, start, claims, verdicts, decided, ids) -> np.ndarray:
         """Count one chunk; returns its mask of miscalled rows."""
@@ -54,11 +55,14 @@ class Tally:
         if claims is None:
             claims = np.full(n, NONE, dtype=np.int8)
         self.rows += n
+        self.has_ids |= ids is not None
         self.filter_decided += int(decided.sum())
-        pairs, counts = np.unique(np.stack([claims.astype(np.int64), verdicts.astype(np.int64)]), axis=1,
-                                  return_counts=True)
-        for (c, v), k in zip(pairs.T.tolist(), counts.tolist()):
-            self.table[(c, v)] = self.table.get((c, v), 0) + k
+        # one bincount over (claim, verdict) pairs: claims -9 .. 11, verdicts -2 .. 2
+        pair = (claims.astype(np.int64) + 9) * 5 + (verdicts.astype(np.int64) + 2)
+        counts = np.bincount(pair, minlength=21 * 5)
+        for p in np.flatnonzero(counts).tolist():
+            c, v = p // 5 - 9, p % 5 - 2
+            self.table[(c, v)] = self.table.get((c, v), 0) + int(counts[p])
         masks = miscall_masks(claims, verdicts)
         for kind, mask in masks.items():
             local = np.flatnonzero(mask)
@@ -75,7 +79,8 @@ class Tally:
         valid = self.rows - counts["INVALID"]
         mis = {}
         for kind, (rows, idl) in self.miscalled.items():
-            mis[kind] = {"count": len(rows), "rows": list(rows), "ids": list(idl)}
+            # ids: null when the rows have none (the row numbers are the ids)
+            mis[kind] = {"count": len(rows), "rows": list(rows), "ids": list(idl) if self.has_ids else None}
             if kind in MISCALLS:
                 mis[kind]["meaning"] = MISCALLS[kind]
         return {
@@ -119,7 +124,8 @@ def markdown(s: dict) -> str:
         out += ["## Miscalled", ""]
         for kind, meaning in MISCALLS.items():
             m = s["miscalled"][kind]
-            out += [f"* {meaning}: **{m['count']}**" + (f" (ids: {_ids(m['ids'])})" if m["count"] else "")]
+            shown = m["ids"] if m["ids"] is not None else m["rows"]
+            out += [f"* {meaning}: **{m['count']}**" + (f" (ids: {_ids(shown)})" if m["count"] else "")]
         out += ["", f"{s['miscalled']['all']['count']} rows miscalled in all."]
     else:
         out += ["No claims in the file: verdicts only."]

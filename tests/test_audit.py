@@ -353,3 +353,40 @@ def test_the_python_api(data):
             assert closure.verify(P[k], Nn[k], mu[k], c)
     with pytest.raises(closure.InvalidArgument):
         closure.audit(P, Nn, mu, np.full(N, 7))
+
+
+def test_jsonl_mixes_2d_and_3d_rows_and_takes_what_check_takes(tmp_path, capsys):
+    P3, N3, mu3 = grasps(seed=5, n=30)
+    rng = np.random.default_rng(6)
+    P2, N2 = rng.normal(size=(30, 3, 2)), rng.normal(size=(30, 3, 2))
+    rows = []
+    for k in range(30):
+        rows.append({"points": P3[k].tolist(), "normals": N3[k].tolist(), "mu": float(mu3[k]), "id": f"a{k}"})
+        rows.append({"points": P2[k].tolist(), "normals": N2[k].tolist(), "mu": [0.3, 0.4, 0.5], "id": f"b{k}"})
+    rows.append({"points": [[0, 0, 0]] * 4, "normals": [[1, 0, 0]] * 4, "mu": 0.5, "id": "four"})
+    f = tmp_path / "g.jsonl"
+    f.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--chunk", "17") == 0
+    v = np.load(out / "verdicts.npy")
+    assert np.array_equal(v[0:60:2], closure.check_batch(P3, N3, mu3, on_invalid="code"))
+    assert np.array_equal(v[1:60:2], closure.check_batch(P2, N2, [0.3, 0.4, 0.5] * np.ones((30, 3))))
+    bad = lines(out / "invalid.jsonl")
+    assert bad[-1]["id"] == "four" and bad[-1]["row"] == 60 and "points" in bad[-1]["reason"]
+    assert bad[-1]["reason"] == pytest.raises(closure.InvalidGrasp, closure.check, [[0, 0, 0]] * 4,
+                                              [[1, 0, 0]] * 4, 0.5).value.args[0]
+
+
+def test_a_2d_csv_with_per_contact_friction(tmp_path):
+    rng = np.random.default_rng(7)
+    P, Nn, mu = rng.normal(size=(25, 3, 2)), rng.normal(size=(25, 3, 2)), rng.uniform(0, 1, size=(25, 3))
+    cols = [f"{w}{i}{a}" for w in "pn" for i in range(3) for a in "xy"] + ["mu0", "mu1", "mu2", "quality"]
+    with open(tmp_path / "g.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols)
+        for k in range(25):
+            w.writerow([float(x).hex() for x in [*P[k].ravel(), *Nn[k].ravel(), *mu[k]]] + ["0.5"])
+    out = tmp_path / "out"
+    assert audit_cli(tmp_path / "g.csv", out) == 0
+    assert np.array_equal(np.load(out / "verdicts.npy"), closure.check_batch(P, Nn, mu))
+    assert summary(out)["claims"]["rows_with_claim"] == 0  # "quality" is not the claim unless named

@@ -390,3 +390,29 @@ def test_a_2d_csv_with_per_contact_friction(tmp_path):
     assert audit_cli(tmp_path / "g.csv", out) == 0
     assert np.array_equal(np.load(out / "verdicts.npy"), closure.check_batch(P, Nn, mu))
     assert summary(out)["claims"]["rows_with_claim"] == 0  # "quality" is not the claim unless named
+
+
+def test_without_matplotlib_there_is_no_png_and_a_note(tmp_path, monkeypatch):
+    import closure.errors as E
+
+    def missing(module, feature):
+        raise E.MissingExtra(f"{feature} needs {module}, which is not installed: pip install 'closure[plot]'")
+
+    monkeypatch.setattr(E, "import_extra", missing)
+    P, Nn, mu = grasps(n=12)
+    out = tmp_path / "out"
+    assert audit_cli(write("npz", tmp_path / "g.npz", P, Nn, mu, np.ones(12, dtype=bool)), out) == 0
+    assert not (out / "confusion.png").exists()
+    s = summary(out)
+    assert s["files"]["plot"] is None and "closure[plot]" in s["plot_note"]
+    assert "closure[plot]" in (out / "summary.md").read_text()
+
+
+def test_a_claim_called_otherwise_in_jsonl(tmp_path, capsys):
+    P, Nn, mu = grasps(n=12)
+    codes = closure.check_batch(P, Nn, mu, on_invalid="code")
+    f = write("jsonl", tmp_path / "g.jsonl", P, Nn, mu, [not (c == 2) for c in codes], claim_name="is_fc")
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--claimed", "is_fc", "--fail-on-miscall") == 1
+    assert summary(out)["miscalled"]["all"]["rows"] == [k for k in range(12) if codes[k] >= 0]
+    one_line_error(capsys, audit_cli(f, out, "--claimed", "verdict"), "no claim 'verdict'")

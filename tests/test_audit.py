@@ -416,3 +416,15 @@ def test_a_claim_called_otherwise_in_jsonl(tmp_path, capsys):
     assert audit_cli(f, out, "--claimed", "is_fc", "--fail-on-miscall") == 1
     assert summary(out)["miscalled"]["all"]["rows"] == [k for k in range(12) if codes[k] >= 0]
     one_line_error(capsys, audit_cli(f, out, "--claimed", "verdict"), "no claim 'verdict'")
+
+
+def test_a_bad_line_late_in_the_file_leaves_no_summary_and_a_rerun_replaces_the_folder(tmp_path, capsys):
+    P, Nn, mu = grasps(n=30)
+    f = write("jsonl", tmp_path / "g.jsonl", P, Nn, mu)
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--certificates") == 0
+    with open(f, "a") as fh:
+        fh.write('{"points": [[0, 0, 0]]\n')
+    one_line_error(capsys, audit_cli(f, out, "--chunk", "10"), "line 31")
+    assert not (out / "summary.json").exists() and not (out / "certificates.jsonl").exists()
+    assert not (out / ".verdicts.raw").exists() and not (out / "verdicts.npy").exists()

@@ -193,10 +193,17 @@ def _prepare(out):
         os.makedirs(os.path.join(out, "cases"), exist_ok=True)
     except OSError as exc:
         raise FileError(f"cannot make the folder {out} ({exc.strerror or exc})") from None
-    for name in OUTPUTS + ("cases",):
+    for name in OUTPUTS + ("cases", ".verdicts.raw"):
         p = os.path.join(out, name)
         if os.path.islink(p):
             raise FileError(f"{p} is a symbolic link: closure never writes through links; remove it")
+    for name in OUTPUTS:  # a former audit's files: none of them may pass for this one's
+        p = os.path.join(out, name)
+        if os.path.isfile(p):
+            try:
+                os.unlink(p)
+            except OSError as exc:
+                raise FileError(f"cannot replace {p} ({exc.strerror or exc})") from None
 
 
 class _Out:
@@ -233,13 +240,21 @@ def _dump(x):
     return json.dumps(x, ensure_ascii=True)
 
 
+#: the tail of a verdicts.jsonl line, by (verdict + 2) * 2 + filter-decided
+_TAILS = [None] * 10
+for _c, _name in NAMES.items():
+    for _f in (0, 1):
+        _TAILS[(_c + 2) * 2 + _f] = f', "verdict": "{_name}", "filter": {("false", "true")[_f]}}}\n'
+
+
 def _verdict_lines(start, v, d, ids):
-    names = {c: f'"{n}"' for c, n in NAMES.items()}
-    flags = ("false", "true")
+    """verdicts.jsonl's lines of one chunk: {"row", "id", "verdict", "filter"} (about 0.5 us a row)."""
+    keys = ((v.astype(np.int64) + 2) * 2 + d).tolist()
     rows = range(start, start + len(v))
-    idl = rows if ids is None else [_dump(i) for i in ids]
-    return "".join(f'{{"row": {r}, "id": {i}, "verdict": {names[c]}, "filter": {flags[f]}}}\n'
-                   for r, i, c, f in zip(rows, idl, v.tolist(), d.tolist()))
+    if ids is None:
+        return "".join([f'{{"row": {r}, "id": {r}{_TAILS[k]}' for r, k in zip(rows, keys)])
+    return "".join([f'{{"row": {r}, "id": {i if type(i) is int else _dump(i)}{_TAILS[k]}'
+                    for r, i, k in zip(rows, ids, keys)])
 
 
 def _write_npy(out, raw_path, n):
@@ -317,6 +332,11 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
             complete = True
         except KeyboardInterrupt:
             files.rollback()
+        except BaseException:  # a malformed line further on: no summary, no half-made verdicts.npy
+            files.close()
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(out, ".verdicts.raw"))
+            raise
         finally:
             files.close()
             if bar is not None:
@@ -329,8 +349,6 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
          "invalid": n_invalid, "cases": cases, "cases_written": writer.written, "max_cases": max_cases,
          "files": {"verdicts": "verdicts.npy", "verdicts_jsonl": "verdicts.jsonl", "invalid": "invalid.jsonl",
                    "certificates": "certificates.jsonl" if certificates else None}}
-    if not certificates and os.path.lexists(os.path.join(out, "certificates.jsonl")):
-        os.unlink(os.path.join(out, "certificates.jsonl"))  # a former run's, not this one's
     note = plot(s, os.path.join(out, "confusion.png")) if complete else "No confusion.png: the audit was interrupted."
     s["files"]["plot"] = None if note else "confusion.png"
     s["plot_note"] = note

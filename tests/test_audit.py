@@ -428,3 +428,40 @@ def test_a_bad_line_late_in_the_file_leaves_no_summary_and_a_rerun_replaces_the_
     one_line_error(capsys, audit_cli(f, out, "--chunk", "10"), "line 31")
     assert not (out / "summary.json").exists() and not (out / "certificates.jsonl").exists()
     assert not (out / ".verdicts.raw").exists() and not (out / "verdicts.npy").exists()
+
+
+def test_a_real_sigint_exits_130_with_the_folder_consistent(tmp_path):
+    import subprocess
+    import sys
+
+    P, Nn, mu = grasps(n=60)
+    f = write("npz", tmp_path / "g.npz", P, Nn, mu, np.zeros(60, dtype=bool))
+    out = tmp_path / "out"
+    # the process signals itself while the third chunk is being decided, and again while the second
+    # chunk's results are committed (the signal is then held back until the commit is whole)
+    script = f"""
+import os, signal, sys
+sys.path.insert(0, {os.path.dirname(os.path.dirname(os.path.abspath(closure.__file__)))!r})
+from closure import cli
+from closure.audit import run, summary
+real, seen = run.decide_chunk, []
+def decide(chunk, **kw):
+    seen.append(chunk.start)
+    if len(seen) == 3:
+        os.kill(os.getpid(), signal.SIGINT)
+    return real(chunk, **kw)
+add = summary.Tally.add
+def slow_add(self, *a):
+    if len(seen) == 2:
+        os.kill(os.getpid(), signal.SIGINT)
+    return add(self, *a)
+run.decide_chunk = decide
+summary.Tally.add = slow_add
+sys.exit(cli.main(["audit", {str(f)!r}, "--out", {str(out)!r}, "--chunk", "20", "--quiet"]))
+"""
+    p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 130, p.stderr
+    assert "interrupted" in p.stderr and "Traceback" not in p.stderr
+    s = summary(out)
+    assert not s["complete"] and s["rows"] == 40 and s["counts"]["NO_EQUILIBRIUM"] <= 40
+    assert len(np.load(out / "verdicts.npy")) == s["rows"] == len(lines(out / "verdicts.jsonl"))

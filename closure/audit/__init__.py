@@ -4,6 +4,7 @@ with case files, and certificates (docs/design.md, section "Auditing").
     claims      a planner's claims (bools, verdicts, scores with a threshold) as codes
     readers     .npz, .npy, .jsonl and .csv files of grasps, chunk by chunk, bounded
     summary     counts, the confusion table, miscalls; summary.md and the PNG
+    cases       case files of miscalled grasps, which `closure replay` re-checks
     run         `audit` (arrays in, a report out) and `audit_file` (a file in, a folder out)
 """
 

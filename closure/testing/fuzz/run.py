@@ -272,3 +272,12 @@ def _execute(specs, methods, jobs, scheduler, plugins=()):
             t = getattr(ex, "_executor_manager_thread", None)
             if t is not None:
                 t.join(5)
+                # under load the thread may still be closing its wake-up pipe: concurrent.futures'
+                # exit hook would then write to it (a traceback at exit); the interpreter still
+                # joins the thread itself (it is not a daemon)
+                try:
+                    import concurrent.futures.process as cfp
+
+                    cfp._threads_wakeups.pop(t, None)
+                except Exception:  # pragma: no cover (a Python whose internals differ)
+                    pass

@@ -463,5 +463,7 @@ sys.exit(cli.main(["audit", {str(f)!r}, "--out", {str(out)!r}, "--chunk", "20", 
     assert p.returncode == 130, p.stderr
     assert "interrupted" in p.stderr and "Traceback" not in p.stderr
     s = summary(out)
-    assert not s["complete"] and s["rows"] == 40 and s["counts"]["NO_EQUILIBRIUM"] <= 40
+    # where the held-back signal lands depends on scheduling: after the second chunk's commit (40
+    # rows) or, when it arrives before that commit began, after the first (20); never inside one
+    assert not s["complete"] and s["rows"] in (20, 40) and s["counts"]["NO_EQUILIBRIUM"] <= s["rows"]
     assert len(np.load(out / "verdicts.npy")) == s["rows"] == len(lines(out / "verdicts.jsonl"))

@@ -32,6 +32,11 @@ APPROXIMATIONS = ("exact", "inner", "outer", "binary")
 #: what a solver status means to the method (see the module docstring)
 SOLVED, INFEASIBLE, FAILED = "solved", "infeasible", "failed"
 OUTCOMES = (SOLVED, INFEASIBLE, FAILED)
+#: every status Clarabel's solver reports (its SolverStatus names); the status maps of the oracles
+#: that call Clarabel start from "all failed" over this list and name the ones that decide
+CLARABEL_STATUSES = ("Solved", "PrimalInfeasible", "DualInfeasible", "AlmostSolved", "AlmostPrimalInfeasible",
+                     "AlmostDualInfeasible", "MaxIterations", "MaxTime", "NumericalError", "InsufficientProgress",
+                     "CallbackTerminated", "Unsolved")
 
 
 @dataclass(frozen=True)

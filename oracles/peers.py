@@ -31,7 +31,7 @@ from closure.verdict import Verdict
 
 from . import hull
 from ._common import cone_edges, prepare, result, wrench_rows
-from .method import FAILED, SOLVED, Method
+from .method import CLARABEL_STATUSES, FAILED, SOLVED, Method
 
 __all__ = ["graspit", "dexnet", "DEXNET_THRESHOLD", "ON_HULL", "DEXNET_STATUS_MAP", "GRASPIT", "DEXNET"]
 
@@ -41,12 +41,7 @@ DEXNET_THRESHOLD = 1e-3
 ON_HULL = hull.BAND
 #: Clarabel's statuses of Dex-Net's min-norm QP: a solved or almost solved QP gives its distance;
 #: any other status (or one not listed) is "not force closure"
-DEXNET_STATUS_MAP = {
-    "Solved": SOLVED, "AlmostSolved": SOLVED,
-    "Unsolved": FAILED, "PrimalInfeasible": FAILED, "DualInfeasible": FAILED, "AlmostPrimalInfeasible": FAILED,
-    "AlmostDualInfeasible": FAILED, "MaxIterations": FAILED, "MaxTime": FAILED, "NumericalError": FAILED,
-    "InsufficientProgress": FAILED, "CallbackTerminated": FAILED,
-}
+DEXNET_STATUS_MAP = {**dict.fromkeys(CLARABEL_STATUSES, FAILED), "Solved": SOLVED, "AlmostSolved": SOLVED}
 
 
 def graspit(points, normals, mu):

@@ -39,7 +39,7 @@ from closure.verdict import Verdict
 
 from . import _common
 from ._common import FLAT_SPAN, certify_forces, certify_wrench, grasp_matrix, option, prepare, result, span_rank
-from .method import FAILED, INFEASIBLE, SOLVED, Method
+from .method import CLARABEL_STATUSES, FAILED, INFEASIBLE, SOLVED, Method
 
 __all__ = ["check", "BAND", "SETTINGS", "STATUS_MAP", "CVXPY_STATUS", "clear_cache", "METHOD", "METHOD_CVXPY"]
 
@@ -55,12 +55,7 @@ RANK_TOL = _common.SPAN_RANK_TOL
 
 #: Clarabel's statuses (every one its solver reports): Solved decides by the band, PrimalInfeasible
 #: is NO_EQUILIBRIUM, the rest are UNKNOWN; a status not listed is a failure too.
-STATUS_MAP = {
-    "Solved": SOLVED, "PrimalInfeasible": INFEASIBLE,
-    "Unsolved": FAILED, "DualInfeasible": FAILED, "AlmostSolved": FAILED, "AlmostPrimalInfeasible": FAILED,
-    "AlmostDualInfeasible": FAILED, "MaxIterations": FAILED, "MaxTime": FAILED, "NumericalError": FAILED,
-    "InsufficientProgress": FAILED, "CallbackTerminated": FAILED,
-}
+STATUS_MAP = {**dict.fromkeys(CLARABEL_STATUSES, FAILED), "Solved": SOLVED, "PrimalInfeasible": INFEASIBLE}
 #: cvxpy's statuses named as Clarabel's, so both paths record and map the same names
 #: (any other is recorded as "cvxpy:<status>", a failure)
 CVXPY_STATUS = {"optimal": "Solved", "infeasible": "PrimalInfeasible", "optimal_inaccurate": "AlmostSolved",

@@ -463,7 +463,8 @@ sys.exit(cli.main(["audit", {str(f)!r}, "--out", {str(out)!r}, "--chunk", "20", 
     assert p.returncode == 130, p.stderr
     assert "interrupted" in p.stderr and "Traceback" not in p.stderr
     s = summary(out)
-    # where the held-back signal lands depends on scheduling: after the second chunk's commit (40
-    # rows) or, when it arrives before that commit began, after the first (20); never inside one
-    assert not s["complete"] and s["rows"] in (20, 40) and s["counts"]["NO_EQUILIBRIUM"] <= s["rows"]
+    # the signal sent inside the second chunk's commit is held until that commit is whole: 40 rows,
+    # whichever thread the kernel's or BLAS's workers let receive it (a blocked-signal mask, which is
+    # per thread, let it through mid-commit: 40 lines beside a 20-row summary)
+    assert not s["complete"] and s["rows"] == 40 and s["counts"]["NO_EQUILIBRIUM"] <= s["rows"]
     assert len(np.load(out / "verdicts.npy")) == s["rows"] == len(lines(out / "verdicts.jsonl"))

@@ -22,6 +22,7 @@ from closure.audit.claims import NONE, claims_array
 from closure.audit.readers import Chunk, open_grasps
 from closure.audit.summary import Tally, markdown, miscall_masks, plot
 from closure.errors import InvalidArgument, InvalidGrasp
+from closure.testing.interrupt import SigintDeferred
 
 __all__ = ["AuditReport", "audit", "audit_file", "decide_chunk", "Interrupted"]
 
@@ -287,12 +288,19 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
                progress=True, kernel="auto") -> dict:
     """Audit the grasps in `path` (`closure.audit.readers`) into the folder `out`; returns summary.json's
     dictionary. Ctrl-C raises `Interrupted` after making the folder consistent with the rows done."""
-    from closure.testing.fuzz.files import write_atomic
 
     if isinstance(max_cases, bool) or not isinstance(max_cases, int) or max_cases < 0:
         raise InvalidArgument(f"--max-cases is {max_cases!r}: give an integer >= 0")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InvalidArgument(f"--chunk is {chunk!r}: give a positive integer")
+    with SigintDeferred() as guard:  # Ctrl-C: raised between two chunks' commits, never inside one
+        return _audit_file(guard, path, out, claimed=claimed, threshold=threshold, certificates=certificates,
+                           max_cases=max_cases, chunk=chunk, progress=progress, kernel=kernel)
+
+
+def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases, chunk, progress, kernel):
+    from closure.testing.fuzz.files import write_atomic
+
     src = open_grasps(path, claimed=claimed, threshold=threshold, chunk=chunk)
     with src:
         _prepare(out)
@@ -322,7 +330,7 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
                         _dump({"row": ch.start + k, "id": ident(k), "verdict": NAMES[int(v[k])], "certificate": c})
                         + "\n" for k, c in enumerate(certs)))
                 new = writer.rows(ch, v, mis, row_arrays)
-                with _sigint_deferred():  # the files, the counts and the case list move on together
+                with guard.section():  # the files, the counts and the case list move on together
                     files.commit()
                     tally.add(ch.start, ch.claims, v, d, ch.ids)
                     cases += new
@@ -365,21 +373,3 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
 
 def _ident(ch):
     return (lambda k: ch.start + k) if ch.ids is None else (lambda k: ch.ids[k])
-
-
-@contextlib.contextmanager
-def _sigint_deferred():
-    """Ctrl-C held back (POSIX: the signal blocked) while the folder's state moves from one whole
-    chunk to the next; it arrives, as KeyboardInterrupt, right after."""
-    import signal
-    import threading
-
-    mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None or threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    mask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        mask(signal.SIG_UNBLOCK, {signal.SIGINT})

@@ -8,12 +8,10 @@ is finished first, and `Interrupted` says how far it got.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import signal
 import sys
-import threading
 import time
 
 from closure.errors import InvalidArgument, MissingExtra
@@ -41,49 +39,7 @@ from closure.testing.fuzz.settings import (
 from closure.testing.fuzz.shard import run_shard
 from closure.testing.fuzz.summary import summarize
 from closure.testing.generators import FAMILIES
-
-
-class _SigintDeferred:
-    """While installed, SIGINT raises KeyboardInterrupt as usual, except inside `section()`,
-    where it is held until the section ends: a log line is written whole or not at all."""
-
-    def __init__(self):
-        self.critical = self.pending = False
-        self.old = None
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread() and \
-                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-            self.old = signal.signal(signal.SIGINT, self._handler)
-        return self
-
-    def __exit__(self, *exc):
-        if self.old is not None:
-            signal.signal(signal.SIGINT, self.old)
-
-    def _handler(self, signum, frame):
-        if self.critical:
-            self.pending = True
-        else:
-            self._stop()
-
-    def _stop(self):
-        # from the first Ctrl-C on, further ones are ignored while the workers are stopped and the log
-        # closed (a second one during that cleanup used to hang or print a traceback); restored at exit
-        with contextlib.suppress(ValueError):
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-        raise KeyboardInterrupt
-
-    @contextlib.contextmanager
-    def section(self):
-        self.critical = True
-        try:
-            yield
-        finally:
-            self.critical = False
-            if self.pending:
-                self.pending = False
-                self._stop()
+from closure.testing.interrupt import SigintDeferred
 
 
 class Interrupted(KeyboardInterrupt):
@@ -179,7 +135,7 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     real_so_far = sum(sum(line["real"].values()) for line in lines)
     t_start = time.perf_counter()
     try:
-        with naming(lpath), _SigintDeferred() as guard, \
+        with naming(lpath), SigintDeferred() as guard, \
                 open_nofollow(lpath, os.O_WRONLY | os.O_APPEND | os.O_CREAT, "a") as fh:
             gen = _execute(specs, methods, jobs, scheduler, list(plugins))
             try:

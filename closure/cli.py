@@ -320,7 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="reproduce the paper's Section IV examples (cube, cone) with intervals and oracle agreement",
         description="Sample contact triples on the paper's cube (side 3, 10 degrees) and cone (radius 1, slant "
         "sqrt(10), and the literal slant 10; 10 and 20 degrees), decide them, and report force-closure counts "
-        "with 95%% intervals, verdict splits, configuration classes, CPU time per grasp and agreement with the "
+        "with 95% intervals beside the paper's published counts (284, 33, 217) and a two-sided test against "
+        "each, verdict splits, configuration classes, CPU time per grasp and agreement with the "
         "SOCP and hull oracles. Sampling: uniform by area; the cone also with base or lateral surface at "
         "probability 1/2 each.",
     )

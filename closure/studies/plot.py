@@ -148,7 +148,8 @@ def grasp_figure(P, N, mu, *, obj=None, title=None):
 
 
 def save(fig, path):
-    fig.savefig(path, dpi=110)
+    # tight: 3-D axes reserve a square box whatever they hold, which left wide empty margins
+    fig.savefig(path, dpi=110, bbox_inches="tight", pad_inches=0.05)
     _plt().close(fig)
     return str(path)
 
@@ -165,7 +166,7 @@ def class_figures(obj, P, N, mu, classes, codes, out_dir, stem, per_class=4):
     fc = np.asarray(codes) == int(Verdict.FORCE_CLOSURE)
     for cls in sorted({c for c, f in zip(classes, fc) if f}):
         idx = [i for i, (c, f) in enumerate(zip(classes, fc)) if f and c == cls][:per_class]
-        fig = plt.figure(figsize=(4 * len(idx), 4.3))
+        fig = plt.figure(figsize=(3.2 * len(idx), 3.4))
         for j, i in enumerate(idx):
             ax = fig.add_subplot(1, len(idx), j + 1, projection="3d")
             _draw_object(ax, obj)

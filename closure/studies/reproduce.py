@@ -8,7 +8,8 @@ Experiments (docs/design.md, section "The paper's examples"):
 
 Each draws ``n`` contact triples (three independent contacts) with a seeded
 generator, decides them with `check_batch`, and reports the force-closure
-count with a 95% Clopper-Pearson interval, the split of verdicts, the
+count with a 95% Clopper-Pearson interval (beside the paper's published count,
+with a two-sided Fisher exact test, where the paper gives one), the split of verdicts, the
 configuration classes (which surfaces the contacts lie on), CPU time per
 grasp, and the agreement of the SOCP and hull oracles on the first
 ``oracle_n`` of the same triples. Sampling conventions: ``area`` (uniform by
@@ -27,6 +28,7 @@ import numpy as np
 
 from closure.api import check
 from closure.batch.driver import check_batch
+from closure.studies.paper_counts import PUBLISHED, compare
 from closure.testing.objects import Box, Cone
 from closure.verdict import Verdict
 
@@ -127,6 +129,7 @@ def run_one(obj, angle, convention, n, seed, oracle_n, scalar_n=200):
         "wall_us_per_grasp_batch": 1e6 * wall / n if n else None,
         "cpu_us_per_grasp_scalar_check": 1e6 * scalar_cpu if scalar_cpu is not None else None,
         "oracles": _oracle_agreement(P, N, mu, codes, min(oracle_n, n)) if oracle_n else {},
+        "published": None,
         "_samples": (P, N, L, codes, classes),
     }
 
@@ -146,6 +149,9 @@ def run(n=10_000, seed=0, oracle_n=1000, experiments=None, progress=None):
                 r = run_one(obj, angle, conv, n, [seed, e_idx, c_idx], oracle_n)
                 r["experiment"] = name
                 r["object"] = _describe(obj)
+                k_paper = PUBLISHED.get((name, angle))
+                if k_paper is not None and conv == "area":  # the paper's reading; its cone is height 3
+                    r["published"] = compare(r["force_closure"], n, k_paper)
                 res["experiments"].append(r)
                 if progress:
                     progress(r)
@@ -194,17 +200,21 @@ def public(res):
 def table(res) -> str:
     out = [f"n = {res['n']} triples per experiment, seed = {res['seed']}, oracles on the first {res['oracle_n']}",
            "",
-           "| experiment | half-angle | sampling | FC | FC 95% interval | EQ | NO_EQ | CPU us/grasp (batch) "
-           "| CPU us/grasp (scalar) | SOCP agree/unknown/wrong | hull agree/unknown/expected/wrong |",
-           "|---|---:|---|---:|---|---:|---:|---:|---:|---|---|"]
+           "| experiment | half-angle | sampling | FC | FC 95% interval | paper's FC | p (two-sided) | EQ | NO_EQ "
+           "| CPU us/grasp (batch) | CPU us/grasp (scalar) | SOCP agree/unknown/wrong "
+           "| hull agree/unknown/expected/wrong |",
+           "|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---|---|"]
     for e in res["experiments"]:
         lo, hi = e["force_closure_ci95"]
         v = e["verdicts"]
         so, hu = e["oracles"].get("socp"), e["oracles"].get("hull-inner")
         s_txt = f"{so['agree']}/{so['unknown']}/{so['wrong']}" if so else "-"
         h_txt = f"{hu['agree']}/{hu['unknown']}/{hu['expected']}/{hu['wrong']}" if hu else "-"
+        pub = e.get("published")
+        p_txt = f"{pub['paper']} | {pub['p_value']:.2g}" if pub else "- | -"
         out.append(f"| {e['experiment']} | {e['half_angle_degrees']} | {e['convention']} | {e['force_closure']} | "
-                   f"{lo * e['n']:.0f}-{hi * e['n']:.0f} ({100 * lo:.2f}-{100 * hi:.2f}%) | {v['EQUILIBRIUM']} | "
+                   f"{lo * e['n']:.0f}-{hi * e['n']:.0f} ({100 * lo:.2f}-{100 * hi:.2f}%) | {p_txt} | "
+                   f"{v['EQUILIBRIUM']} | "
                    f"{v['NO_EQUILIBRIUM']} | {e['cpu_us_per_grasp_batch']:.3g} | "
                    f"{e['cpu_us_per_grasp_scalar_check']:.3g} | {s_txt} | {h_txt} |")
     out.append("")

@@ -145,8 +145,8 @@ def fit(scanned) -> dict:
     """Per reading: for each angle, the heights whose interval holds the published count (and whether
     the paper's count is consistent with the rate there); and the height that fits both angles best.
 
-    The joint fit at a height is the smaller of the two two-sided binomial p-values of the paper's
-    counts (33 at 10 degrees, 217 at 20) against the rates measured there; a reading fits both only
+    The joint fit at a height is the smaller of the two two-sided p-values (`compare`) of the paper's
+    counts (33 at 10 degrees, 217 at 20) against the counts measured there; a reading fits both only
     if some height has both p-values above 0.05.
     """
     out = {}
@@ -156,7 +156,8 @@ def fit(scanned) -> dict:
         pvals = {}
         for a, rows in by_angle.items():
             k_paper = PUBLISHED[("cone", a)]
-            ps = [_one_sample(k_paper, row["force_closure"] / row["n"]) if row["n"] else 0.0 for row in rows]
+            # both are samples: Fisher's test takes the scan's own noise into account too
+            ps = [compare(row["force_closure"], row["n"], k_paper)["p_value"] for row in rows]
             pvals[a] = ps
             res["per_angle"][a] = {
                 "paper": k_paper,

@@ -3,6 +3,7 @@
 Run from the repository root:
 
     closure paper --n 10000 --oracle-n 10000 --seed 0 --json reports/paper.json --figures reports/figures
+    python reports/make_paper_study.py
     python reports/make_paper_md.py
 """
 
@@ -12,10 +13,120 @@ import platform
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-#: the paper's published force-closure counts, to be filled in when they are supplied
-PUBLISHED = {("cube", 10): None, ("cone", 10): None, ("cone", 20): None}
 #: the paper's timings (SGI O2, 300 MHz): total ms for 10,000 triples
 PAPER_MS = {("cube", 10): 154, ("cone", 10): 83}
+
+
+def _p(p):
+    return f"{p:.2g}" if p >= 1e-4 else f"{p:.1e}"
+
+
+def study_section():
+    """The published counts' study (reports/paper-study.json, from reports/make_paper_study.py)."""
+    path = ROOT / "reports" / "paper-study.json"
+    if not path.exists():
+        return ["", "(The study of the published counts is missing: run `python reports/make_paper_study.py`.)"]
+    st = json.loads(path.read_text())
+    out = ["", f"### The paper's rows from {st['big_n']:,} triples", "",
+           f"The same rows from {st['big_n']:,} seeded triples each (`python reports/make_paper_study.py`); `p`: the "
+           "two-sided binomial test of the paper's count out of 10,000 against this rate.", "",
+           "| experiment | half-angle | force closure | rate (95% interval) | per 10,000 | paper's count | p |",
+           "|---|---:|---:|---|---:|---:|---:|"]
+    for r in st["big_rates"]:
+        lo, hi = r["ci95"]
+        out.append(f"| {r['experiment']} | {r['half_angle_degrees']} | {r['force_closure']} | "
+                   f"{100 * r['rate']:.3f}% ({100 * lo:.3f}% to {100 * hi:.3f}%) | {1e4 * r['rate']:.1f} | "
+                   f"{r['paper']} | {_p(r['p_value'])} |")
+    out += ["", "## The cone's published counts: what could produce them", "",
+            f"Each reading below changes one thing in the set-up; for each, the cone's height (base radius 1) "
+            f"is scanned over {len(st['heights'])} values from {st['heights'][0]} to {st['heights'][-1]}, "
+            f"{st['scan_n']:,} seeded triples per height (the hull oracle's pyramid readings: the first "
+            f"{st['pyramid_n']:,}), the same triples for both angles. `consistent heights`: where the two-sided "
+            "Fisher test of the paper's count against the scan's count gives p > 0.05; `joint`: the height "
+            "with the largest smaller p-value of the two angles.", "",
+            "| reading | meaning | 10 deg: consistent heights (paper 33) | 20 deg: consistent heights (paper 217) "
+            "| joint: height, per 10,000 at 10 / 20 deg, p at 10 / 20 deg | fits both |",
+            "|---|---|---|---|---|---|"]
+
+    def hs(v):
+        return ", ".join(f"{h:.3g}" for h in v) or "none"
+
+    fits = []
+    for r, f in st["fit"].items():
+        j = f["joint"]
+        pa = f["per_angle"]
+        if j["fits_both"]:
+            fits.append(r)
+        out.append(f"| {r} | {st['readings'][r]} | {hs(pa['10']['heights_consistent'])} | "
+                   f"{hs(pa['20']['heights_consistent'])} | {j['height']:.3g}: {j['per_10000']['10']:.1f} / "
+                   f"{j['per_10000']['20']:.1f}, p {_p(j['p_10'])} / {_p(j['p_20'])} | "
+                   f"{'yes' if j['fits_both'] else 'no'} |")
+    out += ["", f"![count against height]({st['figure'].replace('reports/', '')})", ""]
+    if st.get("literal_slant_10"):
+        out += ["At the printed text's literal slant 10 (height sqrt(99) = 9.95), a reading fixed before any "
+                f"count was seen, every reading on {st['confirm_n']:,} fresh triples (seed 1):", "",
+                "| reading | per 10,000 at 10 deg (paper 33) | p | per 10,000 at 20 deg (paper 217) | p | "
+                "consistent with both |", "|---|---:|---:|---:|---:|---|"]
+        for c in st["literal_slant_10"]:
+            a10, a20 = c["angles"]["10"], c["angles"]["20"]
+            out.append(f"| {c['reading']} | {a10['per_10000']:.1f} | {_p(a10['p_value'])} | "
+                       f"{a20['per_10000']:.1f} | {_p(a20['p_value'])} | {'yes' if c['holds'] else 'no'} |")
+        out += [""]
+    out += conclusion(st, fits)
+    return out
+
+
+def conclusion(st, fits):
+    """The plain conclusion, from the numbers."""
+    area = st["fit"]["area"]
+    at3 = {a: next(row for row in st["scan"]["area"][a] if abs(row["height"] - 3.0) < 1e-12) for a in ("10", "20")}
+    lines = ["**Conclusion.** ", ""]
+    txt = (f"At the paper's cone (height 3, uniform by area) the scan gives {at3['10']['per_10000']:.1f} and "
+           f"{at3['20']['per_10000']:.1f} force-closure grasps per 10,000 at 10 and 20 degrees, against the "
+           f"paper's 33 and 217. Under that reading the 10-degree count is consistent with 33 only at heights "
+           f"{hs_text(area['per_angle']['10']['heights_consistent'])} and the 20-degree count with 217 only at "
+           f"{hs_text(area['per_angle']['20']['heights_consistent'])}: ")
+    held = [c for c in st.get("confirmed", []) if c["holds"]]
+    failed = [c for c in st.get("confirmed", []) if not c["holds"]]
+
+    def conf(c):
+        a10, a20 = c["angles"]["10"], c["angles"]["20"]
+        return (f"{c['reading']} at height {c['height']:.3g}: {a10['per_10000']:.1f} and {a20['per_10000']:.1f} "
+                f"per 10,000, p {_p(a10['p_value'])} and {_p(a20['p_value'])}")
+
+    if not fits:
+        txt += ("no single height fits both, and none of the other readings (equal weight per surface, the "
+                "angle as the full apex angle, equilibria counted as force closure, inscribed or circumscribed "
+                "pyramids) fits 33 and 217 together at any scanned height either. ")
+    else:
+        txt += (f"no single height fits both. Among the other readings, {', '.join(fits)} fit both at one "
+                f"scanned height; the scan tests {len(st['fit'])} readings at {len(st['heights'])} heights (and "
+                f"the pyramid readings on only {st['pyramid_n']:,} triples, as noisy as the paper's own sample), "
+                "so fits are expected by chance, and each was retested on "
+                f"{st['confirm_n']:,} fresh triples at its height. ")
+        if failed:
+            txt += "Not confirmed: " + "; ".join(conf(c) for c in failed) + ". "
+        if held:
+            txt += ("Confirmed: " + "; ".join(conf(c) for c in held) + ". That reading reproduces both published "
+                    "counts, which makes it a candidate explanation, not a proof: the paper does not say how its "
+                    "cones were modelled, and a pyramid's count depends on how its edges are turned about the "
+                    "normal (here the hull oracle's frame). ")
+    lit = [c["reading"] for c in st.get("literal_slant_10", []) if c["holds"]]
+    txt += ("At the literal slant 10, " + (", ".join(lit) + " is consistent with both counts. " if lit else
+                                           "no reading is consistent with both counts. "))
+    if not held and not lit:
+        txt += ("The data do not identify what produced the paper's cone counts. ")
+    txt += ("The cube's 284 is consistent with the reproduction, so the algorithm is not in question, only the "
+            "cone's set-up as printed. Contacts on the rim or at the apex have probability zero under any "
+            "continuous sampling, so excluding or including them cannot explain the difference.")
+    lines[0] += txt
+    return lines
+
+
+def hs_text(v):
+    if not v:
+        return "none of those scanned"
+    return ", ".join(f"{h:.3g}" for h in v)
 
 
 def main():
@@ -25,7 +136,7 @@ def main():
            "Commands (from the repository root; the figures and this page are regenerated by them):", "",
            f"    closure paper --n {n} --oracle-n {res['oracle_n']} --seed {res['seed']} "
            "--json reports/paper.json --figures reports/figures",
-           "    python reports/make_paper_md.py", "",
+           "    python reports/make_paper_study.py", "    python reports/make_paper_md.py", "",
            f"Machine: {os.cpu_count()}-core {platform.machine()} virtual machine, Python {platform.python_version()}. "
            "Counts are exact verdicts (closure.check_batch, equal to closure.check row for row) and do not "
            "depend on the machine; times do.", "",
@@ -42,16 +153,21 @@ def main():
            "\"at random\"; for the cube the two conventions coincide (six equal faces).",
            "- Inward normals; edges and the apex are reached with probability zero (see closure/testing/objects.py).",
            "", "## Results", "",
+           "The paper's counts are out of its own 10,000 random grasps; `p` is the two-sided Fisher exact test "
+           "of the two samples (here and the paper's), given for the reading the paper describes (uniform by "
+           "area; its cone of slant sqrt(10)).", "",
            "| experiment | half-angle | sampling | force closure | 95% interval (Clopper-Pearson) | paper's count "
-           "| EQUILIBRIUM | NO_EQUILIBRIUM |",
-           "|---|---:|---|---:|---|---:|---:|---:|"]
+           "| p | EQUILIBRIUM | NO_EQUILIBRIUM |",
+           "|---|---:|---|---:|---|---:|---:|---:|---:|"]
     for e in res["experiments"]:
         lo, hi = e["force_closure_ci95"]
-        pub = PUBLISHED.get((e["experiment"], e["half_angle_degrees"])) if e["convention"] == "area" else None
+        pub = e.get("published")
         v = e["verdicts"]
         out.append(f"| {e['experiment']} | {e['half_angle_degrees']} | {e['convention']} | {e['force_closure']} | "
                    f"{lo * n:.0f} to {hi * n:.0f} ({100 * lo:.2f}% to {100 * hi:.2f}%) | "
-                   f"{pub if pub is not None else '(to be supplied)'} | {v['EQUILIBRIUM']} | {v['NO_EQUILIBRIUM']} |")
+                   f"{pub['paper'] if pub else '-'} | {_p(pub['p_value']) if pub else '-'} | "
+                   f"{v['EQUILIBRIUM']} | {v['NO_EQUILIBRIUM']} |")
+    out += study_section()
     out += ["", "## Configuration classes of the force-closure grasps", "",
             "Cube classes follow the paper's Fig. 11: (a) \"three contact points lie on the paralleling surfaces\" "
             "is `2 + 1 on opposite faces`; (b) \"two contact points lie on the paralleling surfaces, "

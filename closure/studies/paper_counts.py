@@ -25,7 +25,7 @@ import numpy as np
 from closure.batch.driver import check_batch
 from closure.testing.objects import Box, Cone
 
-__all__ = ["PUBLISHED", "PAPER_N", "READINGS", "compare", "big_rates", "scan", "fit", "figure"]
+__all__ = ["PUBLISHED", "PAPER_N", "READINGS", "compare", "big_rates", "scan", "fit", "confirm", "figure"]
 
 #: (experiment, friction half-angle in degrees) -> force-closure grasps out of PAPER_N (Section IV)
 PUBLISHED = {("cube", 10): 284, ("cone", 10): 33, ("cone", 20): 217}
@@ -169,6 +169,25 @@ def fit(scanned) -> dict:
                         "fits_both": bool(joint[best] > 0.05),
                         "per_10000": {a: scanned[r][a][best]["per_10000"] for a in by_angle}}
         out[r] = res
+    return out
+
+
+def confirm(reading, height, n=100_000, seed=1, angles=(10, 20)) -> dict:
+    """A fresh sample at one height: does a reading's joint fit hold up?
+
+    A scan tests many heights and readings, so some fit at p > 0.05 by chance; a fit found there is
+    retested here on `n` new triples (seed [seed, 3000]), all of them through the hull oracle for
+    the pyramid readings. {angle: compare(...)} and "holds": both p-values above 0.05.
+    """
+    sampling, angle_reading, count, model, _ = READINGS[reading]
+    P, N, _ = Cone(1.0, height=float(height)).sample_grasps(n, np.random.default_rng([seed, 3000]),
+                                                            surface_weights=sampling)
+    out = {"reading": reading, "height": float(height), "n": n, "seed": seed}
+    for a in angles:
+        half = a / 2 if angle_reading == "full" else a
+        k = _fc_count(P, N, math.tan(math.radians(half)), count, model)
+        out[a] = {**compare(k, n, PUBLISHED[("cone", a)]), "per_10000": PAPER_N * k / n}
+    out["holds"] = all(out[a]["p_value"] > 0.05 for a in angles)
     return out
 
 

@@ -107,13 +107,20 @@ def conclusion(st, fits):
         if failed:
             txt += "Not confirmed: " + "; ".join(conf(c) for c in failed) + ". "
         if held:
-            txt += ("Confirmed: " + "; ".join(conf(c) for c in held) + ". That reading reproduces both published "
-                    "counts, which makes it a candidate explanation, not a proof: the paper does not say how its "
-                    "cones were modelled, and a pyramid's count depends on how its edges are turned about the "
-                    "normal (here the hull oracle's frame). ")
+            txt += ("Consistent again on the fresh sample: " + "; ".join(conf(c) for c in held) + ". ")
     lit = [c["reading"] for c in st.get("literal_slant_10", []) if c["holds"]]
-    txt += ("At the literal slant 10, " + (", ".join(lit) + " is consistent with both counts. " if lit else
-                                           "no reading is consistent with both counts. "))
+    txt += ("At the printed slant 10, a height chosen before any count was seen, " +
+            (", ".join(lit) + " is consistent with both counts and no other reading is. " if lit else
+             "no reading is consistent with both counts. "))
+    if held or lit:
+        txt += ("These are candidates, not explanations: each fit is at p values that a few tries in "
+                f"{len(st['fit'])} readings reach by chance now and then, the paper's method intersects exact "
+                "circular cones with the contact plane (its Proposition 5) rather than pyramids, and a "
+                "pyramid's count depends on how its edges are turned about the normal (here the hull oracle's "
+                "frame). ")
+    txt += ("The counts jump where the friction angle passes the elevation of the lateral surface's normals, "
+            "atan(1 / height): at height cot 20 deg = 2.75 and cot 10 deg = 5.67 (the figure); the paper's 217 "
+            "lies on the first of these steps, so small differences in the set-up move it a lot. ")
     if not held and not lit:
         txt += ("The data do not identify what produced the paper's cone counts. ")
     txt += ("The cube's 284 is consistent with the reproduction, so the algorithm is not in question, only the "

@@ -139,8 +139,31 @@ def markdown(s: dict) -> str:
     return "\n".join(out) + "\n"
 
 
-def plot(s: dict, path):
-    """The confusion table as a PNG at `path`; None and a note if matplotlib is missing."""
+#: short labels for the figure's axes (the table in summary.md spells them out)
+_SHORT = {"FORCE_CLOSURE": "FC", "EQUILIBRIUM": "EQ", "NO_EQUILIBRIUM": "NO_EQ", "INVALID": "INVALID",
+          "UNKNOWN": "UNKNOWN", "FC": "FC", "not FC": "not FC", "none": "none"}
+
+
+def _is_miscall(claim, certified):
+    """Is a cell of the table (claimed label, certified label) a miscall? (the kinds in MISCALLS)"""
+    fc_claim = claim in ("FORCE_CLOSURE", "FC")
+    if certified == "INVALID":
+        return False
+    if fc_claim:
+        return certified != "FORCE_CLOSURE"
+    if claim in ("not FC", "EQUILIBRIUM", "NO_EQUILIBRIUM"):
+        return certified == "FORCE_CLOSURE" or (claim != "not FC" and certified != claim)
+    return False
+
+
+def plot(s: dict, path, sample=None):
+    """The audit's figure as a PNG at `path`; None, or a note if matplotlib is missing.
+
+    Left: the claimed x certified table (shade ~ log(1 + count); miscalled cells outlined in red).
+    Right, where the miscalls lie: with quality scores (`sample`: {"score", "verdict"} arrays of a
+    bounded sample of rows), the score's distribution per certified verdict beside the threshold;
+    otherwise the miscalled rows' positions in the file, by kind; without claims, the verdict counts.
+    """
     from closure.errors import MissingExtra, import_extra
 
     try:
@@ -156,19 +179,72 @@ def plot(s: dict, path):
 
     conf = s["confusion"]
     A = np.array(conf["counts"], dtype=float).reshape(len(conf["claimed"]), len(conf["certified"]))
-    fig, ax = plt.subplots(figsize=(2 + 1.3 * A.shape[1], 1 + 0.6 * max(A.shape[0], 1)))
-    ax.imshow(np.log1p(A) if A.size else np.zeros((1, 4)), cmap="Blues")
-    ax.set_xticks(range(len(conf["certified"])), conf["certified"], fontsize=8)
-    ax.set_yticks(range(len(conf["claimed"])), conf["claimed"], fontsize=8)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.6, 3.4), gridspec_kw={"width_ratios": [1, 1.25]})
+    ax.imshow(np.log1p(A) if A.size else np.zeros((1, 4)), cmap="Blues", vmin=0, aspect="auto")
+    ax.set_xticks(range(len(conf["certified"])), [_SHORT.get(c, c) for c in conf["certified"]], fontsize=8)
+    ax.set_yticks(range(len(conf["claimed"])), [_SHORT.get(c, c) for c in conf["claimed"]], fontsize=8)
+    top = np.log1p(A.max()) if A.size else 1.0
     for i in range(A.shape[0]):
         for j in range(A.shape[1]):
-            ax.text(j, i, str(int(A[i, j])), ha="center", va="center", fontsize=8)
-    ax.set_xlabel("certified")
-    ax.set_ylabel("claimed")
-    ax.set_title("claimed x certified", fontsize=10)
+            dark = A.size and np.log1p(A[i, j]) > 0.6 * top
+            ax.text(j, i, f"{int(A[i, j]):,}", ha="center", va="center", fontsize=8,
+                    color="white" if dark else "black")
+            if A[i, j] and _is_miscall(conf["claimed"][i], conf["certified"][j]):
+                ax.add_patch(plt.Rectangle((j - 0.45, i - 0.45), 0.9, 0.9, fill=False, ec="crimson", lw=2))
+    ax.set_xlabel("certified", fontsize=9)
+    ax.set_ylabel("claimed", fontsize=9)
+    ax.set_title("claimed x certified (red: miscalled)", fontsize=9)
+    _where(bx, s, sample)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight", pad_inches=0.05)
     plt.close(fig)
     write_atomic(path, buf.getvalue())
     return None
+
+
+def _where(bx, s, sample):
+    colours = {"FORCE_CLOSURE": "tab:green", "EQUILIBRIUM": "tab:orange", "NO_EQUILIBRIUM": "tab:grey"}
+    mis = s["miscalled"]
+    th = s["claims"]["threshold"]
+    if sample is not None and th is not None and len(sample["score"]):
+        sc, v = np.asarray(sample["score"], dtype=float), np.asarray(sample["verdict"])
+        ok = np.isfinite(sc)
+        lo, hi = (float(np.min(sc[ok])), float(np.max(sc[ok]))) if ok.any() else (0.0, 1.0)
+        bins = np.linspace(lo, hi if hi > lo else lo + 1.0, 41)
+        for code, name in ((2, "FORCE_CLOSURE"), (1, "EQUILIBRIUM"), (0, "NO_EQUILIBRIUM")):
+            x = sc[ok & (v == code)]
+            if len(x):
+                bx.hist(x, bins=bins, histtype="step", lw=1.4, color=colours[name],
+                        label=f"{_SHORT[name]} ({len(x):,})")
+        bx.axvline(th, color="crimson", ls="--", lw=1)
+        bx.set_yscale("log")
+        bx.set_xlabel(f"claimed score ({s['claims']['field']}); dashed: threshold {th:g}", fontsize=9)
+        bx.set_ylabel("rows" + (f" (a sample of {len(sc):,})" if len(sc) < s["rows"] else ""), fontsize=9)
+        bx.set_title("scores by certified verdict: FC left of the line or EQ / NO_EQ right of it "
+                     "are miscalled", fontsize=8)
+        bx.legend(fontsize=7)
+    elif mis["all"]["count"]:
+        n = max(s["rows"], 1)
+        bins = np.linspace(0, n, min(50, n) + 1)
+        for kind, label, colour in (("equilibrium_claimed_force_closure", "EQ claimed FC", "tab:orange"),
+                                    ("missed_force_closure", "FC claimed not FC", "tab:green"),
+                                    ("wrong_verdict", "EQ / NO_EQ swapped", "tab:purple")):
+            rows = mis[kind]["rows"]
+            if rows:
+                bx.hist(rows, bins=bins, histtype="step", lw=1.4, color=colour, label=f"{label} ({len(rows):,})")
+        other = sorted(set(mis["false_force_closure"]["rows"]) - set(mis["equilibrium_claimed_force_closure"]["rows"]))
+        if other:
+            bx.hist(other, bins=bins, histtype="step", lw=1.4, color="crimson",
+                    label=f"NO_EQ claimed FC ({len(other):,})")
+        bx.set_xlabel("row in the file", fontsize=9)
+        bx.set_ylabel("miscalled rows per bin", fontsize=9)
+        bx.set_title("where the miscalled rows lie in the file", fontsize=9)
+        bx.legend(fontsize=7)
+    else:
+        names = [n for n in ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM", "INVALID")]
+        bx.bar([_SHORT[n] for n in names], [s["counts"][n] for n in names], color="tab:blue")
+        bx.set_yscale("log")
+        bx.set_title("certified verdicts" + ("" if s["claims"]["rows_with_claim"] else " (no claims in the file)"),
+                     fontsize=9)
+    bx.tick_params(labelsize=8)

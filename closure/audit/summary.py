@@ -197,7 +197,7 @@ def plot(s: dict, path, sample=None):
     _where(bx, s, sample)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight", pad_inches=0.05)
+    fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
     write_atomic(path, buf.getvalue())
     return None

@@ -286,11 +286,12 @@ def test_malformed_files_are_one_line_errors(tmp_path, capsys):
     f = write("npz", tmp_path / "g.npz", P, Nn, mu)
     open(f, "wb").write(open(f, "rb").read()[:-300])
     one_line_error(capsys, audit_cli(f, out), "g.npz")
-    f = write("jsonl", tmp_path / "g.jsonl", P, Nn, mu)
-    text = open(f).read().splitlines()
-    text[3] = text[3][:-5]
-    open(f, "w").write("\n".join(text) + "\n")
-    one_line_error(capsys, audit_cli(f, out), "line 4", "not valid JSON")
+    f = tmp_path / "bin.jsonl"
+    f.write_bytes(b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR")
+    one_line_error(capsys, audit_cli(f, out), "line 1 is not UTF-8 text")
+    f = tmp_path / "empty.jsonl"
+    f.write_bytes(b"")
+    one_line_error(capsys, audit_cli(f, out), "no line that is a JSON object", "empty")
     f = write("csv", tmp_path / "g.csv", P, Nn, mu)
     text = open(f).read().splitlines()
     text[0] = text[0].replace("n1y", "n1_y")
@@ -298,7 +299,10 @@ def test_malformed_files_are_one_line_errors(tmp_path, capsys):
     one_line_error(capsys, audit_cli(f, out), "no column n1y")
     f = tmp_path / "big.jsonl"
     f.write_text('{"points": [' + " " * 70000 + "]}\n")
-    one_line_error(capsys, audit_cli(f, out), "line 1 is longer than")
+    one_line_error(capsys, audit_cli(f, out), "no line that is a JSON object")
+    f = tmp_path / "h.csv"
+    f.write_text("a,b\n1,2\n")
+    one_line_error(capsys, audit_cli(f, out), "no column p0x")
     f = write("npz", tmp_path / "c.npz", P, Nn, mu)
     one_line_error(capsys, audit_cli(f, out, "--claimed", "score"), "score")
     f = write("npz", tmp_path / "s.npz", P, Nn, mu, np.linspace(0, 1, 20))
@@ -418,16 +422,124 @@ def test_a_claim_called_otherwise_in_jsonl(tmp_path, capsys):
     one_line_error(capsys, audit_cli(f, out, "--claimed", "verdict"), "no claim 'verdict'")
 
 
-def test_a_bad_line_late_in_the_file_leaves_no_summary_and_a_rerun_replaces_the_folder(tmp_path, capsys):
+def test_a_bad_line_late_in_the_file_is_an_invalid_row_and_the_audit_goes_on(tmp_path, capsys):
     P, Nn, mu = grasps(n=30)
     f = write("jsonl", tmp_path / "g.jsonl", P, Nn, mu)
     out = tmp_path / "out"
-    assert audit_cli(f, out, "--certificates") == 0
     with open(f, "a") as fh:
         fh.write('{"points": [[0, 0, 0]]\n')
-    one_line_error(capsys, audit_cli(f, out, "--chunk", "10"), "line 31")
-    assert not (out / "summary.json").exists() and not (out / "certificates.jsonl").exists()
-    assert not (out / ".verdicts.raw").exists() and not (out / "verdicts.npy").exists()
+        fh.write(json.dumps({"points": P[0].tolist(), "normals": Nn[0].tolist(), "mu": float(mu[0])}) + "\n")
+    assert audit_cli(f, out, "--chunk", "10", "--certificates") == 0
+    v = np.load(out / "verdicts.npy")
+    codes = closure.check_batch(P, Nn, mu, on_invalid="code")
+    assert len(v) == 32 and v[30] == closure.INVALID and v[31] == codes[0]
+    assert np.array_equal(v[:30], codes)
+    bad = {b["row"]: b["reason"] for b in lines(out / "invalid.jsonl")}
+    assert "line 31 is not valid JSON" in bad[30]
+    assert lines(out / "verdicts.jsonl")[30] == {"row": 30, "id": 30, "verdict": "INVALID", "filter": False}
+    assert summary(out)["counts"]["INVALID"] == 4 and not (out / ".verdicts.raw").exists()
+
+
+GOOD = {"points": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "normals": [[-1, 0, 0], [0, -1, 0], [0, 0, -1]], "mu": 0.5}
+BAD_LINES = [  # (line, words of its reason)
+    ("not json at all", "not valid JSON"),
+    ("[1, 2, 3]", "holds a JSON list"),
+    ('"a string"', "holds a JSON str"),
+    ('{"points": [[1, 0, 0]]}', "lacks normals, mu"),
+    (json.dumps({**GOOD, "normals": "north"}), "normals"),
+    (json.dumps({**GOOD, "mu": [[0.5]]}), "mu"),
+    (json.dumps({**GOOD, "mu": True}), "not a number"),
+    (json.dumps({**GOOD, "id": [1]}), "id must be"),
+    (json.dumps({**GOOD, "id": "x" * 1001}), "id must be"),
+    ("[" * 40 + "]" * 40, "deeper than"),
+    ('{"points": ' + " " * 70000 + "}", "longer than 65536 bytes"),
+]
+
+
+def test_every_kind_of_malformed_jsonl_line_is_an_invalid_row(tmp_path):
+    f = tmp_path / "g.jsonl"
+    body = [json.dumps({**GOOD, "id": "first"})] + [b for b, _ in BAD_LINES] + [json.dumps(GOOD)]
+    f.write_text("\n".join(body) + "\n")
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--chunk", "4") == 0
+    v = np.load(out / "verdicts.npy")
+    assert len(v) == len(body) and v[0] >= 0 and v[-1] == v[0]
+    assert (v[1:-1] == closure.INVALID).all()
+    bad = lines(out / "invalid.jsonl")
+    assert [b["row"] for b in bad] == list(range(1, len(BAD_LINES) + 1))
+    for b, (_, words) in zip(bad, BAD_LINES):
+        assert words in b["reason"] and "\n" not in b["reason"], (b, words)
+    assert len(lines(out / "verdicts.jsonl")) == len(body)
+
+
+def test_a_jsonl_whose_every_line_is_bad_and_a_truncated_last_line(tmp_path, capsys):
+    f = tmp_path / "g.jsonl"
+    f.write_text("\n".join(b for b, _ in BAD_LINES) + "\n")  # some lines are objects: a file of bad rows
+    out = tmp_path / "out"
+    assert audit_cli(f, out) == 0
+    assert (np.load(out / "verdicts.npy") == closure.INVALID).all()
+    assert len(lines(out / "invalid.jsonl")) == len(BAD_LINES)
+    f.write_text("no\nline\nis\nJSON\n")  # not one object: not JSON lines
+    one_line_error(capsys, audit_cli(f, out), "no line that is a JSON object")
+    P, Nn, mu = grasps(n=12)
+    f = write("jsonl", tmp_path / "t.jsonl", P, Nn, mu)
+    f_bytes = open(f, "rb").read()
+    open(f, "wb").write(f_bytes[:-40])  # the last line cut, no newline
+    assert audit_cli(f, out) == 0
+    v = np.load(out / "verdicts.npy")
+    assert len(v) == 12 and v[11] == closure.INVALID
+    assert np.array_equal(v[:11], closure.check_batch(P[:11], Nn[:11], mu[:11], on_invalid="code"))
+    assert "line 12 is not valid JSON" in lines(out / "invalid.jsonl")[-1]["reason"]
+
+
+def test_a_10_mb_line_is_skipped_not_read_whole(tmp_path):
+    import tracemalloc
+
+    f = tmp_path / "g.jsonl"
+    with open(f, "w") as fh:
+        fh.write(json.dumps(GOOD) + "\n")
+        fh.write('{"points": [' + "1, " * ((10 << 20) // 3 + 1) + "1]}\n")
+        fh.write(json.dumps(GOOD) + "\n")
+    assert os.path.getsize(f) > 10 << 20
+    from closure.audit.readers import open_grasps
+
+    tracemalloc.start()
+    with open_grasps(str(f)) as src:
+        chunks = [c for c, _ in src.chunks()]
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 4 << 20, peak  # never the whole line
+    assert [c.n for c in chunks] == [3] and list(chunks[0].rejected) == [1]
+    assert "line 2 is longer than" in chunks[0].rejected[1]
+    out = tmp_path / "out"
+    assert audit_cli(f, out) == 0
+    v = np.load(out / "verdicts.npy")
+    assert v[1] == closure.INVALID and v[0] == v[2] >= 0
+
+
+def test_malformed_csv_rows_are_invalid_rows(tmp_path):
+    P, Nn, mu = grasps(n=12)
+    f = write("csv", tmp_path / "g.csv", P, Nn, mu, ids=[f"g{k}" for k in range(12)])
+    text = open(f).read().splitlines()
+    text[2] = ",".join(text[2].split(",")[:-3])  # row 1: fields missing
+    text[4] = text[4].replace(text[4].split(",")[0], "abc", 1)  # row 3: a word for a number
+    text[6] = text[6] + ",1,2"  # row 5: too many fields
+    text[8] = "1," * 40000  # row 7: too long
+    open(f, "w").write("\n".join(text) + "\n")
+    with open(f, "ab") as fh:
+        fh.write(b"\xff\xfe,1,2\n")  # row 12: not UTF-8
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--chunk", "5") == 0
+    v = np.load(out / "verdicts.npy")
+    codes = closure.check_batch(P, Nn, mu, on_invalid="code")
+    assert len(v) == 13
+    bad = {b["row"]: b for b in lines(out / "invalid.jsonl")}
+    assert sorted(bad) == sorted({1, 3, 5, 7, 12} | set(BAD))
+    for k in range(12):
+        assert v[k] == (closure.INVALID if k in bad else codes[k])
+    assert "fields but the header has" in bad[1]["reason"] and bad[3]["reason"].startswith("p0x")
+    assert "fields but the header" in bad[5]["reason"] and "longer than" in bad[7]["reason"]
+    assert "line 14 is not UTF-8" in bad[12]["reason"] and bad[3]["id"] == "g3"
 
 
 def test_a_real_sigint_exits_130_with_the_folder_consistent(tmp_path):

@@ -66,6 +66,14 @@ class Chunk:
     ids: list | None = None
 
 
+class _Long(bytes):
+    """The first MAX_LINE_BYTES bytes of a line that is longer (the rest was skipped)."""
+
+    @property
+    def head(self):
+        return bytes(self)
+
+
 class _Bad(Exception):
     """A value of one row that is not a number (the row is INVALID, the audit goes on)."""
 
@@ -399,30 +407,40 @@ class _Lines(_Reader):
 
     def _open(self):
         self.fh = open(self.path, "rb")
+        self.ln = 0  # lines read so far (the CSV header included)
 
     def close(self):
         self.fh.close()
 
     def lines(self):
-        """(line number, bytes) of every line, each at most MAX_LINE_BYTES."""
-        ln = 0
+        """(line number, bytes) of every line; a line longer than MAX_LINE_BYTES is given as a
+        `_Long` (its first MAX_LINE_BYTES bytes) and the rest of it is skipped, never held whole."""
         while True:
             line = self.fh.readline(MAX_LINE_BYTES + 1)
             if not line:
                 return
-            ln += 1
+            self.ln += 1
+            ln = self.ln
             if len(line) > MAX_LINE_BYTES:
-                self.fail(f"line {ln} is longer than {MAX_LINE_BYTES} bytes: one grasp is a few hundred; "
-                          "not a file of grasps")
+                head, tail = line[:MAX_LINE_BYTES], line
+                while tail and not tail.endswith(b"\n"):  # to the next newline, a block at a time
+                    tail = self.fh.readline(1 << 20)
+                line = _Long(head)
             yield ln, line
 
     def chunks(self):
         start, rows, claims, ids, done = 0, [], [], [], 0
         any_id = False
         for ln, line in self.lines():
-            parsed = self.row(ln, line)
-            if parsed is None:
-                continue
+            if isinstance(line, _Long):
+                self.first_line(ln, line.head)
+                parsed = (f"line {ln} is longer than {MAX_LINE_BYTES} bytes (one grasp is a few hundred): "
+                          "not read", NONE, None)
+            else:
+                if not line.strip():
+                    continue
+                self.first_line(ln, line)
+                parsed = self.row(ln, line)
             r, c, i = parsed
             rows.append(r)
             claims.append(c)
@@ -432,8 +450,28 @@ class _Lines(_Reader):
                 yield self._make(start, rows, claims, ids if any_id else None), self.fh.tell() - done
                 done = self.fh.tell()
                 start, rows, claims, ids = start + len(rows), [], [], []
+        self.at_end()
         if rows:
             yield self._make(start, rows, claims, ids if any_id else None), self.fh.tell() - done
+
+    seen_first = False
+
+    def first_line(self, ln, data):
+        """The first line that is not blank must be text: binary data is not a file of lines. (A line
+        cut at MAX_LINE_BYTES may end inside a character: up to 3 bytes are let go.)"""
+        if self.seen_first:
+            return
+        self.seen_first = True
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            if exc.reason != "unexpected end of data":
+                self.fail(f"line {ln} is not UTF-8 text: not a file of grasps (binary data?)")
+        if b"\0" in data:
+            self.fail(f"line {ln} holds NUL bytes: not a file of grasps (binary data?)")
+
+    def at_end(self):
+        pass
 
     def _make(self, start, rows, claims, ids):
         groups, rejected = _group(rows, start)
@@ -447,29 +485,47 @@ class _Lines(_Reader):
 
 
 class _Jsonl(_Lines):
+    """A line that is not a grasp (not JSON, not an object, keys missing, values of the wrong type,
+    too long) is an INVALID row with its reason. The file as a whole is malformed (a FileError) if
+    its first line is not UTF-8 text, or if not one of its lines is a JSON object: it is then not
+    JSON lines at all (an empty file included)."""
+
+    objects = 0
+
     def row(self, ln, line):
         from closure.testing.case import parse_json
 
-        if not line.strip():
-            return None
-        obj = parse_json(line, what="grasps file", name=f"{self.path} line {ln}", constants=True)
+        try:
+            obj = parse_json(line, what="line", name=str(ln), constants=True)
+        except FileError as exc:
+            return str(exc), NONE, None
         if not isinstance(obj, dict):
-            self.fail(f"line {ln} holds a JSON {type(obj).__name__}: expected an object with points, normals, mu")
-        missing = [k for k in ("points", "normals", "mu") if k not in obj]
-        if missing:
-            self.fail(f"line {ln} lacks {', '.join(missing)}")
-        if self.claim_required and self.claim_name not in obj:
-            self.fail(f"line {ln} has no claim {self.claim_name!r} (--claimed)")
-        c = claim_value(obj.get(self.claim_name), self.threshold, f"line {ln} {self.claim_name}", self._err(ln))
+            return (f"line {ln} holds a JSON {type(obj).__name__}: expected an object with points, normals, mu",
+                    NONE, None)
+        self.objects += 1
         i = obj.get("id")
         if not (i is None or (isinstance(i, str) and len(i) <= MAX_ID_CHARS)
                 or (isinstance(i, int) and not isinstance(i, bool))):
-            self.fail(f"line {ln}: id must be a string of at most {MAX_ID_CHARS} characters or an integer")
+            return (f"line {ln}: id must be a string of at most {MAX_ID_CHARS} characters or an integer",
+                    NONE, None)
+        missing = [k for k in ("points", "normals", "mu") if k not in obj]
+        if self.claim_required and self.claim_name not in obj:
+            self.fail(f"line {ln} has no claim {self.claim_name!r} (--claimed)")
+        # a claim the convention does not read (a score without --claimed-threshold) is about every
+        # row's claim, not this row's grasp: it stays an error of the file
+        c = claim_value(obj.get(self.claim_name), self.threshold, f"line {ln} {self.claim_name}", self._err(ln))
+        if missing:
+            return f"line {ln} lacks {', '.join(missing)}", c, i
         try:
             r = tuple(_numbers(obj[k], k) for k in ("points", "normals", "mu"))
         except _Bad as exc:
             r = str(exc)
         return r, c, i
+
+    def at_end(self):
+        if not self.objects:
+            self.fail("has no line that is a JSON object: not a file of JSON lines"
+                      + (" (it is empty)" if not self.seen_first else ""))
 
 
 class _Csv(_Lines):
@@ -481,7 +537,13 @@ class _Csv(_Lines):
         except StopIteration:
             self.close()
             self.fail("is empty: expected a header line (p0x, p0y, ..., n0x, ..., mu)")
-        cols = [c.strip() for c in self._fields(line, ln)]
+        if isinstance(line, _Long):
+            self.fail(f"line {ln} (the header) is longer than {MAX_LINE_BYTES} bytes: not a CSV of grasps")
+        self.first_line(ln, line)
+        fields = self._fields(line, ln)
+        if isinstance(fields, str):
+            self.fail(fields)
+        cols = [c.strip() for c in fields]
         self.cols = {c: j for j, c in enumerate(cols)}
         k = 0
         while f"p{k}x" in self.cols:
@@ -501,21 +563,22 @@ class _Csv(_Lines):
         self.first = ln
 
     def _fields(self, line, ln):
+        """The fields of a line, or why it has none (a string)."""
         try:
             text = line.decode("utf-8")
         except UnicodeDecodeError:
-            self.fail(f"line {ln} is not UTF-8 text")
+            return f"line {ln} is not UTF-8 text"
         try:
             return next(csv.reader([text.rstrip("\r\n")]), [])
         except csv.Error as exc:
-            self.fail(f"line {ln} is not CSV ({exc})")
+            return f"line {ln} is not CSV ({exc})"
 
     def row(self, ln, line):
-        if not line.strip():
-            return None
         f = self._fields(line, ln)
+        if isinstance(f, str):
+            return f, NONE, None
         if len(f) != self.width:
-            self.fail(f"line {ln} has {len(f)} fields but the header has {self.width}: a truncated line?")
+            return f"line {ln} has {len(f)} fields but the header has {self.width}: a truncated line?", NONE, None
         cols = self.cols
         c = NONE
         if self.claim_name in cols:

@@ -580,3 +580,31 @@ sys.exit(cli.main(["audit", {str(f)!r}, "--out", {str(out)!r}, "--chunk", "20", 
     # per thread, let it through mid-commit: 40 lines beside a 20-row summary)
     assert not s["complete"] and s["rows"] == 40 and s["counts"]["NO_EQUILIBRIUM"] <= s["rows"]
     assert len(np.load(out / "verdicts.npy")) == s["rows"] == len(lines(out / "verdicts.jsonl"))
+
+
+@pytest.mark.parametrize("start", [0, 7, 9_999_999_990, 2 ** 62])
+def test_compiled_verdict_lines_are_the_python_writers_bytes(start):
+    rng = np.random.default_rng(start % 1000)
+    n = 300
+    v = rng.choice(np.array([2, 1, 0, -2], dtype=np.int8), size=n)
+    d = rng.random(n) < 0.5
+    ids = rng.integers(-2 ** 63, 2 ** 63 - 1, size=n, dtype=np.int64, endpoint=True)
+    ids[:12] = [0, -1, 1, 9, 10, -10, 99, 100, 2 ** 63 - 1, -2 ** 63, -2 ** 63 + 1, 10 ** 18]
+    keys = (v.astype(np.int64) + 2) * 2 + d
+    for got_ids in (None, ids):
+        fast = bytes(audit_run._verdict_lines(start, v, d, None if got_ids is None else got_ids.tolist(), got_ids))
+        slow = audit_run._python_lines(start, keys, None if got_ids is None else got_ids.tolist())
+        assert fast == slow.encode("ascii")
+        assert [json.loads(x)["row"] for x in fast.splitlines()] == list(range(start, start + n))
+    assert bytes(audit_run._verdict_lines(start, v[:0], d[:0], None)) == b""
+
+
+def test_unsigned_and_string_ids_in_npz(tmp_path):
+    P, Nn, mu = grasps(n=30)
+    out = tmp_path / "out"
+    for ids in (np.arange(30, dtype=np.uint64) + 2 ** 63, np.arange(30, dtype=np.uint8),
+                np.array([f"g{k}" for k in range(30)])):
+        f = write("npz", tmp_path / "g.npz", P, Nn, mu, ids=ids)
+        assert audit_cli(f, out, "--chunk", "7") == 0
+        got = lines(out / "verdicts.jsonl")
+        assert [g["id"] for g in got] == ids.tolist()

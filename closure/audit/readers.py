@@ -24,6 +24,7 @@ only that row's problem: it is INVALID, with its reason.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import os
@@ -56,6 +57,7 @@ class Chunk:
     rejected  {local row: reason} for rows whose values could not even be read as numbers
     claims    (n,) int8 claim codes (`closure.audit.claims`)
     ids       n ids (int or str), or None: the row numbers are the ids
+    id_array  the ids as an int64 array when they are all integers that fit, else None
     """
 
     start: int
@@ -64,6 +66,7 @@ class Chunk:
     rejected: dict = field(default_factory=dict)
     claims: np.ndarray | None = None
     ids: list | None = None
+    id_array: np.ndarray | None = None
 
 
 class _Long(bytes):
@@ -160,10 +163,45 @@ def _check_shapes(P, Nn, M, fail, k_d=None):
         fail(f"mu has shape {M}: give a scalar, (N,) or (N, k) for points of shape {P}")
 
 
-class _Member:
-    """One array of an .npz, read sequentially in rows (never whole)."""
+class _Map:
+    """A read-only memory map of a whole file: rows are views into it (no copy, no read call), and
+    the pages of rows already audited are given back (`release`), so resident memory follows the
+    chunk even though the map spans the file. Nothing is written through it."""
 
-    def __init__(self, zf, name, fail):
+    def __init__(self, path, fail):
+        import mmap
+
+        try:
+            with open(path, "rb") as fh:
+                self.mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        except (OSError, ValueError) as exc:
+            fail(f"cannot map it ({exc})")
+        self.page = mmap.PAGESIZE
+        self.dontneed = getattr(mmap, "MADV_DONTNEED", None)
+
+    def view(self, dtype, count, offset):
+        return np.frombuffer(self.mm, dtype=dtype, count=count, offset=offset)
+
+    def release(self, start, end):
+        """Drop the resident pages wholly inside [start, end) (they are read again if touched)."""
+        a = -(-start // self.page) * self.page
+        b = end // self.page * self.page
+        if self.dontneed is not None and b > a:
+            with contextlib.suppress(OSError, ValueError):
+                self.mm.madvise(self.dontneed, a, b - a)
+
+    def close(self):
+        try:
+            self.mm.close()
+        except BufferError:  # a caller still holds a view of rows: the map goes when that view does
+            pass
+
+
+class _Member:
+    """One array of an .npz, read sequentially in rows (never whole): a stored (uncompressed)
+    member is a view into the file's memory map; a deflated one is streamed through zipfile."""
+
+    def __init__(self, zf, name, fail, mapped=None):
         self.name, self.fail = name, fail
         try:
             info = zf.getinfo(name)
@@ -174,12 +212,24 @@ class _Member:
         if fortran and len(self.shape) > 1:
             fail(f"member {name} is in Fortran order: save a C-ordered array (np.ascontiguousarray)")
         self.row_bytes = self.dtype.itemsize * math.prod(self.shape[1:])
+        self.row_items = math.prod(self.shape[1:])
         need = self.fh.tell() + self.row_bytes * (self.shape[0] if self.shape else 1)
         if self.shape == ():
             need = self.fh.tell() + self.dtype.itemsize
         if info.file_size != need:
             fail(f"member {name} holds {info.file_size} bytes but its header promises {need}: truncated or "
                  "not written by numpy")
+        self.map, self.pos = None, None
+        if mapped is not None and info.compress_type == 0 and not info.flag_bits & 1 and self.shape != ():
+            # stored: the member's bytes are the file's, after its local header (30 bytes, the name
+            # and an extra field whose lengths the local header gives, which may differ from the
+            # central directory's)
+            local = mapped.mm[info.header_offset:info.header_offset + 30]
+            if len(local) == 30 and local[:4] == b"PK\x03\x04":
+                start = info.header_offset + 30 + int.from_bytes(local[26:28], "little") \
+                    + int.from_bytes(local[28:30], "little")
+                if start + info.file_size <= len(mapped.mm):
+                    self.map, self.pos = mapped, start + self.fh.tell()
 
     def whole_scalar(self):
         data = self.fh.read(self.dtype.itemsize)
@@ -187,10 +237,18 @@ class _Member:
 
     def rows(self, m):
         nbytes = m * self.row_bytes
+        if self.map is not None:
+            a = self.map.view(self.dtype, m * self.row_items, self.pos)
+            self.map.release(self.pos - self.last, self.pos)  # the previous chunk's rows: audited by now
+            self.last = nbytes
+            self.pos += nbytes
+            return a.reshape((m,) + self.shape[1:])
         data = self.fh.read(nbytes)
         if len(data) != nbytes:
             self.fail(f"member {self.name} ends early: truncated")
         return np.frombuffer(data, dtype=self.dtype).reshape((m,) + self.shape[1:])
+
+    last = 0
 
     def close(self):
         self.fh.close()
@@ -204,6 +262,14 @@ def _ids_list(a, fail):
     if a.dtype.kind == "S":
         return [s.decode("utf-8", "replace")[:MAX_ID_CHARS] for s in a.tolist()]
     fail(f"ids has dtype {a.dtype}: give integers or strings")
+
+
+def _int64_ids(a):
+    if a is None or a.dtype.kind not in "iu" or a.size == 0:
+        return None
+    if a.dtype.kind == "u" and a.dtype.itemsize == 8 and int(a.max()) >= 2 ** 63:
+        return None
+    return a.astype(np.int64)
 
 
 class _Arrays(_Reader):
@@ -225,7 +291,7 @@ class _Arrays(_Reader):
             claims = None if C is None else claims_array(
                 C, self.threshold, where=self.claim_name, error=self._claim_error(s))
             ids = None if Ids is None else _ids_list(Ids, self.fail)
-            yield Chunk(s, m, [(np.arange(m), P, Nn, M)], {}, claims, ids), m
+            yield Chunk(s, m, [(np.arange(m), P, Nn, M)], {}, claims, ids, _int64_ids(Ids)), m
 
     def _claim_error(self, s):
         path = self.path
@@ -251,9 +317,10 @@ class _Npz(_Arrays):
         names = set(self.zf.namelist())
         self.members = {}
         try:
+            self.map = _Map(self.path, self.fail)
             for key in ("points", "normals", "mu", self.claim_name, "ids"):
                 if key + ".npy" in names:
-                    self.members[key] = _Member(self.zf, key + ".npy", self.fail)
+                    self.members[key] = _Member(self.zf, key + ".npy", self.fail, self.map)
                 elif key in ("points", "normals", "mu"):
                     self.fail(f"has no array {key!r} (members: {', '.join(sorted(names))[:200]})")
         except BaseException:
@@ -279,6 +346,8 @@ class _Npz(_Arrays):
             m.close()
         if hasattr(self, "zf"):
             self.zf.close()
+        if hasattr(self, "map"):
+            self.map.close()
 
 
 class _Npy(_Arrays):
@@ -299,21 +368,30 @@ class _Npy(_Arrays):
                 self.fail(f"has no field {key!r} (fields: {', '.join(dtype.names)[:200]})")
             if dtype[key].base.kind not in "iuf":
                 self.fail(f"{key} has dtype {dtype[key].base}: give real numbers")
-        try:
-            self.arr = np.load(self.path, mmap_mode="r", allow_pickle=False) if shape[0] else np.zeros(0, dtype)
-        except Exception as exc:
-            self.fail(f"cannot map it ({str(exc).splitlines()[0][:120]})")
-        n = shape[0]
+        self.start, n = start, shape[0]
+        if n:
+            self.map = _Map(self.path, self.fail)
+            self.arr = self.map.view(dtype, n, start)
+        else:
+            self.arr = np.zeros(0, dtype)
         sub = {k: dtype[k].shape for k in dtype.names}
         self._setup((n,) + sub["points"], (n,) + sub["normals"], (n,) + sub["mu"],
                     (n,) + sub[self.claim_name] if self.claim_name in sub else None,
                     (n,) + sub["ids"] if "ids" in sub else None)
 
     def _slice(self, s, m):
+        if s and hasattr(self, "map"):  # the previous chunk's rows are audited: give their pages back
+            size = self.arr.dtype.itemsize
+            self.map.release(self.start + size * max(0, s - self.chunk), self.start + size * s)
         a = self.arr[s:s + m]
         names = a.dtype.names
         return (a["points"], a["normals"], a["mu"], a[self.claim_name] if self.claim_name in names else None,
                 a["ids"] if "ids" in names else None)
+
+    def close(self):
+        self.arr = None
+        if hasattr(self, "map"):
+            self.map.close()
 
 
 # ---- text, one grasp per line ------------------------------------------------------------------

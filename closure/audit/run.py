@@ -248,10 +248,20 @@ for _c, _name in NAMES.items():
         _TAILS[(_c + 2) * 2 + _f] = f', "verdict": "{_name}", "filter": {("false", "true")[_f]}}}\n'
 
 
-def _verdict_lines(start, v, d, ids):
-    """verdicts.jsonl's lines of one chunk: {"row", "id", "verdict", "filter"} (about 0.5 us a row)."""
-    keys = ((v.astype(np.int64) + 2) * 2 + d).tolist()
-    rows = range(start, start + len(v))
+def _verdict_lines(start, v, d, ids, id_array=None):
+    """verdicts.jsonl's lines of one chunk: {"row", "id", "verdict", "filter"}. Integer ids (`id_array`,
+    int64) or none: `closure.audit.lines` writes the bytes (a few ns a row); otherwise Python (about
+    0.5 us a row), which also defines the bytes."""
+    if ids is None or id_array is not None:
+        from closure.audit.lines import integer_lines
+
+        return integer_lines(start, v, d, None if ids is None else id_array, _TAILS)
+    return _python_lines(start, (v.astype(np.int64) + 2) * 2 + d, ids)
+
+
+def _python_lines(start, keys, ids):
+    keys = np.asarray(keys).tolist()
+    rows = range(start, start + len(keys))
     if ids is None:
         return "".join([f'{{"row": {r}, "id": {r}{_TAILS[k]}' for r, k in zip(rows, keys)])
     return "".join([f'{{"row": {r}, "id": {i if type(i) is int else _dump(i)}{_TAILS[k]}'
@@ -322,7 +332,7 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
                 mis = miscall_masks(claims, v)["all"]
                 ident = _ident(ch)
                 files.write(".verdicts.raw", v.tobytes())
-                files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids))
+                files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids, ch.id_array))
                 files.write("invalid.jsonl", "".join(_dump({"row": ch.start + k, "id": ident(k), "reason": r}) + "\n"
                                                      for k, r in sorted(reasons.items())))
                 if certificates:

@@ -268,6 +268,41 @@ def _cmd_audit(args) -> int:
     return 0
 
 
+def _cmd_verify(args) -> int:
+    from closure.audit.verify_file import Interrupted, verify_file
+
+    out = None
+    if args.out is not None:
+        if not args.out:
+            raise _Fail("--out is empty: give a file for the failures (jsonl)")
+        from closure.testing.fuzz.files import open_nofollow
+
+        try:
+            out = open_nofollow(args.out, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, "w")
+        except OSError as exc:
+            raise _Fail(f"cannot write {args.out} ({exc.strerror or exc})") from None
+
+    def failure(row, ident, line, why):
+        where = f"row {row}" if row is not None else "row ?"
+        print(f"FAIL {where} (id {json.dumps(ident) if ident is not None else '?'}): {why}")
+        if out is not None:
+            out.write(json.dumps({"row": row, "id": ident, "line": line, "why": why}, ensure_ascii=True) + "\n")
+
+    try:
+        rep = verify_file(args.grasps, args.certificates, jobs=args.jobs, on_failure=failure)
+    except Interrupted as stop:
+        print(f"closure verify: interrupted after {stop.report['rows']} rows ({stop.report['accepted']} accepted, "
+              f"{stop.report['failed']} failing so far)", file=sys.stderr)
+        return 130
+    finally:
+        if out is not None:
+            out.close()
+    ok = rep["failed"] == 0 and rep["accepted"] == rep["rows"]
+    print(f"closure verify: {rep['rows']} rows, {rep['lines']} certificate lines: {rep['accepted']} accepted, "
+          f"{rep['failed']} failing" + ("" if ok else f" ({args.certificates} does not certify {args.grasps})"))
+    return 0 if ok else 1
+
+
 class _Parser(argparse.ArgumentParser):
     def _print_message(self, message, file=None):
         # argparse ignores a failed write (help into a full disk would exit 0): let main report it
@@ -426,6 +461,30 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--quiet", action="store_true", help="no progress bar (there is none unless standard error is "
                    "a terminal)")
     a.set_defaults(func=_cmd_audit)
+    v = sub.add_parser(
+        "verify",
+        help="re-check an audit's certificates.jsonl against its grasps file with closure.verify alone",
+        description="Check every line of CERTIFICATES (the certificates.jsonl of `closure audit --certificates`) "
+        "against the row of GRASPS it names, with closure.verify: the independent checker (integers and "
+        "fractions only), which imports nothing from closure's decision code (closure.core, closure.exact, "
+        "closure.batch; tests/test_architecture.py checks that). No verdict of check or check_batch is "
+        "consulted, so someone who trusts neither the planner nor closure's decision code can check an audit "
+        "from the two files. Prints each failing row and a one-line total.",
+        epilog=_paragraphs("A row fails when its certificate is rejected, the line's verdict is not the "
+        "certificate's, its line is missing, a line repeats a row or is out of order, the line's id is not the "
+        "grasps file's, an INVALID grasp has a certificate (or a valid one has none), or the line is malformed "
+        "(not JSON, other keys, nested too deep, longer than any certificate within the format's bounds: such a "
+        "line is skipped unread). GRASPS is read as `closure audit` reads it (.npz, .npy, .jsonl, .csv), chunk "
+        "by chunk; the certificates file is data: bounded, never imported or executed.\n\n"
+        "Exit status: 0 every row accepted; 1 some row fails; 2 bad arguments, or a file that cannot be read "
+        "or is not what its name says; 130 interrupted."),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    v.add_argument("grasps", metavar="GRASPS", help="the audited file of grasps: .npz, .npy, .jsonl or .csv")
+    v.add_argument("certificates", metavar="CERTIFICATES", help="certificates.jsonl of `closure audit --certificates`")
+    v.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: CPUs)")
+    v.add_argument("--out", metavar="FILE", help="also write the failures as jsonl {row, id, line, why}")
+    v.set_defaults(func=_cmd_verify)
     return parser
 
 
@@ -461,7 +520,8 @@ def _flush_stdout():
 
 
 def main(argv=None) -> int:
-    """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on), 2 bad input or
+    """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on; verify: a row
+    fails), 2 bad input or
     an I/O error (one line on standard error, never a traceback), 3 no exact answer
     (ExactnessLimit, one line), 130 interrupted."""
     parser = build_parser()

@@ -37,9 +37,11 @@ import numpy as np
 from closure.audit.claims import NONE, claim_text, claim_value, claims_array
 from closure.errors import FileError
 
-__all__ = ["Chunk", "open_grasps", "FORMATS", "MAX_LINE_BYTES", "MAX_ID_CHARS"]
+__all__ = ["Chunk", "open_grasps", "FORMATS", "MAX_LINE_BYTES", "MAX_ID_CHARS", "NO_CLAIMS", "row_table"]
 
 FORMATS = ("npz", "npy", "jsonl", "csv")
+#: give as `claimed` to read no claims (no member, field, key or column has this name)
+NO_CLAIMS = "\0no claims"
 #: a three-contact grasp is a few hundred bytes of JSON or CSV
 MAX_LINE_BYTES = 1 << 16
 #: ids are names, not data
@@ -104,14 +106,25 @@ def open_grasps(path, *, claimed=None, threshold=None, chunk=65536):
     return cls(path, size, claimed, threshold, chunk)
 
 
+def row_table(chunk):
+    """{local row: (points, normals, mu)} of the rows of a chunk that were read as numbers."""
+    out = {}
+    for rows, P, Nn, M in chunk.groups:
+        scalar = np.ndim(M) == 0
+        for j, local in enumerate(rows.tolist()):
+            out[local] = (P[j], Nn[j], M if scalar else M[j])
+    return out
+
+
 class _Reader:
     unit = "row"
     rows = None
 
     def __init__(self, path, size, claimed, threshold, chunk):
         self.path, self.size, self.threshold, self.chunk = path, size, threshold, int(chunk)
+        # NO_CLAIMS: the claims are not read at all (`closure verify` needs only the grasps)
         self.claim_name = claimed or "claimed"
-        self.claim_required = claimed is not None
+        self.claim_required = claimed is not None and claimed is not NO_CLAIMS
         self.kind = type(self).__name__[1:].lower()
         self._open()
 
@@ -440,12 +453,13 @@ def _text_number(s, where):
 
 
 def _reason(P, Nn, M):
-    """Why closure.check refuses this row (its InvalidGrasp message)."""
-    from closure.api import check
+    """Why closure.check refuses this row (its InvalidGrasp message: check validates with as_grasp
+    before anything else, and so does closure.verify; no decision code runs here)."""
+    from closure.contact import as_grasp
     from closure.errors import InvalidGrasp
 
     try:
-        check(P, Nn, M)
+        as_grasp(P, Nn, M)
     except InvalidGrasp as exc:
         return str(exc)
     except Exception as exc:  # pragma: no cover

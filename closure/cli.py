@@ -84,6 +84,15 @@ def _cmd_bench(args) -> int:
 
     if args.n < 1 or args.sample < 1:
         raise _Fail("--n and --sample must be >= 1")
+    if args.audit:
+        from closure.audit.bench import audit_bench, audit_table
+
+        res = audit_bench(n=args.n, seed=args.seed)
+        print(audit_table(res))
+        if args.json:
+            with open(args.json, "w", encoding="utf-8") as fh:
+                json.dump(res, fh, indent=1)
+        return 0
     wls = args.workloads or list(WORKLOADS)
     for w in wls:
         if w not in WORKLOADS:
@@ -349,6 +358,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--workloads", nargs="*", metavar="NAME", help="a subset of the workloads")
     b.add_argument("--no-oracles", action="store_true", help="skip the optimisation oracles")
     b.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    b.add_argument("--audit", action="store_true",
+                   help="instead: check_batch on N 3d-random rows in memory beside `closure audit` of the same rows "
+                   "in an .npz (warm, and cold in a fresh process with its peak memory)")
     b.set_defaults(func=_cmd_bench)
     q = sub.add_parser(
         "paper",

@@ -396,20 +396,17 @@ def test_a_2d_csv_with_per_contact_friction(tmp_path):
     assert summary(out)["claims"]["rows_with_claim"] == 0  # "quality" is not the claim unless named
 
 
-def test_without_matplotlib_there_is_no_png_and_a_note(tmp_path, monkeypatch):
-    import closure.errors as E
+def test_the_png_needs_no_matplotlib(tmp_path, monkeypatch):
+    import sys
 
-    def missing(module, feature):
-        raise E.MissingExtra(f"{feature} needs {module}, which is not installed: pip install 'closure[plot]'")
-
-    monkeypatch.setattr(E, "import_extra", missing)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # an import of it would fail
     P, Nn, mu = grasps(n=12)
     out = tmp_path / "out"
     assert audit_cli(write("npz", tmp_path / "g.npz", P, Nn, mu, np.ones(12, dtype=bool)), out) == 0
-    assert not (out / "confusion.png").exists()
+    data = (out / "confusion.png").read_bytes()
+    assert data.startswith(b"\x89PNG\r\n\x1a\n") and data.endswith(b"IEND\xaeB`\x82")
     s = summary(out)
-    assert s["files"]["plot"] is None and "closure[plot]" in s["plot_note"]
-    assert "closure[plot]" in (out / "summary.md").read_text()
+    assert s["files"]["plot"] == "confusion.png" and s["plot_note"] is None
 
 
 def test_a_claim_called_otherwise_in_jsonl(tmp_path, capsys):

@@ -60,6 +60,8 @@ class Chunk:
     claims    (n,) int8 claim codes (`closure.audit.claims`)
     ids       n ids (int or str), or None: the row numbers are the ids
     id_array  the ids as an int64 array when they are all integers that fit, else None
+
+    The arrays may be views of a reader's buffers, valid until it has made two more chunks.
     """
 
     start: int
@@ -107,12 +109,13 @@ def open_grasps(path, *, claimed=None, threshold=None, chunk=65536):
 
 
 def row_table(chunk):
-    """{local row: (points, normals, mu)} of the rows of a chunk that were read as numbers."""
+    """{local row: (points, normals, mu)} of the rows of a chunk that were read as numbers, copied
+    (a reader may reuse a chunk's memory two chunks later)."""
     out = {}
     for rows, P, Nn, M in chunk.groups:
         scalar = np.ndim(M) == 0
         for j, local in enumerate(rows.tolist()):
-            out[local] = (P[j], Nn[j], M if scalar else M[j])
+            out[local] = (np.array(P[j]), np.array(Nn[j]), np.array(M) if scalar else np.array(M[j]))
     return out
 
 
@@ -211,10 +214,13 @@ class _Map:
 
 
 class _Member:
-    """One array of an .npz, read sequentially in rows (never whole): a stored (uncompressed)
-    member is a view into the file's memory map; a deflated one is streamed through zipfile."""
+    """One array of an .npz, read sequentially in rows (never whole). A stored (uncompressed)
+    member is read straight from the file into one of two buffers used in turn (the chunk before
+    stays intact while the next is read): aligned, writable, C-ordered memory that check_batch takes
+    without a copy, no zip CRC pass, no page faults of fresh memory. A deflated member is streamed
+    through zipfile (its CRC checked)."""
 
-    def __init__(self, zf, name, fail, mapped=None):
+    def __init__(self, zf, name, fail, raw=None, size=0):
         self.name, self.fail = name, fail
         try:
             info = zf.getinfo(name)
@@ -232,17 +238,19 @@ class _Member:
         if info.file_size != need:
             fail(f"member {name} holds {info.file_size} bytes but its header promises {need}: truncated or "
                  "not written by numpy")
-        self.map, self.pos = None, None
-        if mapped is not None and info.compress_type == 0 and not info.flag_bits & 1 and self.shape != ():
+        self.raw, self.pos = None, None
+        if raw is not None and info.compress_type == 0 and not info.flag_bits & 1 and self.shape != ():
             # stored: the member's bytes are the file's, after its local header (30 bytes, the name
             # and an extra field whose lengths the local header gives, which may differ from the
             # central directory's)
-            local = mapped.mm[info.header_offset:info.header_offset + 30]
+            raw.seek(info.header_offset)
+            local = raw.read(30)
             if len(local) == 30 and local[:4] == b"PK\x03\x04":
                 start = info.header_offset + 30 + int.from_bytes(local[26:28], "little") \
                     + int.from_bytes(local[28:30], "little")
-                if start + info.file_size <= len(mapped.mm):
-                    self.map, self.pos = mapped, start + self.fh.tell()
+                if start + info.file_size <= size:
+                    self.raw, self.pos = raw, start + self.fh.tell()
+                    self.bufs, self.flip = [np.zeros(0, dtype=np.uint8)] * 2, 0
 
     def whole_scalar(self):
         data = self.fh.read(self.dtype.itemsize)
@@ -250,18 +258,21 @@ class _Member:
 
     def rows(self, m):
         nbytes = m * self.row_bytes
-        if self.map is not None:
-            a = self.map.view(self.dtype, m * self.row_items, self.pos)
-            self.map.release(self.pos - self.last, self.pos)  # the previous chunk's rows: audited by now
-            self.last = nbytes
+        if self.raw is not None:
+            buf = self.bufs[self.flip]
+            if len(buf) < nbytes:
+                buf = self.bufs[self.flip] = np.empty(nbytes, dtype=np.uint8)
+            self.flip ^= 1
+            self.raw.seek(self.pos)
+            got = self.raw.readinto(memoryview(buf)[:nbytes])
+            if got != nbytes:
+                self.fail(f"member {self.name} ends early: truncated")
             self.pos += nbytes
-            return a.reshape((m,) + self.shape[1:])
+            return buf[:nbytes].view(self.dtype).reshape((m,) + self.shape[1:])
         data = self.fh.read(nbytes)
         if len(data) != nbytes:
             self.fail(f"member {self.name} ends early: truncated")
         return np.frombuffer(data, dtype=self.dtype).reshape((m,) + self.shape[1:])
-
-    last = 0
 
     def close(self):
         self.fh.close()
@@ -330,10 +341,10 @@ class _Npz(_Arrays):
         names = set(self.zf.namelist())
         self.members = {}
         try:
-            self.map = _Map(self.path, self.fail)
+            self.raw = open(self.path, "rb", buffering=0)
             for key in ("points", "normals", "mu", self.claim_name, "ids"):
                 if key + ".npy" in names:
-                    self.members[key] = _Member(self.zf, key + ".npy", self.fail, self.map)
+                    self.members[key] = _Member(self.zf, key + ".npy", self.fail, self.raw, self.size)
                 elif key in ("points", "normals", "mu"):
                     self.fail(f"has no array {key!r} (members: {', '.join(sorted(names))[:200]})")
         except BaseException:
@@ -359,8 +370,8 @@ class _Npz(_Arrays):
             m.close()
         if hasattr(self, "zf"):
             self.zf.close()
-        if hasattr(self, "map"):
-            self.map.close()
+        if hasattr(self, "raw"):
+            self.raw.close()
 
 
 class _Npy(_Arrays):

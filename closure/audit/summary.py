@@ -140,35 +140,11 @@ def markdown(s: dict) -> str:
 
 
 def plot(s: dict, path):
-    """The confusion table as a PNG at `path`; None and a note if matplotlib is missing."""
-    from closure.errors import MissingExtra, import_extra
-
-    try:
-        matplotlib = import_extra("matplotlib", "the audit's confusion-table PNG")
-    except MissingExtra as exc:
-        return f"No confusion.png: {exc}."
-    matplotlib.use("Agg")
-    import io
-
-    import matplotlib.pyplot as plt
-
+    """The confusion table as a PNG at `path` (`closure.audit.png`: numpy and zlib, no matplotlib);
+    returns None (a note instead if there were one to give)."""
+    from closure.audit.png import table_png
     from closure.testing.fuzz.files import write_atomic
 
     conf = s["confusion"]
-    A = np.array(conf["counts"], dtype=float).reshape(len(conf["claimed"]), len(conf["certified"]))
-    fig, ax = plt.subplots(figsize=(2 + 1.3 * A.shape[1], 1 + 0.6 * max(A.shape[0], 1)))
-    ax.imshow(np.log1p(A) if A.size else np.zeros((1, 4)), cmap="Blues")
-    ax.set_xticks(range(len(conf["certified"])), conf["certified"], fontsize=8)
-    ax.set_yticks(range(len(conf["claimed"])), conf["claimed"], fontsize=8)
-    for i in range(A.shape[0]):
-        for j in range(A.shape[1]):
-            ax.text(j, i, str(int(A[i, j])), ha="center", va="center", fontsize=8)
-    ax.set_xlabel("certified")
-    ax.set_ylabel("claimed")
-    ax.set_title("claimed x certified", fontsize=10)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    write_atomic(path, table_png(conf["claimed"], conf["certified"], conf["counts"]))
     return None

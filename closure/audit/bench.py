@@ -1,0 +1,144 @@
+"""`closure bench --audit`: the audit's end-to-end rate beside check_batch's, in one run
+(docs/design.md, section "Auditing").
+
+N rows of the ``3d-random`` workload (`closure.studies.bench.workload`, in blocks of `block` rows,
+seed + block number) are timed in memory with check_batch, block by block, and written block by
+block into an .npz (stored members: never N rows in memory at once). Then ``audit_file`` runs on
+that file without certificates (read, check, write every output):
+
+* warm: in this process, after a small audit has paid the one-time costs (loading the compiled
+  kernels, importing matplotlib);
+* cold: in a fresh interpreter, which also reports its peak resident memory (VmHWM, or
+  ``ru_maxrss`` where there is no /proc: Linux carries ru_maxrss over from the forking parent)
+  before the audit began (the interpreter, numpy and numba imported) and at its end.
+
+The requirement it measures: the audit's rate is at least half of check_batch's.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+__all__ = ["audit_bench", "write_npz", "audit_table"]
+
+
+def _blocks(n, block, seed):
+    from closure.studies.bench import workload
+
+    for k, s in enumerate(range(0, n, block)):
+        yield workload("3d-random", min(block, n - s), seed + k)
+
+
+def write_npz(path, n, *, block=1_000_000, seed=0):
+    """An .npz of n rows of 3d-random (stored members points, normals, mu), written block by block."""
+    import zipfile
+
+    from numpy.lib import format as npf
+
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for j, (name, tail) in enumerate((("points", (3, 3)), ("normals", (3, 3)), ("mu", (3,)))):
+            with zf.open(name + ".npy", "w", force_zip64=True) as fh:
+                npf.write_array_header_1_0(fh, {"descr": npf.dtype_to_descr(np.dtype(np.float64)),
+                                                "fortran_order": False, "shape": (n, *tail)})
+                for arrays in _blocks(n, block, seed):
+                    fh.write(np.ascontiguousarray(arrays[j], dtype=np.float64).tobytes())
+    return path
+
+
+# Peak memory: Linux keeps ru_maxrss across exec, so a child forked from a large parent reports
+# the parent's peak; VmHWM (/proc/self/status, reset by exec) is the child's own, ru_maxrss where
+# there is no /proc.
+_CHILD = r"""
+import json, resource, sys, time
+def peak_kib():
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+from closure.audit.run import audit_file
+before = peak_kib()
+t = time.perf_counter()
+audit_file(sys.argv[1], sys.argv[2], progress=False, chunk=int(sys.argv[3]))
+dt = time.perf_counter() - t
+print(json.dumps({"seconds": dt, "maxrss_kib": peak_kib(), "before_kib": before}))
+"""
+
+
+def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=None, cold=True) -> dict:
+    """Rates (rows per second) of check_batch in memory and of audit_file on the same rows in an
+    .npz, warm and (if `cold`) cold, their ratios, and the cold audit's memory."""
+    from closure.audit.run import audit_file
+    from closure.batch.driver import check_batch
+
+    own = folder is None
+    tmp = tempfile.mkdtemp(prefix="closure-audit-bench-") if own else folder
+    try:
+        src = os.path.join(tmp, "grasps.npz")
+        # check_batch on the rows in memory, block by block (the kernels loaded first)
+        check_batch(*[a[:4] for a in next(_blocks(4, 4, seed))])
+        t_check = 0.0
+        for P, Nn, M in _blocks(n, block, seed):
+            t = time.perf_counter()
+            check_batch(P, Nn, M, on_invalid="code", return_filter=True)
+            t_check += time.perf_counter() - t
+        t = time.perf_counter()
+        write_npz(src, n, block=block, seed=seed)
+        t_write = time.perf_counter() - t
+        size = os.path.getsize(src)
+        res = {"n": n, "chunk": chunk, "input_bytes": size, "write_npz_seconds": t_write,
+               "check_batch": {"seconds": t_check, "rows_per_second": n / t_check}}
+        if cold:
+            env = dict(os.environ)
+            root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+            env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
+            out = subprocess.run([sys.executable, "-c", _CHILD, src, os.path.join(tmp, "cold"), str(chunk)],
+                                 capture_output=True, text=True, env=env, check=True)
+            c = json.loads(out.stdout.strip().splitlines()[-1])
+            res["cold"] = {"seconds": c["seconds"], "rows_per_second": n / c["seconds"],
+                           "ratio": (n / c["seconds"]) / (n / t_check),
+                           "peak_rss_bytes": c["maxrss_kib"] * 1024, "rss_before_bytes": c["before_kib"] * 1024,
+                           "peak_above_start_bytes": (c["maxrss_kib"] - c["before_kib"]) * 1024}
+        small = os.path.join(tmp, "small.npz")
+        write_npz(small, 64, seed=seed)
+        audit_file(small, os.path.join(tmp, "small"), progress=False)  # the one-time costs
+        t = time.perf_counter()
+        audit_file(src, os.path.join(tmp, "warm"), progress=False, chunk=chunk)
+        dt = time.perf_counter() - t
+        res["warm"] = {"seconds": dt, "rows_per_second": n / dt, "ratio": (n / dt) / (n / t_check)}
+        return res
+    finally:
+        if own:
+            import shutil
+
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def audit_table(res) -> str:
+    mib = 1 << 20
+    out = [f"audit of n = {res['n']} 3d-random rows (.npz of {res['input_bytes'] / mib:.0f} MiB, chunk "
+           f"{res['chunk']}), without certificates:",
+           "| | seconds | rows/s | x check_batch |", "|---|---:|---:|---:|",
+           f"| check_batch (in memory) | {res['check_batch']['seconds']:.3f} | "
+           f"{res['check_batch']['rows_per_second']:.3g} | 1 |"]
+    for k in ("warm", "cold"):
+        if k in res:
+            r = res[k]
+            out.append(f"| audit_file, {k} | {r['seconds']:.3f} | {r['rows_per_second']:.3g} | {r['ratio']:.3g} |")
+    if "cold" in res:
+        c = res["cold"]
+        out.append(f"\ncold audit's peak resident memory: {c['peak_rss_bytes'] / mib:.0f} MiB, of which "
+                   f"{c['rss_before_bytes'] / mib:.0f} MiB before it began (interpreter, numpy, numba, kernels): "
+                   f"{c['peak_above_start_bytes'] / mib:.0f} MiB above that, for an input of "
+                   f"{res['input_bytes'] / mib:.0f} MiB")
+    return "\n".join(out)

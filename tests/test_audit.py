@@ -579,21 +579,21 @@ sys.exit(cli.main(["audit", {str(f)!r}, "--out", {str(out)!r}, "--chunk", "20", 
     assert len(np.load(out / "verdicts.npy")) == s["rows"] == len(lines(out / "verdicts.jsonl"))
 
 
-@pytest.mark.parametrize("start", [0, 7, 9_999_999_990, 2 ** 62])
-def test_compiled_verdict_lines_are_the_python_writers_bytes(start):
+@pytest.mark.parametrize("start,n", [(0, 300), (7, 300), (9_999_999_990, 300), (2 ** 59, 300), (0, 20000),
+                                     (99_995, 10001)])
+def test_compiled_verdict_lines_are_the_python_writers_bytes(start, n):
     rng = np.random.default_rng(start % 1000)
-    n = 300
     v = rng.choice(np.array([2, 1, 0, -2], dtype=np.int8), size=n)
     d = rng.random(n) < 0.5
     ids = rng.integers(-2 ** 63, 2 ** 63 - 1, size=n, dtype=np.int64, endpoint=True)
     ids[:12] = [0, -1, 1, 9, 10, -10, 99, 100, 2 ** 63 - 1, -2 ** 63, -2 ** 63 + 1, 10 ** 18]
     keys = (v.astype(np.int64) + 2) * 2 + d
     for got_ids in (None, ids):
-        fast = bytes(audit_run._verdict_lines(start, v, d, None if got_ids is None else got_ids.tolist(), got_ids))
+        fast = b"".join(audit_run._verdict_lines(start, v, d, None if got_ids is None else got_ids.tolist(), got_ids))
         slow = audit_run._python_lines(start, keys, None if got_ids is None else got_ids.tolist())
         assert fast == slow.encode("ascii")
         assert [json.loads(x)["row"] for x in fast.splitlines()] == list(range(start, start + n))
-    assert bytes(audit_run._verdict_lines(start, v[:0], d[:0], None)) == b""
+    assert b"".join(audit_run._verdict_lines(start, v[:0], d[:0], None)) == b""
 
 
 def test_unsigned_and_string_ids_in_npz(tmp_path):

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -66,18 +67,26 @@ def peak_kib():
     except OSError:
         pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-from closure.audit.run import audit_file
+from closure.audit.run import _verdict_lines, audit_file
+from closure.batch.driver import check_batch
+import numpy as np
+t = time.perf_counter()
+check_batch(np.ones((4, 3, 3)), np.ones((4, 3, 3)), 0.5)  # load the compiled kernels
+_verdict_lines(0, np.zeros(4, np.int8), np.zeros(4, bool), None)
+kernels = time.perf_counter() - t
 before = peak_kib()
 t = time.perf_counter()
 audit_file(sys.argv[1], sys.argv[2], progress=False, chunk=int(sys.argv[3]))
 dt = time.perf_counter() - t
-print(json.dumps({"seconds": dt, "maxrss_kib": peak_kib(), "before_kib": before}))
+print(json.dumps({"seconds": dt, "maxrss_kib": peak_kib(), "before_kib": before, "kernels_seconds": kernels}))
 """
 
 
-def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=None, cold=True) -> dict:
+def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=None, cold=True, repeat=3) -> dict:
     """Rates (rows per second) of check_batch in memory and of audit_file on the same rows in an
-    .npz, warm and (if `cold`) cold, their ratios, and the cold audit's memory."""
+    .npz, warm and (if `cold`) cold, their ratios, and the cold audit's memory. check_batch and the
+    warm audit run `repeat` times, alternately, and the fastest run of each counts (the machine's
+    other load only ever slows a run down)."""
     from closure.audit.run import audit_file
     from closure.batch.driver import check_batch
 
@@ -85,19 +94,21 @@ def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=Non
     tmp = tempfile.mkdtemp(prefix="closure-audit-bench-") if own else folder
     try:
         src = os.path.join(tmp, "grasps.npz")
-        # check_batch on the rows in memory, block by block (the kernels loaded first)
-        check_batch(*[a[:4] for a in next(_blocks(4, 4, seed))])
-        t_check = 0.0
-        for P, Nn, M in _blocks(n, block, seed):
-            t = time.perf_counter()
-            check_batch(P, Nn, M, on_invalid="code", return_filter=True)
-            t_check += time.perf_counter() - t
+        check_batch(*[a[:4] for a in next(_blocks(4, 4, seed))])  # the kernels loaded first
+
+        def time_check_batch():  # on the rows in memory, block by block
+            total = 0.0
+            for P, Nn, M in _blocks(n, block, seed):
+                t = time.perf_counter()
+                check_batch(P, Nn, M, on_invalid="code", return_filter=True)
+                total += time.perf_counter() - t
+            return total
+
         t = time.perf_counter()
         write_npz(src, n, block=block, seed=seed)
         t_write = time.perf_counter() - t
         size = os.path.getsize(src)
-        res = {"n": n, "chunk": chunk, "input_bytes": size, "write_npz_seconds": t_write,
-               "check_batch": {"seconds": t_check, "rows_per_second": n / t_check}}
+        res = {"n": n, "chunk": chunk, "input_bytes": size, "write_npz_seconds": t_write}
         if cold:
             env = dict(os.environ)
             root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -106,21 +117,27 @@ def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=Non
                                  capture_output=True, text=True, env=env, check=True)
             c = json.loads(out.stdout.strip().splitlines()[-1])
             res["cold"] = {"seconds": c["seconds"], "rows_per_second": n / c["seconds"],
-                           "ratio": (n / c["seconds"]) / (n / t_check),
+                           "kernel_load_seconds": c["kernels_seconds"],
                            "peak_rss_bytes": c["maxrss_kib"] * 1024, "rss_before_bytes": c["before_kib"] * 1024,
                            "peak_above_start_bytes": (c["maxrss_kib"] - c["before_kib"]) * 1024}
         small = os.path.join(tmp, "small.npz")
         write_npz(small, 64, seed=seed)
         audit_file(small, os.path.join(tmp, "small"), progress=False)  # the one-time costs
-        t = time.perf_counter()
-        audit_file(src, os.path.join(tmp, "warm"), progress=False, chunk=chunk)
-        dt = time.perf_counter() - t
-        res["warm"] = {"seconds": dt, "rows_per_second": n / dt, "ratio": (n / dt) / (n / t_check)}
+        checks, audits = [], []
+        for k in range(repeat):
+            checks.append(time_check_batch())
+            t = time.perf_counter()
+            audit_file(src, os.path.join(tmp, f"warm{k}"), progress=False, chunk=chunk)
+            audits.append(time.perf_counter() - t)
+            shutil.rmtree(os.path.join(tmp, f"warm{k}"), ignore_errors=True)
+        t_check, dt = min(checks), min(audits)
+        res["check_batch"] = {"seconds": t_check, "rows_per_second": n / t_check, "runs_seconds": checks}
+        res["warm"] = {"seconds": dt, "rows_per_second": n / dt, "ratio": t_check / dt, "runs_seconds": audits}
+        if "cold" in res:
+            res["cold"]["ratio"] = t_check / res["cold"]["seconds"]
         return res
     finally:
         if own:
-            import shutil
-
             shutil.rmtree(tmp, ignore_errors=True)
 
 
@@ -137,8 +154,9 @@ def audit_table(res) -> str:
             out.append(f"| audit_file, {k} | {r['seconds']:.3f} | {r['rows_per_second']:.3g} | {r['ratio']:.3g} |")
     if "cold" in res:
         c = res["cold"]
-        out.append(f"\ncold audit's peak resident memory: {c['peak_rss_bytes'] / mib:.0f} MiB, of which "
-                   f"{c['rss_before_bytes'] / mib:.0f} MiB before it began (interpreter, numpy, numba, kernels): "
-                   f"{c['peak_above_start_bytes'] / mib:.0f} MiB above that, for an input of "
+        out.append(f"\ncold audit (a fresh process; loading the compiled kernels took {c['kernel_load_seconds']:.2f} s "
+                   f"before it): peak resident memory {c['peak_rss_bytes'] / mib:.0f} MiB, of which "
+                   f"{c['rss_before_bytes'] / mib:.0f} MiB before the audit began (interpreter, numpy, numba, "
+                   f"kernels): {c['peak_above_start_bytes'] / mib:.0f} MiB above that, for an input of "
                    f"{res['input_bytes'] / mib:.0f} MiB")
     return "\n".join(out)

@@ -12,8 +12,9 @@ when the rows have no ids. String ids stay on the Python path (their JSON escapi
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit, uint64
+from numba import njit, prange, uint64
 
 __all__ = ["integer_lines", "MAX_LINE"]
 
@@ -68,16 +69,18 @@ def _put_int(out, pos, v, scratch, int_min):
 
 
 @njit(cache=True)
-def _fill(start, ids, has_ids, verdicts, decided, row_prefix, id_prefix, tails, tail_lens, int_min, out):
+def _fill(start, j0, j1, ids, has_ids, verdicts, decided, row_prefix, id_prefix, tails, tail_lens, int_min, out,
+          pos0):
+    """Lines of rows start + j0 .. start + j1 - 1 into out[pos0:]; returns the end position."""
     # the row number is kept as ASCII digits, right-aligned in `count`, and incremented in place
     # (a carry past the last digit is rare): consecutive rows cost no division
     count = np.zeros(24, dtype=np.uint8)
     scratch = np.empty(24, dtype=np.uint8)
-    nd = int(_put_int(scratch, uint64(0), start, count, int_min))  # start >= 0
+    nd = int(_put_int(scratch, uint64(0), start + j0, count, int_min))  # start >= 0
     for b in range(nd):
         count[24 - nd + b] = scratch[b]
-    pos = uint64(0)
-    for j in range(verdicts.shape[0]):
+    pos = uint64(pos0)
+    for j in range(j0, j1):
         for b in range(uint64(8)):
             out[pos + b] = row_prefix[b]
         pos += uint64(8)
@@ -111,32 +114,50 @@ def _fill(start, ids, has_ids, verdicts, decided, row_prefix, id_prefix, tails, 
     return int(pos)
 
 
+@njit(parallel=True, cache=True)
+def _fill_blocks(start, ids, has_ids, verdicts, decided, row_prefix, id_prefix, tails, tail_lens, int_min, out,
+                 blocks, ends):
+    """`blocks` runs of rows at once, run b into out[b * cap:], cap = its rows * MAX_LINE; ends[b]."""
+    n = verdicts.shape[0]
+    per = (n + blocks - 1) // blocks
+    for b in prange(blocks):
+        j0 = min(n, b * per)
+        j1 = min(n, j0 + per)
+        ends[b] = _fill(start, j0, j1, ids, has_ids, verdicts, decided, row_prefix, id_prefix, tails, tail_lens,
+                        int_min, out, b * per * MAX_LINE)
+
+
 _TABLES = {}
 
 
 _BUF = [np.zeros(0, dtype=np.uint8)]
 
 
-def integer_lines(start, verdicts, decided, ids, tails) -> memoryview:
+def integer_lines(start, verdicts, decided, ids, tails) -> list:
     """The lines of rows start .. start + n - 1: verdicts (n,) int8 codes (-2 .. 2), decided (n,)
     bool; tails[(verdict + 2) * 2 + decided] ends each line; ids None (the row numbers) or an (n,)
     int64 array.
 
-    Returns a view of one buffer that the next call overwrites: write it out (or copy it) first.
-    The buffer is kept from call to call because fresh memory costs a page fault per 4 KiB, which
-    on some machines is more than writing the lines."""
+    Returns views of one buffer (one per run of rows, in order; the compiled loop writes the runs
+    on all cores) that the next call overwrites: write them out (or copy them) first. The buffer
+    is kept from call to call because fresh memory costs a page fault per 4 KiB, which on some
+    machines is more than writing the lines."""
     key = id(tails)
     if key not in _TABLES:
         _TABLES[key] = (tails, *_tails(tails))
     _, table, lens = _TABLES[key]
     n = len(verdicts)
-    if start < 0 or start + n >= 10 ** 23:  # pragma: no cover (row numbers)
+    if start < 0 or start + n >= 10 ** 18:  # pragma: no cover (row numbers)
         raise ValueError(f"row numbers from {start}: out of range")
-    if len(_BUF[0]) < n * MAX_LINE:
-        _BUF[0] = np.zeros(n * MAX_LINE, dtype=np.uint8)
+    blocks = max(1, min(numba.get_num_threads(), n // 4096))
+    per = (n + blocks - 1) // blocks
+    if len(_BUF[0]) < blocks * per * MAX_LINE:
+        _BUF[0] = np.zeros(blocks * per * MAX_LINE, dtype=np.uint8)
     out = _BUF[0]
     has = ids is not None
     idv = np.ascontiguousarray(ids, dtype=np.int64) if has else np.zeros(1, dtype=np.int64)
-    end = _fill(np.int64(start), idv, has, np.ascontiguousarray(verdicts, dtype=np.int8),
-                np.ascontiguousarray(decided, dtype=np.bool_), _ROW, _ID, table, lens, _MIN, out)
-    return memoryview(out)[:end]
+    ends = np.zeros(blocks, dtype=np.int64)
+    _fill_blocks(np.int64(start), idv, has, np.ascontiguousarray(verdicts, dtype=np.int8),
+                 np.ascontiguousarray(decided, dtype=np.bool_), _ROW, _ID, table, lens, _MIN, out, blocks, ends)
+    view = memoryview(out)
+    return [view[b * per * MAX_LINE:int(ends[b])] for b in range(blocks)]

@@ -220,6 +220,11 @@ class _Out:
         self.mark = {n: 0 for n in names}
 
     def write(self, name, data):
+        """data: str, bytes, or a list of byte views (written in order)."""
+        if isinstance(data, list):
+            for d in data:
+                self.fh[name].write(d)
+            return
         self.fh[name].write(data.encode("utf-8") if isinstance(data, str) else data)
 
     def commit(self):
@@ -269,28 +274,25 @@ def _python_lines(start, keys, ids):
 
 
 def _write_npy(out, raw_path, n):
-    from closure.testing.fuzz.files import write_atomic
+    """verdicts.npy from the raw verdict bytes: a .npy header, then the bytes copied in blocks, then an
+    atomic rename. (Plain writes: a memory map's flush is an msync, 50 ms per million rows.)"""
+    from closure.testing.fuzz.files import open_nofollow
 
     final = os.path.join(out, "verdicts.npy")
-    if n == 0:
-        import io
-
-        buf = io.BytesIO()
-        np.save(buf, np.zeros(0, dtype=np.int8))
-        write_atomic(final, buf.getvalue())
-        return
     tmp = os.path.join(out, ".verdicts.npy.tmp")
     if os.path.lexists(tmp):
         os.unlink(tmp)
-    arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.int8, shape=(n,))
-    with open(raw_path, "rb") as fh:
-        pos = 0
-        while pos < n:
-            data = fh.read(min(1 << 24, n - pos))
-            arr[pos:pos + len(data)] = np.frombuffer(data, dtype=np.int8)
-            pos += len(data)
-    arr.flush()
-    del arr
+    with open_nofollow(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, "wb") as fh:
+        np.lib.format.write_array_header_1_0(fh, {"descr": np.lib.format.dtype_to_descr(np.dtype(np.int8)),
+                                                  "fortran_order": False, "shape": (n,)})
+        with open(raw_path, "rb") as raw:
+            left = n
+            while left > 0:
+                data = raw.read(min(1 << 24, left))
+                if not data:  # pragma: no cover (the raw file holds the rows committed)
+                    raise OSError(f"{raw_path} ends early")
+                fh.write(data)
+                left -= len(data)
     os.replace(tmp, final)
 
 
@@ -328,8 +330,8 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
         try:
             for ch, step in src.chunks():
                 v, d, reasons, certs = decide_chunk(ch, certificates=certificates, kernel=kernel)
-                claims = ch.claims if ch.claims is not None else np.full(ch.n, NONE, dtype=np.int8)
-                mis = miscall_masks(claims, v)["all"]
+                masks = miscall_masks(ch.claims, v)
+                mis = masks["all"]
                 ident = _ident(ch)
                 files.write(".verdicts.raw", v.tobytes())
                 files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids, ch.id_array))
@@ -342,7 +344,7 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
                 new = writer.rows(ch, v, mis, row_arrays)
                 with guard.section():  # the files, the counts and the case list move on together
                     files.commit()
-                    tally.add(ch.start, ch.claims, v, d, ch.ids)
+                    tally.add(ch.start, ch.claims, v, d, ch.ids, masks)
                     cases += new
                     n_invalid += len(reasons)
                 if bar is not None:

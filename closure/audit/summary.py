@@ -25,14 +25,18 @@ MISCALLS = {
 
 
 def miscall_masks(claims, verdicts) -> dict:
-    """{kind: bool mask} of the rows each kind of miscall holds, and "all" (their union)."""
+    """{kind: bool mask} of the rows each kind of miscall holds, and "all" (their union). Rows
+    without claims (claims None) have none."""
+    if claims is None:
+        none = np.zeros(len(verdicts), dtype=bool)
+        return {k: none for k in list(MISCALLS) + ["all"]}
     valid = verdicts >= 0
     fc = verdicts == 2
     out = {
         "false_force_closure": claimed_fc(claims) & valid & ~fc,
         "missed_force_closure": claimed_not_fc(claims) & fc,
         "equilibrium_claimed_force_closure": claimed_fc(claims) & (verdicts == 1),
-        "wrong_verdict": np.isin(claims, (0, 1)) & np.isin(verdicts, (0, 1)) & (claims != verdicts),
+        "wrong_verdict": ((claims == 0) | (claims == 1)) & ((verdicts == 0) | (verdicts == 1)) & (claims != verdicts),
     }
     out["all"] = out["false_force_closure"] | out["missed_force_closure"] | out["wrong_verdict"]
     return out
@@ -49,21 +53,27 @@ class Tally:
         self.claim_field, self.threshold = claim_field, threshold
         self.has_ids = False
 
-    def add(self, start, claims, verdicts, decided, ids) -> np.ndarray:
-        """Count one chunk; returns its mask of miscalled rows."""
+    def add(self, start, claims, verdicts, decided, ids, masks=None) -> np.ndarray:
+        """Count one chunk (claims None: it has none); returns its mask of miscalled rows. `masks`:
+        miscall_masks(claims, verdicts) if the caller has them already."""
         n = len(verdicts)
-        if claims is None:
-            claims = np.full(n, NONE, dtype=np.int8)
         self.rows += n
         self.has_ids |= ids is not None
-        self.filter_decided += int(decided.sum())
+        self.filter_decided += int(np.count_nonzero(decided))
+        if claims is None:  # one bincount of the verdicts: every row is (no claim, verdict)
+            counts = np.bincount(verdicts.astype(np.int64) + 2, minlength=5)
+            for v in np.flatnonzero(counts).tolist():
+                key = (NONE, v - 2)
+                self.table[key] = self.table.get(key, 0) + int(counts[v])
+            return np.zeros(n, dtype=bool)
         # one bincount over (claim, verdict) pairs: claims -9 .. 11, verdicts -2 .. 2
         pair = (claims.astype(np.int64) + 9) * 5 + (verdicts.astype(np.int64) + 2)
         counts = np.bincount(pair, minlength=21 * 5)
         for p in np.flatnonzero(counts).tolist():
             c, v = p // 5 - 9, p % 5 - 2
             self.table[(c, v)] = self.table.get((c, v), 0) + int(counts[p])
-        masks = miscall_masks(claims, verdicts)
+        if masks is None:
+            masks = miscall_masks(claims, verdicts)
         for kind, mask in masks.items():
             local = np.flatnonzero(mask)
             rows, idl = self.miscalled[kind]

@@ -3,11 +3,12 @@
 Formats (k contacts, d = 2 or 3 coordinates; k = 3 is what `closure.check` accepts today):
 
 * ``.npz``: members ``points`` (N, k, d), ``normals`` (N, k, d), ``mu`` (scalar, (N,) or (N, k)),
-  optional ``claimed`` (N,) and ``ids`` (N,) (integers or strings). Each member is streamed row by
-  row out of the zip (stored or deflated), so memory is bounded by the chunk, not by N.
+  optional ``claimed`` (N,) and ``ids`` (N,) (integers or strings). Each member is read row by
+  row (stored: from the file into two reused buffers; deflated: streamed out of the zip), so
+  memory is bounded by the chunk, not by N.
 * ``.npy``: one structured array of shape (N,) with the fields ``points`` ((k, d) sub-arrays),
-  ``normals``, ``mu`` (scalar or (k,)), optional ``claimed`` and ``ids``; opened with
-  ``mmap_mode="r"``.
+  ``normals``, ``mu`` (scalar or (k,)), optional ``claimed`` and ``ids``; read chunk by chunk
+  into two reused buffers.
 * ``.jsonl``: one object per line, ``{"points": [[...], ...], "normals": ..., "mu": ...}`` plus
   optional ``"claimed"`` and ``"id"``; numbers are JSON numbers or float.hex strings.
 * ``.csv``: a header line, then one grasp per line; columns ``p0x, p0y[, p0z], p1x, ...`` for the
@@ -15,16 +16,17 @@ Formats (k contacts, d = 2 or 3 coordinates; k = 3 is what `closure.check` accep
   ``id``; other columns are ignored. Numbers are decimal or float.hex; no newline inside a field.
 
 ``--claimed FIELD`` names the claim member, field, key or column when it is not ``claimed``.
-Arrays are never unpickled (object arrays are refused), text lines are at most MAX_LINE_BYTES,
-sizes are checked against the headers before any data is read, and nothing read is imported or
-executed. A file that is not what its name says, or lacks a column, is one `closure.FileError`
-line; a row whose values are bad (NaN, a zero normal, mu < 0, a word where a number belongs) is
-only that row's problem: it is INVALID, with its reason.
+Arrays are never unpickled (object arrays are refused), sizes are checked against the headers
+before any data is read, and nothing read is imported or executed. A file that is not what its
+name says, or lacks a column, is one `closure.FileError` line; a row whose values are bad (NaN, a
+zero normal, mu < 0, a word where a number belongs) is only that row's problem: it is INVALID,
+with its reason. So is a bad line: not JSON, not an object, keys missing, an id of the wrong type,
+the wrong number of CSV fields, or longer than MAX_LINE_BYTES (its first MAX_LINE_BYTES are read,
+the rest skipped to the next newline, never held whole).
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import math
 import os
@@ -177,40 +179,6 @@ def _check_shapes(P, Nn, M, fail, k_d=None):
         fail(f"normals has shape {Nn} but points has shape {P}")
     if M not in ((), (P[0],), (P[0], P[1])):
         fail(f"mu has shape {M}: give a scalar, (N,) or (N, k) for points of shape {P}")
-
-
-class _Map:
-    """A read-only memory map of a whole file: rows are views into it (no copy, no read call), and
-    the pages of rows already audited are given back (`release`), so resident memory follows the
-    chunk even though the map spans the file. Nothing is written through it."""
-
-    def __init__(self, path, fail):
-        import mmap
-
-        try:
-            with open(path, "rb") as fh:
-                self.mm = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
-        except (OSError, ValueError) as exc:
-            fail(f"cannot map it ({exc})")
-        self.page = mmap.PAGESIZE
-        self.dontneed = getattr(mmap, "MADV_DONTNEED", None)
-
-    def view(self, dtype, count, offset):
-        return np.frombuffer(self.mm, dtype=dtype, count=count, offset=offset)
-
-    def release(self, start, end):
-        """Drop the resident pages wholly inside [start, end) (they are read again if touched)."""
-        a = -(-start // self.page) * self.page
-        b = end // self.page * self.page
-        if self.dontneed is not None and b > a:
-            with contextlib.suppress(OSError, ValueError):
-                self.mm.madvise(self.dontneed, a, b - a)
-
-    def close(self):
-        try:
-            self.mm.close()
-        except BufferError:  # a caller still holds a view of rows: the map goes when that view does
-            pass
 
 
 class _Member:
@@ -392,30 +360,33 @@ class _Npy(_Arrays):
                 self.fail(f"has no field {key!r} (fields: {', '.join(dtype.names)[:200]})")
             if dtype[key].base.kind not in "iuf":
                 self.fail(f"{key} has dtype {dtype[key].base}: give real numbers")
-        self.start, n = start, shape[0]
-        if n:
-            self.map = _Map(self.path, self.fail)
-            self.arr = self.map.view(dtype, n, start)
-        else:
-            self.arr = np.zeros(0, dtype)
+        self.start, n, self.dtype = start, shape[0], dtype
+        # rows are read into two buffers used in turn (the chunk before stays intact while the next
+        # is read): no page faults of a memory map, and memory bounded by the chunk
+        self.raw = open(self.path, "rb", buffering=0)
+        self.bufs, self.flip = [np.zeros(0, dtype=np.uint8)] * 2, 0
         sub = {k: dtype[k].shape for k in dtype.names}
         self._setup((n,) + sub["points"], (n,) + sub["normals"], (n,) + sub["mu"],
                     (n,) + sub[self.claim_name] if self.claim_name in sub else None,
                     (n,) + sub["ids"] if "ids" in sub else None)
 
     def _slice(self, s, m):
-        if s and hasattr(self, "map"):  # the previous chunk's rows are audited: give their pages back
-            size = self.arr.dtype.itemsize
-            self.map.release(self.start + size * max(0, s - self.chunk), self.start + size * s)
-        a = self.arr[s:s + m]
+        nbytes = m * self.dtype.itemsize
+        buf = self.bufs[self.flip]
+        if len(buf) < nbytes:
+            buf = self.bufs[self.flip] = np.empty(nbytes, dtype=np.uint8)
+        self.flip ^= 1
+        self.raw.seek(self.start + s * self.dtype.itemsize)
+        if self.raw.readinto(memoryview(buf)[:nbytes]) != nbytes:
+            self.fail("ends early: truncated")
+        a = buf[:nbytes].view(self.dtype)
         names = a.dtype.names
         return (a["points"], a["normals"], a["mu"], a[self.claim_name] if self.claim_name in names else None,
                 a["ids"] if "ids" in names else None)
 
     def close(self):
-        self.arr = None
-        if hasattr(self, "map"):
-            self.map.close()
+        if hasattr(self, "raw"):
+            self.raw.close()
 
 
 # ---- text, one grasp per line ------------------------------------------------------------------

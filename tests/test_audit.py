@@ -605,3 +605,17 @@ def test_unsigned_and_string_ids_in_npz(tmp_path):
         assert audit_cli(f, out, "--chunk", "7") == 0
         got = lines(out / "verdicts.jsonl")
         assert [g["id"] for g in got] == ids.tolist()
+
+
+def test_the_audit_bench_runs_and_its_npz_is_read_in_blocks(tmp_path):
+    from closure.audit.bench import audit_bench, audit_table, write_npz
+    from closure.studies.bench import workload
+
+    f = write_npz(str(tmp_path / "w.npz"), 2500, block=1000, seed=4)
+    with np.load(f) as z:
+        P = z["points"]
+        assert P.shape == (2500, 3, 3)
+        assert np.array_equal(P[1000:2000], workload("3d-random", 1000, 5)[0])
+    res = audit_bench(3000, block=1000, chunk=512, folder=str(tmp_path / "b"), cold=True, repeat=1)
+    assert res["warm"]["ratio"] > 0 and res["cold"]["peak_rss_bytes"] >= res["cold"]["rss_before_bytes"] > 0
+    assert "x check_batch" in audit_table(res)

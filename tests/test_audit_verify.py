@@ -65,8 +65,10 @@ def test_the_same_in_npz_and_2d(tmp_path, capsys):
     from tests.test_audit import grasps
 
     P, Nn, mu = grasps(seed=8, n=30)
-    np.savez(tmp_path / "g.npz", points=P, normals=Nn, mu=mu, ids=np.arange(30) * 7)
-    assert C.main(["audit", str(tmp_path / "g.npz"), "--out", str(tmp_path / "o"), "--quiet", "--certificates"]) == 0
+    # quality scores as claims: the audit needs --claimed-threshold, verify reads no claims at all
+    np.savez(tmp_path / "g.npz", points=P, normals=Nn, mu=mu, ids=np.arange(30) * 7, claimed=np.linspace(0, 1, 30))
+    assert C.main(["audit", str(tmp_path / "g.npz"), "--out", str(tmp_path / "o"), "--quiet", "--certificates",
+                   "--claimed-threshold", "0.5"]) == 0
     rc, out, _ = run(capsys, tmp_path / "g.npz", tmp_path / "o" / "certificates.jsonl", "--jobs", "1")
     assert rc == 0 and "30 accepted, 0 failing" in out
     rng = np.random.default_rng(9)

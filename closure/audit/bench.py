@@ -92,6 +92,7 @@ def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=Non
 
     own = folder is None
     tmp = tempfile.mkdtemp(prefix="closure-audit-bench-") if own else folder
+    os.makedirs(tmp, exist_ok=True)
     try:
         src = os.path.join(tmp, "grasps.npz")
         check_batch(*[a[:4] for a in next(_blocks(4, 4, seed))])  # the kernels loaded first

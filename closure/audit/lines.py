@@ -1,8 +1,9 @@
 """verdicts.jsonl's lines for rows whose ids are integers (or the row numbers), written as ASCII
-bytes by one compiled loop: a few nanoseconds a row, where Python's f-strings cost about 0.5 us
-(docs/design.md, section "Auditing").
+bytes by a compiled loop on all cores: 20-50 ns a row of one core, where Python's f-strings cost
+about 0.5 us (docs/design.md, section "Auditing"). The loop is bound by memory: a line is about 60
+bytes.
 
-The bytes are exactly those of the Python writer (`closure.audit.run._verdict_lines`)::
+The bytes are exactly those of the Python writer (`closure.audit.run._python_lines`)::
 
     {"row": R, "id": I, "verdict": "NAME", "filter": true}\\n
 

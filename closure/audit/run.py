@@ -255,7 +255,7 @@ for _c, _name in NAMES.items():
 
 def _verdict_lines(start, v, d, ids, id_array=None):
     """verdicts.jsonl's lines of one chunk: {"row", "id", "verdict", "filter"}. Integer ids (`id_array`,
-    int64) or none: `closure.audit.lines` writes the bytes (a few ns a row); otherwise Python (about
+    int64) or none: `closure.audit.lines` writes the bytes (tens of ns a row); otherwise Python (about
     0.5 us a row), which also defines the bytes."""
     if ids is None or id_array is not None:
         from closure.audit.lines import integer_lines

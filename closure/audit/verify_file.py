@@ -32,6 +32,7 @@ from collections import deque
 
 from closure.checker.format import MAX_TOTAL_DIGITS
 from closure.errors import FileError, InvalidArgument
+from closure.testing.interrupt import SigintDeferred
 
 __all__ = ["verify_file", "Interrupted", "MAX_CERT_LINE", "MAX_DEPTH"]
 
@@ -321,13 +322,15 @@ def verify_file(grasps, certificates, *, jobs=None, chunk=4096, on_failure=None)
         with fh:
             _first_line_is_text(fh, certificates)
             stats = {"lines": 0, "rows": None}
+            # SigintDeferred: after the first Ctrl-C further ones are ignored while the workers stop
             try:
-                for failures, accepted in _run(_batches(src, fh, stats), jobs):
-                    report["accepted"] += accepted
-                    for row, gid, ln, why in failures:
-                        report["failed"] += 1
-                        if on_failure is not None:
-                            on_failure(row, gid, ln, why)
+                with SigintDeferred():
+                    for failures, accepted in _run(_batches(src, fh, stats), jobs):
+                        report["accepted"] += accepted
+                        for row, gid, ln, why in failures:
+                            report["failed"] += 1
+                            if on_failure is not None:
+                                on_failure(row, gid, ln, why)
             except KeyboardInterrupt:
                 report["lines"], report["rows"] = stats["lines"], report["accepted"] + report["failed"]
                 raise Interrupted(report) from None

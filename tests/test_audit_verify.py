@@ -223,3 +223,18 @@ if __name__ == "__main__":
     p = subprocess.run([sys.executable, path], capture_output=True, text=True, timeout=300)
     assert p.returncode == 130, (p.stdout, p.stderr)
     assert "interrupted after" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_one_and_two_jobs_print_the_same_failures(audited, tmp_path, capsys):
+    g, _, certs, rows = audited
+    lines = list(certs)
+    lines[2] = lines[2].replace('"id": ', '"id": 1', 1) if '"id": "' not in lines[2] else lines[2].replace(
+        '"id": "', '"id": "x', 1)
+    del lines[5]
+    lines.insert(9, lines[9])
+    lines[-1] = lines[-1][:40]
+    f = tmp_path / "t.jsonl"
+    f.write_text("\n".join(lines) + "\n")
+    one = run(capsys, g, f, "--jobs", "1")
+    two = run(capsys, g, f, "--jobs", "2")
+    assert one[0] == two[0] == 1 and one[1] == two[1] and len(fails(one[1])) == 4

@@ -9,6 +9,7 @@ The bytes are exactly those of the Python writer (`closure.audit.run._python_lin
 
 R and I in decimal as Python's ``str(int)`` writes them (a minus sign, no leading zeros); I is R
 when the rows have no ids. String ids stay on the Python path (their JSON escaping is json's).
+Compiled once per installation (about 7 s), then loaded from numba's cache like the batch kernels.
 """
 
 from __future__ import annotations

@@ -84,6 +84,15 @@ def _cmd_bench(args) -> int:
 
     if args.n < 1 or args.sample < 1:
         raise _Fail("--n and --sample must be >= 1")
+    if args.audit:
+        from closure.audit.bench import audit_bench, audit_table
+
+        res = audit_bench(n=args.n, seed=args.seed)
+        print(audit_table(res))
+        if args.json:
+            with open(args.json, "w", encoding="utf-8") as fh:
+                json.dump(res, fh, indent=1)
+        return 0
     wls = args.workloads or list(WORKLOADS)
     for w in wls:
         if w not in WORKLOADS:
@@ -249,7 +258,7 @@ def _cmd_audit(args) -> int:
     try:
         s = audit_file(args.grasps, args.out, claimed=args.claimed, threshold=args.claimed_threshold,
                        certificates=args.certificates, max_cases=args.max_cases, chunk=args.chunk,
-                       progress=not args.quiet)
+                       progress=not args.quiet, figure=not args.no_figure)
     except Interrupted as stop:
         print(f"closure audit: interrupted after {stop.summary['rows']} rows; {args.out} holds exactly those "
               "(summary.json: complete false)", file=sys.stderr)
@@ -266,6 +275,41 @@ def _cmd_audit(args) -> int:
     if args.fail_on_miscall and m["all"]["count"]:
         return 1
     return 0
+
+
+def _cmd_verify(args) -> int:
+    from closure.audit.verify_file import Interrupted, verify_file
+
+    out = None
+    if args.out is not None:
+        if not args.out:
+            raise _Fail("--out is empty: give a file for the failures (jsonl)")
+        from closure.testing.fuzz.files import open_nofollow
+
+        try:
+            out = open_nofollow(args.out, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, "w")
+        except OSError as exc:
+            raise _Fail(f"cannot write {args.out} ({exc.strerror or exc})") from None
+
+    def failure(row, ident, line, why):
+        where = f"row {row}" if row is not None else "row ?"
+        print(f"FAIL {where} (id {json.dumps(ident) if ident is not None else '?'}): {why}")
+        if out is not None:
+            out.write(json.dumps({"row": row, "id": ident, "line": line, "why": why}, ensure_ascii=True) + "\n")
+
+    try:
+        rep = verify_file(args.grasps, args.certificates, jobs=args.jobs, on_failure=failure)
+    except Interrupted as stop:
+        print(f"closure verify: interrupted after {stop.report['rows']} rows ({stop.report['accepted']} accepted, "
+              f"{stop.report['failed']} failing so far)", file=sys.stderr)
+        return 130
+    finally:
+        if out is not None:
+            out.close()
+    ok = rep["failed"] == 0 and rep["accepted"] == rep["rows"]
+    print(f"closure verify: {rep['rows']} rows, {rep['lines']} certificate lines: {rep['accepted']} accepted, "
+          f"{rep['failed']} failing" + ("" if ok else f" ({args.certificates} does not certify {args.grasps})"))
+    return 0 if ok else 1
 
 
 class _Parser(argparse.ArgumentParser):
@@ -314,6 +358,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--workloads", nargs="*", metavar="NAME", help="a subset of the workloads")
     b.add_argument("--no-oracles", action="store_true", help="skip the optimisation oracles")
     b.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    b.add_argument("--audit", action="store_true",
+                   help="instead: check_batch on N 3d-random rows in memory beside `closure audit` of the same rows "
+                   "in an .npz (warm, and cold in a fresh process with its peak memory)")
     b.set_defaults(func=_cmd_bench)
     q = sub.add_parser(
         "paper",
@@ -423,10 +470,36 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also write OUT/certificates.jsonl, one certificate per row (closure.verify accepts each)")
     a.add_argument("--max-cases", type=int, default=100, help="case files for miscalled grasps, at most (default 100)")
     a.add_argument("--fail-on-miscall", action="store_true", help="exit 1 if any claim is wrong")
+    a.add_argument("--no-figure", action="store_true",
+                   help="no confusion.png (it needs matplotlib and costs about half a second; e.g. in a planner's CI)")
     a.add_argument("--chunk", type=int, default=65536, help="rows per chunk: memory is bounded by it (default 65536)")
     a.add_argument("--quiet", action="store_true", help="no progress bar (there is none unless standard error is "
                    "a terminal)")
     a.set_defaults(func=_cmd_audit)
+    v = sub.add_parser(
+        "verify",
+        help="re-check an audit's certificates.jsonl against its grasps file with closure.verify alone",
+        description="Check every line of CERTIFICATES (the certificates.jsonl of `closure audit --certificates`) "
+        "against the row of GRASPS it names, with closure.verify: the independent checker (integers and "
+        "fractions only), which imports nothing from closure's decision code (closure.core, closure.exact, "
+        "closure.batch; tests/test_architecture.py checks that). No verdict of check or check_batch is "
+        "consulted, so someone who trusts neither the planner nor closure's decision code can check an audit "
+        "from the two files. Prints each failing row and a one-line total.",
+        epilog=_paragraphs("A row fails when its certificate is rejected, the line's verdict is not the "
+        "certificate's, its line is missing, a line repeats a row or is out of order, the line's id is not the "
+        "grasps file's, an INVALID grasp has a certificate (or a valid one has none), or the line is malformed "
+        "(not JSON, other keys, nested too deep, longer than any certificate within the format's bounds: such a "
+        "line is skipped unread). GRASPS is read as `closure audit` reads it (.npz, .npy, .jsonl, .csv), chunk "
+        "by chunk; the certificates file is data: bounded, never imported or executed.\n\n"
+        "Exit status: 0 every row accepted; 1 some row fails; 2 bad arguments, or a file that cannot be read "
+        "or is not what its name says; 130 interrupted."),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    v.add_argument("grasps", metavar="GRASPS", help="the audited file of grasps: .npz, .npy, .jsonl or .csv")
+    v.add_argument("certificates", metavar="CERTIFICATES", help="certificates.jsonl of `closure audit --certificates`")
+    v.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: CPUs)")
+    v.add_argument("--out", metavar="FILE", help="also write the failures as jsonl {row, id, line, why}")
+    v.set_defaults(func=_cmd_verify)
     return parser
 
 
@@ -462,7 +535,8 @@ def _flush_stdout():
 
 
 def main(argv=None) -> int:
-    """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on), 2 bad input or
+    """Exit status: 0 done, 1 a finding (replay: a verdict changed; fuzz: --fail-on; verify: a row
+    fails), 2 bad input or
     an I/O error (one line on standard error, never a traceback), 3 no exact answer
     (ExactnessLimit, one line), 130 interrupted."""
     parser = build_parser()

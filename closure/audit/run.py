@@ -220,6 +220,11 @@ class _Out:
         self.mark = {n: 0 for n in names}
 
     def write(self, name, data):
+        """data: str, bytes, or a list of byte views (written in order)."""
+        if isinstance(data, list):
+            for d in data:
+                self.fh[name].write(d)
+            return
         self.fh[name].write(data.encode("utf-8") if isinstance(data, str) else data)
 
     def commit(self):
@@ -248,10 +253,20 @@ for _c, _name in NAMES.items():
         _TAILS[(_c + 2) * 2 + _f] = f', "verdict": "{_name}", "filter": {("false", "true")[_f]}}}\n'
 
 
-def _verdict_lines(start, v, d, ids):
-    """verdicts.jsonl's lines of one chunk: {"row", "id", "verdict", "filter"} (about 0.5 us a row)."""
-    keys = ((v.astype(np.int64) + 2) * 2 + d).tolist()
-    rows = range(start, start + len(v))
+def _verdict_lines(start, v, d, ids, id_array=None):
+    """verdicts.jsonl's lines of one chunk: {"row", "id", "verdict", "filter"}. Integer ids (`id_array`,
+    int64) or none: `closure.audit.lines` writes the bytes (tens of ns a row); otherwise Python (about
+    0.5 us a row), which also defines the bytes."""
+    if ids is None or id_array is not None:
+        from closure.audit.lines import integer_lines
+
+        return integer_lines(start, v, d, None if ids is None else id_array, _TAILS)
+    return _python_lines(start, (v.astype(np.int64) + 2) * 2 + d, ids)
+
+
+def _python_lines(start, keys, ids):
+    keys = np.asarray(keys).tolist()
+    rows = range(start, start + len(keys))
     if ids is None:
         return "".join([f'{{"row": {r}, "id": {r}{_TAILS[k]}' for r, k in zip(rows, keys)])
     return "".join([f'{{"row": {r}, "id": {i if type(i) is int else _dump(i)}{_TAILS[k]}'
@@ -259,33 +274,30 @@ def _verdict_lines(start, v, d, ids):
 
 
 def _write_npy(out, raw_path, n):
-    from closure.testing.fuzz.files import write_atomic
+    """verdicts.npy from the raw verdict bytes: a .npy header, then the bytes copied in blocks, then an
+    atomic rename. (Plain writes: a memory map's flush is an msync, 50 ms per million rows.)"""
+    from closure.testing.fuzz.files import open_nofollow
 
     final = os.path.join(out, "verdicts.npy")
-    if n == 0:
-        import io
-
-        buf = io.BytesIO()
-        np.save(buf, np.zeros(0, dtype=np.int8))
-        write_atomic(final, buf.getvalue())
-        return
     tmp = os.path.join(out, ".verdicts.npy.tmp")
     if os.path.lexists(tmp):
         os.unlink(tmp)
-    arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=np.int8, shape=(n,))
-    with open(raw_path, "rb") as fh:
-        pos = 0
-        while pos < n:
-            data = fh.read(min(1 << 24, n - pos))
-            arr[pos:pos + len(data)] = np.frombuffer(data, dtype=np.int8)
-            pos += len(data)
-    arr.flush()
-    del arr
+    with open_nofollow(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, "wb") as fh:
+        np.lib.format.write_array_header_1_0(fh, {"descr": np.lib.format.dtype_to_descr(np.dtype(np.int8)),
+                                                  "fortran_order": False, "shape": (n,)})
+        with open(raw_path, "rb") as raw:
+            left = n
+            while left > 0:
+                data = raw.read(min(1 << 24, left))
+                if not data:  # pragma: no cover (the raw file holds the rows committed)
+                    raise OSError(f"{raw_path} ends early")
+                fh.write(data)
+                left -= len(data)
     os.replace(tmp, final)
 
 
 def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, max_cases=100, chunk=65536,
-               progress=True, kernel="auto") -> dict:
+               progress=True, kernel="auto", figure=True) -> dict:
     """Audit the grasps in `path` (`closure.audit.readers`) into the folder `out`; returns summary.json's
     dictionary. Ctrl-C raises `Interrupted` after making the folder consistent with the rows done."""
 
@@ -295,10 +307,10 @@ def audit_file(path, out, *, claimed=None, threshold=None, certificates=False, m
         raise InvalidArgument(f"--chunk is {chunk!r}: give a positive integer")
     with SigintDeferred() as guard:  # Ctrl-C: raised between two chunks' commits, never inside one
         return _audit_file(guard, path, out, claimed=claimed, threshold=threshold, certificates=certificates,
-                           max_cases=max_cases, chunk=chunk, progress=progress, kernel=kernel)
+                           max_cases=max_cases, chunk=chunk, progress=progress, kernel=kernel, figure=figure)
 
 
-def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases, chunk, progress, kernel):
+def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases, chunk, progress, kernel, figure):
     from closure.testing.fuzz.files import write_atomic
 
     src = open_grasps(path, claimed=claimed, threshold=threshold, chunk=chunk)
@@ -318,11 +330,11 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
         try:
             for ch, step in src.chunks():
                 v, d, reasons, certs = decide_chunk(ch, certificates=certificates, kernel=kernel)
-                claims = ch.claims if ch.claims is not None else np.full(ch.n, NONE, dtype=np.int8)
-                mis = miscall_masks(claims, v)["all"]
+                masks = miscall_masks(ch.claims, v)
+                mis = masks["all"]
                 ident = _ident(ch)
                 files.write(".verdicts.raw", v.tobytes())
-                files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids))
+                files.write("verdicts.jsonl", _verdict_lines(ch.start, v, d, ch.ids, ch.id_array))
                 files.write("invalid.jsonl", "".join(_dump({"row": ch.start + k, "id": ident(k), "reason": r}) + "\n"
                                                      for k, r in sorted(reasons.items())))
                 if certificates:
@@ -332,7 +344,8 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
                 new = writer.rows(ch, v, mis, row_arrays)
                 with guard.section():  # the files, the counts and the case list move on together
                     files.commit()
-                    tally.add(ch.start, ch.claims, v, d, ch.ids)
+                    tally.add(ch.start, ch.claims, v, d, ch.ids, masks)
+                    tally.sample_scores(ch.scores, v)
                     cases += new
                     n_invalid += len(reasons)
                 if bar is not None:
@@ -357,7 +370,12 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
          "invalid": n_invalid, "cases": cases, "cases_written": writer.written, "max_cases": max_cases,
          "files": {"verdicts": "verdicts.npy", "verdicts_jsonl": "verdicts.jsonl", "invalid": "invalid.jsonl",
                    "certificates": "certificates.jsonl" if certificates else None}}
-    note = plot(s, os.path.join(out, "confusion.png")) if complete else "No confusion.png: the audit was interrupted."
+    if not figure:
+        note = "No confusion.png: --no-figure."
+    elif not complete:
+        note = "No confusion.png: the audit was interrupted."
+    else:
+        note = plot(s, os.path.join(out, "confusion.png"), tally.score_sample())
     s["files"]["plot"] = None if note else "confusion.png"
     s["plot_note"] = note
     from closure import __version__

@@ -25,14 +25,18 @@ MISCALLS = {
 
 
 def miscall_masks(claims, verdicts) -> dict:
-    """{kind: bool mask} of the rows each kind of miscall holds, and "all" (their union)."""
+    """{kind: bool mask} of the rows each kind of miscall holds, and "all" (their union). Rows
+    without claims (claims None) have none."""
+    if claims is None:
+        none = np.zeros(len(verdicts), dtype=bool)
+        return {k: none for k in list(MISCALLS) + ["all"]}
     valid = verdicts >= 0
     fc = verdicts == 2
     out = {
         "false_force_closure": claimed_fc(claims) & valid & ~fc,
         "missed_force_closure": claimed_not_fc(claims) & fc,
         "equilibrium_claimed_force_closure": claimed_fc(claims) & (verdicts == 1),
-        "wrong_verdict": np.isin(claims, (0, 1)) & np.isin(verdicts, (0, 1)) & (claims != verdicts),
+        "wrong_verdict": ((claims == 0) | (claims == 1)) & ((verdicts == 0) | (verdicts == 1)) & (claims != verdicts),
     }
     out["all"] = out["false_force_closure"] | out["missed_force_closure"] | out["wrong_verdict"]
     return out
@@ -49,27 +53,62 @@ class Tally:
         self.claim_field, self.threshold = claim_field, threshold
         self.has_ids = False
 
-    def add(self, start, claims, verdicts, decided, ids) -> np.ndarray:
-        """Count one chunk; returns its mask of miscalled rows."""
+    def add(self, start, claims, verdicts, decided, ids, masks=None) -> np.ndarray:
+        """Count one chunk (claims None: it has none); returns its mask of miscalled rows. `masks`:
+        miscall_masks(claims, verdicts) if the caller has them already."""
         n = len(verdicts)
-        if claims is None:
-            claims = np.full(n, NONE, dtype=np.int8)
         self.rows += n
         self.has_ids |= ids is not None
-        self.filter_decided += int(decided.sum())
+        self.filter_decided += int(np.count_nonzero(decided))
+        if claims is None:  # one bincount of the verdicts: every row is (no claim, verdict)
+            counts = np.bincount(verdicts.astype(np.int64) + 2, minlength=5)
+            for v in np.flatnonzero(counts).tolist():
+                key = (NONE, v - 2)
+                self.table[key] = self.table.get(key, 0) + int(counts[v])
+            return np.zeros(n, dtype=bool)
         # one bincount over (claim, verdict) pairs: claims -9 .. 11, verdicts -2 .. 2
         pair = (claims.astype(np.int64) + 9) * 5 + (verdicts.astype(np.int64) + 2)
         counts = np.bincount(pair, minlength=21 * 5)
         for p in np.flatnonzero(counts).tolist():
             c, v = p // 5 - 9, p % 5 - 2
             self.table[(c, v)] = self.table.get((c, v), 0) + int(counts[p])
-        masks = miscall_masks(claims, verdicts)
+        if masks is None:
+            masks = miscall_masks(claims, verdicts)
         for kind, mask in masks.items():
             local = np.flatnonzero(mask)
             rows, idl = self.miscalled[kind]
             rows.extend((local + start).tolist())
             idl.extend((local + start).tolist() if ids is None else [ids[i] for i in local.tolist()])
         return masks["all"]
+
+    #: rows of (score, verdict) the figure's score panel draws at most: a uniform sample (reservoir
+    #: sampling, seeded) keeps memory bounded whatever N is
+    SAMPLE = 20_000
+
+    def sample_scores(self, scores, verdicts) -> None:
+        """Add one chunk's quality scores (None: no scores) to the bounded sample."""
+        if scores is None:
+            return
+        if not hasattr(self, "_sc"):
+            self._sc, self._sv, self._seen = np.empty(0), np.empty(0, dtype=np.int8), 0
+            self._rng = np.random.default_rng(0)
+        k = self.SAMPLE - len(self._sc)
+        if k > 0:  # fill up first
+            self._sc = np.r_[self._sc, scores[:k]]
+            self._sv = np.r_[self._sv, verdicts[:k]]
+            self._seen += min(k, len(scores))
+            scores, verdicts = scores[k:], verdicts[k:]
+        if len(scores):  # row t (0-based, t >= SAMPLE) replaces a random slot with probability SAMPLE / (t + 1)
+            t = self._seen + np.arange(len(scores))
+            j = self._rng.integers(0, t + 1)
+            keep = j < self.SAMPLE
+            self._sc[j[keep]] = scores[keep]
+            self._sv[j[keep]] = verdicts[keep]
+            self._seen += len(scores)
+
+    def score_sample(self):
+        """{"score", "verdict"} arrays of the sample, or None when the claims were not scores."""
+        return {"score": self._sc, "verdict": self._sv} if hasattr(self, "_sc") else None
 
     def to_dict(self, complete=True) -> dict:
         counts = {name: sum(k for (c, v), k in self.table.items() if v == code) for code, name in CERTIFIED}

@@ -621,4 +621,48 @@ def test_the_audit_bench_runs_and_its_npz_is_read_in_blocks(tmp_path):
         assert np.array_equal(P[1000:2000], workload("3d-random", 1000, 5)[0])
     res = audit_bench(3000, block=1000, chunk=512, folder=str(tmp_path / "b"), cold=True, repeat=1)
     assert res["warm"]["ratio"] > 0 and res["cold"]["peak_rss_bytes"] >= res["cold"]["rss_before_bytes"] > 0
-    assert "x check_batch" in audit_table(res)
+    assert res["warm_with_figure"]["seconds"] > 0
+    t = audit_table(res)
+    assert "rate / check_batch's" in t and "with confusion.png" in t and "--no-figure" in t
+
+
+def test_no_figure_writes_no_png_and_says_so(tmp_path):
+    P, Nn, mu = grasps(n=12)
+    out = tmp_path / "out"
+    assert audit_cli(write("npz", tmp_path / "g.npz", P, Nn, mu, np.ones(12, dtype=bool)), out, "--no-figure") == 0
+    assert not (out / "confusion.png").exists()
+    s = summary(out)
+    assert s["files"]["plot"] is None and "--no-figure" in s["plot_note"]
+
+
+def test_the_score_sample_is_bounded_and_drawn_from_the_rows():
+    from closure.audit.summary import Tally
+
+    t = Tally("score", 0.0)
+    t.SAMPLE = 100
+    rng = np.random.default_rng(3)
+    seen = []
+    for _ in range(7):  # 7 chunks of 64 rows: 448 rows into a sample of 100
+        sc = rng.normal(size=64)
+        v = rng.integers(0, 3, size=64).astype(np.int8)
+        seen.append((sc, v))
+        t.sample_scores(sc, v)
+    got = t.score_sample()
+    assert len(got["score"]) == len(got["verdict"]) == 100
+    pairs = {(float(a), int(b)) for sc, v in seen for a, b in zip(sc, v)}
+    assert all((float(a), int(b)) in pairs for a, b in zip(got["score"], got["verdict"]))  # rows, kept whole
+    # later chunks are represented (a reservoir, not the first 100 rows)
+    assert not set(got["score"].tolist()) <= set(seen[0][0].tolist() + seen[1][0].tolist())
+    assert Tally().score_sample() is None  # no scores, no sample
+
+
+def test_scores_reach_the_figure_from_every_format(tmp_path, monkeypatch):
+    got = {}
+    monkeypatch.setattr(audit_run, "plot", lambda s, path, sample=None: got.update(sample=sample))  # None: drawn
+    P, Nn, mu = grasps(n=30)
+    score = np.linspace(-1, 1, 30)
+    for kind in ("npz", "jsonl", "csv"):
+        got.clear()
+        f = write(kind, tmp_path / f"g.{kind}", P, Nn, mu, score)
+        assert audit_cli(f, tmp_path / f"o-{kind}", "--claimed-threshold", "0") == 0
+        assert np.allclose(np.sort(got["sample"]["score"]), score), kind

@@ -7,8 +7,9 @@ block into an .npz (stored members: never N rows in memory at once). Then ``audi
 that file without certificates (read, check, write every output):
 
 * warm: in this process, after a small audit has paid the one-time costs (loading the compiled
-  kernels, importing matplotlib);
-* cold: in a fresh interpreter, which also reports its peak resident memory (VmHWM, or
+  kernels, importing matplotlib), with ``figure=False`` (--no-figure: the rows' pipeline) and
+  with the figure (confusion.png by matplotlib: a fixed cost of a few tenths of a second);
+* cold: in a fresh interpreter, with figure=False, which also reports its peak resident memory (VmHWM, or
   ``ru_maxrss`` where there is no /proc: Linux carries ru_maxrss over from the forking parent)
   before the audit began (the interpreter, numpy and numba imported) and at its end.
 
@@ -76,7 +77,7 @@ _verdict_lines(0, np.zeros(4, np.int8), np.zeros(4, bool), None)
 kernels = time.perf_counter() - t
 before = peak_kib()
 t = time.perf_counter()
-audit_file(sys.argv[1], sys.argv[2], progress=False, chunk=int(sys.argv[3]))
+audit_file(sys.argv[1], sys.argv[2], progress=False, chunk=int(sys.argv[3]), figure=sys.argv[4] == "1")
 dt = time.perf_counter() - t
 print(json.dumps({"seconds": dt, "maxrss_kib": peak_kib(), "before_kib": before, "kernels_seconds": kernels}))
 """
@@ -114,7 +115,7 @@ def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=Non
             env = dict(os.environ)
             root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
             env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
-            out = subprocess.run([sys.executable, "-c", _CHILD, src, os.path.join(tmp, "cold"), str(chunk)],
+            out = subprocess.run([sys.executable, "-c", _CHILD, src, os.path.join(tmp, "cold"), str(chunk), "0"],
                                  capture_output=True, text=True, env=env, check=True)
             c = json.loads(out.stdout.strip().splitlines()[-1])
             res["cold"] = {"seconds": c["seconds"], "rows_per_second": n / c["seconds"],
@@ -124,16 +125,21 @@ def audit_bench(n=1_000_000, *, block=1_000_000, seed=0, chunk=65536, folder=Non
         small = os.path.join(tmp, "small.npz")
         write_npz(small, 64, seed=seed)
         audit_file(small, os.path.join(tmp, "small"), progress=False)  # the one-time costs
-        checks, audits = [], []
+        checks, audits, figured = [], [], []
         for k in range(repeat):
             checks.append(time_check_batch())
-            t = time.perf_counter()
-            audit_file(src, os.path.join(tmp, f"warm{k}"), progress=False, chunk=chunk)
-            audits.append(time.perf_counter() - t)
-            shutil.rmtree(os.path.join(tmp, f"warm{k}"), ignore_errors=True)
-        t_check, dt = min(checks), min(audits)
+            for runs, fig in ((audits, False), (figured, True)):
+                t = time.perf_counter()
+                audit_file(src, os.path.join(tmp, f"warm{k}"), progress=False, chunk=chunk, figure=fig)
+                runs.append(time.perf_counter() - t)
+                shutil.rmtree(os.path.join(tmp, f"warm{k}"), ignore_errors=True)
+        t_check, dt, df = min(checks), min(audits), min(figured)
         res["check_batch"] = {"seconds": t_check, "rows_per_second": n / t_check, "runs_seconds": checks}
+        # without the figure: the rows' pipeline (read, check, write every other output)
         res["warm"] = {"seconds": dt, "rows_per_second": n / dt, "ratio": t_check / dt, "runs_seconds": audits}
+        # every output, confusion.png (matplotlib) included: a fixed cost on top
+        res["warm_with_figure"] = {"seconds": df, "rows_per_second": n / df, "ratio": t_check / df,
+                                   "runs_seconds": figured}
         if "cold" in res:
             res["cold"]["ratio"] = t_check / res["cold"]["seconds"]
         return res
@@ -146,13 +152,15 @@ def audit_table(res) -> str:
     mib = 1 << 20
     out = [f"audit of n = {res['n']} 3d-random rows (.npz of {res['input_bytes'] / mib:.0f} MiB, chunk "
            f"{res['chunk']}), without certificates:",
-           "| | seconds | rows/s | x check_batch |", "|---|---:|---:|---:|",
+           "| | seconds | rows/s | rate / check_batch's |", "|---|---:|---:|---:|",
            f"| check_batch (in memory) | {res['check_batch']['seconds']:.3f} | "
            f"{res['check_batch']['rows_per_second']:.3g} | 1 |"]
-    for k in ("warm", "cold"):
+    what = {"warm": "audit_file, warm, --no-figure", "warm_with_figure": "audit_file, warm, with confusion.png",
+            "cold": "audit_file, cold (a fresh process), --no-figure"}
+    for k in ("warm", "warm_with_figure", "cold"):
         if k in res:
             r = res[k]
-            out.append(f"| audit_file, {k} | {r['seconds']:.3f} | {r['rows_per_second']:.3g} | {r['ratio']:.3g} |")
+            out.append(f"| {what[k]} | {r['seconds']:.3f} | {r['rows_per_second']:.3g} | {r['ratio']:.3g} |")
     if "cold" in res:
         c = res["cold"]
         out.append(f"\ncold audit (a fresh process; loading the compiled kernels took {c['kernel_load_seconds']:.2f} s "

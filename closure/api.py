@@ -28,9 +28,10 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     """
     grasp = as_grasp(points, normals, mu)
     if method == "exact":
+        from closure.batch.float_certificate import certificate_of
         from closure.core.decide import decide
 
-        verdict, cert, details = decide(grasp)
+        verdict, cert, details = decide(grasp, fast=certificate_of)
         return Result(Verdict(verdict), True, cert, "exact", details)
     if method == "paper":
         from closure.core.paper import decide_paper

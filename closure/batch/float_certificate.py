@@ -35,12 +35,14 @@ collinear or coincident contacts and every other verdict are declined.
 
 from __future__ import annotations
 
-from fractions import Fraction
+import math
 from itertools import combinations
 
 import numpy as np
 
 from closure.batch.driver import F
+from closure.exact.roundoff import BATCH_SAFETY as SAFETY
+from closure.exact.roundoff import ETA, U2
 from closure.checker.format import FORMAT
 from closure.core.certificate import rational_str
 from closure.core.cone import cone_form
@@ -48,7 +50,7 @@ from closure.core.internal_force import PAIR
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
 
-__all__ = ["certificates", "wrench_proved", "forces_proved", "BITS"]
+__all__ = ["certificates", "certificate_of", "wrench_proved", "forces_proved", "BITS"]
 
 FC, EQ, NO = int(Verdict.FORCE_CLOSURE), int(Verdict.EQUILIBRIUM), int(Verdict.NO_EQUILIBRIUM)
 #: candidates are rounded to this many significant bits (short certificates, cheap to verify)
@@ -58,9 +60,48 @@ _PAIRS6 = list(combinations(range(6), 2))
 
 # ---- proved float tests (F: values with absolute error bounds) ------------------------------
 
+class SF:
+    """`F` for one row: a Python float with its absolute error bound, the same error model
+    (2^-52 |v| per operation, products with the propagated bounds and ETA), without numpy's
+    per-call cost (`closure.check` builds one certificate at a time)."""
+
+    __slots__ = ("v", "e")
+
+    def __init__(self, v, e=0.0):
+        self.v = v
+        self.e = e
+
+    def __add__(self, o):
+        v = self.v + o.v
+        return SF(v, self.e + o.e + U2 * abs(v))
+
+    def __sub__(self, o):
+        v = self.v - o.v
+        return SF(v, self.e + o.e + U2 * abs(v))
+
+    def __neg__(self):
+        return SF(-self.v, self.e)
+
+    def __mul__(self, o):
+        v = self.v * o.v  # Python floats overflow to inf (never raise) in + - *
+        return SF(v, abs(self.v) * o.e + abs(o.v) * self.e + self.e * o.e + U2 * abs(v) + ETA)
+
+    def sign(self):
+        v, e = self.v, self.e
+        ok = math.isfinite(v) and math.isfinite(e) and abs(v) > e * SAFETY
+        return (v > 0) - (v < 0), ok
+
+
+def _F(a):
+    """A float array (n,) as an exact value with error 0: `SF` for one row, else `F`."""
+    if len(a) == 1:
+        return SF(float(a[0]))
+    return F(np.ascontiguousarray(a, dtype=np.float64))
+
+
 def _Fs(a):
-    """The columns of a (n, k) float array as exact F values (error 0)."""
-    return [F(np.ascontiguousarray(a[:, t])) for t in range(a.shape[1])]
+    """The columns of a (n, k) float array as exact values (error 0)."""
+    return [_F(a[:, t]) for t in range(a.shape[1])]
 
 
 def _pos(x: F):
@@ -90,10 +131,10 @@ def wrench_proved(P, N, M, wf, wt, strict=True):
     n, _, d = P.shape
     Wf, Wt = _Fs(wf), _Fs(wt)
     ok = np.any(wf != 0, axis=1) | np.any(wt != 0, axis=1)
-    one = F(np.ones(n))
+    one = _F(np.ones(n))
     for i in range(3):
         c, nv = _Fs(P[:, i]), _Fs(N[:, i])
-        mu = F(np.ascontiguousarray(M[:, i]))
+        mu = _F(M[:, i])
         g = [a + b for a, b in zip(Wf, _moment(Wt, c, d))]
         h = [-x for x in g]
         hn = dot(h, nv)
@@ -124,11 +165,11 @@ def forces_proved(N, M, forces, strict=True):
     """(n,) bool: rows where each f_i (F lists, d components) is proved inside its cone (relative
     interior; the same strict proof serves the closed claim). Needs mu > 0 (checked)."""
     n = N.shape[0]
-    one = F(np.ones(n))
+    one = _F(np.ones(n))
     ok = np.all(M > 0, axis=1)
     for i in range(3):
         nv = _Fs(N[:, i])
-        mu = F(np.ascontiguousarray(M[:, i]))
+        mu = _F(M[:, i])
         fn, q = cone_form(forces[i], nv, one + mu * mu)
         ok &= _pos(fn) & _neg(q)
     return ok
@@ -209,28 +250,37 @@ def _dual_margin(P, N, M, wf, wt):
     return out
 
 
-def _wrench_candidates(P, N, M):
-    """Candidate wrenches (wf, wt), cheapest first (floats, not rounded)."""
+def _pure_forces(P, N, M):
+    """Pure forces (torque 0): minus the sum of the unit normals, of each pair of them, and the centre
+    of their spherical triangle (3-D). Most random grasps without equilibrium have one."""
     n, _, d = P.shape
     U = _unit(N)
     zt = np.zeros((n, 1 if d == 2 else 3))
-    s = U[:, 0] + U[:, 1] + U[:, 2]
-    yield -s, zt
+    yield -(U[:, 0] + U[:, 1] + U[:, 2]), zt
     for i, j in ((0, 1), (0, 2), (1, 2)):
         yield -(U[:, i] + U[:, j]), zt
     if d == 3:
         cc = _cross(U[:, 1] - U[:, 0], U[:, 2] - U[:, 0])
         sg = np.where(_dot(cc, U[:, 0]) < 0, -1.0, 1.0)
         yield -cc * sg[:, None], zt
-    yield _planar_lift(P, N, M) if d == 3 else _planar_2d(P, N, M)
-    wgt = np.ones((n, 3))
+
+
+def _planar(P, N, M):
+    yield _planar_lift(P, N, M) if P.shape[2] == 3 else _planar_2d(P, N, M)
+
+
+def _least_squares(P, N, M):
+    """Wrenches fitting h_i to the unit normals, reweighted towards the contacts that fail."""
+    U = _unit(N)
+    wgt = np.ones(M.shape)
     for _ in range(4):
-        with np.errstate(all="ignore"):
-            wf, wt = _lsq_wrench(P, U, wgt)
+        wf, wt = _lsq_wrench(P, U, wgt)
         yield wf, wt
-        with np.errstate(all="ignore"):
-            marg = _dual_margin(P, N, M, wf, wt)
-        wgt = wgt * np.where(marg > 0.05, 1.0, 4.0)
+        wgt = wgt * np.where(_dual_margin(P, N, M, wf, wt) > 0.05, 1.0, 4.0)
+
+
+#: the candidate builders, cheapest first; each is run on the rows still without a certificate
+STAGES = (_pure_forces, _planar, _least_squares)
 
 
 def _planar_lift(P, N, M):
@@ -373,33 +423,46 @@ def _fc_rows(P, N, M):
 
 # ---- exact certificate numbers ------------------------------------------------------------------
 
-def _q(x: float) -> str:
-    """The canonical rational string of a float (as `rational_str(Fraction(x))`)."""
-    p, q = float(x).as_integer_ratio()
-    return str(p) if q == 1 else f"{p}/{q}"
+def _strs(values) -> list:
+    """The canonical rational strings of floats (as `rational_str(Fraction(x))`: float.as_integer_ratio
+    is exact and in lowest terms)."""
+    return [str(p) if q == 1 else f"{p}/{q}" for p, q in map(float.as_integer_ratio, values)]
 
 
-def _wrench_cert(verdict, d, wf, wt, forces=None):
-    out = {"format": FORMAT, "verdict": verdict, "dimension": d}
-    if forces is not None:
-        out["internal_force"] = forces
-    out["wrench"] = {"force": [_q(x) for x in wf], "torque": _q(wt[0]) if d == 2 else [_q(x) for x in wt]}
-    return out
+def _dyadic_str(v: int, k: int) -> str:
+    """The canonical string of v / 2^k (k >= 0)."""
+    if v == 0:
+        return "0"
+    t = min(k, (v & -v).bit_length() - 1)
+    v >>= t
+    k -= t
+    if v.bit_length() > 2000 or k > 2000:  # beyond the int-string limit's reach: written in pieces
+        return rational_str(v) if k == 0 else rational_str(v) + "/" + rational_str(1 << k)
+    return str(v) if k == 0 else f"{v}/{1 << k}"
+
+
+def _ints(values):
+    """Floats as (integers V, k) with values = V / 2^k exactly (k >= 0)."""
+    ratios = [float(x).as_integer_ratio() for x in values]
+    k = max(q.bit_length() - 1 for _, q in ratios)
+    return [p << (k - q.bit_length() + 1) for p, q in ratios], k
 
 
 def _exact_squeeze(p, x):
-    """Exact forces (rational strings) f_i = sum_k x_k M[i][k] from one row's points p (3, d)."""
+    """Exact forces (rational strings) f_i = sum_k x_k M[i][k] for one row: points p (3 x d floats),
+    squeeze coordinates x (3 floats); integer arithmetic over a power-of-two denominator."""
     d = len(p[0])
-    C = [[Fraction(float(v)) for v in row] for row in p]
-    X = [Fraction(float(v)) for v in x]
+    C, kc = _ints([v for row in p for v in row])
+    X, kx = _ints(x)
+    C = [C[i * d:(i + 1) * d] for i in range(3)]
     out = []
     for i in range(3):
-        f = [Fraction(0)] * d
+        f = [0] * d
         for j in range(3):
             if j != i:
                 a = X[PAIR[(i, j)]]
                 f = [f[t] + a * (C[j][t] - C[i][t]) for t in range(d)]
-        out.append([rational_str(v) for v in f])
+        out.append([_dyadic_str(v, kc + kx) for v in f])
     return out
 
 
@@ -431,14 +494,30 @@ def _no_rows(P, N, M, rows, out):
     d = P.shape[2]
     p, nv, mu = P[rows], N[rows], M[rows]
     todo = np.arange(len(rows))
-    for wf, wt in _wrench_candidates(p, nv, mu):
-        wf, wt = _round(wf[todo]), _round(wt[todo])
-        good = wrench_proved(p[todo], nv[todo], mu[todo], wf, wt, strict=True)
-        for k in np.flatnonzero(good).tolist():
-            out[int(rows[todo[k]])] = _wrench_cert("NO_EQUILIBRIUM", d, wf[k].tolist(), wt[k].tolist())
-        todo = todo[~good]
-        if not len(todo):
-            return
+    for stage in STAGES:
+        sub = todo  # the stage's rows; `left` indexes the ones still open among them
+        left = np.arange(len(sub))
+        for wf, wt in stage(p[sub], nv[sub], mu[sub]):
+            wf, wt = _round(wf[left]), _round(wt[left])
+            todo = sub[left]
+            good = wrench_proved(p[todo], nv[todo], mu[todo], wf, wt, strict=True)
+            _emit_wrenches(out, d, rows[todo[good]], wf[good], wt[good])
+            left = left[~good]
+            if not len(left):
+                return
+        todo = sub[left]
+
+
+def _emit_wrenches(out, d, rows, wf, wt):
+    if not len(rows):
+        return
+    nf = d
+    w = nf + wt.shape[1]
+    strs = _strs(np.concatenate([wf, wt], axis=1).ravel().tolist())
+    for r, k in enumerate(rows.tolist()):
+        a = strs[r * w:(r + 1) * w]
+        out[k] = {"format": FORMAT, "verdict": "NO_EQUILIBRIUM", "dimension": d,
+                  "wrench": {"force": a[:nf], "torque": a[nf] if d == 2 else a[nf:]}}
 
 
 def _fc(P, N, M, rows, out):
@@ -470,20 +549,20 @@ def _eq_3d(P, N, M, rows, out):
         t = np.where(_dot(nu, nv[:, i]) > 0, -1.0, 1.0)  # h_i = -t d x (c_i - c_j) points along n_i
         Cj, Ck, Ci = _Fs(p[:, j]), _Fs(p[:, k]), _Fs(p[:, i])
         D = [a - b for a, b in zip(Ck, Cj)]
-        S, T = F(s), F(t)
+        S, T = _F(s), _F(t)
         fj = [S * x for x in D]
         fk = [-(S * x) for x in D]
         n_ = len(todo)
-        one = F(np.ones(n_))
+        one = _F(np.ones(n_))
         good = np.all(mu > 0, axis=1) & np.any(p[:, k] != p[:, j], axis=1)
         for f, c in ((fj, j), (fk, k)):
-            fn, q = cone_form(f, _Fs(nv[:, c]), one + F(mu[:, c]) * F(mu[:, c]))
+            fn, q = cone_form(f, _Fs(nv[:, c]), one + _F(mu[:, c]) * _F(mu[:, c]))
             good &= _pos(fn) & _neg(q)
         # h_i = -(w_f + w_t x c_i) = -t d x (c_i - c_j)
         h = [-(T * x) for x in cross3(D, [a - b for a, b in zip(Ci, Cj)])]
         ni = _Fs(nv[:, i])
         hn = dot(h, ni)
-        mm = F(mu[:, i]) * F(mu[:, i])
+        mm = _F(mu[:, i]) * _F(mu[:, i])
         q = mm * dot(ni, ni) * dot(h, h) - (one + mm) * (hn * hn)
         good &= _pos(hn) & _neg(q)
         for r in np.flatnonzero(good).tolist():
@@ -492,13 +571,22 @@ def _eq_3d(P, N, M, rows, out):
 
 
 def _eq_cert(p, i, j, k, s, t):
-    C = [[Fraction(v) for v in row] for row in p]
+    """The equilibrium certificate of one row (see `_eq_3d`), in integers over a power of two."""
+    C, kc = _ints([v for row in p for v in row])
+    C = [C[0:3], C[3:6], C[6:9]]
     D = [a - b for a, b in zip(C[k], C[j])]
-    f = [[Fraction(0)] * 3 for _ in range(3)]
+    f = [[0] * 3 for _ in range(3)]
     f[j] = [s * x for x in D]
     f[k] = [-s * x for x in D]
     wt = [t * x for x in D]
-    wf = [-x for x in cross3(wt, C[j])]
+    wf = [-x for x in cross3(wt, C[j])]  # over 2^(2 kc)
     return {"format": FORMAT, "verdict": "EQUILIBRIUM", "dimension": 3,
-            "internal_force": [[rational_str(v) for v in row] for row in f],
-            "wrench": {"force": [rational_str(v) for v in wf], "torque": [rational_str(v) for v in wt]}}
+            "internal_force": [[_dyadic_str(v, kc) for v in row] for row in f],
+            "wrench": {"force": [_dyadic_str(v, 2 * kc) for v in wf], "torque": [_dyadic_str(v, kc) for v in wt]}}
+
+
+def certificate_of(grasp, verdict):
+    """The fast certificate of one `closure.Grasp` with its (exact) verdict, or None (`closure.check`)."""
+    if int(verdict) not in (FC, EQ, NO):
+        return None
+    return certificates(grasp.points[None], grasp.normals[None], grasp.mu[None], np.array([int(verdict)]))[0]

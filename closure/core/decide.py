@@ -56,8 +56,13 @@ def collinear(ctx) -> bool:
     return True
 
 
-def decide(grasp, certify: bool = True):
-    """(verdict, certificate or None, details). certify=False skips the certificate."""
+def decide(grasp, certify: bool = True, fast=None):
+    """(verdict, certificate or None, details). certify=False skips the certificate.
+
+    fast: None, or fast(grasp, verdict) -> certificate or None, tried once the verdict is known and
+    before the exact certificate is built (`closure.batch.float_certificate.certificate_of`: core does
+    not import it). details["certificate_path"] says which built the certificate: "float" or "exact".
+    """
     ctx = Ctx(grasp)
     dim = ctx.dim
     details: dict = {}
@@ -65,6 +70,8 @@ def decide(grasp, certify: bool = True):
         from closure.core.collinear import decide_collinear_3d
 
         verdict, cert = decide_collinear_3d(ctx, details)
+        if certify:
+            details["certificate_path"] = "exact"
         ctx.finish()
         details["filter"] = ctx.stats.to_dict()
         return verdict, cert, details
@@ -107,11 +114,17 @@ def decide(grasp, certify: bool = True):
     t = run_point_test(ctx, rows_af, rows_ex, generating, m, need_strict)
     details["candidates"] = len(t.subsets)
     details["passing"] = len(t.passing)
+    v = (Verdict.FORCE_CLOSURE if t.strict and full_rank else
+         Verdict.EQUILIBRIUM if t.nonempty else Verdict.NO_EQUILIBRIUM)
     if not certify:
         ctx.finish()
-        v = (Verdict.FORCE_CLOSURE if t.strict and full_rank else
-             Verdict.EQUILIBRIUM if t.nonempty else Verdict.NO_EQUILIBRIUM)
         return v, None, details
+    cert = fast(grasp, v) if fast is not None else None
+    details["certificate_path"] = "exact" if cert is None else "float"
+    if cert is not None:
+        ctx.finish()
+        details["filter"] = ctx.stats.to_dict()
+        return v, cert, details
 
     if t.strict and full_rank:
         verdict = Verdict.FORCE_CLOSURE

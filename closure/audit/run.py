@@ -47,8 +47,42 @@ def _reason(P, Nn, M):
     return "not a valid grasp"  # pragma: no cover (check_batch and check refuse the same rows)
 
 
-def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto"):
-    """(verdicts int8 (n,), filter-decided bool (n,), {local row: reason}, certificates or None)."""
+def _mu_rows(M, n):
+    """mu of a group as (n, 3) (it may be a scalar, (n,) or (n, 3))."""
+    M = np.asarray(M)
+    if M.ndim == 0:
+        return np.broadcast_to(M, (n, 3))
+    return np.broadcast_to(M[:, None], (n, 3)) if M.ndim == 1 else M
+
+
+def _fast_certificates(P, Nn, M, codes):
+    """Certificates of the valid rows of one group from `closure.batch.float_certificate` (None where it
+    declines), or all None where the group's arrays are not (m, 3, d) numbers."""
+    from closure.batch.float_certificate import certificates as float_certificates
+
+    valid = np.flatnonzero(codes != INVALID)
+    out = [None] * len(codes)
+    try:
+        P, Nn = np.asarray(P), np.asarray(Nn)
+        if P.ndim != 3 or P.shape[1] != 3 or P.shape[2] not in (2, 3) or P.shape != Nn.shape:
+            return out
+        # valid rows hold float64 values exactly (check_batch marks any other row INVALID)
+        got = float_certificates(P[valid].astype(np.float64), Nn[valid].astype(np.float64),
+                                 _mu_rows(M, len(codes))[valid].astype(np.float64), codes[valid])
+    except (TypeError, ValueError):  # pragma: no cover (arrays check_batch took are numbers)
+        return out
+    for j, c in zip(valid.tolist(), got):
+        out[j] = c
+    return out
+
+
+def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto", counts=None):
+    """(verdicts int8 (n,), filter-decided bool (n,), {local row: reason}, certificates or None).
+
+    Certificates come from the float path (`closure.batch.float_certificate`) where it proves them,
+    else from `closure.check`; counts (a dict, optional) gets "fast" and "scalar" added: how many
+    rows each built.
+    """
     from closure.api import check
     from closure.batch.driver import check_batch
 
@@ -73,12 +107,21 @@ def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto"):
             if int(rows[j]) not in reasons:
                 reasons[int(rows[j])] = _reason(P[j], Nn[j], _mu_row(M, j))
         if certificates:
+            fast = _fast_certificates(P, Nn, M, codes)
+            n_fast = 0
             for j in np.flatnonzero(codes != INVALID).tolist():
+                if fast[j] is not None:
+                    certs[int(rows[j])] = fast[j]
+                    n_fast += 1
+                    continue
                 r = check(P[j], Nn[j], _mu_row(M, j))
                 if int(r.verdict) != int(codes[j]):  # pragma: no cover (check_batch equals check, row for row)
                     raise RuntimeError(f"row {chunk.start + int(rows[j])}: check gives {r.verdict.name}, "
                                        f"check_batch {NAMES[int(codes[j])]}")
                 certs[int(rows[j])] = r.certificate
+            if counts is not None:
+                counts["fast"] = counts.get("fast", 0) + n_fast
+                counts["scalar"] = counts.get("scalar", 0) + int(np.count_nonzero(codes != INVALID)) - n_fast
     return verdicts, decided, reasons, certs
 
 
@@ -307,6 +350,7 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
         tally = Tally(src.claim_name, threshold)
         files = _Out(out, certificates)
         cases, n_invalid, complete = [], 0, False
+        cert_counts = {"fast": 0, "scalar": 0}  # which path built the certificates (`decide_chunk`)
         writer = CaseWriter(os.path.join(out, "cases"), os.path.basename(path), max_cases)
         bar = None
         if progress:
@@ -317,7 +361,8 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
                        dynamic_ncols=True, desc="closure audit", disable=None)
         try:
             for ch, step in src.chunks():
-                v, d, reasons, certs = decide_chunk(ch, certificates=certificates, kernel=kernel)
+                made = {}
+                v, d, reasons, certs = decide_chunk(ch, certificates=certificates, kernel=kernel, counts=made)
                 claims = ch.claims if ch.claims is not None else np.full(ch.n, NONE, dtype=np.int8)
                 mis = miscall_masks(claims, v)["all"]
                 ident = _ident(ch)
@@ -335,6 +380,8 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
                     tally.add(ch.start, ch.claims, v, d, ch.ids)
                     cases += new
                     n_invalid += len(reasons)
+                    for k, m in made.items():
+                        cert_counts[k] += m
                 if bar is not None:
                     bar.update(step)
             complete = True
@@ -356,7 +403,8 @@ def _audit_file(guard, path, out, *, claimed, threshold, certificates, max_cases
     s = {"format": "closure-audit/1", "source": os.path.basename(path), "input_format": src.kind, **s,
          "invalid": n_invalid, "cases": cases, "cases_written": writer.written, "max_cases": max_cases,
          "files": {"verdicts": "verdicts.npy", "verdicts_jsonl": "verdicts.jsonl", "invalid": "invalid.jsonl",
-                   "certificates": "certificates.jsonl" if certificates else None}}
+                   "certificates": "certificates.jsonl" if certificates else None},
+         "certificates": cert_counts if certificates else None}
     note = plot(s, os.path.join(out, "confusion.png")) if complete else "No confusion.png: the audit was interrupted."
     s["files"]["plot"] = None if note else "confusion.png"
     s["plot_note"] = note

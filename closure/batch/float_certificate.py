@@ -317,7 +317,7 @@ def _planar_lift(P, N, M):
     x = _point_test_x(R)
     # two rows or fewer (one wedge): their normalised sum is inside
     few = (kinds[0].astype(int) + kinds[1] + kinds[2]) <= 1
-    x = np.where(few[:, None], R.sum(axis=1), x)
+    x = np.where(few[:, None], sum(R[:, r] for r in range(6)), x)  # written out: a fixed order
     p, q, tau = x[:, 0], x[:, 1], x[:, 2]
     wf = p[:, None] * u0 + q[:, None] * v0
     wtq = tau[:, None] * nu

@@ -41,12 +41,12 @@ from itertools import combinations
 import numpy as np
 
 from closure.batch.driver import F
-from closure.exact.roundoff import BATCH_SAFETY as SAFETY
-from closure.exact.roundoff import ETA, U2
 from closure.checker.format import FORMAT
 from closure.core.certificate import rational_str
 from closure.core.cone import cone_form
 from closure.core.internal_force import PAIR
+from closure.exact.roundoff import BATCH_SAFETY as SAFETY
+from closure.exact.roundoff import ETA, U2
 from closure.exact.vector import cross3, dot
 from closure.verdict import Verdict
 
@@ -287,7 +287,6 @@ def _planar_lift(P, N, M):
     """The scalar path's dual wrench in floats (`closure.core.wrench`): a planar wrench (p, q, tau)
     strictly inside the rows of the wedges' edges, lifted out of the contact plane per contact
     (the parabola's vertex for a wedge, far on the cone's side for a cone the plane misses)."""
-    n = P.shape[0]
     c0 = P[:, 0]
     u0, v0 = P[:, 1] - c0, P[:, 2] - c0
     nu = _cross(u0, v0)
@@ -403,7 +402,8 @@ def _fc_rows(P, N, M):
         nv, mu = N[:, i], M[:, i]
         if d == 2:
             nx, ny = nv[:, 0], nv[:, 1]
-            for al in (np.stack([mu * nx + ny, mu * ny - nx], axis=-1), np.stack([mu * nx - ny, mu * ny + nx], axis=-1)):
+            for al in (np.stack([mu * nx + ny, mu * ny - nx], axis=-1),
+                       np.stack([mu * nx - ny, mu * ny + nx], axis=-1)):  # mu n -+ perp(n), as the kernel
                 rows.append(_embed(_dot(al, dj), _dot(al, dk), i))
             continue
         w = 1 + mu * mu

@@ -35,6 +35,8 @@ collinear or coincident contacts and every other verdict are declined.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 from itertools import combinations
 
@@ -468,6 +470,20 @@ def _exact_squeeze(p, x):
 
 # ---- the batch --------------------------------------------------------------------------------------
 
+@contextlib.contextmanager
+def _gc_paused():
+    """The cyclic garbage collector off while the certificates are built: they are many small acyclic
+    dicts and lists that all survive, and each collection would walk every one made so far (a third
+    of the time on 10^5 rows). Restored to its former state."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def certificates(P, N, M, codes, kinds=(FC, EQ, NO)) -> list:
     """One certificate dict or None per row (see the module docstring). P, N (n, 3, d), M (n, 3)
     float64; codes: the rows' verdict codes (exact). kinds: the verdicts to try."""
@@ -477,7 +493,7 @@ def certificates(P, N, M, codes, kinds=(FC, EQ, NO)) -> list:
     codes = np.asarray(codes)
     n, _, d = P.shape
     out = [None] * n
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), _gc_paused():
         finite = np.isfinite(P).all(axis=(1, 2)) & np.isfinite(N).all(axis=(1, 2)) & np.isfinite(M).all(axis=1)
         if NO in kinds:
             _no_rows(P, N, M, np.flatnonzero((codes == NO) & finite), out)

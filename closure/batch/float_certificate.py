@@ -367,22 +367,29 @@ def _planar_2d(P, N, M):
     return wf, wt[:, None]
 
 
+_PA = np.array([a for a, _ in _PAIRS6])
+_PB = np.array([b for _, b in _PAIRS6])
+#: (15, 6): True where row r generates candidate p (it is zero there by construction)
+_GEN = np.zeros((15, 6), dtype=bool)
+_GEN[np.arange(15), _PA] = True
+_GEN[np.arange(15), _PB] = True
+
+
 def _point_test_x(H):
-    """The float point test on 6 rows H (n, 6, 3): the sum of the normalised passing candidates."""
-    n = H.shape[0]
-    x = np.zeros((n, 3))
-    for a, b in _PAIRS6:
-        X = _cross(H[:, a], H[:, b])
-        V = sum(H[:, :, k] * X[:, None, k] for k in range(3))
-        V[:, a] = 0.0
-        V[:, b] = 0.0
-        plus = np.all(V >= 0, axis=1)
-        minus = np.all(V <= 0, axis=1)
-        o = np.where(plus, 1.0, np.where(minus, -1.0, 0.0))
-        m = np.max(np.abs(X), axis=1)
-        with np.errstate(all="ignore"):
-            contrib = X * (o / np.where(m > 0, m, np.inf))[:, None]
-        x += np.nan_to_num(contrib)
+    """The float point test on 6 rows H (n, 6, 3): the sum of the normalised passing candidates
+    (all 15 candidates at once; the sum written out in a fixed order)."""
+    X = _cross(H[:, _PA], H[:, _PB])  # (n, 15, 3)
+    V = sum(H[:, None, :, k] * X[:, :, None, k] for k in range(3))  # (n, 15, 6)
+    V[:, _GEN] = 0.0
+    plus = np.all(V >= 0, axis=2)
+    minus = np.all(V <= 0, axis=2)
+    o = np.where(plus, 1.0, np.where(minus, -1.0, 0.0))
+    m = np.max(np.abs(X), axis=2)
+    with np.errstate(all="ignore"):
+        C = np.nan_to_num(X * (o / np.where(m > 0, m, np.inf))[:, :, None])
+    x = C[:, 0]
+    for p in range(1, 15):
+        x = x + C[:, p]
     return x
 
 
@@ -511,17 +518,28 @@ def _no_rows(P, N, M, rows, out):
     p, nv, mu = P[rows], N[rows], M[rows]
     todo = np.arange(len(rows))
     for stage in STAGES:
-        sub = todo  # the stage's rows; `left` indexes the ones still open among them
-        left = np.arange(len(sub))
-        for wf, wt in stage(p[sub], nv[sub], mu[sub]):
-            wf, wt = _round(wf[left]), _round(wt[left])
-            todo = sub[left]
-            good = wrench_proved(p[todo], nv[todo], mu[todo], wf, wt, strict=True)
-            _emit_wrenches(out, d, rows[todo[good]], wf[good], wt[good])
-            left = left[~good]
-            if not len(left):
-                return
-        todo = sub[left]
+        # the stage's candidates for its rows, rounded and screened in plain floats all at once
+        # (one numpy call for all of them: one row at a time, numpy's cost per call dominates)
+        cands = list(stage(p[todo], nv[todo], mu[todo]))
+        K, m = len(cands), len(todo)
+        WF = _round(np.concatenate([c[0] for c in cands]))
+        WT = _round(np.concatenate([c[1] for c in cands]))
+        rep = np.tile(todo, K)
+        inside = np.all(_dual_margin(p[rep], nv[rep], mu[rep], WF, WT) > 0, axis=1).reshape(K, m)
+        open_ = np.ones(m, dtype=bool)
+        for k in range(K):
+            try_ = open_ & inside[k]
+            if not try_.any():
+                continue
+            idx = np.flatnonzero(try_)
+            wf, wt = WF[k * m + idx], WT[k * m + idx]
+            r = todo[idx]
+            good = wrench_proved(p[r], nv[r], mu[r], wf, wt)
+            _emit_wrenches(out, d, rows[r[good]], wf[good], wt[good])
+            open_[idx[good]] = False
+        todo = todo[open_]
+        if not len(todo):
+            return
 
 
 def _emit_wrenches(out, d, rows, wf, wt):

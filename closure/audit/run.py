@@ -4,8 +4,9 @@ section "Auditing").
 Each chunk goes through `closure.check_batch(..., on_invalid="code", return_filter=True)`; a row it
 marks INVALID gets its reason from `closure.check` (the InvalidGrasp message). A group of rows whose
 shape check_batch does not take is decided row by row with `closure.check`, so the audit accepts
-whatever `closure.check` accepts. Certificates (``certificates=True``) come from
-``closure.check(row).certificate`` for every valid row, checked to carry the batch verdict.
+whatever `closure.check` accepts. Certificates (``certificates=True``) come from the float path
+(`closure.batch.float_certificate`, with the batch verdicts) where it proves them, and from
+``closure.check(row).certificate`` for the rest, checked to carry the batch verdict.
 """
 
 from __future__ import annotations

@@ -8,10 +8,13 @@ The candidates are found in plain floats, vectorised over the batch, and have fl
 coordinates, so their evidence is exact rational data:
 
 * NO_EQUILIBRIUM: a wrench (w_f, w_t) with ``h_i = -(w_f + w_t x c_i)`` strictly inside each
-  dual cone (the convention of `closure.verify`). Tried in order: pure forces (the sum of the
-  unit normals, pairwise bisectors, the centre of the normals' spherical triangle), then
-  least-squares wrenches fitting ``h_i`` to the unit normals (torque about the centroid), plain
-  and reweighted towards the contacts that failed.
+  dual cone (the convention of `closure.verify`). Tried in stages (`STAGES`), each on the rows
+  still open: pure forces (the sum of the unit normals, pairwise bisectors, the centre of the
+  normals' spherical triangle); the exact path's dual test in floats (a planar wrench from the
+  point test on the wedges' edge rows, lifted out of the contact plane as `closure.core.wrench`
+  does); least-squares wrenches fitting ``h_i`` to the unit normals, reweighted towards the
+  contacts that failed. A stage's candidates are screened in plain floats all at once and only
+  those that look inside go to the proof.
 * FORCE_CLOSURE (friction at every contact): squeeze coordinates x from a float point test on the
   planar cones' edge rows (the sum of the normalised passing candidates, as
   `closure.core.certificate.interior_point`); the forces ``f_i = sum_k x_k M[i][k]`` are then
@@ -238,7 +241,8 @@ def _lsq_wrench(P, U, wgt):
 
 
 def _dual_margin(P, N, M, wf, wt):
-    """(n, 3) float margins of h_i in the dual cones: > 0 inside (for reweighting only)."""
+    """(n, 3) plain-float margins of h_i in the dual cones, > 0 inside: the screen before the proof
+    and the weights of `_least_squares`, never a proof."""
     d = P.shape[2]
     out = np.empty(M.shape)
     for i in range(3):

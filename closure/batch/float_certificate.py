@@ -127,9 +127,9 @@ def _moment(wt, c, d):
     return cross3(wt, c)
 
 
-def wrench_proved(P, N, M, wf, wt, strict=True):
-    """(n,) bool: rows where h_i = -(w_f + w_t x c_i) is proved in every dual cone (its interior if
-    strict; the closed test also proves only strict signs, a weaker but sufficient claim).
+def wrench_proved(P, N, M, wf, wt):
+    """(n,) bool: rows where the wrench is nonzero and h_i = -(w_f + w_t x c_i) is proved in the
+    interior of every dual cone (so also in the closed cone, for an EQUILIBRIUM's claim).
 
     P, N (n, 3, d), M (n, 3), wf (n, d), wt (n, 1) in 2-D or (n, 3): the exact certificate numbers.
     """
@@ -166,7 +166,7 @@ def _squeeze_forces_F(P, x):
     return out
 
 
-def forces_proved(N, M, forces, strict=True):
+def forces_proved(N, M, forces):
     """(n,) bool: rows where each f_i (F lists, d components) is proved inside its cone (relative
     interior; the same strict proof serves the closed claim). Needs mu > 0 (checked)."""
     n = N.shape[0]

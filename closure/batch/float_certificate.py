@@ -32,8 +32,10 @@ proved (overflow, underflow, marginal or degenerate grasps, poor candidates) is 
 emitted. The checks are exactly those of `closure.checker.claims`: f.n > 0 and
 ``|n|^2 |f|^2 - (1+mu^2)(f.n)^2 < 0`` (closed: >= 0, <= 0 for EQUILIBRIUM), and for the wrench
 ``h.n > 0`` and ``mu^2 |n|^2 |h|^2 - (1+mu^2)(h.n)^2 < 0``. Internal-force identities and a
-nonzero wrench hold by construction (checked exactly where cheap). Frictionless contacts,
-collinear or coincident contacts and every other verdict are declined.
+nonzero wrench hold by construction (checked exactly where cheap). Nothing about the grasp's
+geometry is assumed beyond what the verdict says: a collinear or coincident grasp's wrench is
+kept if it is proved like any other. Not tried: forces at a frictionless contact (FORCE_CLOSURE
+and EQUILIBRIUM rows with some mu = 0) and 2-D equilibria.
 """
 
 from __future__ import annotations

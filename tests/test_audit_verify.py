@@ -100,6 +100,13 @@ def _number_changed(obj):
     obj["certificate"] = json.loads(text[:m.start(1)] + str(int(m.group(1)) + 1) + text[m.end(1):])
 
 
+def _wrench_negated(obj):
+    w = obj["certificate"]["wrench"]
+    for key in ("force", "torque"):
+        w[key] = [x if x == "0" else (x[1:] if x.startswith("-") else "-" + x) for x in w[key]]
+    assert any(x != "0" for x in w["force"] + w["torque"])
+
+
 def test_tampering_is_a_failing_row(audited, tmp_path, capsys):
     g, _, certs, rows = audited
     fc = next(k for k, x in enumerate(certs) if json.loads(x)["verdict"] == "FORCE_CLOSURE")
@@ -108,7 +115,9 @@ def test_tampering_is_a_failing_row(audited, tmp_path, capsys):
     bad = next(k for k, x in enumerate(certs) if json.loads(x)["verdict"] == "INVALID")
     cases = {
         "number": (_tamper(certs, fc, _number_changed), fc, "certificate rejected"),
-        "number-ne": (_tamper(certs, ne, _number_changed), ne, "certificate rejected"),
+        # a strictly separating wrench keeps an open neighbourhood (one numerator + 1 may still separate):
+        # the opposite wrench never does
+        "number-ne": (_tamper(certs, ne, _wrench_negated), ne, "certificate rejected"),
         "swapped verdict": (_tamper(certs, eq, lambda o: o.update(verdict="FORCE_CLOSURE")), eq, "verdict disagrees"),
         "swapped both": (_tamper(certs, ne, lambda o: (o.update(verdict="FORCE_CLOSURE"),
                                                        o["certificate"].update(verdict="FORCE_CLOSURE"))),

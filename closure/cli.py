@@ -307,8 +307,10 @@ def _cmd_verify(args) -> int:
         if out is not None:
             out.close()
     ok = rep["failed"] == 0 and rep["accepted"] == rep["rows"]
-    print(f"closure verify: {rep['rows']} rows, {rep['lines']} certificate lines: {rep['accepted']} accepted, "
-          f"{rep['failed']} failing" + ("" if ok else f" ({args.certificates} does not certify {args.grasps})"))
+    # failures are counted per line (a repeated or stray line fails without its row failing): say both
+    print(f"closure verify: {rep['rows']} rows, {rep['lines']} certificate lines: {rep['accepted']} rows accepted, "
+          f"{rep['failed']} failures (missing, rejected or stray lines)"
+          + ("" if ok else f": {args.certificates} does not certify {args.grasps}"))
     return 0 if ok else 1
 
 

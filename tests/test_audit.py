@@ -666,3 +666,81 @@ def test_scores_reach_the_figure_from_every_format(tmp_path, monkeypatch):
         f = write(kind, tmp_path / f"g.{kind}", P, Nn, mu, score)
         assert audit_cli(f, tmp_path / f"o-{kind}", "--claimed-threshold", "0") == 0
         assert np.allclose(np.sort(got["sample"]["score"]), score), kind
+
+
+# --- a row without an answer, stale folders, ambiguous lines ---
+
+def test_a_row_without_an_exact_answer_is_its_own_and_the_audit_goes_on(tmp_path, monkeypatch):
+    import closure.batch.driver as D
+    from closure.errors import ExactnessLimit
+
+    P, Nn, mu = grasps(n=40)
+    real = D.check_batch
+    marked = P[17].copy()
+
+    def flaky(points, *a, **k):  # row 17 has no exact answer; any other error is an internal one
+        points = np.asarray(points)
+        if any(np.array_equal(p, marked) for p in points):  # the group, then the row alone
+            raise ExactnessLimit("no exact evidence (test)")
+        return real(points, *a, **k)
+
+    monkeypatch.setattr(D, "check_batch", flaky)
+    out = tmp_path / "out"
+    assert audit_cli(write("npz", tmp_path / "g.npz", P, Nn, mu), out, "--chunk", "16", "--no-figure") == 0
+    v = np.load(out / "verdicts.npy")
+    want = real(P, Nn, mu, on_invalid="code")
+    assert v[17] == closure.INVALID and np.array_equal(np.delete(v, 17), np.delete(want, 17))
+    bad = lines(out / "invalid.jsonl")
+    expected = sorted(set(np.flatnonzero(want == closure.INVALID).tolist()) | {17})  # grasps() has bad rows too
+    assert [b["row"] for b in bad] == expected
+    assert "no exact answer (closure.ExactnessLimit)" in next(b for b in bad if b["row"] == 17)["reason"]
+    assert summary(out)["complete"]
+
+
+def test_the_subnormal_normal_that_overflowed_the_collinear_heuristic(tmp_path):
+    # a float() of a huge exact basis entry raised OverflowError out of check and check_batch; the
+    # heuristic now declines and the exact sweep decides: NO_EQUILIBRIUM, certified
+    P = [[2.0, 2.0, 2.0], [2.0, -2.0, -2.0], [2.0, 0.0, 0.0]]
+    N = [[-5e-324, 0.0, -1.0], [2.0, -2.0, 2.0], [-2.0, -1.0, -2.0]]
+    M = [0.0, 0.75, 0.5]
+    r = closure.check(P, N, M)
+    assert r.verdict == closure.Verdict.NO_EQUILIBRIUM and closure.verify(P, N, M, r.certificate)
+    assert closure.check_batch([P], [N], [M]).tolist() == [0]
+    out = tmp_path / "out"
+    assert audit_cli(write("npz", tmp_path / "g.npz", np.array([P]), np.array([N]), np.array([M])), out,
+                     "--no-figure", "--certificates") == 0
+    assert np.load(out / "verdicts.npy").tolist() == [0]
+
+
+def test_a_former_audits_case_files_are_removed(tmp_path):
+    P, Nn, mu = grasps(n=30)
+    codes = closure.check_batch(P, Nn, mu, on_invalid="code")
+    out = tmp_path / "out"
+    assert audit_cli(write("npz", tmp_path / "a.npz", P, Nn, mu, codes != 2), out, "--no-figure") == 0
+    assert len(list((out / "cases").glob("*.json"))) > 0
+    (out / "cases" / "notes.txt").write_text("mine")  # not a case file: kept
+    assert audit_cli(write("npz", tmp_path / "b.npz", P, Nn, mu), out, "--no-figure") == 0  # no claims
+    assert list((out / "cases").glob("*.json")) == [] and (out / "cases" / "notes.txt").exists()
+
+
+def test_a_jsonl_line_with_a_repeated_key_is_invalid(tmp_path):
+    f = tmp_path / "g.jsonl"
+    good = {"points": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "normals": [[1, 1, 1], [-1, 1, 1], [1, -1, 1]]}
+    f.write_text(json.dumps(good)[:-1] + ', "mu": 0.3, "mu": 5}\n' + json.dumps({**good, "mu": 0.3}) + "\n")
+    out = tmp_path / "out"
+    assert audit_cli(f, out, "--no-figure") == 0
+    bad = lines(out / "invalid.jsonl")
+    assert [b["row"] for b in bad] == [0] and "appears twice" in bad[0]["reason"]
+    assert np.load(out / "verdicts.npy")[1] != closure.INVALID
+
+
+def test_a_nan_threshold_and_a_claim_named_like_the_grasps_are_refused(tmp_path, capsys):
+    P, Nn, mu = grasps(n=10)
+    f = write("npz", tmp_path / "g.npz", P, Nn, mu, np.linspace(-1, 1, 10))
+    for args, words in ((("--claimed-threshold", "nan"), "give a finite number"),
+                        (("--claimed-threshold", "inf"), "give a finite number"),
+                        (("--claimed", "ids"), "not a claim"), (("--claimed", "mu"), "not a claim")):
+        assert audit_cli(f, tmp_path / "o", *args) == 2
+        assert words in capsys.readouterr().err
+    with pytest.raises(closure.InvalidArgument, match="finite"):
+        closure.audit(P, Nn, mu, np.linspace(-1, 1, 10), claimed_threshold=float("nan"))

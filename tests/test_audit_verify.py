@@ -56,7 +56,7 @@ def test_every_line_of_an_audit_is_accepted_with_one_and_two_jobs(audited, capsy
     g, c, certs, rows = audited
     rc, out, _ = run(capsys, g, c, "--jobs", "1")
     assert rc == 0 and not fails(out)
-    assert f"{len(rows)} rows, {len(rows)} certificate lines: {len(rows)} accepted, 0 failing" in out
+    assert f"{len(rows)} rows, {len(rows)} certificate lines: {len(rows)} rows accepted, 0 failures" in out
     rc2, out2, _ = run(capsys, g, c, "--jobs", "2")
     assert (rc2, out2) == (rc, out)
 
@@ -70,13 +70,13 @@ def test_the_same_in_npz_and_2d(tmp_path, capsys):
     assert C.main(["audit", str(tmp_path / "g.npz"), "--out", str(tmp_path / "o"), "--quiet", "--certificates",
                    "--claimed-threshold", "0.5"]) == 0
     rc, out, _ = run(capsys, tmp_path / "g.npz", tmp_path / "o" / "certificates.jsonl", "--jobs", "1")
-    assert rc == 0 and "30 accepted, 0 failing" in out
+    assert rc == 0 and "30 rows accepted, 0 failures" in out
     rng = np.random.default_rng(9)
     P2, N2 = rng.normal(size=(20, 3, 2)), rng.normal(size=(20, 3, 2))
     np.savez(tmp_path / "h.npz", points=P2, normals=N2, mu=0.4)
     assert C.main(["audit", str(tmp_path / "h.npz"), "--out", str(tmp_path / "p"), "--quiet", "--certificates"]) == 0
     rc, out, _ = run(capsys, tmp_path / "h.npz", tmp_path / "p" / "certificates.jsonl", "--jobs", "1")
-    assert rc == 0 and "20 accepted" in out
+    assert rc == 0 and "20 rows accepted" in out
     # the wrong grasps file: another file's certificates
     rc, out, _ = run(capsys, tmp_path / "g.npz", tmp_path / "p" / "certificates.jsonl", "--jobs", "1")
     assert rc == 1 and len(fails(out)) >= 20

@@ -217,3 +217,52 @@ def test_audit_counts_the_paths(tmp_path):
         if o["certificate"] is not None:
             assert closure.verify(P[k], N[k], M[k], o["certificate"])
     assert rows[5]["certificate"] is None
+
+
+def test_the_collector_pause_is_shared_by_threads_and_restored():
+    # per-call "was it on?" bookkeeping let one thread see another's pause and leave the collector
+    # off for good; the pause is now one, counted under a lock
+    import gc
+    import sys
+    import threading
+
+    from closure.batch import float_certificate as fc
+    from closure.studies.bench import workload
+
+    P, N, M = workload("3d-random", 4, 3)
+    codes = closure.check_batch(P, N, M, kernel="numpy")
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        for _ in range(5):
+            ts = [threading.Thread(target=lambda: [fc.certificates(P, N, M, codes) for _ in range(100)])
+                  for _ in range(4)]
+            for t in ts:
+                t.start()
+            for t in ts:
+                t.join()
+            assert gc.isenabled()
+        gc.disable()  # a caller's own pause is kept
+        try:
+            fc.certificates(P, N, M, codes)
+            assert not gc.isenabled()
+        finally:
+            gc.enable()
+    finally:
+        sys.setswitchinterval(old)
+
+
+def test_one_mu_per_grasp_is_per_grasp_even_for_three_grasps():
+    # (N,) is one coefficient per grasp, as check_batch reads it; with N == 3 it was spread over the
+    # contacts instead
+    from closure.batch import float_certificate as fc
+    from closure.studies.bench import workload
+
+    P, N, _ = workload("3d-random", 3, 11)
+    mu = np.array([0.3, 0.9, 2.0])
+    codes = closure.check_batch(P, N, mu)
+    for k, c in enumerate(fc.certificates(P, N, mu, codes)):
+        if c is not None:
+            assert closure.verify(P[k], N[k], mu[k], c)
+    with pytest.raises(closure.InvalidArgument, match="mu has shape"):
+        fc.certificates(P, N, np.ones(5), codes)

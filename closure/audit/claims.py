@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-__all__ = ["FC", "NOT_FC", "NONE", "LABELS", "claims_array", "claim_value", "claim_text", "claimed_fc",
-           "claimed_not_fc"]
+__all__ = ["FC", "NOT_FC", "NONE", "LABELS", "claims_array", "claim_value", "claim_text", "check_threshold",
+           "claimed_fc", "claimed_not_fc"]
 
 FC, NOT_FC, NONE = 10, 11, -9
 LABELS = {2: "FORCE_CLOSURE", 1: "EQUILIBRIUM", 0: "NO_EQUILIBRIUM", -1: "UNKNOWN", FC: "FC", NOT_FC: "not FC",
@@ -28,6 +28,16 @@ LABELS = {2: "FORCE_CLOSURE", 1: "EQUILIBRIUM", 0: "NO_EQUILIBRIUM", -1: "UNKNOW
 NAMES = {"FORCE_CLOSURE": 2, "EQUILIBRIUM": 1, "NO_EQUILIBRIUM": 0, "UNKNOWN": -1}
 CODES = (2, 1, 0, -1)
 BOOLS = {"true": FC, "false": NOT_FC}
+
+
+def check_threshold(threshold, error=ValueError):
+    """--claimed-threshold must be a finite number (NaN compares false with every score: every claim
+    would read "not force closure")."""
+    if threshold is None:
+        return None
+    if isinstance(threshold, bool) or not isinstance(threshold, (int, float)) or not math.isfinite(threshold):
+        raise error(f"--claimed-threshold is {threshold!r}: give a finite number")
+    return float(threshold)
 
 
 def claimed_fc(codes):

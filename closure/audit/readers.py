@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from closure.audit.claims import NONE, claim_text, claim_value, claims_array
+from closure.audit.claims import NONE, check_threshold, claim_text, claim_value, claims_array
 from closure.errors import FileError
 
 __all__ = ["Chunk", "open_grasps", "FORMATS", "MAX_LINE_BYTES", "MAX_ID_CHARS", "NO_CLAIMS", "row_table"]
@@ -108,6 +108,12 @@ def open_grasps(path, *, claimed=None, threshold=None, chunk=65536):
     if ext not in FORMATS:
         raise FileError(f"grasps file {path}: unknown format {('.' + ext) if ext else '(no extension)'}: "
                         f"give .npz, .npy, .jsonl or .csv")
+    from closure.errors import InvalidArgument
+
+    threshold = check_threshold(threshold, InvalidArgument)
+    if isinstance(claimed, str) and claimed in ("points", "normals", "mu", "ids", "id"):
+        raise InvalidArgument(f"--claimed {claimed}: that is the grasps' {claimed}, not a claim; name the claims' "
+                              "member, field, key or column")
     size = _regular(path, "grasps file")
     cls = {"npz": _Npz, "npy": _Npy, "jsonl": _Jsonl, "csv": _Csv}[ext]
     return cls(path, size, claimed, threshold, chunk)

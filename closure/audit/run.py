@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from closure.audit.cases import CaseWriter
-from closure.audit.claims import NONE, claims_array
+from closure.audit.claims import NONE, check_threshold, claims_array
 from closure.audit.readers import Chunk, open_grasps
 from closure.audit.summary import Tally, markdown, miscall_masks, plot
 from closure.errors import InvalidArgument, InvalidGrasp
@@ -102,6 +102,10 @@ def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto", counts=None
                     codes[j] = int(check(P[j], Nn[j], _mu_row(M, j)).verdict)
                 except InvalidGrasp as exc:
                     reasons[int(rows[j])] = str(exc)
+                except Exception as exc:  # noqa: BLE001 (one row's failure is that row's, never the audit's)
+                    reasons[int(rows[j])] = _failure(exc)
+        except Exception:  # noqa: BLE001 (some row has no exact answer or fails: decide them one by one)
+            codes, ok = _row_by_row(rows, P, Nn, M, kernel, reasons)
         verdicts[rows] = codes
         decided[rows] = ok
         for j in np.flatnonzero(codes == INVALID).tolist():
@@ -115,7 +119,12 @@ def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto", counts=None
                     certs[int(rows[j])] = fast[j]
                     n_fast += 1
                     continue
-                r = check(P[j], Nn[j], _mu_row(M, j))
+                try:
+                    r = check(P[j], Nn[j], _mu_row(M, j))
+                except Exception as exc:  # noqa: BLE001 (no certificate for this row: say why)
+                    codes[j] = verdicts[int(rows[j])] = INVALID
+                    reasons[int(rows[j])] = _failure(exc)
+                    continue
                 if int(r.verdict) != int(codes[j]):  # pragma: no cover (check_batch equals check, row for row)
                     raise RuntimeError(f"row {chunk.start + int(rows[j])}: check gives {r.verdict.name}, "
                                        f"check_batch {NAMES[int(codes[j])]}")
@@ -124,6 +133,31 @@ def decide_chunk(chunk: Chunk, *, certificates=False, kernel="auto", counts=None
                 counts["fast"] = counts.get("fast", 0) + n_fast
                 counts["scalar"] = counts.get("scalar", 0) + int(np.count_nonzero(codes != INVALID)) - n_fast
     return verdicts, decided, reasons, certs
+
+
+def _failure(exc) -> str:
+    """The reason recorded for a valid row that has no verdict (the row is INVALID in the outputs)."""
+    from closure.errors import ExactnessLimit
+
+    if isinstance(exc, ExactnessLimit):
+        return f"no exact answer (closure.ExactnessLimit): {exc}"
+    return f"internal error, please report it with this row: {type(exc).__name__}: {exc}"
+
+
+def _row_by_row(rows, P, Nn, M, kernel, reasons):
+    """check_batch on each row alone, after it failed on the group: the rows that fail are INVALID with
+    their reason (`_failure`), every other row gets its verdict."""
+    from closure.batch.driver import check_batch
+
+    codes, ok = np.full(len(rows), INVALID, dtype=np.int8), np.zeros(len(rows), dtype=bool)
+    for j in range(len(rows)):
+        m = M if np.ndim(M) == 0 else M[j:j + 1]
+        try:
+            c, d = check_batch(P[j:j + 1], Nn[j:j + 1], m, on_invalid="code", return_filter=True, kernel=kernel)
+            codes[j], ok[j] = c[0], d[0]
+        except Exception as exc:  # noqa: BLE001
+            reasons[int(rows[j])] = _failure(exc)
+    return codes, ok
 
 
 def row_arrays(chunk: Chunk, local: int):
@@ -201,6 +235,7 @@ def audit(points, normals, mu, claimed=None, *, certificates=False, claimed_thre
     """
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise InvalidArgument(f"chunk is {chunk!r}: give a positive integer")
+    claimed_threshold = check_threshold(claimed_threshold, InvalidArgument)
     tally = Tally("claimed" if claimed is not None else None, claimed_threshold)
     V, D, C, bad, certs = [], [], [], [], [] if certificates else None
     for ch, _ in _array_chunks(points, normals, mu, claimed, ids, claimed_threshold, int(chunk)):
@@ -249,6 +284,13 @@ def _prepare(out):
                 os.unlink(p)
             except OSError as exc:
                 raise FileError(f"cannot replace {p} ({exc.strerror or exc})") from None
+    cases = os.path.join(out, "cases")  # a former audit's case files would pass for this one's miscalls
+    for entry in os.scandir(cases):
+        if entry.name.endswith(".json") and (entry.is_symlink() or entry.is_file(follow_symlinks=False)):
+            try:
+                os.unlink(entry.path)  # a link itself, never its target
+            except OSError as exc:
+                raise FileError(f"cannot remove the former case file {entry.path} ({exc.strerror or exc})") from None
 
 
 class _Out:

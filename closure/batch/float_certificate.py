@@ -43,6 +43,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import math
+import threading
 from itertools import combinations
 
 import numpy as np
@@ -483,26 +484,45 @@ def _exact_squeeze(p, x):
 
 # ---- the batch --------------------------------------------------------------------------------------
 
+_GC_LOCK = threading.Lock()
+_GC_STATE = {"depth": 0, "was": True}
+
+
 @contextlib.contextmanager
 def _gc_paused():
     """The cyclic garbage collector off while the certificates are built: they are many small acyclic
     dicts and lists that all survive, and each collection would walk every one made so far (a third
-    of the time on 10^5 rows). Restored to its former state."""
-    was = gc.isenabled()
-    gc.disable()
+    of the time on 10^5 rows). Nested and concurrent calls share one pause (a lock and a depth
+    count): the first to enter records whether it was on, the last to leave restores that."""
+    with _GC_LOCK:
+        if _GC_STATE["depth"] == 0:
+            _GC_STATE["was"] = gc.isenabled()
+            gc.disable()
+        _GC_STATE["depth"] += 1
     try:
         yield
     finally:
-        if was:
-            gc.enable()
+        with _GC_LOCK:
+            _GC_STATE["depth"] -= 1
+            if _GC_STATE["depth"] == 0 and _GC_STATE["was"]:
+                gc.enable()
 
 
 def certificates(P, N, M, codes, kinds=(FC, EQ, NO)) -> list:
-    """One certificate dict or None per row (see the module docstring). P, N (n, 3, d), M (n, 3)
-    float64; codes: the rows' verdict codes (exact). kinds: the verdicts to try."""
+    """One certificate dict or None per row (see the module docstring). P, N (n, 3, d); M one value,
+    (n,) one per grasp or (n, 3) one per contact; codes: the rows' verdict codes (exact). kinds: the
+    verdicts to try."""
     P = np.asarray(P, dtype=np.float64)
     N = np.asarray(N, dtype=np.float64)
-    M = np.broadcast_to(np.asarray(M, dtype=np.float64), P.shape[:2])
+    M = np.asarray(M, dtype=np.float64)
+    if M.ndim == 1 and len(M) == len(P):  # one per grasp (as check_batch reads it), not one per contact
+        M = M[:, None]
+    if not (M.ndim == 0 or M.shape == (len(P), 1) or M.shape == P.shape[:2]):
+        from closure.errors import InvalidArgument
+
+        raise InvalidArgument(f"mu has shape {M.shape}: give one value, one per grasp ({len(P)},) or one per "
+                              f"contact {P.shape[:2]}")
+    M = np.broadcast_to(M, P.shape[:2])
     codes = np.asarray(codes)
     n, _, d = P.shape
     out = [None] * n

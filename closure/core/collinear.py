@@ -68,6 +68,15 @@ __all__ = ["decide_collinear_3d", "ExactnessLimit"]
 
 
 
+def _floats(rows):
+    """A float array of exact numbers, or None when one is beyond the float range (the heuristic that
+    wanted it declines; the exact searches after it decide)."""
+    try:
+        a = np.array([[float(x) for x in r] for r in rows])
+    except OverflowError:
+        return None
+    return a if np.isfinite(a).all() else None
+
 def _frame(n):
     """Two float vectors orthogonal to n and to each other, unit length."""
     n = np.asarray(n, dtype=float)
@@ -397,7 +406,10 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
     from scipy.optimize import linprog
 
     m = len(M[0])
-    Mf = [np.array([[float(x) for x in col] for col in cols]).T for cols in M]  # 3 x m per contact
+    Mf = [_floats(cols) for cols in M]  # 3 x m per contact (transposed below)
+    if any(a is None for a in Mf):  # a basis beyond the float range (e.g. a subnormal normal)
+        return None
+    Mf = [a.T for a in Mf]
     rows, norm_row = [], np.zeros(m)
     for i in range(3):
         nh = nf[i] / np.linalg.norm(nf[i])
@@ -463,7 +475,10 @@ def _assemble(zero, nonneg, socs, nvar):
 def _socp_equilibrium(c, n, mu, M, nf, muf):
     """max t: f = M x internal, mu n.f_i - t >= |P_i f_i|, sum n.f = 1, t <= 1."""
     m = len(M[0])
-    Mf = [np.array([[float(x) for x in col] for col in cols]).T for cols in M]
+    Mf = [_floats(cols) for cols in M]
+    if any(a is None for a in Mf):
+        return None
+    Mf = [a.T for a in Mf]
     zero, nonneg, socs = [], [], []
     norm = np.zeros(m + 1)
     for i in range(3):
@@ -522,7 +537,10 @@ def _socp_separation(c, n, mu, cf, nf, muf):
     if got is None:
         return None
     thin, Z = got
-    Zf = np.array([[float(x) for x in z] for z in Z]).T  # 6 x r
+    Zf = _floats(Z)
+    if Zf is None:
+        return None
+    Zf = Zf.T  # 6 x r
     r = Zf.shape[1]
     nonneg, socs = [], []
     for i in range(3):
@@ -564,7 +582,10 @@ def _try_separation(c, n, mu, cf, nf, muf, q):
     if got is None:
         return None
     thin, Z = got
-    Zf = np.array([[float(x) for x in z] for z in Z]).T  # 6 x r
+    Zf = _floats(Z)
+    if Zf is None:
+        return None
+    Zf = Zf.T  # 6 x r
     r = Zf.shape[1]
     rows = []
     for i in range(3):

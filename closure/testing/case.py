@@ -126,9 +126,21 @@ def _int(text):
     return int(text)
 
 
+def _unique_keys(pairs):
+    """An object whose keys are all different: a repeated key is ambiguous (json keeps the last,
+    other readers the first), so the object is refused rather than read one way."""
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen = set()
+        dup = next(k for k, _ in pairs if k in seen or seen.add(k))
+        raise ValueError(f"key {dup[:40]!r} appears twice in one object (ambiguous)")
+    return out
+
+
 def parse_json(data, *, what, name, max_depth=MAX_DEPTH, constants=False):
     """JSON from bytes, bounded: UTF-8, nesting at most `max_depth`, integer literals of at most
-    MAX_INT_DIGITS digits, NaN/Infinity only if `constants`. Any failure is a one-line FileError."""
+    MAX_INT_DIGITS digits, NaN/Infinity only if `constants`, no key twice in one object. Any failure
+    is a one-line FileError."""
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
@@ -138,7 +150,8 @@ def parse_json(data, *, what, name, max_depth=MAX_DEPTH, constants=False):
     if _depth(text) > max_depth:
         raise FileError(f"{what} {name} nests JSON deeper than {max_depth} levels: not a file closure wrote")
     try:
-        return json.loads(text, parse_constant=None if constants else _no_constant, parse_int=_int)
+        return json.loads(text, parse_constant=None if constants else _no_constant, parse_int=_int,
+                          object_pairs_hook=_unique_keys)
     except json.JSONDecodeError as exc:
         raise FileError(f"{what} {name} is not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno}); "
                         "a truncated file?") from None

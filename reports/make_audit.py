@@ -114,10 +114,10 @@ def throughput(tmp):
         check_batch(P, N, M, on_invalid="code")
         t_cb = time.perf_counter() - t
         t = time.perf_counter()
-        audit_file(str(path), str(tmp / "plain"), progress=False, figure=False)
+        audit_file(str(path), str(tmp / "plain"), progress=False, figure=False, max_cases=0)
         t_plain = time.perf_counter() - t
         t = time.perf_counter()
-        s = audit_file(str(path), str(tmp / "cert"), certificates=True, progress=False, figure=False)
+        s = audit_file(str(path), str(tmp / "cert"), certificates=True, progress=False, figure=False, max_cases=0)
         t_cert = time.perf_counter() - t
         n = len(P)
         out[name] = {"rows": n, "check_batch_rows_per_second": n / t_cb, "audit_rows_per_second": n / t_plain,
@@ -207,7 +207,8 @@ def markdown(res):
            f"`{c['tampered_output'][0] if c['tampered_output'] else ''}`.", "",
            "## Throughput", "",
            "In one run of the script, after one small audit has loaded the compiled kernels; audits without the "
-           "figure (`--no-figure`; it is a fixed cost, below):", "",
+           "figure (`--no-figure`; it is a fixed cost, below) and without case files (`--max-cases 0`: writing "
+           "the example's 100 case files takes about a second):", "",
            "| rows | check_batch rows/s | audit rows/s | audit with certificates rows/s | certificates (fast / "
            "scalar path) |", "|---|---:|---:|---:|---|"]
     for name, t in res["throughput"].items():

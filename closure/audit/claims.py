@@ -72,7 +72,7 @@ def claims_array(a, threshold=None, *, where="claimed", error=ValueError) -> np.
         ok = np.isin(a, CODES)
         if not ok.all():
             k = int(np.flatnonzero(~ok)[0])
-            raise error(f"{where}[{k}] is {a[k]!r}: not a verdict code (2, 1, 0, -1); for quality scores "
+            raise error(f"{where}[{k}] is {a[k].item()!r}: not a verdict code (2, 1, 0, -1); for quality scores "
                         "give --claimed-threshold")
         return a.astype(np.int8)
     if a.dtype.kind in "US":

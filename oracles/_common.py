@@ -150,12 +150,13 @@ def option(name, value, allowed=None, *, positive=False, integer=False, minimum=
     return value
 
 
-def cone_edges(P: Prepared, edges: int, approximation: str):
+def cone_edges(P: Prepared, edges: int, approximation: str, turn: float = 0.0):
     """Edge directions (unit normal plus tangential part) of each contact's cone.
 
     2-D: exactly the two edges n +- mu perp(n) (no approximation).
     3-D: an m-edge pyramid, inscribed (edges on the cone) or circumscribed
-    (edges scaled out by 1 / cos(pi / m), so its facets touch the cone).
+    (edges scaled out by 1 / cos(pi / m), so its facets touch the cone); edge j
+    at the angle turn + 2 pi j / m (radians) from t1 towards t2 of `frame`.
     A frictionless contact has the single edge n.
     """
     out = []
@@ -169,7 +170,7 @@ def cone_edges(P: Prepared, edges: int, approximation: str):
             out.append(np.array([nh + mu * T[0], nh - mu * T[0]]))
             continue
         r = mu if approximation == "inner" else mu / math.cos(math.pi / edges)
-        ang = 2 * math.pi * np.arange(edges) / edges
+        ang = turn + 2 * math.pi * np.arange(edges) / edges
         out.append(nh + r * (np.cos(ang)[:, None] * T[0] + np.sin(ang)[:, None] * T[1]))
     return out
 

@@ -63,8 +63,11 @@ def _hull_offsets(points, options):
     return hull.equations[:, -1], len(hull.simplices)
 
 
-def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhull_options=QHULL_OPTIONS):
-    """Hull test; same input as closure.check, result with verdict possibly UNKNOWN."""
+def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhull_options=QHULL_OPTIONS, turn=0.0):
+    """Hull test; same input as closure.check, result with verdict possibly UNKNOWN.
+
+    turn: the pyramid's edges turned about each normal by this angle (radians; `cone_edges`).
+    """
     P = prepare(points, normals, mu)
     option("edges", edges, integer=True, minimum=3)
     option("approximation", approximation, ("inner", "outer"))
@@ -73,8 +76,10 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND, qhu
         raise closure_error("qhull_options", qhull_options)
     settings = {"edges": edges if P.dim == 3 else 2, "approximation": approximation if P.dim == 3 else "exact",
                 "band": band, "qhull_options": qhull_options, "rank_tol": RANK_TOL, **P.settings()}
+    if turn:
+        settings["turn"] = float(turn)
     name = f"hull-{approximation}"
-    W, _ = wrench_rows(P, cone_edges(P, edges, approximation))
+    W, _ = wrench_rows(P, cone_edges(P, edges, approximation, turn))
     D = W.shape[1]
     scale = band_scale(W)
     settings["band_scale"] = scale

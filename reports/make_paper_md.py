@@ -8,6 +8,7 @@ Run from the repository root:
 """
 
 import json
+import math
 import os
 import platform
 from pathlib import Path
@@ -18,122 +19,277 @@ PAPER_MS = {("cube", 10): 154, ("cone", 10): 83}
 
 
 def _p(p):
+    if p < 1e-5:  # the test's p is never below its gamma, 1e-6 (closure.studies.paper_counts.barnard)
+        return "< 1e-5"
     return f"{p:.2g}" if p >= 1e-4 else f"{p:.1e}"
 
 
-def study_section():
-    """The published counts' study (reports/paper-study.json, from reports/make_paper_study.py)."""
-    path = ROOT / "reports" / "paper-study.json"
-    if not path.exists():
-        return ["", "(The study of the published counts is missing: run `python reports/make_paper_study.py`.)"]
-    st = json.loads(path.read_text())
+#: a configuration class is counted as shown by the paper if it holds at least this share of a reading's
+#: force-closure grasps (10% of the paper's 33 is about 3 grasps)
+CLASS_SHARE = 0.10
+#: the paper's Fig. 12: the cone's classes at 10 degrees (one) and at 20 (two)
+FIG12 = {"10": ("base + lateral + lateral",), "20": ("base + lateral + lateral", "lateral + lateral + lateral")}
+
+
+def _classes(by):
+    """The classes of a count dict holding at least CLASS_SHARE of it, largest first."""
+    total = sum(by.values())
+    return [k for k, v in sorted(by.items(), key=lambda kv: -kv[1]) if total and v >= CLASS_SHARE * total]
+
+
+def fig12(c) -> bool:
+    """Whether a confirmation's force-closure classes are the paper's Fig. 12: one class, base + lateral +
+    lateral, at 10 degrees, and two at 20 (each class with at least CLASS_SHARE of the grasps)."""
+    return all(sorted(_classes(c["angles"][a]["classes"])) == sorted(FIG12[a]) for a in ("10", "20"))
+
+
+def _cls_text(by):
+    return "; ".join(f"{k}: {v}" for k, v in by.items()) or "none"
+
+
+def _turn_text(x):
+    t = x.get("turns")
+    if not t:
+        return "-"
+    return "; ".join(f"{k} deg: {v['per_10000']:.1f} (p {_p(v['p_value'])})" for k, v in t.items())
+
+
+def _crossing_text(cr):
+    if not cr:
+        return "never crosses"
+    out = []
+    for c in cr:
+        lo, hi = c["interval"]
+        lo_t = f"<= {lo:.3g}" if c["open"][0] else f"{lo:.3g}"
+        hi_t = f">= {hi:.3g}" if c["open"][1] else f"{hi:.3g}"
+        out.append(f"{', '.join(f'{h:.3g}' for h in c['heights'])} ({lo_t} to {hi_t})")
+    return "; ".join(out)
+
+
+def _conf_table(rows, first="reading"):
+    out = [f"| {first} | height | per 10,000 at 10 deg (p) | per 10,000 at 20 deg (p) | classes at 10 deg | "
+           "classes at 20 deg | Fig. 12 classes | pyramid turned (10 deg) | pyramid turned (20 deg) | "
+           "hull UNKNOWN | consistent with both |", "|---|---:|---|---|---|---|---|---|---|---:|---|"]
+    for c in rows:
+        a10, a20 = c["angles"]["10"], c["angles"]["20"]
+        out.append(f"| {c['reading']} | {c['height']:.3g} | {a10['per_10000']:.1f} ({_p(a10['p_value'])}) | "
+                   f"{a20['per_10000']:.1f} ({_p(a20['p_value'])}) | {_cls_text(a10['classes'])} | "
+                   f"{_cls_text(a20['classes'])} | {'yes' if fig12(c) else 'no'} | {_turn_text(a10)} | "
+                   f"{_turn_text(a20)} | {a10['unknown'] + a20['unknown']} | {'yes' if c['holds'] else 'no'} |")
+    return out
+
+
+def study_section(st):
+    """The published counts' study (reports/paper-study.json, from reports/make_paper_study.py), as lines."""
+    ci = st["paper_ci95"]
     out = ["", f"### The paper's rows from {st['big_n']:,} triples", "",
-           f"The same rows from {st['big_n']:,} seeded triples each (`python reports/make_paper_study.py`); `p`: the "
-           "two-sided binomial test of the paper's count out of 10,000 against this rate.", "",
-           "| experiment | half-angle | force closure | rate (95% interval) | per 10,000 | paper's count | p |",
-           "|---|---:|---:|---|---:|---:|---:|"]
+           f"The same rows from {st['big_n']:,} seeded triples each (`python reports/make_paper_study.py`). "
+           "`p (one-sample)`: the two-sided binomial test of the paper's count out of 10,000 against this rate, "
+           "which is known about ten times better than the paper's (its interval is a tenth as wide), so it is "
+           "treated as exact; `p (two-sample)`: the unconditional two-sample test beside it.", "",
+           "| experiment | half-angle | force closure | rate (95% interval) | per 10,000 | paper's count (of 10,000) "
+           "| p (one-sample) | p (two-sample) |", "|---|---:|---:|---|---:|---:|---:|---:|"]
     for r in st["big_rates"]:
         lo, hi = r["ci95"]
         out.append(f"| {r['experiment']} | {r['half_angle_degrees']} | {r['force_closure']} | "
                    f"{100 * r['rate']:.3f}% ({100 * lo:.3f}% to {100 * hi:.3f}%) | {1e4 * r['rate']:.1f} | "
-                   f"{r['paper']} | {_p(r['p_value'])} |")
+                   f"{r['paper']} | {_p(r['p_value'])} | {_p(r['p_two_sample'])} |")
     out += ["", "## The cone's published counts: what could produce them", "",
+            f"The test throughout: {st['test']}; p is never below 1e-6 and is printed `< 1e-5` below that. "
+            "A reading *fits* a count at a height if this test of the paper's count against the count measured "
+            "there gives p > 0.05; with the paper's own 10,000 grasps that is, roughly, a rate inside the "
+            f"paper's 95% interval: {ci['10'][0]:.1f} to {ci['10'][1]:.1f} per 10,000 for its 33, "
+            f"{ci['20'][0]:.0f} to {ci['20'][1]:.0f} for its 217. Fitting both angles is a test at a level of "
+            "about 0.1.", "",
             f"Each reading below changes one thing in the set-up; for each, the cone's height (base radius 1) "
             f"is scanned over {len(st['heights'])} values from {st['heights'][0]} to {st['heights'][-1]}, "
             f"{st['scan_n']:,} seeded triples per height (the hull oracle's pyramid readings: the first "
-            f"{st['pyramid_n']:,}), the same triples for both angles. `consistent heights`: where the two-sided "
-            "Fisher test of the paper's count against the scan's count gives p > 0.05; `joint`: the height "
-            "with the largest smaller p-value of the two angles.", "",
-            "| reading | meaning | 10 deg: consistent heights (paper 33) | 20 deg: consistent heights (paper 217) "
-            "| joint: height, per 10,000 at 10 / 20 deg, p at 10 / 20 deg | fits both |",
-            "|---|---|---|---|---|---|"]
-
-    def hs(v):
-        return ", ".join(f"{h:.3g}" for h in v) or "none"
-
-    fits = []
+            f"{st['pyramid_n']:,}), the same triples for both angles. `crosses`: the heights where the curve "
+            "crosses the paper's count (interpolated between grid points), with the heights over which the "
+            "curve's 95% band meets the paper's; `joint`: the scanned height with the largest smaller p of the "
+            "two angles. Pyramids: edges at turn 0 of the hull oracle's frame (t1 = n x e_k with k the "
+            "smallest component of n, t2 = n x t1); its UNKNOWN verdicts count as not force closure.", "",
+            "| reading | meaning | 10 deg: crosses 33 at | 20 deg: crosses 217 at "
+            "| joint: height, per 10,000 at 10 / 20 deg, p at 10 / 20 deg | fits both | hull UNKNOWN (scan) |",
+            "|---|---|---|---|---|---|---:|"]
     for r, f in st["fit"].items():
         j = f["joint"]
         pa = f["per_angle"]
-        if j["fits_both"]:
-            fits.append(r)
-        out.append(f"| {r} | {st['readings'][r]} | {hs(pa['10']['heights_consistent'])} | "
-                   f"{hs(pa['20']['heights_consistent'])} | {j['height']:.3g}: {j['per_10000']['10']:.1f} / "
+        unk = sum(row.get("unknown", 0) for a in ("10", "20") for row in st["scan"][r][a])
+        out.append(f"| {r} | {st['readings'][r]} | {_crossing_text(pa['10']['crossings'])} | "
+                   f"{_crossing_text(pa['20']['crossings'])} | {j['height']:.3g}: {j['per_10000']['10']:.1f} / "
                    f"{j['per_10000']['20']:.1f}, p {_p(j['p_10'])} / {_p(j['p_20'])} | "
-                   f"{'yes' if j['fits_both'] else 'no'} |")
+                   f"{'yes' if j['fits_both'] else 'no'} | {unk if r.startswith('pyramid') else '-'} |")
     out += ["", f"![count against height]({st['figure'].replace('reports/', '')})", ""]
+    turned = ("Pyramid turned: the same pyramid's count with its edges turned about each normal by a quarter "
+              "and a half of the angle between edges (4 edges: 22.5 and 45 deg), where turn 0 is consistent "
+              "with a published count. ")
+    if st.get("confirmed"):
+        out += [f"Each joint fit, retested on {st['confirm_n']:,} fresh triples at its height (seeded by the reading "
+                f"and the height). Classes: the configuration classes of the force-closure grasps; `Fig. 12 "
+                f"classes`: one class, base + lateral + lateral, at 10 degrees and two at 20, each class holding at "
+                f"least {CLASS_SHARE:.0%} of the grasps. " + turned, ""]
+        out += _conf_table(st["confirmed"]) + [""]
     if st.get("literal_slant_10"):
-        out += ["At the printed text's literal slant 10 (height sqrt(99) = 9.95), a reading fixed before any "
-                f"count was seen, every reading on {st['confirm_n']:,} fresh triples (seed 1):", "",
-                "| reading | per 10,000 at 10 deg (paper 33) | p | per 10,000 at 20 deg (paper 217) | p | "
-                "consistent with both |", "|---|---:|---:|---:|---:|---|"]
-        for c in st["literal_slant_10"]:
+        out += ["At the printed text's literal slant 10 (height sqrt(99) = 9.95), a height fixed before any "
+                f"count was seen, every reading on {st['confirm_n']:,} fresh triples:", ""]
+        out += _conf_table(st["literal_slant_10"]) + [""]
+    if st.get("rim_apex_at_paper_height"):
+        out += [f"Contacts near the rim or the apex excluded, at the paper's height {st['paper_height']:g}: each "
+                "contact within the distance of the rim circle or the apex is rejected and drawn again "
+                f"({st['confirm_n']:,} fresh triples; `kept`: the share of drawn contacts kept):", "",
+                "| reading | kept | per 10,000 at 10 deg (p) | per 10,000 at 20 deg (p) | classes at 10 deg | "
+                "classes at 20 deg | consistent with both |", "|---|---:|---|---|---|---|---|"]
+        for c in st["rim_apex_at_paper_height"]:
             a10, a20 = c["angles"]["10"], c["angles"]["20"]
-            out.append(f"| {c['reading']} | {a10['per_10000']:.1f} | {_p(a10['p_value'])} | "
-                       f"{a20['per_10000']:.1f} | {_p(a20['p_value'])} | {'yes' if c['holds'] else 'no'} |")
+            out.append(f"| {c['reading']} | {100 * c['kept']:.0f}% | {a10['per_10000']:.1f} ({_p(a10['p_value'])}) | "
+                       f"{a20['per_10000']:.1f} ({_p(a20['p_value'])}) | {_cls_text(a10['classes'])} | "
+                       f"{_cls_text(a20['classes'])} | {'yes' if c['holds'] else 'no'} |")
         out += [""]
-    out += conclusion(st, fits)
+    out += conclusion(st)
     return out
 
 
-def conclusion(st, fits):
-    """The plain conclusion, from the numbers."""
-    area = st["fit"]["area"]
-    at3 = {a: next(row for row in st["scan"]["area"][a] if abs(row["height"] - 3.0) < 1e-12) for a in ("10", "20")}
-    lines = ["**Conclusion.** ", ""]
-    txt = (f"At the paper's cone (height 3, uniform by area) the scan gives {at3['10']['per_10000']:.1f} and "
-           f"{at3['20']['per_10000']:.1f} force-closure grasps per 10,000 at 10 and 20 degrees, against the "
-           f"paper's 33 and 217. Under that reading the 10-degree count is consistent with 33 only at heights "
-           f"{hs_text(area['per_angle']['10']['heights_consistent'])} and the 20-degree count with 217 only at "
-           f"{hs_text(area['per_angle']['20']['heights_consistent'])}: ")
-    held = [c for c in st.get("confirmed", []) if c["holds"]]
-    failed = [c for c in st.get("confirmed", []) if not c["holds"]]
+def _crosses(cr, k):
+    return f"crosses {k} at height {_crossing_text(cr)}" if cr else f"never crosses {k} in the scanned range"
+
+
+def _list(xs):
+    xs = list(xs)
+    if not xs:
+        return ""
+    return xs[0] if len(xs) == 1 else ", ".join(xs[:-1]) + " and " + xs[-1]
+
+
+def conclusion(st):
+    """The plain conclusion: every statement is read off the study's JSON (`st`)."""
+    ci = st["paper_ci95"]
+    fit = st["fit"]
+    h3 = st.get("paper_height", 3.0)
+    at3 = {a: next(row for row in st["scan"]["area"][a] if abs(row["height"] - h3) < 1e-12) for a in ("10", "20")}
+    big = {(r["experiment"], r["half_angle_degrees"]): r for r in st["big_rates"]}
+    txt = (f"At the paper's cone (height {h3:g}, uniform by area) the scan gives {at3['10']['per_10000']:.1f} and "
+           f"{at3['20']['per_10000']:.1f} force-closure grasps per 10,000 at 10 and 20 degrees")
+    if ("cone", 10) in big and ("cone", 20) in big:
+        b10, b20 = big[("cone", 10)], big[("cone", 20)]
+        txt += (f" ({1e4 * b10['rate']:.1f} and {1e4 * b20['rate']:.1f} from {st['big_n']:,} triples, p "
+                f"{_p(b10['p_value'])} and {_p(b20['p_value'])})")
+    txt += ", against the paper's 33 and 217. "
+    area = fit["area"]
+    txt += (f"Under that reading the 10-degree curve {_crosses(area['per_angle']['10']['crossings'], 33)} and the "
+            f"20-degree curve {_crosses(area['per_angle']['20']['crossings'], 217)} (interpolated, with the heights "
+            "where the two 95% bands meet); ")
+    txt += ("one height fits both (height {:.3g}). ".format(area["joint"]["height"]) if area["joint"]["fits_both"]
+            else "no scanned height fits both. ")
+    fits = [r for r, f in fit.items() if f["joint"]["fits_both"]]
+    others = [r for r in fits if r != "area"]
+    if not others:
+        txt += (f"None of the other {len(fit) - 1} readings (equal weight per surface, the angle as the full apex "
+                "angle, equilibria counted as force closure, inscribed or circumscribed pyramids, contacts near "
+                "the rim or apex excluded) fits 33 and 217 together at any scanned height. ")
+    else:
+        txt += (f"Of the other readings, {_list(others)} fit{'s' if len(others) == 1 else ''} both at one "
+                "scanned height. ")
+    confirmed = st.get("confirmed", [])
+    held = [c for c in confirmed if c["holds"]]
+    failed = [c for c in confirmed if not c["holds"]]
 
     def conf(c):
         a10, a20 = c["angles"]["10"], c["angles"]["20"]
+        cl = "; ".join(f"{a} deg: {_cls_text(c['angles'][a]['classes'])}" for a in ("10", "20"))
         return (f"{c['reading']} at height {c['height']:.3g}: {a10['per_10000']:.1f} and {a20['per_10000']:.1f} "
-                f"per 10,000, p {_p(a10['p_value'])} and {_p(a20['p_value'])}")
+                f"per 10,000, p {_p(a10['p_value'])} and {_p(a20['p_value'])} (classes {cl})")
 
-    if not fits:
-        txt += ("no single height fits both, and none of the other readings (equal weight per surface, the "
-                "angle as the full apex angle, equilibria counted as force closure, inscribed or circumscribed "
-                "pyramids) fits 33 and 217 together at any scanned height either. ")
-    else:
-        txt += (f"no single height fits both. Among the other readings, {', '.join(fits)} fit both at one "
-                f"scanned height; the scan tests {len(st['fit'])} readings at {len(st['heights'])} heights (and "
-                f"the pyramid readings on only {st['pyramid_n']:,} triples, as noisy as the paper's own sample), "
-                "so fits are expected by chance, and each was retested on "
-                f"{st['confirm_n']:,} fresh triples at its height. ")
+    if confirmed:
+        txt += f"Retested on {st['confirm_n']:,} fresh triples at its height, "
         if failed:
-            txt += "Not confirmed: " + "; ".join(conf(c) for c in failed) + ". "
+            txt += "not consistent again: " + "; ".join(conf(c) for c in failed) + (". " if not held else "; ")
         if held:
-            txt += ("Consistent again on the fresh sample: " + "; ".join(conf(c) for c in held) + ". ")
-    lit = [c["reading"] for c in st.get("literal_slant_10", []) if c["holds"]]
-    txt += ("At the printed slant 10, a height chosen before any count was seen, " +
-            (", ".join(lit) + " is consistent with both counts and no other reading is. " if lit else
-             "no reading is consistent with both counts. "))
-    if held or lit:
-        txt += ("These are candidates, not explanations: each fit is at p values that a few tries in "
-                f"{len(st['fit'])} readings reach by chance now and then, the paper's method intersects exact "
-                "circular cones with the contact plane (its Proposition 5) rather than pyramids, and a "
-                "pyramid's count depends on how its edges are turned about the normal (here the hull oracle's "
-                "frame). ")
-    txt += ("The counts jump where the friction angle passes the elevation of the lateral surface's normals, "
-            "atan(1 / height): at height cot 20 deg = 2.75 and cot 10 deg = 5.67 (the figure); the paper's 217 "
-            "lies on the first of these steps, so small differences in the set-up move it a lot. ")
-    if not held and not lit:
-        txt += ("The data do not identify what produced the paper's cone counts. ")
-    txt += ("The cube's 284 is consistent with the reproduction, so the algorithm is not in question, only the "
-            "cone's set-up as printed. Contacts on the rim or at the apex have probability zero under any "
-            "continuous sampling, so excluding or including them cannot explain the difference.")
-    lines[0] += txt
-    return lines
+            txt += "consistent again: " + "; ".join(conf(c) for c in held) + ". "
+    lit = st.get("literal_slant_10", [])
+    lit_held = [c for c in lit if c["holds"]]
+    if lit:
+        txt += "At the printed slant 10, a height chosen before any count was seen, "
+        txt += ("; ".join(conf(c) for c in lit_held) + " is consistent with both counts and no other reading is. "
+                if lit_held else "no reading is consistent with both counts. ")
+    rim = st.get("rim_apex_at_paper_height", [])
+    if rim:
+        parts = ", ".join(f"{c['reading'].rsplit('-', 1)[1]}: {c['angles']['10']['per_10000']:.1f} / "
+                          f"{c['angles']['20']['per_10000']:.1f}" for c in rim)
+        rim_held = [c["reading"].rsplit("-", 1)[1] for c in rim if c["holds"]]
+        below = all(c["angles"]["10"]["per_10000"] < ci["10"][0] for c in rim)
+        txt += (f"Excluding contacts within a distance of the rim or apex at height {h3:g} gives, per 10,000 at "
+                f"10 / 20 degrees, {parts} (distance: counts): ")
+        txt += (f"consistent with both counts at distance {_list(rim_held)}. " if rim_held else
+                "consistent with both counts at no distance tried" +
+                (f"; the 10-degree count stays below the paper's interval ({ci['10'][0]:.0f} to "
+                 f"{ci['10'][1]:.0f}). " if below else ". "))
+    cands, seen = [], set()
+    for c in held + lit_held + [c for c in rim if c["holds"]]:  # a rim reading at height 3 may be both
+        if (c["reading"], c["height"]) not in seen:
+            seen.add((c["reading"], c["height"]))
+            cands.append(c)
+    cls_ok = [c for c in cands if fig12(c)]
+    cls_bad = [c for c in cands if not fig12(c)]
+    if cls_bad:
+        txt += ("The paper's Fig. 12 shows one configuration class, base + lateral + lateral, at 10 degrees and "
+                "two at 20; " + "; ".join(f"{c['reading']} at height {c['height']:.3g} has "
+                                          f"{_list(_classes(c['angles']['10']['classes'])) or 'none'} at 10 "
+                                          f"degrees and {_list(_classes(c['angles']['20']['classes'])) or 'none'}"
+                                          " at 20" for c in cls_bad) +
+                f", so {'it contradicts' if len(cls_bad) == 1 else 'they contradict'} the figure. ")
+    turn_bad = [c for c in cls_ok if any(t["p_value"] <= 0.05 for a in ("10", "20")
+                                         for t in (c["angles"][a].get("turns") or {}).values())]
+    for c in turn_bad:
+        rng = "; ".join(f"{a} deg: " + ", ".join(f"{t['per_10000']:.1f}" for t in c["angles"][a]["turns"].values())
+                        for a in ("10", "20") if c["angles"][a].get("turns"))
+        txt += (f"{c['reading']} at height {c['height']:.3g} depends on the turn of its pyramids' edges about the "
+                f"normal: turned, it gives {rng} per 10,000, not all consistent with the paper. ")
+    if cands:
+        txt += (f"The heights of the scan's fits were selected because they fit; the fresh triples remove the "
+                f"scan's own noise at that height, not the selection, and a test that does not reject is not a "
+                f"confirmation: any rate within {ci['10'][0]:.0f} to {ci['10'][1]:.0f} and {ci['20'][0]:.0f} to "
+                f"{ci['20'][1]:.0f} per 10,000 is consistent with the paper's 10,000 grasps. ")
+    best = [c for c in cls_ok if c not in turn_bad]
+    if best:
+        txt += ("**Answer:** the one reading consistent with both counts on fresh triples, with Fig. 12's classes "
+                "and at every turn of its edges tried is " if len(best) == 1 else
+                "**Answer:** the readings consistent with both counts on fresh triples, with Fig. 12's classes "
+                "and at every turn tried are ")
+        txt += "; ".join(conf(c) for c in best) + ". " + ("This is" if len(best) == 1 else "These are")
+        txt += " a candidate, not an explanation: the paper's text does not describe it"
+        txt += ("; and the paper's method intersects exact circular cones with the contact plane (its "
+                "Proposition 5), not pyramids. " if any(c["reading"].startswith("pyramid") for c in best) else ". ")
+    else:
+        txt += ("**Answer:** no single reading tried fits 33 and 217 together, on fresh triples and with the "
+                "paper's Fig. 12 classes; the data do not identify what produced the paper's cone counts. ")
+    # the steps of the curves: the friction angle passes the elevation of the lateral normals, atan(1 / height)
+    steps = ", ".join(f"cot {a} deg = {1 / math.tan(math.radians(a)):.3g}" for a in (20, 10))
+    txt += (f"The counts jump where the friction angle passes the elevation of the lateral surface's normals, "
+            f"atan(1 / height): at heights {steps} (the figure), so small differences in the set-up move the "
+            "counts a lot. ")
+    if ("cube", 10) in big:
+        c = big[("cube", 10)]
+        txt += (f"The cube's count, {1e4 * c['rate']:.1f} per 10,000 from {st['big_n']:,} triples, is "
+                f"{'consistent' if c['p_value'] > 0.05 else 'not consistent'} with the paper's 284 "
+                f"(p = {_p(c['p_value'])}); the cube's flat faces do not exercise the cone's curved lateral "
+                "surface, so this says nothing of how the paper's implementation treated the cone.")
+    return ["**Conclusion.** " + txt, ""]
 
 
-def hs_text(v):
-    if not v:
-        return "none of those scanned"
-    return ", ".join(f"{h:.3g}" for h in v)
+def results_rows(res):
+    """The rows of the results table (paper.json's experiments), the paper's count and p beside its rows."""
+    n = res["n"]
+    out = []
+    for e in res["experiments"]:
+        lo, hi = e["force_closure_ci95"]
+        pub = e.get("published")
+        v = e["verdicts"]
+        out.append(f"| {e['experiment']} | {e['half_angle_degrees']} | {e['convention']} | {e['force_closure']} | "
+                   f"{lo * n:.0f} to {hi * n:.0f} ({100 * lo:.2f}% to {100 * hi:.2f}%) | "
+                   f"{pub['paper'] if pub else '-'} | {_p(pub['p_value']) if pub else '-'} | "
+                   f"{v['EQUILIBRIUM']} | {v['NO_EQUILIBRIUM']} |")
+    return out
 
 
 def main():
@@ -160,21 +316,16 @@ def main():
            "\"at random\"; for the cube the two conventions coincide (six equal faces).",
            "- Inward normals; edges and the apex are reached with probability zero (see closure/testing/objects.py).",
            "", "## Results", "",
-           "The paper's counts are out of its own 10,000 random grasps; `p` is the two-sided Fisher exact test "
-           "of the two samples (here and the paper's), given for the reading the paper describes (uniform by "
-           "area; its cone of slant sqrt(10)).", "",
-           "| experiment | half-angle | sampling | force closure | 95% interval (Clopper-Pearson) | paper's count "
-           "| p | EQUILIBRIUM | NO_EQUILIBRIUM |",
+           "The paper's counts are out of its own 10,000 random grasps; `p` is the two-sided unconditional test "
+           "of the two samples (here and the paper's; Barnard's, pooled z, see below), given for the reading the "
+           "paper describes (uniform by area; its cone of slant sqrt(10)).", "",
+           "| experiment | half-angle | sampling | force closure | 95% interval (Clopper-Pearson) "
+           "| paper's count (of 10,000) | p | EQUILIBRIUM | NO_EQUILIBRIUM |",
            "|---|---:|---|---:|---|---:|---:|---:|---:|"]
-    for e in res["experiments"]:
-        lo, hi = e["force_closure_ci95"]
-        pub = e.get("published")
-        v = e["verdicts"]
-        out.append(f"| {e['experiment']} | {e['half_angle_degrees']} | {e['convention']} | {e['force_closure']} | "
-                   f"{lo * n:.0f} to {hi * n:.0f} ({100 * lo:.2f}% to {100 * hi:.2f}%) | "
-                   f"{pub['paper'] if pub else '-'} | {_p(pub['p_value']) if pub else '-'} | "
-                   f"{v['EQUILIBRIUM']} | {v['NO_EQUILIBRIUM']} |")
-    out += study_section()
+    out += results_rows(res)
+    path = ROOT / "reports" / "paper-study.json"
+    out += (study_section(json.loads(path.read_text())) if path.exists() else
+            ["", "(The study of the published counts is missing: run `python reports/make_paper_study.py`.)"])
     out += ["", "## Configuration classes of the force-closure grasps", "",
             "Cube classes follow the paper's Fig. 11: (a) \"three contact points lie on the paralleling surfaces\" "
             "is `2 + 1 on opposite faces`; (b) \"two contact points lie on the paralleling surfaces, "

@@ -1,6 +1,7 @@
 """The published counts' study: 1e6-triple rates of the paper's rows and the cone's height scan.
 
-Run from the repository root (about five minutes on two cores):
+Run from the repository root (about 15 minutes on two shared cores: the scan's hull-oracle pyramids
+and the fresh-sample confirmations, with their pyramid turns, take most of it):
 
     python reports/make_paper_study.py
 
@@ -9,6 +10,8 @@ reports/make_paper_md.py puts into reports/paper.md. Seeded: a rerun gives the s
 """
 
 import json
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,35 +26,59 @@ HEIGHTS = [0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0, 3.2
 SCAN_N = 100_000
 PYRAMID_N = 10_000
 BIG_N = 1_000_000
-#: a joint fit found by the scan is retested on this many fresh triples (seed 1)
+#: a joint fit found by the scan is retested on this many fresh triples (seed 1, and the reading and height)
 CONFIRM_N = 100_000
 SEED = 0
+#: the paper's height, where every reading is also run on fresh triples (the rim/apex bands are readings of
+#: the paper's own cone)
+PAPER_HEIGHT = 3.0
 
 
-def main():
-    big = S.big_rates(BIG_N, seed=SEED)
-    scanned = S.scan(HEIGHTS, n=SCAN_N, seed=SEED, pyramid_n=PYRAMID_N)
+def _confirmed(c):
+    return {**{k: v for k, v in c.items() if not isinstance(k, int)},
+            "angles": {str(a): c[a] for a in c if isinstance(a, int)}}
+
+
+def _log(msg):
+    if os.environ.get("PAPER_STUDY_QUIET") is None:
+        print(msg, file=sys.stderr, flush=True)
+
+
+def main(heights=HEIGHTS, scan_n=SCAN_N, pyramid_n=PYRAMID_N, big_n=BIG_N, confirm_n=CONFIRM_N, out_dir=ROOT):
+    big = S.big_rates(big_n, seed=SEED)
+    _log("big rates done")
+    scanned = S.scan(heights, n=scan_n, seed=SEED, pyramid_n=pyramid_n)
+    _log("scan done")
     fitted = S.fit(scanned)
-    confirmed = [S.confirm(r, f["joint"]["height"], n=CONFIRM_N, seed=1)
+    _log("fit done")
+    confirmed = [S.confirm(r, f["joint"]["height"], n=confirm_n, seed=1)
                  for r, f in fitted.items() if f["joint"]["fits_both"]]
+    _log("confirmations done")
     # the printed text's literal slant 10 is a reading fixed before looking at any count: every reading there
-    literal = [S.confirm(r, float(np.sqrt(99.0)), n=CONFIRM_N, seed=1) for r in S.READINGS]
-    fig = S.figure(scanned, ROOT / "reports" / "figures" / "paper-cone-height-scan.png")
-    out = {"commands": ["python reports/make_paper_study.py"], "seed": SEED, "big_n": BIG_N, "scan_n": SCAN_N,
-           "pyramid_n": PYRAMID_N, "heights": HEIGHTS,
-           "big_rates": [{"experiment": e, "half_angle_degrees": a, **v} for (e, a), v in sorted(big.items())],
-           "readings": {r: v[4] for r, v in S.READINGS.items()},
+    literal = [S.confirm(r, float(np.sqrt(99.0)), n=confirm_n, seed=1) for r in S.READINGS]
+    _log("literal slant 10 done")
+    at3 = [S.confirm(r, PAPER_HEIGHT, n=confirm_n, seed=1, turns=False) for r in S.READINGS
+           if S.READINGS[r].band > 0]
+    marks = [(c["reading"], c["height"], {a: c[a]["per_10000"] for a in (10, 20)})
+             for c in confirmed + literal if c["holds"]]
+    fig = S.figure(scanned, Path(out_dir) / "reports" / "figures" / "paper-cone-height-scan.png", marks=marks)
+    out = {"commands": ["python reports/make_paper_study.py"], "seed": SEED, "big_n": big_n, "scan_n": scan_n,
+           "pyramid_n": pyramid_n, "heights": list(heights), "test": S.TEST,
+           "paper_ci95": {str(a): S.paper_interval(("cone", a)) for a in (10, 20)},
+           "big_rates": [{"experiment": e, "half_angle_degrees": a, **big[(e, a)]} for e, a in S.ORDER],
+           "readings": {r: v.meaning for r, v in S.READINGS.items()},
            "scan": {r: {str(a): rows for a, rows in by.items()} for r, by in scanned.items()},
            "fit": {r: {"per_angle": {str(a): x for a, x in f["per_angle"].items()},
                        "joint": {**f["joint"], "per_10000": {str(a): x for a, x in f["joint"]["per_10000"].items()}}}
                    for r, f in fitted.items()},
-           "confirm_n": CONFIRM_N,
-           "confirmed": [{**{k: v for k, v in c.items() if not isinstance(k, int)},
-                          "angles": {str(a): c[a] for a in c if isinstance(a, int)}} for c in confirmed],
-           "literal_slant_10": [{**{k: v for k, v in c.items() if not isinstance(k, int)},
-                                 "angles": {str(a): c[a] for a in c if isinstance(a, int)}} for c in literal],
-           "figure": str(Path(fig).relative_to(ROOT))}
-    (ROOT / "reports" / "paper-study.json").write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+           "confirm_n": confirm_n,
+           "confirmed": [_confirmed(c) for c in confirmed],
+           "literal_slant_10": [_confirmed(c) for c in literal],
+           "paper_height": PAPER_HEIGHT,
+           "rim_apex_at_paper_height": [_confirmed(c) for c in at3],
+           "figure": str(Path(fig).relative_to(out_dir))}
+    (Path(out_dir) / "reports" / "paper-study.json").write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+    return out
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ Experiments (docs/design.md, section "The paper's examples"):
 Each draws ``n`` contact triples (three independent contacts) with a seeded
 generator, decides them with `check_batch`, and reports the force-closure
 count with a 95% Clopper-Pearson interval (beside the paper's published count,
-with a two-sided Fisher exact test, where the paper gives one), the split of verdicts, the
+with a two-sided unconditional test of the two samples,
+`paper_counts.compare`, where the paper gives one), the split of verdicts, the
 configuration classes (which surfaces the contacts lie on), CPU time per
 grasp, and the agreement of the SOCP and hull oracles on the first
 ``oracle_n`` of the same triples. Sampling conventions: ``area`` (uniform by
@@ -200,7 +201,8 @@ def public(res):
 def table(res) -> str:
     out = [f"n = {res['n']} triples per experiment, seed = {res['seed']}, oracles on the first {res['oracle_n']}",
            "",
-           "| experiment | half-angle | sampling | FC | FC 95% interval | paper's FC | p (two-sided) | EQ | NO_EQ "
+           "| experiment | half-angle | sampling | FC | FC 95% interval | paper's FC (of 10,000) "
+           "| p (Barnard, two-sided) | EQ | NO_EQ "
            "| CPU us/grasp (batch) | CPU us/grasp (scalar) | SOCP agree/unknown/wrong "
            "| hull agree/unknown/expected/wrong |",
            "|---|---:|---|---:|---|---:|---:|---:|---:|---:|---:|---|---|"]

@@ -151,7 +151,9 @@ def study_section(st):
 
 
 def _crosses(cr, k):
-    return f"crosses {k} at height {_crossing_text(cr)}" if cr else f"never crosses {k} in the scanned range"
+    if not cr:
+        return f"never crosses {k} in the scanned range"
+    return f"crosses {k} at height{'s' if sum(len(c['heights']) for c in cr) > 1 else ''} {_crossing_text(cr)}"
 
 
 def _list(xs):
@@ -214,14 +216,14 @@ def conclusion(st):
                 if lit_held else "no reading is consistent with both counts. ")
     rim = st.get("rim_apex_at_paper_height", [])
     if rim:
-        parts = ", ".join(f"{c['reading'].rsplit('-', 1)[1]}: {c['angles']['10']['per_10000']:.1f} / "
+        parts = ", ".join(f"d = {c['reading'].rsplit('-', 1)[1]}: {c['angles']['10']['per_10000']:.1f} / "
                           f"{c['angles']['20']['per_10000']:.1f}" for c in rim)
         rim_held = [c["reading"].rsplit("-", 1)[1] for c in rim if c["holds"]]
         below = all(c["angles"]["10"]["per_10000"] < ci["10"][0] for c in rim)
-        txt += (f"Excluding contacts within a distance of the rim or apex at height {h3:g} gives, per 10,000 at "
-                f"10 / 20 degrees, {parts} (distance: counts): ")
-        txt += (f"consistent with both counts at distance {_list(rim_held)}. " if rim_held else
-                "consistent with both counts at no distance tried" +
+        txt += (f"Rejecting (and drawing again) contacts within a distance d of the rim or apex at height {h3:g} "
+                f"gives, per 10,000 at 10 / 20 degrees, {parts}: ")
+        txt += (f"consistent with both counts at d = {_list(rim_held)}. " if rim_held else
+                "consistent with both counts at no d tried" +
                 (f"; the 10-degree count stays below the paper's interval ({ci['10'][0]:.0f} to "
                  f"{ci['10'][1]:.0f}). " if below else ". "))
     cands, seen = [], set()
@@ -241,10 +243,13 @@ def conclusion(st):
     turn_bad = [c for c in cls_ok if any(t["p_value"] <= 0.05 for a in ("10", "20")
                                          for t in (c["angles"][a].get("turns") or {}).values())]
     for c in turn_bad:
-        rng = "; ".join(f"{a} deg: " + ", ".join(f"{t['per_10000']:.1f}" for t in c["angles"][a]["turns"].values())
+        rng = "; ".join(f"{a} deg: " + ", ".join(f"{t['per_10000']:.1f} (p {_p(t['p_value'])})"
+                                                for t in c["angles"][a]["turns"].values())
                         for a in ("10", "20") if c["angles"][a].get("turns"))
+        turns = next(c["angles"][a]["turns"] for a in ("10", "20") if c["angles"][a].get("turns"))
         txt += (f"{c['reading']} at height {c['height']:.3g} depends on the turn of its pyramids' edges about the "
-                f"normal: turned, it gives {rng} per 10,000, not all consistent with the paper. ")
+                f"normal: turned by {_list(list(turns))} deg, it gives {rng} per 10,000, not all consistent with "
+                "the paper. ")
     if cands:
         txt += (f"The heights of the scan's fits were selected because they fit; the fresh triples remove the "
                 f"scan's own noise at that height, not the selection, and a test that does not reject is not a "
@@ -261,8 +266,11 @@ def conclusion(st):
         txt += ("; and the paper's method intersects exact circular cones with the contact plane (its "
                 "Proposition 5), not pyramids. " if any(c["reading"].startswith("pyramid") for c in best) else ". ")
     else:
-        txt += ("**Answer:** no single reading tried fits 33 and 217 together, on fresh triples and with the "
-                "paper's Fig. 12 classes; the data do not identify what produced the paper's cone counts. ")
+        txt += ("**Answer:** no single reading tried fits 33 and 217 together on fresh triples, with the paper's "
+                "Fig. 12 classes and at every turn of a pyramid's edges tried")
+        txt += (("; the nearest, " + "; ".join(conf(c) for c in turn_bad) + ", does so only at turn 0 of the hull "
+                 "oracle's frame, which nothing in the paper fixes") if turn_bad else "")
+        txt += ". The data do not identify what produced the paper's cone counts. "
     # the steps of the curves: the friction angle passes the elevation of the lateral normals, atan(1 / height)
     steps = ", ".join(f"cot {a} deg = {1 / math.tan(math.radians(a)):.3g}" for a in (20, 10))
     txt += (f"The counts jump where the friction angle passes the elevation of the lateral surface's normals, "

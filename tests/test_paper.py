@@ -327,7 +327,7 @@ def test_conclusion_from_the_numbers():
     assert "**Answer:** no single reading tried fits 33 and 217 together" in no
     assert "None of the other 1 readings" in no and "no scanned height fits both" in no
     assert "p = 0.082" in no and "is consistent with the paper's 284" in no  # the cube's own p
-    assert "consistent with both counts at no distance tried" in no and "stays below the paper's interval" in no
+    assert "consistent with both counts at no d tried" in no and "stays below the paper's interval" in no
     # the crossing and its interval, read from the JSON
     assert "never crosses 33" in no and "crosses 217 at height 3.4 (3.1 to 3.6)" in no
     yes = " ".join(md.conclusion(_study(True)))

@@ -450,7 +450,7 @@ def draw(scanned, readings=None, marks=()):
     for ax, a in zip(np.atleast_1d(axes), angles):
         band = paper_interval(("cone", a))
         ax.axhspan(*band, color="0.85", zorder=0, label="paper's 95% interval")
-        ax.axhline(PUBLISHED[("cone", a)], color="k", ls="--", lw=1, label=f"paper: {PUBLISHED[('cone', a)]}")
+        ax.axhline(PUBLISHED[("cone", a)], color="k", ls="--", lw=1, label="paper's count (33; 217)")
         for c, r in enumerate(readings):
             rows = scanned[r][a]
             h = [row["height"] for row in rows]
@@ -474,11 +474,13 @@ def draw(scanned, readings=None, marks=()):
         ax.yaxis.set_major_formatter(ScalarFormatter())
         ax.yaxis.set_minor_locator(NullLocator())
         ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.set_xlabel("cone height (base radius 1); dotted: 3 (slant sqrt(10)); dash-dot: 9.95 (slant 10)")
+        ax.set_xlabel("cone height (base radius 1)")
         ax.set_ylabel("force-closure grasps per 10,000")
-        ax.set_title(f"friction half-angle {a} degrees; stars: confirmed on fresh triples", fontsize=10)
+        ax.set_title(f"friction half-angle {a} degrees (paper: {PUBLISHED[('cone', a)]})", fontsize=10)
     np.atleast_1d(axes)[-1].legend(fontsize=6.5, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.text(0.01, 0.01, "dotted: height 3 (slant sqrt(10), the reproduction); dash-dot: height 9.95 (slant 10, "
+             "the printed text); stars: fits retested on fresh triples and consistent there", fontsize=8)
     return fig
 
 

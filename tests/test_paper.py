@@ -168,6 +168,10 @@ def test_scan_orders_the_readings():
     # at height 3 and 20 degrees there are EQUILIBRIUM grasps; equal weight per surface is another sample
     assert at3["equilibria-as-fc"][20] > at3["area"][20]
     assert at3["equal"][20] != at3["area"][20] and at3["no-rim-apex-0.2"][20] != at3["area"][20]
+    # the equal reading's triples: half the contacts on the base (by area it would be about a quarter)
+    P, N, L, _ = S._sample(Cone(1.0, height=3.0), 4000, np.random.default_rng([1, 2001, 1]), "equal")
+    assert abs(float(np.mean(L == 0)) - 0.5) < 0.03
+    assert S._fc_count(P, N, _mu(20)) == at3["equal"][20]
 
 
 def test_rim_apex_band_rejects_and_redraws():

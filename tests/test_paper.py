@@ -212,8 +212,9 @@ def test_confirm():
     assert d[20]["classes"] == dict(Counter(R.configuration(obj, L)[i]
                                             for i in S._fc_rows(P, N, math.tan(math.radians(10)))[0]).most_common())
     # a fresh stream per reading and per height
+    assert d["seed"] == [1, 3000, list(S.READINGS).index("apex-angle"), 3000]
     a1 = S.confirm_samples("area", 9.0, 10)[1][0]
-    assert not np.array_equal(a1, S.confirm_samples("area", 9.95, 10)[1][0])
+    assert np.array_equal(a1, Cone(1.0, height=9.0).sample_grasps(10, np.random.default_rng([1, 3000, 0, 9000]))[0])
     assert not np.array_equal(a1, S.confirm_samples("pyramid-4", 9.0, 10)[1][0])
     # a pyramid reading consistent with a count reports its count at other turns of the edges
     e = S.confirm("pyramid-4", 9.0, n=1500)
@@ -259,6 +260,8 @@ def test_fit_finds_a_reading_that_matches_and_rejects_one_that_does_not():
 
 
 def test_crossings_intervals():
+    import math
+
     from closure.studies import paper_counts as S
 
     def rows(ys, n=10_000):
@@ -269,7 +272,8 @@ def test_crossings_intervals():
     cr = S.crossings(rows([50, 100, 150, 300, 600], n=10 ** 7), 217, band)
     (c,) = cr
     h = c["heights"][0]
-    assert 2 < h < 3 and c["open"] == [False, False]
+    g2, g3 = math.log(150.5 / 217.5), math.log(300.5 / 217.5)  # linear in log(count + 0.5)
+    assert abs(h - (2 + g2 / (g2 - g3))) < 1e-12 and c["open"] == [False, False]
     lo, hi = c["interval"]
     assert 2 < lo < h < hi < 3  # narrow curve bands: the paper's band sets the interval
     assert S.crossings(rows([10, 20, 30]), 217, band) == []
@@ -349,6 +353,11 @@ def test_conclusion_from_the_numbers():
                                                    "45": {"per_10000": 190.8, "p_value": 0.03}}
     turned = " ".join(md.conclusion(st))
     assert "depends on the turn" in turned and "**Answer:** no single reading" in turned
+    st = _study(False)  # a rim/apex band consistent with both counts, with Fig. 12's classes
+    st["rim_apex_at_paper_height"][0]["angles"]["10"].update(per_10000=30.0, p_value=0.5)
+    st["rim_apex_at_paper_height"][0]["holds"] = True
+    rim = " ".join(md.conclusion(st))
+    assert "consistent with both counts at d = 0.1" in rim and "is no-rim-apex-0.1 at height 3" in rim
     st = _study(False)
     st["big_rates"][0]["p_value"] = 1e-7
     assert "is not consistent with the paper's 284 (p = < 1e-5)" in " ".join(md.conclusion(st))

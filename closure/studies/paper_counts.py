@@ -388,8 +388,11 @@ def confirm_samples(reading, height, n=100_000, seed=1):
     round(1000 height)]), so no two confirmations share a random stream."""
     rd = READINGS[reading]
     obj = Cone(1.0, height=float(height))
-    rng = np.random.default_rng([seed, 3000, list(READINGS).index(reading), int(round(1000 * height))])
-    return obj, _sample(obj, n, rng, rd.sampling, rd.band)
+    return obj, _sample(obj, n, np.random.default_rng(_confirm_seed(reading, height, seed)), rd.sampling, rd.band)
+
+
+def _confirm_seed(reading, height, seed):
+    return [seed, 3000, list(READINGS).index(reading), int(round(1000 * height))]
 
 
 def confirm(reading, height, n=100_000, seed=1, angles=(10, 20), turns=True) -> dict:
@@ -407,7 +410,8 @@ def confirm(reading, height, n=100_000, seed=1, angles=(10, 20), turns=True) -> 
     rd = READINGS[reading]
     obj, (P, N, L, kept) = confirm_samples(reading, height, n, seed)
     cls = configuration(obj, L)
-    out = {"reading": reading, "height": float(height), "n": n, "seed": seed, "kept": kept}
+    out = {"reading": reading, "height": float(height), "n": n, "seed": _confirm_seed(reading, height, seed),
+           "kept": kept}
     for a in angles:
         mu = math.tan(math.radians(_half(reading, a)))
         codes = check_batch(P, N, mu)

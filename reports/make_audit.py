@@ -95,7 +95,8 @@ def certificates_round_trip(tmp):
     rc_ok, _ = _quiet(cli, ["verify", str(EXAMPLE), str(out / "certificates.jsonl"), "--jobs", "2"])
     rc_bad, text = _quiet(cli, ["verify", str(EXAMPLE), str(bad), "--jobs", "2"])
     return {"accepted": ok, "tampered": tampered, "tampered_row": k, "exit_ok": rc_ok, "exit_tampered": rc_bad,
-            "tampered_output": [ln for ln in text.splitlines() if ln.strip()][:3]}
+            "tampered_output": [ln.replace(str(tmp), "audit-out").replace(str(ROOT) + os.sep, "")
+                                for ln in text.splitlines() if ln.strip()][:3]}
 
 
 def throughput(tmp):
@@ -144,7 +145,7 @@ def main():
                      "--quiet"])
         res["scores"] = json.loads((b / "summary.json").read_text())
         shutil.copy(b / "confusion.png", FIG / "audit-planner-scores.png")
-        res["audit_line"] = line.strip()
+        res["audit_line"] = line.strip().replace(str(a), "audit-out")  # the folder the page's command names
         res["miscalled_grasp"] = draw_miscalled(tmp, res["bools"])
         res["certificates"] = certificates_round_trip(tmp)
         res["throughput"] = throughput(tmp)
@@ -220,7 +221,10 @@ def markdown(res):
             "(closure/audit/bench.py: check_batch timed in memory; the audit reads an .npz and writes every "
             "output; warm runs are the fastest of three; cold is a fresh process, with its peak memory):", ""]
     for r in res["rate"]:
-        out += [f"**{r['n']:,} rows** (.npz of {r['input_bytes'] / mib:,.0f} MiB):", "",
+        once = len(r["check_batch"]["runs_seconds"]) == 1
+        out += [f"**{r['n']:,} rows** (.npz of {r['input_bytes'] / mib:,.0f} MiB" +
+                ("; one run of each, so the machine's other load and the page cache move these by tens of "
+                 "percent" if once else "") + "):", "",
                 "| | seconds | rows/s | rate / check_batch's |", "|---|---:|---:|---:|",
                 f"| check_batch | {r['check_batch']['seconds']:.3f} | {r['check_batch']['rows_per_second']:.3g} | 1 |"]
         for k, what in (("warm", "audit, --no-figure"), ("warm_with_figure", "audit, with confusion.png"),
@@ -239,4 +243,10 @@ def markdown(res):
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if sys.argv[1:] == ["--markdown-only"]:  # rewrite audit.md from audit.json (no measurement)
+        (ROOT / "reports" / "audit.md").write_text(markdown(json.loads((ROOT / "reports" / "audit.json").read_text())),
+                                                  encoding="utf-8")
+    else:
+        main()

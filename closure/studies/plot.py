@@ -166,14 +166,18 @@ def class_figures(obj, P, N, mu, classes, codes, out_dir, stem, per_class=4):
     fc = np.asarray(codes) == int(Verdict.FORCE_CLOSURE)
     for cls in sorted({c for c, f in zip(classes, fc) if f}):
         idx = [i for i, (c, f) in enumerate(zip(classes, fc)) if f and c == cls][:per_class]
-        fig = plt.figure(figsize=(3.2 * len(idx), 3.4))
+        fig = plt.figure(figsize=(2.6 * len(idx), 3.6))
         for j, i in enumerate(idx):
             ax = fig.add_subplot(1, len(idx), j + 1, projection="3d")
             _draw_object(ax, obj)
             _grasp_3d(ax, P[i], N[i], mu, 0.6)
-            ax.set_box_aspect((1, 1, 1))
+            # the object's true proportions (a cube, a tall cone), zoomed into the panel: a 3-D axes
+            # keeps a square box with wide margins otherwise
+            lo, hi = np.array([ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]).T
+            ax.set_box_aspect(tuple(hi - lo), zoom=1.1)
             ax.set_title(f"triple {i}", fontsize=9)
             ax.set_axis_off()
+        fig.subplots_adjust(left=0, right=1, bottom=0, top=0.84, wspace=0)
         fig.suptitle(f"{stem}: force closure, {cls}", fontsize=10)
         slug = "".join(ch if ch.isalnum() else "-" for ch in cls).strip("-")
         while "--" in slug:

@@ -32,7 +32,7 @@ from collections import deque
 
 from closure.checker.format import MAX_TOTAL_DIGITS
 from closure.errors import FileError, InvalidArgument
-from closure.testing.interrupt import SigintDeferred
+from closure.testing.interrupt import SigintDeferred, stop_pool
 
 __all__ = ["verify_file", "Interrupted", "MAX_CERT_LINE", "MAX_DEPTH"]
 
@@ -278,26 +278,7 @@ def _run(batches, jobs):
                                "or with --jobs 1") from None
         finished = True
     finally:
-        if finished:
-            ex.shutdown(wait=True)
-        else:
-            for f in window:
-                f.cancel()
-            procs = list((getattr(ex, "_processes", None) or {}).values())
-            ex.shutdown(wait=False, cancel_futures=True)
-            for p in procs:
-                p.terminate()
-            for p in procs:
-                p.join(5)
-            t = getattr(ex, "_executor_manager_thread", None)
-            if t is not None:
-                t.join(5)
-                try:  # as in closure.testing.fuzz.run: nothing left for the exit hook to wake
-                    import concurrent.futures.process as cfp
-
-                    cfp._threads_wakeups.pop(t, None)
-                except Exception:  # pragma: no cover
-                    pass
+        stop_pool(ex, window, finished)
 
 
 def verify_file(grasps, certificates, *, jobs=None, chunk=4096, on_failure=None) -> dict:

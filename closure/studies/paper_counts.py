@@ -295,6 +295,19 @@ def _edge(h0, o0, h1, o1):
     return h0 + (h1 - h0) * (-o0) / (o1 - o0) if o1 != o0 else h1
 
 
+
+def _reach(h, o, qs, hc, oc, last):
+    """From the crossing (hc, oc), walk over the heights qs (one direction) to where the two bands
+    part (overlap o < 0): (that height, interpolated, False), or (last, True) if they never do."""
+    ph, po = hc, oc
+    for q in qs:
+        if h[q] == hc:
+            continue
+        if o[q] < 0:
+            return _edge(h[q], o[q], ph, po), False
+        ph, po = h[q], o[q]
+    return last, True
+
 def crossings(rows, k_paper, band) -> list:
     """Where a curve (scan rows of one reading and angle) crosses the published count.
 
@@ -317,22 +330,8 @@ def crossings(rows, k_paper, band) -> list:
     at = min(k_paper - band[0], band[1] - k_paper)  # at a crossing the curve's band holds k_paper
     for hc, i, j, oc in found:
         oc = max(oc, at)
-        lo, open_lo, ph, po = h[0], True, hc, oc
-        for q in range(i, -1, -1):
-            if h[q] == hc:
-                continue
-            if o[q] < 0:
-                lo, open_lo = _edge(h[q], o[q], ph, po), False
-                break
-            ph, po = h[q], o[q]
-        hi, open_hi, ph, po = h[-1], True, hc, oc
-        for q in range(j, len(h)):
-            if h[q] == hc:
-                continue
-            if o[q] < 0:
-                hi, open_hi = _edge(h[q], o[q], ph, po), False
-                break
-            ph, po = h[q], o[q]
+        lo, open_lo = _reach(h, o, range(i, -1, -1), hc, oc, h[0])
+        hi, open_hi = _reach(h, o, range(j, len(h)), hc, oc, h[-1])
         open_ = [open_lo, open_hi]
         if out and lo <= out[-1]["interval"][1]:
             out[-1]["heights"].append(hc)

@@ -54,3 +54,33 @@ class SigintDeferred:
             if self.pending:
                 self.pending = False
                 self._stop()
+
+
+def stop_pool(ex, pending, finished: bool) -> None:
+    """Shut a ProcessPoolExecutor down: wait for it when the work `finished`; otherwise (Ctrl-C, an
+    error) cancel the `pending` futures and terminate the workers at once, so a stop takes seconds."""
+    if finished:
+        ex.shutdown(wait=True)
+        return
+    for f in pending:
+        f.cancel()
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.join(5)
+    # the executor's management thread notices the dead workers and ends; joined here so that
+    # concurrent.futures' exit hook has nothing left to wait for
+    t = getattr(ex, "_executor_manager_thread", None)
+    if t is not None:
+        t.join(5)
+        # under load the thread may still be closing its wake-up pipe: concurrent.futures' exit hook
+        # would then write to it (a traceback at exit); the interpreter still joins the thread itself
+        # (it is not a daemon)
+        try:
+            import concurrent.futures.process as cfp
+
+            cfp._threads_wakeups.pop(t, None)
+        except Exception:  # pragma: no cover (a Python whose internals differ)
+            pass

@@ -39,7 +39,7 @@ from closure.testing.fuzz.settings import (
 from closure.testing.fuzz.shard import run_shard
 from closure.testing.fuzz.summary import summarize
 from closure.testing.generators import FAMILIES
-from closure.testing.interrupt import SigintDeferred
+from closure.testing.interrupt import SigintDeferred, stop_pool
 
 
 class Interrupted(KeyboardInterrupt):
@@ -212,28 +212,4 @@ def _execute(specs, methods, jobs, scheduler, plugins=()):
             yield f.result()
         finished = True
     finally:
-        if finished:
-            ex.shutdown(wait=True)
-        else:
-            for f in futs:
-                f.cancel()
-            procs = list((getattr(ex, "_processes", None) or {}).values())
-            ex.shutdown(wait=False, cancel_futures=True)
-            for p in procs:
-                p.terminate()
-            for p in procs:
-                p.join(5)
-            # the executor's management thread notices the dead workers and ends; joined here so that
-            # concurrent.futures' exit hook has nothing left to wait for
-            t = getattr(ex, "_executor_manager_thread", None)
-            if t is not None:
-                t.join(5)
-                # under load the thread may still be closing its wake-up pipe: concurrent.futures'
-                # exit hook would then write to it (a traceback at exit); the interpreter still
-                # joins the thread itself (it is not a daemon)
-                try:
-                    import concurrent.futures.process as cfp
-
-                    cfp._threads_wakeups.pop(t, None)
-                except Exception:  # pragma: no cover (a Python whose internals differ)
-                    pass
+        stop_pool(ex, futs, finished)

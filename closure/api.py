@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from closure.contact import as_grasp
-from closure.errors import InvalidArgument
+from closure.errors import InvalidArgument, InvalidGrasp
 from closure.result import Result
 from closure.verdict import Verdict
 
@@ -27,6 +27,10 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     literal procedure (Li, Liu and Cai 2003), for comparison; uncertified.
     """
     grasp = as_grasp(points, normals, mu)
+    if method not in METHODS:
+        raise InvalidArgument(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")
+    if grasp.k != 3:
+        return _check_k(grasp, method)
     if method == "exact":
         from closure.batch.float_certificate import certificate_of
         from closure.core.decide import decide
@@ -39,3 +43,13 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
         verdict, details = decide_paper(grasp)
         return Result(Verdict(verdict), False, None, "paper", details)
     raise InvalidArgument(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")
+
+
+def _check_k(grasp, method: str) -> Result:
+    """A grasp of k != 3 contacts (docs/design.md, section "The decision procedure")."""
+    if method == "paper":
+        raise InvalidGrasp(
+            f"method 'paper' is the paper's three-contact procedure; this grasp has {grasp.k} "
+            "contacts: use method 'exact'"
+        )
+    raise InvalidGrasp(f"a {grasp.dim}-D grasp with {grasp.k} contacts: k contacts not yet decided")

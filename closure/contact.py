@@ -1,8 +1,9 @@
 """Contacts: validation of the user's input into a `Grasp`.
 
-A grasp is three point contacts with Coulomb friction: points ``c_i``
-(shape (3, d), d = 2 or 3), inward normals ``n_i`` (the direction a finger
-pushes; any nonzero length) and friction coefficients ``mu_i >= 0``.
+A grasp is k point contacts with Coulomb friction, 2 <= k <= 16 (the paper's
+algorithm is the three-contact case): points ``c_i`` (shape (k, d), d = 2 or
+3), inward normals ``n_i`` (shape (k, d): the direction a finger pushes; any
+nonzero length) and friction coefficients ``mu_i >= 0`` (one, or k).
 Every value must be a finite float (or an int that a float holds exactly):
 the geometric check is exact for the floats given, so nothing is rounded
 silently on the way in.
@@ -20,7 +21,9 @@ from closure.errors import InvalidGrasp
 
 __all__ = ["Grasp", "as_grasp"]
 
-N_CONTACTS = 3
+#: The contact counts accepted (docs/design.md, section "The model").
+MIN_CONTACTS = 2
+MAX_CONTACTS = 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,12 +32,13 @@ class Grasp:
 
     ``Grasp(points, normals, mu)`` validates like `closure.check` (it raises
     InvalidGrasp for anything check rejects) and stores read-only float64
-    copies: points and normals (3, d), mu (3,) (one coefficient is broadcast).
+    copies: points and normals (k, d), mu (k,) (one coefficient is broadcast),
+    2 <= k <= 16.
     """
 
-    points: np.ndarray  # (3, d)
-    normals: np.ndarray  # (3, d)
-    mu: np.ndarray  # (3,)
+    points: np.ndarray  # (k, d)
+    normals: np.ndarray  # (k, d)
+    mu: np.ndarray  # (k,)
 
     def __post_init__(self):
         p, n, m = _validate(self.points, self.normals, self.mu)
@@ -45,6 +49,11 @@ class Grasp:
     @property
     def dim(self) -> int:
         return self.points.shape[1]
+
+    @property
+    def k(self) -> int:
+        """The number of contacts."""
+        return self.points.shape[0]
 
     def to_dict(self) -> dict:
         """JSON-ready input; floats written with repr, which round-trips."""
@@ -120,11 +129,13 @@ def _array(value, name: str) -> np.ndarray:
         value = value.tolist()
     if isinstance(value, (str, bytes, dict, set)) or value is None:
         raise InvalidGrasp(
-            f"{name} is {_describe(value)}: give a list of {N_CONTACTS} rows, one per contact"
+            f"{name} is {_describe(value)}: give a list of {MIN_CONTACTS} to "
+            f"{MAX_CONTACTS} rows, one per contact"
         )
     if isinstance(value, (bool, np.bool_, numbers.Number)):
         raise InvalidGrasp(
-            f"{name} is the scalar {_describe(value)}: give a list of {N_CONTACTS} rows, one per contact"
+            f"{name} is the scalar {_describe(value)}: give a list of {MIN_CONTACTS} to "
+            f"{MAX_CONTACTS} rows, one per contact"
         )
     try:
         rows = list(value)
@@ -151,10 +162,11 @@ def _array(value, name: str) -> np.ndarray:
 
 
 def _check_rows(arr: np.ndarray, name: str) -> None:
-    if arr.ndim != 2 or arr.shape[0] != N_CONTACTS or arr.shape[1] not in (2, 3):
+    if (arr.ndim != 2 or not MIN_CONTACTS <= arr.shape[0] <= MAX_CONTACTS
+            or arr.shape[1] not in (2, 3)):
         raise InvalidGrasp(
-            f"{name} has shape {arr.shape}: expected ({N_CONTACTS}, 2) or "
-            f"({N_CONTACTS}, 3), one row per contact"
+            f"{name} has shape {arr.shape}: expected (k, 2) or (k, 3), one row per "
+            f"contact, with {MIN_CONTACTS} <= k <= {MAX_CONTACTS} contacts"
         )
     bad = ~np.isfinite(arr)
     if bad.any():
@@ -165,21 +177,27 @@ def _check_rows(arr: np.ndarray, name: str) -> None:
         )
 
 
-def _mu(value) -> np.ndarray:
+def _mu(value, k: int) -> np.ndarray:
+    """mu for k contacts: one number (broadcast) or k, as a float64 (k,) array."""
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
     if isinstance(value, (list, tuple, np.ndarray)):
         if isinstance(value, np.ndarray) and value.dtype.kind == "b":
             raise InvalidGrasp("mu has boolean dtype: give numbers")
+        if isinstance(value, np.ndarray) and value.ndim != 1:
+            raise InvalidGrasp(
+                f"mu has shape {value.shape}: give one friction coefficient, or {k} "
+                "(one per contact)"
+            )
         flat = list(value.tolist() if isinstance(value, np.ndarray) else value)
-        if len(flat) != N_CONTACTS:
+        if len(flat) != k:
             raise InvalidGrasp(
                 f"mu has {len(flat)} entries: give one friction coefficient, or "
-                f"{N_CONTACTS} (one per contact)"
+                f"{k} (one per contact)"
             )
         vals = [_scalar(x, f"mu[{i}]") for i, x in enumerate(flat)]
     else:
-        vals = [_scalar(value, "mu")] * N_CONTACTS
+        vals = [_scalar(value, "mu")] * k
     mu = np.array(vals, dtype=np.float64)
     for i, m in enumerate(vals):
         if not np.isfinite(m) or m < 0:
@@ -202,13 +220,13 @@ def _validate(points, normals, mu):
             f"normals has shape {n.shape} but points has shape {p.shape}: "
             "give one normal per contact, in the same dimension"
         )
-    for i in range(N_CONTACTS):
+    for i in range(n.shape[0]):
         if not np.any(n[i]):
             raise InvalidGrasp(
                 f"normals[{i}] is {tuple(n[i].tolist())}: a contact normal must be "
                 "nonzero (it is the direction the finger pushes)"
             )
-    m = _mu(mu)
+    m = _mu(mu, p.shape[0])
     for a in (p, n, m):
         a.setflags(write=False)
     return p, n, m

@@ -5,14 +5,19 @@ numbers, a few lines of arithmetic in Q(sqrt D_0, sqrt D_1, ...) written
 here). It shares no decision code with the algorithm: it reads the input
 floats exactly and checks the certificate's claims directly.
 
-* FORCE_CLOSURE: G maps the span of the cones onto the wrench space (rank
-  of the wrenches of a basis of each cone's span: all directions if
-  mu > 0, the normal if mu = 0), and the forces are internal
-  (sum f = 0, sum c x f = 0) and in the relative interior of each cone:
-  ``f.n > 0`` and ``|n|^2 |f|^2 - (1+mu^2)(f.n)^2 < 0`` if mu > 0, a
-  positive multiple of n if mu = 0. (G(K) is then G(span K), all of it.)
+A grasp has k contacts (2 <= k <= 16) and a certificate's internal force k
+rows, one per contact in input order.
+
+* FORCE_CLOSURE: the forces are internal (sum f = 0, sum c x f = 0); the
+  support S (the contacts with a nonzero force) is not empty; every f_i, i
+  in S, is in the relative interior of its cone: ``f.n > 0`` and
+  ``|n|^2 |f|^2 - (1+mu^2)(f.n)^2 < 0`` if mu > 0, a positive multiple of n
+  if mu = 0; and G restricted to the span of the cones of S maps onto the
+  wrench space (rank of the wrenches of a basis of each cone's span: all
+  directions if mu > 0, the normal if mu = 0). (G_S(K_S) is then
+  G_S(span K_S), all of it, and G(K) contains it.)
 * EQUILIBRIUM: a nonzero internal force in the closed cones, and a nonzero
-  wrench w with ``-g_i in K_i*`` for each contact, ``g_i = w_f + w_t x c_i``
+  wrench w with ``-g_i in K_i*`` for each of the k contacts, ``g_i = w_f + w_t x c_i``
   (2-D: ``w_f + w_t perp(c_i)``): ``h.n >= 0`` and
   ``mu^2 |n|^2 |h|^2 <= (1+mu^2)(h.n)^2`` for ``h = -g_i``. Then
   ``w . G f <= 0`` on every admissible f, so G(K) misses an open half-space.
@@ -50,7 +55,7 @@ from fractions import Fraction
 
 from closure.checker import arith
 from closure.checker.arith import work_budget
-from closure.checker.claims import check_forces, check_wrench, int_vector, span_rank
+from closure.checker.claims import check_forces, check_wrench, int_vector, span_rank, support
 from closure.checker.shape import Reject, check_shape
 from closure.contact import as_grasp
 
@@ -76,7 +81,7 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
     d = grasp.dim
     try:
         try:
-            verdict, rads, forces, wrench, algebraic, digits = check_shape(certificate, d)
+            verdict, rads, forces, wrench, algebraic, digits = check_shape(certificate, d, len(grasp.points))
         except Reject:
             raise
         except Exception:  # not plain JSON data (e.g. a key whose __eq__ or __hash__ raises)
@@ -106,7 +111,9 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
         ns = [int_vector(n)[0] for n in grasp.normals]
         mus = [Fraction(float(m)) for m in grasp.mu]
         if verdict == "FORCE_CLOSURE":
-            if span_rank(grasp) != (3 if d == 2 else 6):
+            # the contacts with a nonzero force carry the closure; the others may be zero
+            S = support(A, forces)
+            if not S or span_rank(grasp, S) != (3 if d == 2 else 6):
                 return False
             return check_forces(A, cs, ns, mus, forces, True)
         if verdict == "EQUILIBRIUM":

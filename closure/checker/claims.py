@@ -3,9 +3,11 @@
 The grasp's floats are read exactly (`int_vector`: integers over a common denominator); the
 certificate's numbers come from `closure.checker.arith.Arith`, which does every operation and sign.
 `check_forces`: forces internal (sum f = 0, sum c x f = 0), not all zero, each in its cone
-(relative interior if strict); `check_wrench`: a nonzero wrench w with ``-g_i`` in each dual cone
-(its interior if strict), ``g_i = w_f + w_t x c_i``; `span_rank`: the rank of the wrenches of a
-basis of each cone's span (a force closure needs all of them).
+(if strict: each nonzero one in its cone's relative interior); `support`: the contacts with a
+nonzero force; `check_wrench`: a nonzero wrench w with ``-g_i`` in each dual cone (its interior
+if strict), ``g_i = w_f + w_t x c_i``, at every contact; `span_rank`: the rank of the wrenches of
+a basis of each cone's span, over all contacts or a support set (a force closure needs all of
+them). One row per contact, k rows (2 <= k <= 16; docs/design.md, section "Certificates").
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from fractions import Fraction
 
 from closure.checker.arith import Arith
 
-__all__ = ["check_forces", "check_wrench", "int_vector", "span_rank"]
+__all__ = ["check_forces", "check_wrench", "int_vector", "span_rank", "support"]
 
 
 def int_vector(row) -> tuple[list, int]:
@@ -118,9 +120,19 @@ def check_forces(A: Arith, cs, ns, mus, forces, strict: bool) -> bool:
             total = A.add(total, mom[j], 1, k)
         if A.sign(total):
             return False
-    if not any(A.sign(x) for X, _ in forces for x in X):
+    S = support(A, forces)
+    if not S:
         return False
-    return all(_in_cone(A, X, N, mu, strict) for (X, _), N, mu in zip(forces, ns, mus))
+    if strict:
+        # FORCE_CLOSURE: a zero force is allowed (the support S carries the closure, the
+        # caller checks the span over S); every nonzero force is in its cone's relative interior
+        return all(_in_cone(A, forces[i][0], ns[i], mus[i], True) for i in S)
+    return all(_in_cone(A, X, N, mu, False) for (X, _), N, mu in zip(forces, ns, mus))
+
+
+def support(A: Arith, forces) -> list:
+    """The contacts (indices) whose force is not the zero vector."""
+    return [i for i, (X, _) in enumerate(forces) if any(A.sign(x) for x in X)]
 
 
 def check_wrench(A: Arith, cs, ns, mus, wrench, strict: bool) -> bool:
@@ -159,11 +171,13 @@ def _rank(rows):
     return rank
 
 
-def span_rank(grasp) -> int:
-    """Rank of the wrenches (f, c x f) over a basis f of each cone's span."""
+def span_rank(grasp, contacts=None) -> int:
+    """Rank of the wrenches (f, c x f) over a basis f of each cone's span, for the
+    contacts given (indices; all of them by default)."""
     d = grasp.dim
     rows = []
-    for ci, ni, mi in zip(grasp.points, grasp.normals, grasp.mu):
+    idx = range(len(grasp.points)) if contacts is None else contacts
+    for ci, ni, mi in ((grasp.points[i], grasp.normals[i], grasp.mu[i]) for i in idx):
         c = [Fraction(float(x)) for x in ci]
         basis = [[Fraction(float(x)) for x in ni]] if mi == 0 else [
             [Fraction(int(j == k)) for k in range(d)] for j in range(d)]

@@ -63,8 +63,9 @@ class _Shape:
         return any([self.number(x) for x in row])
 
 
-def check_shape(cert, d: int):
-    """(verdict, radicands, forces, wrench, algebraic_force, digits) of a well-formed certificate, else Reject."""
+def check_shape(cert, d: int, k: int = 3):
+    """(verdict, radicands, forces, wrench, algebraic_force, digits) of a well-formed certificate for a
+    grasp of k contacts in dimension d (k force rows of d numbers), else Reject."""
     if type(cert) is not dict or len(cert) > 6:
         raise Reject
     verdict = cert.get("verdict")
@@ -75,7 +76,7 @@ def check_shape(cert, d: int):
     if algebraic is not None:
         # a marginal collinear 3-D equilibrium whose force lies over a real algebraic
         # number of higher degree: that field replaces internal_force (closure.checker.algebraic)
-        if verdict != "EQUILIBRIUM" or d != 3:
+        if verdict != "EQUILIBRIUM" or d != 3 or k != 3:
             raise Reject
         needs = {"algebraic_force", "wrench"}
     if set(cert) - _BASE_KEYS != needs:
@@ -98,7 +99,7 @@ def check_shape(cert, d: int):
     forces = wrench = None
     if "internal_force" in cert:
         forces = cert["internal_force"]
-        if type(forces) is not list or len(forces) != 3:
+        if type(forces) is not list or len(forces) != k:
             raise Reject
         used = any([sh.vector(r, d) for r in forces])
     if "wrench" in cert:

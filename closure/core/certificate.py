@@ -5,7 +5,7 @@ docs/design.md, section "Certificates". A certificate is a dict with exactly the
     {"format": "closure-certificate/1",            # this string, exactly
      "verdict": "EQUILIBRIUM",                     # FORCE_CLOSURE | EQUILIBRIUM | NO_EQUILIBRIUM
      "dimension": 3,                               # an int (not a bool), the grasp's d
-     "internal_force": [[fx, fy, fz], ...],        # FC (strict), EQUILIBRIUM; 3 rows of d numbers
+     "internal_force": [[fx, fy, fz], ...],        # FC (strict), EQUILIBRIUM; k rows of d numbers
      "wrench": {"force": [...], "torque": [...]},  # EQUILIBRIUM (<= 0), NO_EQUILIBRIUM (< 0)
      "radicands": ["D0", ...]}                     # present iff a number below is algebraic
 
@@ -33,8 +33,9 @@ The size bounds (`BOUNDS`, with the table of why each is what it is) live in
 `closure.checker.format`, shared with `closure.verify`, which checks them
 before any arithmetic. A list is rejected by its length before it is read. The exact arithmetic
 then has a work budget growing with the digits (`closure.verify.work_budget`).
-Everything else has a fixed size: 3 force rows of d entries, a wrench of
-d + (1 or 3) numbers. `closure.verify` checks all of it with integers and
+Everything else has a fixed size: k force rows of d entries (one per contact,
+in input order, 2 <= k <= 16; a FORCE_CLOSURE certificate may give zero rows
+outside its support), a wrench of d + (1 or 3) numbers. `closure.verify` checks all of it with integers and
 Fractions only.
 """
 

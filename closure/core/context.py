@@ -17,6 +17,7 @@ from fractions import Fraction
 import numpy as np
 
 from closure.contact import Grasp
+from closure.exact.expansion import xf_inputs
 from closure.exact.filtered import AF, Stats
 from closure.exact.predicate import filtered_sign
 from closure.exact.surd import Field
@@ -74,6 +75,7 @@ class Ctx:
         self.nf = [[AF(float(x)) for x in row] for row in n]
         self.muf = [AF(float(x)) for x in self.mu]
         self._exact = None
+        self._xf = None
 
     @property
     def exact(self):
@@ -86,9 +88,17 @@ class Ctx:
             )
         return self._exact
 
-    def sign(self, approx: AF, exact_value) -> int:
-        """Sign of a predicate: the float bound decides, else `exact_value()` (`filtered_sign`)."""
-        return filtered_sign(self.stats, approx, exact_value)
+    @property
+    def xf(self):
+        """(points, normals, mu) of the scaled floats as exact double-doubles (`XF`)."""
+        if self._xf is None:
+            self._xf = xf_inputs(self.c, self.n, self.mu)
+        return self._xf
+
+    def sign(self, approx: AF, exact_value, middle=None) -> int:
+        """Sign of a predicate: the float bound decides, else `middle()` (an `XF`, if
+        given), else `exact_value()` (`filtered_sign`)."""
+        return filtered_sign(self.stats, approx, exact_value, middle)
 
     def finish(self) -> None:
         STATS.add(self.stats)

@@ -45,13 +45,19 @@ def collinear(ctx) -> bool:
     """Are the three contacts on one line (coincident ones included)? Exact."""
     cf = ctx.cf
     if ctx.dim == 2:
-        return ctx.sign(_orient2d(*cf), lambda: _orient2d(*ctx.exact[0])) == 0
+        return ctx.sign(_orient2d(*cf), lambda: _orient2d(*ctx.exact[0]), lambda: _orient2d(*ctx.xf[0])) == 0
     nu = cross3(sub(cf[1], cf[0]), sub(cf[2], cf[0]))
+
+    @lazy
+    def nu_xf():
+        c = ctx.xf[0]
+        return cross3(sub(c[1], c[0]), sub(c[2], c[0]))
+
     for j in range(3):
         def ex(j=j):
             c = ctx.exact[0]
             return cross3(sub(c[1], c[0]), sub(c[2], c[0]))[j]
-        if ctx.sign(nu[j], ex) != 0:
+        if ctx.sign(nu[j], ex, lambda j=j: nu_xf()[j]) != 0:
             return False
     return True
 
@@ -111,7 +117,11 @@ def decide(grasp, certify: bool = True, fast=None):
     def rows_ex():
         return [r for cone in cones for r in cone.rows_exact()]
 
-    t = run_point_test(ctx, rows_af, rows_ex, generating, m, need_strict)
+    def rows_xf():  # the double-double rows, where every cone has them
+        got = [cone.rows_xf() for cone in cones]
+        return None if any(r is None for r in got) else [r for rows in got for r in rows]
+
+    t = run_point_test(ctx, rows_af, rows_ex, generating, m, need_strict, rows_xf)
     details["candidates"] = len(t.subsets)
     details["passing"] = len(t.passing)
     v = (Verdict.FORCE_CLOSURE if t.strict and full_rank else

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from closure.core.cone import ConeKind
 from closure.core.internal_force import PAIR
+from closure.exact.expansion import XF
 from closure.exact.filtered import AF
 from closure.exact.predicate import lazy, lazy_by_key
 from closure.exact.vector import dot
@@ -44,12 +45,13 @@ class Cone:
     kind: a `ConeKind`;
     rows / rows_exact(): constraint covectors on x (length m), each with a
         flag saying whether it generates candidate rays;
+    rows_xf(): the rows as double-doubles (`XF`), or None where the cone has none;
     gens / gens_exact(): generator forces (edges) in R^d, for the dual test.
     """
 
-    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating", "need_strict")
+    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating", "need_strict", "_rows_xf")
 
-    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating, need_strict=None):
+    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating, need_strict=None, rows_xf=None):
         self.kind = kind
         # rows that must be strict for a force in the cone's relative interior;
         # a 3-D cone the plane only touches or misses has no such force in the plane
@@ -59,6 +61,12 @@ class Cone:
         self.gens = gens
         self._gens_exact = gens_exact
         self.generating = generating
+        self._rows_xf = rows_xf
+
+    def rows_xf(self):
+        if callable(self._rows_xf):
+            self._rows_xf = self._rows_xf()
+        return self._rows_xf
 
     def rows_exact(self):
         if callable(self._rows_exact):
@@ -183,26 +191,37 @@ def contact_cones_3d(ctx):
         c, n, mu = ctx.exact
         return planar_form(c, n[i], mu[i], i)
 
+    @lazy_by_key
+    def form_xf(i):
+        c, n, mu = ctx.xf
+        return planar_form(c, n[i], mu[i], i)
+
     return [plane_cone(ctx, forms_af[i], lambda i=i: form_ex(i),
-                       lambda r2, z, pq=forms_af[i]["pq"]: _embed(r2, pq, z))
+                       lambda r2, z, pq=forms_af[i]["pq"]: _embed(r2, pq, z), lambda i=i: form_xf(i))
             for i in range(3)]
 
 
-def plane_cone(ctx, fa, form_ex, embed):
-    """The cone of the planar form fa (AF; form_ex() exact) as a `Cone`.
+def plane_cone(ctx, fa, form_ex, embed, form_xf=None):
+    """The cone of the planar form fa (AF; form_ex() exact; form_xf() in `XF`, or None)
+    as a `Cone`.
 
     embed(row2, zero) maps a covector on y to a covector on x.
     """
-    sD = ctx.sign(fa["D"], lambda: form_ex()["D"])
+    def mid(fn):  # the double-double value of a predicate, where the caller gave the form
+        return None if form_xf is None else (lambda: fn(form_xf()))
+
+    sD = ctx.sign(fa["D"], lambda: form_ex()["D"], mid(lambda f: f["D"]))
     zero_af = AF(0.0)
     if sD < 0:
         unit = [[1, 0], [-1, 0], [0, 1], [0, -1]]
         rows = [embed([zero_af + a, zero_af + b], zero_af) for a, b in unit]
         rows_ex = [embed(r2, 0) for r2 in unit]
-        return Cone(ConeKind.ZERO, rows, rows_ex, [], [], [True, False, True, False])
-    if ctx.sign(fa["A"], lambda: form_ex()["A"]) != 0:
+        zx = XF(0.0)
+        rows_xf = [embed([zx + a, zx + b], zx) for a, b in unit]
+        return Cone(ConeKind.ZERO, rows, rows_ex, [], [], [True, False, True, False], rows_xf=rows_xf)
+    if ctx.sign(fa["A"], lambda: form_ex()["A"], mid(lambda f: f["A"])) != 0:
         which = "A"
-    elif ctx.sign(fa["C"], lambda: form_ex()["C"]) != 0:
+    elif ctx.sign(fa["C"], lambda: form_ex()["C"], mid(lambda f: f["C"])) != 0:
         which = "C"
     else:
         which = "1"
@@ -211,39 +230,52 @@ def plane_cone(ctx, fa, form_ex, embed):
             raise AssertionError("degenerate planar form")
         L = _ray_L(fa, which)
         s_l = ctx.sign(_lin(fa["l"], _kernel(L, 1)),
-                       lambda: _lin(form_ex()["l"], _kernel(_ray_L(form_ex(), which), 1)))
+                       lambda: _lin(form_ex()["l"], _kernel(_ray_L(form_ex(), which), 1)),
+                       mid(lambda f: _lin(f["l"], _kernel(_ray_L(f, which), 1))))
         gen_y = _kernel(L, s_l)
         rows2 = [L, [-L[0], -L[1]], fa["l"]]
 
+        def ray_rows(f):
+            L = _ray_L(f, which)
+            return [L, [-L[0], -L[1]], f["l"]]
+
         def ex():
             f = form_ex()
-            L = _ray_L(f, which)
-            return [[L, [-L[0], -L[1]], f["l"]], _kernel(L, s_l)]
+            return [ray_rows(f), _kernel(_ray_L(f, which), s_l)]
 
-        return _make_3d(ConeKind.RAY, rows2, gen_y, fa, ex, embed, zero_af, [True, False, True], form_ex)
+        xf = None if form_xf is None else (lambda: ray_rows(form_xf()))
+        return _make_3d(ConeKind.RAY, rows2, gen_y, fa, ex, embed, zero_af, [True, False, True], form_ex, xf)
     r = fa["D"].sqrt()
     Lp, Lm = _factors(fa, r, which)
     ex_root = lazy(lambda: ctx.field.root(form_ex()["D"]))  # one radicand per cone, built on first use
+    xf_root = lazy(lambda: form_xf()["D"].sqrt())  # D > 0 is decided: sqrt in double-double
 
-    sp = ctx.sign(_lin(Lp, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[0], form_ex()["yn"]))
-    sm = ctx.sign(_lin(Lm, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[1], form_ex()["yn"]))
+    sp = ctx.sign(_lin(Lp, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[0], form_ex()["yn"]),
+                  mid(lambda f: _lin(_factors(f, xf_root(), which)[0], f["yn"])))
+    sm = ctx.sign(_lin(Lm, fa["yn"]), lambda: _lin(_factors(form_ex(), ex_root(), which)[1], form_ex()["yn"]),
+                  mid(lambda f: _lin(_factors(f, xf_root(), which)[1], f["yn"])))
     if sp == 0 or sm == 0:
         raise AssertionError("cone axis on a wedge edge")
     Lp = [Lp[0] * sp, Lp[1] * sp]
     Lm = [Lm[0] * sm, Lm[1] * sm]
     # the edge on L- = 0 lies where L+ > 0, and the other way round
-    o1 = ctx.sign(_lin(Lp, _kernel(Lm, 1)), lambda: _edge_orient(form_ex(), ex_root(), which, sp, sm)[0])
-    o2 = ctx.sign(_lin(Lm, _kernel(Lp, 1)), lambda: _edge_orient(form_ex(), ex_root(), which, sp, sm)[1])
+    o1 = ctx.sign(_lin(Lp, _kernel(Lm, 1)), lambda: _edge_orient(form_ex(), ex_root(), which, sp, sm)[0],
+                  mid(lambda f: _edge_orient(f, xf_root(), which, sp, sm)[0]))
+    o2 = ctx.sign(_lin(Lm, _kernel(Lp, 1)), lambda: _edge_orient(form_ex(), ex_root(), which, sp, sm)[1],
+                  mid(lambda f: _edge_orient(f, xf_root(), which, sp, sm)[1]))
     gens_y = [_kernel(Lm, o1), _kernel(Lp, o2)]
 
-    def ex():
-        f = form_ex()
-        Lp, Lm = _factors(f, ex_root(), which)
-        Lp = [Lp[0] * sp, Lp[1] * sp]
-        Lm = [Lm[0] * sm, Lm[1] * sm]
-        return [[Lp, Lm, f["l"]], [_kernel(Lm, o1), _kernel(Lp, o2)]]
+    def wedge_rows(f, root):
+        Lp, Lm = _factors(f, root, which)
+        return [[Lp[0] * sp, Lp[1] * sp], [Lm[0] * sm, Lm[1] * sm], f["l"]]
 
-    return _make_3d(ConeKind.WEDGE, [Lp, Lm, fa["l"]], gens_y, fa, ex, embed, zero_af, [True, True, False], form_ex)
+    def ex():
+        rows2 = wedge_rows(form_ex(), ex_root())
+        return [rows2, [_kernel(rows2[1], o1), _kernel(rows2[0], o2)]]
+
+    xf = None if form_xf is None else (lambda: wedge_rows(form_xf(), xf_root()))
+    return _make_3d(ConeKind.WEDGE, [Lp, Lm, fa["l"]], gens_y, fa, ex, embed, zero_af, [True, True, False], form_ex,
+                    xf)
 
 
 def _ray_L(f, which):
@@ -261,8 +293,9 @@ def _force(form, y):
     return [form["u"][t] * y[0] + form["v"][t] * y[1] for t in range(3)]
 
 
-def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
-    """A 3-D cone from its rows and edge directions in y (AF), `ex()` exact."""
+def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex, xf=None):
+    """A 3-D cone from its rows and edge directions in y (AF), `ex()` exact, `xf()` the rows
+    in double-double (or None)."""
     if kind is ConeKind.RAY:
         gens_y = [gens_y]
     rows = [embed(r2, zero_af) for r2 in rows2]
@@ -276,6 +309,7 @@ def _make_3d(kind, rows2, gens_y, fa, ex, embed, zero_af, generating, form_ex):
         f = form_ex()
         return {"rows": [embed(r2, 0) for r2 in rows2_ex], "gens": [_force(f, y) for y in gy]}
 
+    rows_xf = None if xf is None else (lambda: [embed(r2, XF(0.0)) for r2 in xf()])
     return Cone(kind, rows, lambda: exact_parts()["rows"], gens,
                 lambda: exact_parts()["gens"], generating,
-                [True, True, False] if kind is ConeKind.WEDGE else None)
+                [True, True, False] if kind is ConeKind.WEDGE else None, rows_xf)

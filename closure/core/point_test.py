@@ -100,10 +100,13 @@ class ConeTest:
         return self._exact_cand(p)
 
 
-def run_point_test(ctx, rows_af, rows_exact, generating, m, need_strict=None) -> ConeTest:
+def run_point_test(ctx, rows_af, rows_exact, generating, m, need_strict=None, rows_xf=None) -> ConeTest:
     """Run the point test. rows_af: list of rows of AF; rows_exact(): exact rows.
 
     need_strict: the rows that must be strict for `strict` (default all).
+    rows_xf: None, or a thunk giving the rows as double-doubles (`XF`), or None
+    where it has none: the stage tried before the exact rows for every sign the
+    float bound leaves undecided.
     """
     k = len(rows_af)
     gen = [t for t in range(k) if generating[t]]
@@ -126,25 +129,39 @@ def run_point_test(ctx, rows_af, rows_exact, generating, m, need_strict=None) ->
 
     ex_rows = lazy(rows_exact)
     ex_cand = lazy_by_key(lambda p: nullvec([ex_rows()[t] for t in subsets[p]], m))
+    xf_rows = lazy(rows_xf if rows_xf is not None else (lambda: None))
+    xf_cand = lazy_by_key(lambda p: nullvec([xf_rows()[t] for t in subsets[p]], m))
 
     # zero test of each candidate
     certain_nz = np.any((Xs == 1) | (Xs == -1), axis=1)
     certain_z = np.all(Xs == 0, axis=1)
     nonzero = certain_nz.copy()
-    n_unsure = 0
+    n_unsure = n_mid = 0
     for p in np.flatnonzero(~certain_nz & ~certain_z):
         n_unsure += 1
+        if xf_rows() is not None:
+            sx = [x.sign() for x in xf_cand(p)]
+            if any(v == 1 or v == -1 for v in sx) or all(v == 0 for v in sx):
+                n_mid += 1
+                nonzero[p] = any(v != 0 for v in sx)
+                continue
         nonzero[p] = any(exact_sign(x) != 0 for x in ex_cand(p))
-    ctx.stats.count(P - n_unsure, n_unsure)
+    ctx.stats.count(P - n_unsure, n_unsure, n_mid)
 
     live = np.flatnonzero(nonzero)
     unsure = np.argwhere(S[:, live] == UNDECIDED)
-    ctx.stats.count((k - (m - 1)) * len(live) - len(unsure), len(unsure))
+    n_mid = 0
     if len(unsure):
-        rows = ex_rows()
+        rows = xf_rows()
         for r, q in unsure:
             p = live[q]
-            S[r, p] = exact_sign(dot(rows[r], ex_cand(p)))
+            sx = UNDECIDED if rows is None else dot(rows[r], xf_cand(p)).sign()
+            if sx != UNDECIDED:
+                n_mid += 1
+                S[r, p] = sx
+            else:
+                S[r, p] = exact_sign(dot(ex_rows()[r], ex_cand(p)))
+    ctx.stats.count((k - (m - 1)) * len(live) - len(unsure), len(unsure), n_mid)
     S[:, ~nonzero] = 0
 
     passing = []

@@ -194,22 +194,30 @@ class AA:
 
 
 class Stats:
-    """How often the float filter decided a sign, and how often it fell back."""
+    """How often the float filter decided a sign, and how often it fell back.
 
-    __slots__ = ("decided", "exact")
+    Of the fallbacks (`exact`), `expansion` were decided by the double-double
+    stage (`closure.exact.expansion`); the rest took exact arithmetic.
+    """
+
+    __slots__ = ("decided", "exact", "expansion")
 
     def __init__(self):
         self.decided = 0
         self.exact = 0
+        self.expansion = 0
 
-    def count(self, decided: int, exact: int) -> None:
-        """Record `decided` signs fixed by the bound and `exact` that fell back."""
+    def count(self, decided: int, exact: int, expansion: int = 0) -> None:
+        """Record `decided` signs fixed by the bound and `exact` that fell back, of which
+        `expansion` the double-double stage fixed."""
         self.decided += decided
         self.exact += exact
+        self.expansion += expansion
 
     def add(self, other: "Stats") -> None:
         self.decided += other.decided
         self.exact += other.exact
+        self.expansion += other.expansion
 
     def to_dict(self) -> dict:
         total = self.decided + self.exact
@@ -217,4 +225,6 @@ class Stats:
             "sign_tests": total,
             "exact_fallbacks": self.exact,
             "fallback_rate": (self.exact / total) if total else 0.0,
+            "expansion_decided": self.expansion,
+            "exact_decided": self.exact - self.expansion,
         }

@@ -19,6 +19,7 @@ __all__ = [
     "U", "U2", "ETA", "SAFETY", "SQRT_PROP", "SPLIT", "BIG", "TINY",
     "BATCH_SAFETY", "BATCH_SQRT_PROP", "RANGE_LO", "RANGE_HI", "RHO_MAX",
     "C1_REL", "C1_ABS", "C2_REL", "C2_ABS", "C3_REL", "C3_ABS",
+    "XF_ADD", "XF_MUL", "XF_ROUND", "XF_LOWER",
 ]
 
 # --- the arithmetic -----------------------------------------------------------------
@@ -50,6 +51,27 @@ BIG = 2.0 ** 995
 #: ulp(a) ulp(b) > 2^-106 |a b|, a float only while that is >= 2^-1074; at 2^-969 the
 #: margin was one binade (and |a b| may sit just under a p that rounded up to it)
 TINY = 2.0 ** -960
+
+# --- the double-double stage (`closure.exact.expansion`: XF) -----------------------
+
+#: XF addition: h_a + h_b = s + s_e exactly (TwoSum); the small parts are summed as
+#: v = fl(s_e + fl(l_a + l_b)), two roundings: |v - (s_e + l_a + l_b)|
+#: <= U |l_a + l_b| + U (|s_e| + (1 + U) |l_a + l_b|) <= (2U + U^2)(|s_e| + |l_a| + |l_b|);
+#: 4U covers it with room; s + v is then split exactly (TwoSum) into the new (h, l)
+XF_ADD = 4 * U
+#: XF multiplication: h_a h_b = p + p_e exactly (TwoProduct); the three cross terms
+#: t1 = h_a l_b, t2 = l_a h_b, t3 = l_a l_b are rounded (U each, relative, plus eta / 2
+#: absolute if one underflows) and the four small parts summed in three roundings
+#: (gamma_3 <= 3U (1 + 4U)): the total is at most (U / (1 - U) + gamma_3)(|p_e| + sum |t_i|)
+#: + 2 eta <= 4.0001 U (...) + 2 eta; XF_MUL = 8U and 4 eta cover it with room
+XF_MUL = 8 * U
+#: XF sqrt: the Newton correction res / (2r) is one rounded division (2r is exact):
+#: relative U / (1 - U) < 2U of the computed quotient
+XF_ROUND = 2 * U
+#: a rounded-down factor: a lower bound computed as fl(fl(a - b) * XF_LOWER) is below
+#: a - b (two roundings of relative U each, 4U = 2^-51 covers both), and
+#: |h + l| >= |h| (1 - U) >= |h| XF_LOWER for a double-double
+XF_LOWER = 1.0 - 4 * U
 
 # --- the batch kernels (`closure.batch.driver` F, `closure.batch.numba_kernel`) -----
 

@@ -245,3 +245,26 @@ def test_numpy_helpers_untouched():
     # XF is a Python-float type: numpy scalars convert exactly
     x = XF(float(np.float64(0.1))) * 3
     check_value(x, Fraction(0.1) * 3)
+
+
+# ---- the exact stage: surd signs on integers -----------------------------------------
+
+RATS = st.builds(Fraction, st.integers(-10 ** 6, 10 ** 6), st.integers(1, 2 ** 20))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(RATS, min_size=3, max_size=3), st.lists(RATS, min_size=8, max_size=8), st.booleans())
+def test_integer_surd_sign_equals_the_fraction_recursion(rads, coeffs, make_zero):
+    from closure.exact.surd import Surd, _integers, _int_sign, _sign
+
+    f = Field()
+    f.radicands = [abs(d) + Fraction(1, 3) for d in rads]
+    x = Surd(f, dict(enumerate(coeffs)))
+    if make_zero:  # dependent radicands D_1 = 4 D_0: 2 sqrt(D_0) - sqrt(D_1) is a zero no mask shows
+        f.radicands[1] = 4 * f.radicands[0]
+        z = Surd(f, {1: 2 * coeffs[0], 2: -coeffs[0]})
+        x = z * x + z * Surd(f, {4: coeffs[1]}) + z
+        assert x.c or coeffs[0] == 0
+    want = _sign(x.c, f.radicands)
+    assert _int_sign(*_integers(x.c, f.radicands)) == want
+    assert x.sign() == want

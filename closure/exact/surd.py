@@ -14,13 +14,15 @@ Signs are exact and need no independence of the radicands: write
 squarings double the size of the numbers at each level, so an evaluation in
 BITS-bit binary arithmetic with a derived error bound goes first
 (`_float_sign`); only a value it cannot separate from zero (an exact zero, or
-one closer to zero than BITS bits resolve) takes the recursion.
+one closer to zero than BITS bits resolve) takes the recursion, on integers
+(`_integers`: the coefficients over one denominator, integer radicands), where
+a Fraction recursion spent most of its time in gcds.
 """
 
 from __future__ import annotations
 
 from fractions import Fraction
-from math import isqrt
+from math import isqrt, lcm
 
 #: bits of the binary filter in front of the exact sign
 BITS = 200
@@ -150,6 +152,7 @@ class Surd:
             s = _float_sign(self.c, self.f.radicands)
             if s is not None:
                 return s
+            return _int_sign(*_integers(self.c, self.f.radicands))
         return _sign(self.c, self.f.radicands)
 
     def __repr__(self):
@@ -229,6 +232,80 @@ def _sign(c: dict, rad: list) -> int:
     aa, bb = Surd(f, a), Surd(f, b)
     diff = aa * aa - bb * bb * rad[top]
     return sa * _sign(diff.c, rad)
+
+
+def _integers(c: dict, rad: list) -> tuple[dict, dict]:
+    """Integer coefficients and radicands of a positive multiple of the same number.
+
+    ``sqrt(p/q) = sqrt(p q) / q``: each radicand becomes the integer p q and its
+    1/q moves into the coefficients, which are then brought to one denominator
+    and multiplied by it (a positive factor: the sign is unchanged). The sign
+    recursion then runs on integers alone, without a gcd per operation.
+    """
+    used = 0
+    for m in c:
+        used |= m
+    irad, dens = {}, {}
+    j = 0
+    while used >> j:
+        if used >> j & 1:
+            d = rad[j]
+            irad[j] = d.numerator * d.denominator
+            dens[j] = d.denominator
+        j += 1
+    nums = {}
+    for m, v in c.items():
+        den = v.denominator
+        j, mm = 0, m
+        while mm:
+            if mm & 1:
+                den *= dens[j]
+            mm >>= 1
+            j += 1
+        nums[m] = (v.numerator, den)
+    common = lcm(*(den for _, den in nums.values()))
+    return {m: num * (common // den) for m, (num, den) in nums.items()}, irad
+
+
+def _int_mul(a: dict, b: dict, rad: dict) -> dict:
+    out: dict = {}
+    for m1, v1 in a.items():
+        for m2, v2 in b.items():
+            v = v1 * v2
+            both, j = m1 & m2, 0
+            while both:
+                if both & 1:
+                    v *= rad[j]
+                both >>= 1
+                j += 1
+            m = m1 ^ m2
+            out[m] = out.get(m, 0) + v
+    return out
+
+
+def _int_sign(c: dict, rad: dict) -> int:
+    """`_sign` over integer coefficients and radicands (`_integers`)."""
+    c = {m: v for m, v in c.items() if v}
+    if not c:
+        return 0
+    top = max(c).bit_length() - 1
+    if top < 0:
+        v = c[0]
+        return (v > 0) - (v < 0)
+    bit = 1 << top
+    a = {m: v for m, v in c.items() if not m & bit}
+    b = {m ^ bit: v for m, v in c.items() if m & bit}
+    sa, sb = _int_sign(a, rad), _int_sign(b, rad)
+    if sb == 0:
+        return sa
+    if sa == 0 or sa == sb:
+        return sb
+    # A + B sqrt(D) with sign(A) = -sign(B): compare A^2 with B^2 D.
+    diff = _int_mul(a, a, rad)
+    d = rad[top]
+    for m, v in _int_mul(b, b, rad).items():
+        diff[m] = diff.get(m, 0) - v * d
+    return sa * _int_sign(diff, rad)
 
 
 def exact_sign(x) -> int:

@@ -48,3 +48,5 @@ def test_bench_end_to_end(tmp_path, capsys):
         assert rows["check_batch"]["ratio"] == 1.0
         assert rows["closure.check"]["wrong"] == 0  # the scalar check is the batch's reference
         assert 0.0 <= res["workloads"][wl]["filter_decided"] <= 1.0
+        st = res["workloads"][wl]["scalar_signs"]  # the rows left to decide, by stage
+        assert st["filter"] + st["expansion"] + st["exact"] == st["sign_tests"]

@@ -255,7 +255,7 @@ RATS = st.builds(Fraction, st.integers(-10 ** 6, 10 ** 6), st.integers(1, 2 ** 2
 @settings(max_examples=300, deadline=None)
 @given(st.lists(RATS, min_size=3, max_size=3), st.lists(RATS, min_size=8, max_size=8), st.booleans())
 def test_integer_surd_sign_equals_the_fraction_recursion(rads, coeffs, make_zero):
-    from closure.exact.surd import Surd, _integers, _int_sign, _sign
+    from closure.exact.surd import Surd, _int_sign, _integers, _sign
 
     f = Field()
     f.radicands = [abs(d) + Fraction(1, 3) for d in rads]

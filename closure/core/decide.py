@@ -27,6 +27,7 @@ from closure.core.context import Ctx
 from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
 from closure.core.point_test import run_point_test
 from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
+from closure.exact.expansion import XF
 from closure.exact.filtered import AF
 from closure.exact.predicate import lazy
 from closure.exact.vector import cross3, det3, sub
@@ -88,17 +89,20 @@ def decide(grasp, certify: bool = True, fast=None):
             kind = "coincident"
             M_af = IF.coincident_2d(AF(0.0), AF(1.0))
             M_ex = lambda: IF.coincident_2d(0, Fraction(1))  # noqa: E731
+            M_x = lambda: IF.coincident_2d(XF(0.0), XF(1.0))  # noqa: E731
         elif collinear(ctx):
             kind = "collinear"
             other = next(j for j in (1, 2) if ctx.c[j].tolist() != ctx.c[0].tolist())
             M_af = IF.collinear_2d(c, 0, other, AF(0.0))
             M_ex = lambda: IF.collinear_2d(ctx.exact[0], 0, other, 0)  # noqa: E731
+            M_x = lambda: IF.collinear_2d(ctx.xf[0], 0, other, XF(0.0))  # noqa: E731
         else:
             kind = "triangle"
             M_af = IF.squeeze(c, AF(0.0))
             M_ex = lambda: IF.squeeze(ctx.exact[0], 0)  # noqa: E731
+            M_x = lambda: IF.squeeze(ctx.xf[0], XF(0.0))  # noqa: E731
         M_exact = lazy(M_ex)
-        cones = contact_cones_2d(ctx, M_af, M_exact)
+        cones = contact_cones_2d(ctx, M_af, M_exact, lazy(M_x))
         m = 4 if kind == "coincident" else 3
         full_rank = _spans_wrench_space_2d(ctx, cones, kind)
     else:
@@ -177,11 +181,14 @@ def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
 
     W = wrenches(ctx.cf, [cone.gens for cone in cones])
     W_ex = lazy(lambda: wrenches(ctx.exact[0], [cone.gens_exact() for cone in cones]))
+    W_x = lazy(lambda: wrenches(ctx.xf[0], [cone.gens_xf() for cone in cones]))
+    has_x = all(cone.has_xf for cone in cones)
 
     from itertools import combinations
 
     for a, b, c in combinations(range(len(W)), 3):
-        if ctx.sign(det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: det3(W_ex()[a], W_ex()[b], W_ex()[c])) != 0:
+        mid = (lambda a=a, b=b, c=c: det3(W_x()[a], W_x()[b], W_x()[c])) if has_x else None
+        if ctx.sign(det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: det3(W_ex()[a], W_ex()[b], W_ex()[c]), mid) != 0:
             return True
     return False
 

@@ -45,13 +45,16 @@ class Cone:
     kind: a `ConeKind`;
     rows / rows_exact(): constraint covectors on x (length m), each with a
         flag saying whether it generates candidate rays;
-    rows_xf(): the rows as double-doubles (`XF`), or None where the cone has none;
+    rows_xf() / gens_xf(): the rows and generators as double-doubles (`XF`), or None
+        where the cone has none;
     gens / gens_exact(): generator forces (edges) in R^d, for the dual test.
     """
 
-    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating", "need_strict", "_rows_xf")
+    __slots__ = ("kind", "rows", "_rows_exact", "gens", "_gens_exact", "generating", "need_strict", "_rows_xf",
+                 "_gens_xf")
 
-    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating, need_strict=None, rows_xf=None):
+    def __init__(self, kind, rows, rows_exact, gens, gens_exact, generating, need_strict=None, rows_xf=None,
+                 gens_xf=None):
         self.kind = kind
         # rows that must be strict for a force in the cone's relative interior;
         # a 3-D cone the plane only touches or misses has no such force in the plane
@@ -62,11 +65,22 @@ class Cone:
         self._gens_exact = gens_exact
         self.generating = generating
         self._rows_xf = rows_xf
+        self._gens_xf = gens_xf
 
     def rows_xf(self):
         if callable(self._rows_xf):
             self._rows_xf = self._rows_xf()
         return self._rows_xf
+
+    @property
+    def has_xf(self) -> bool:
+        """Does the cone give its generators as double-doubles (`gens_xf`)?"""
+        return self._gens_xf is not None
+
+    def gens_xf(self):
+        if callable(self._gens_xf):
+            self._gens_xf = self._gens_xf()
+        return self._gens_xf
 
     def rows_exact(self):
         if callable(self._rows_exact):
@@ -97,8 +111,8 @@ def _cone_2d(n, mu, frictionless):
     return alphas, gens
 
 
-def contact_cones_2d(ctx, M_af, M_ex):
-    """Cones of a 2-D grasp for the parametrisation M (AF) / M_ex() (exact)."""
+def contact_cones_2d(ctx, M_af, M_ex, M_xf=None):
+    """Cones of a 2-D grasp for the parametrisation M (AF) / M_ex() (exact) / M_xf() (`XF`)."""
     cones = []
     for i in range(3):
         frictionless = ctx.mu[i] == 0.0
@@ -108,19 +122,24 @@ def contact_cones_2d(ctx, M_af, M_ex):
             _, n, mu = ctx.exact
             return _cone_2d(n[i], mu[i], frictionless)
 
+        def xf(i=i, frictionless=frictionless):
+            _, n, mu = ctx.xf
+            return _cone_2d(n[i], mu[i], frictionless)
+
         rows = _covector_rows(alphas, M_af[i])
         generating = [True, False, True] if frictionless else [True, True, False]
-        cones.append(
-            Cone(
-                ConeKind.RAY if frictionless else ConeKind.WEDGE,
-                rows,
-                (lambda i=i, exact=exact: _covector_rows(exact()[0], M_ex()[i])),
-                gens,
-                (lambda exact=exact: exact()[1]),
-                generating,
-                [False, False, True] if frictionless else [True, True, False],
-            )
+        cone = Cone(
+            ConeKind.RAY if frictionless else ConeKind.WEDGE,
+            rows,
+            (lambda i=i, exact=exact: _covector_rows(exact()[0], M_ex()[i])),
+            gens,
+            (lambda exact=exact: exact()[1]),
+            generating,
+            [False, False, True] if frictionless else [True, True, False],
+            None if M_xf is None else (lambda i=i, xf=xf: _covector_rows(xf()[0], M_xf()[i])),
+            None if M_xf is None else (lambda xf=xf: xf()[1]),
         )
+        cones.append(cone)
     return cones
 
 

@@ -30,6 +30,7 @@ import numpy as np
 
 from closure.api import check
 from closure.batch.driver import check_batch, plain_float
+from closure.core.context import STATS
 from closure.verdict import Verdict
 
 __all__ = ["workload", "run", "table"]
@@ -107,6 +108,14 @@ FIXED_ROWS = {"near-degenerate": 100}
 REPEAT_BELOW = 3.0
 
 
+def _stage_counts(before, after) -> dict:
+    """Sign tests of the rows the kernel left to `decide` (check_batch's first run), by the stage
+    that decided them: the scalar float filter, the double-double stage, exact arithmetic."""
+    d = {k: after[k] - before[k] for k in ("sign_tests", "exact_fallbacks", "expansion_decided", "exact_decided")}
+    return {"sign_tests": d["sign_tests"], "filter": d["sign_tests"] - d["exact_fallbacks"],
+            "expansion": d["expansion_decided"], "exact": d["exact_decided"]}
+
+
 def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
     import oracles as O
     from closure.testing.harness import relation
@@ -121,7 +130,9 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
         rows_n = min(n, FIXED_ROWS.get(wl, n))
         P, N, M = workload(wl, rows_n, seed)
         dim = P.shape[2]
+        before = STATS.to_dict()
         (codes, decided), dt = _timed(lambda P=P, N=N, M=M: check_batch(P, N, M, return_filter=True))
+        stages = _stage_counts(before, STATS.to_dict())
         times = [dt]
         while sum(times) < REPEAT_BELOW and len(times) < 3:  # fast runs: the median of three, less noise
             times.append(_timed(lambda P=P, N=N, M=M: check_batch(P, N, M))[1])
@@ -150,7 +161,7 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
                     r = relation(oname, v.name, Verdict(int(t)).name, dim)
                     rel["wrong" if r == "real" else r] += 1
             rows[name] = {"grasps_per_second": k / dts, "ratio": (k / dts) / base, "sample": k, **rel}
-        res["workloads"][wl] = {"filter_decided": float(decided.mean()),
+        res["workloads"][wl] = {"filter_decided": float(decided.mean()), "scalar_signs": stages,
                                 "verdicts": {Verdict(v).name: int(c) for v, c in
                                              zip(*np.unique(codes, return_counts=True))},
                                 "methods": rows}
@@ -162,7 +173,12 @@ def table(res) -> str:
            f"{res['machine']['cpus']} CPUs, {res['machine']['platform']}"]
     for wl, w in res["workloads"].items():
         out.append(f"\n{wl}: float filter decided {100 * w['filter_decided']:.2f}% of rows; verdicts "
-                   + ", ".join(f"{k} {v}" for k, v in w["verdicts"].items()) + "\n")
+                   + ", ".join(f"{k} {v}" for k, v in w["verdicts"].items()))
+        st = w.get("scalar_signs")
+        if st and st["sign_tests"]:
+            out.append(f"the other rows' sign tests: {st['sign_tests']}, decided by the scalar filter "
+                       f"{st['filter']}, by double-double {st['expansion']}, exact {st['exact']}")
+        out.append("")
         out.append("| method | grasps/s | x check_batch | rows | agree | unknown | expected | wrong |")
         out.append("|---|---:|---:|---:|---:|---:|---:|---:|")
         for name, r in w["methods"].items():

@@ -36,7 +36,10 @@ from __future__ import annotations
 import math
 
 from closure.exact.filtered import UNDECIDED, _two_prod_err
+from closure.exact.roundoff import BIG as _BIG
 from closure.exact.roundoff import ETA, SAFETY, SQRT_PROP, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, U
+from closure.exact.roundoff import SPLIT as _SPLIT
+from closure.exact.roundoff import TINY as _TINY
 
 __all__ = ["XF", "xf_inputs"]
 
@@ -89,12 +92,21 @@ class XF:
         if (ah == 0.0 and ae == 0.0) or (bh == 0.0 and be == 0.0):
             return XF(0.0)
         p = ah * bh
-        pe = _two_prod_err(ah, bh, p)
-        if pe is None:
-            pe, rnd = 0.0, U * abs(p) + ETA
-        else:
+        # TwoProduct (Dekker; `filtered._two_prod_err` inlined): ah bh = p + pe exactly
+        if abs(ah) < _BIG and abs(bh) < _BIG and abs(p) >= _TINY:
+            t = _SPLIT * ah
+            x1 = t - (t - ah)
+            x2 = ah - x1
+            t = _SPLIT * bh
+            y1 = t - (t - bh)
+            y2 = bh - y1
+            pe = ((x1 * y1 - p) + x1 * y2 + x2 * y1) + x2 * y2
             rnd = 0.0
+        else:
+            pe, rnd = 0.0, U * abs(p) + ETA
         if al == 0.0 and bl == 0.0:
+            if ae == 0.0 and be == 0.0:  # p + pe is the product (p = fl(p + pe)): no error
+                return XF(p, pe, rnd)
             s = pe
         else:
             t1, t2, t3 = ah * bl, al * bh, al * bl

@@ -175,6 +175,12 @@ class AA:
             bh = t - (t - b)
             bl = b - bh
             err = np.abs(((ah * bh - p) + ah * bl + al * bh) + al * bl)
+            aa, ab = np.abs(a), np.abs(b)
+            if ((aa < _BIG) & (ab < _BIG) & (np.abs(p) >= _TINY)).all():
+                # the common case, no zero, overflow or underflow anywhere: the lines below
+                # with every mask false, in the same order of operations
+                e = aa * o.e + ab * self.e + self.e * o.e
+                return AA(p, (e + ETA * ((self.e > 0) | (o.e > 0))) + err)
             zero = (a == 0.0) | (b == 0.0)
             bad = ~((np.abs(a) < _BIG) & (np.abs(b) < _BIG) & (np.abs(p) >= _TINY)) & ~zero
             rnd = np.where(zero, 0.0, np.where(bad, U * np.abs(p) + ETA, err))
@@ -189,8 +195,9 @@ class AA:
         v, e = self.v, self.e
         with np.errstate(all="ignore"):
             ok = np.isfinite(v) & np.isfinite(e) & ((e == 0.0) | (np.abs(v) > e * SAFETY))
-        s = np.sign(np.nan_to_num(v)).astype(np.int8)
-        return np.where(ok, s, np.int8(UNDECIDED)).astype(np.int8)
+        s = np.asarray((v > 0).astype(np.int8) - (v < 0).astype(np.int8))  # NaN: 0, never ok
+        s[~ok] = UNDECIDED
+        return s
 
 
 class Stats:

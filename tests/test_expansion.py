@@ -268,3 +268,25 @@ def test_integer_surd_sign_equals_the_fraction_recursion(rads, coeffs, make_zero
     want = _sign(x.c, f.radicands)
     assert _int_sign(*_integers(x.c, f.radicands)) == want
     assert x.sign() == want
+
+
+# ---- cone membership: double-double first -------------------------------------------
+
+FRACS = st.one_of(
+    st.builds(Fraction, st.integers(-2 ** 60, 2 ** 60), st.integers(1, 2 ** 40)),  # not floats
+    st.builds(lambda m, k: Fraction(m) * Fraction(2) ** k, st.integers(-2 ** 53, 2 ** 53), st.integers(-1100, 60)),
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(FRACS, min_size=3, max_size=3), st.lists(FRACS, min_size=3, max_size=3), FRACS,
+       st.booleans(), st.integers(-2, 2))
+def test_cone_membership_equals_the_exact_test(f, n, mu, strict, k):
+    from closure.core.cone import _holds, cone_form, dual_form, in_cone, in_dual
+
+    if k:  # onto the cone's boundary (|n| = 5, n.f = 4, |f x n| = 3: mu = 3/4), moved by k 2^-60
+        n, mu = [Fraction(0), Fraction(0), Fraction(5)], Fraction(3, 4)
+        f = [Fraction(3) + Fraction(k, 2 ** 60), Fraction(0), Fraction(4)]
+    want = _holds(*cone_form(f, n, 1 + mu * mu), strict)
+    assert in_cone(f, n, mu, strict) == want
+    assert in_dual(f, n, mu, strict) == _holds(*dual_form(f, n, mu), strict)

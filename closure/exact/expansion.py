@@ -9,8 +9,10 @@ double-double to ``e``, so a value carries about 104 bits where an `AF` carries
 by a few ulps, whose values sit some ulps above the filter's bound) are fixed
 here before any Fraction or `Surd` is built. The bounds, derived in `roundoff`:
 
-* ``a + b``: ``h_a + h_b`` by TwoSum, then two roundings of the small parts:
-  ``XF_ADD (|s_e| + |l_a| + |l_b|)``;
+* ``a + b``: ``h_a + h_b = s + s_e`` and the small parts ``s_e + (l_a + l_b)``
+  by TwoSum, so the two remainders that fall below the double-double are
+  known exactly and charged as ``|t_e| + |v_e|`` (nothing when both are 0:
+  sums of exact values stay exact);
 * ``a * b``: ``h_a h_b`` by TwoProduct, the cross terms and their sum rounded:
   ``XF_MUL (|p_e| + |h_a l_b| + |l_a h_b| + |l_a l_b|) + 4 eta``, plus the
   propagated ``|a| e_b + |b| e_a + e_a e_b``; where TwoProduct cannot be trusted
@@ -67,11 +69,16 @@ class XF:
         e = self.e + o.e
         if se == 0.0 and al == 0.0 and bl == 0.0:
             return XF(s, 0.0, e)
-        v = se + (al + bl)
+        t = al + bl  # the small parts, each sum by TwoSum: what falls off is known exactly
+        bb = t - al
+        te = (al - (t - bb)) + (bl - bb)
+        v = se + t
+        bb = v - se
+        ve = (se - (v - bb)) + (t - bb)
         h = s + v
         bb = h - s
         lo = (s - (h - bb)) + (v - bb)
-        return XF(h, lo, e + XF_ADD * (abs(se) + abs(al) + abs(bl)))
+        return XF(h, lo, e + abs(te) + abs(ve) if (te or ve) else e)
 
     __radd__ = __add__
 

@@ -54,10 +54,9 @@ TINY = 2.0 ** -960
 
 # --- the double-double stage (`closure.exact.expansion`: XF) -----------------------
 
-#: XF addition: h_a + h_b = s + s_e exactly (TwoSum); the small parts are summed as
-#: v = fl(s_e + fl(l_a + l_b)), two roundings: |v - (s_e + l_a + l_b)|
-#: <= U |l_a + l_b| + U (|s_e| + (1 + U) |l_a + l_b|) <= (2U + U^2)(|s_e| + |l_a| + |l_b|);
-#: 4U covers it with room; s + v is then split exactly (TwoSum) into the new (h, l)
+#: two roundings of a sum of three terms, as in XF sqrt's residual v = fl(fl(a + b) + c):
+#: |v - (a + b + c)| <= U |a + b| + U (|a + b| (1 + U) + |c|) <= (2U + U^2)(|a| + |b| + |c|);
+#: 4U covers it with room (XF addition itself needs no constant: its remainders are exact)
 XF_ADD = 4 * U
 #: XF multiplication: h_a h_b = p + p_e exactly (TwoProduct); the three cross terms
 #: t1 = h_a l_b, t2 = l_a h_b, t3 = l_a l_b are rounded (U each, relative, plus eta / 2

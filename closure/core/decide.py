@@ -54,7 +54,8 @@ def collinear(ctx) -> bool:
         c = ctx.xf[0]
         return cross3(sub(c[1], c[0]), sub(c[2], c[0]))
 
-    for j in range(3):
+    # the largest coordinate first: one the filter decides nonzero settles it
+    for j in sorted(range(3), key=lambda t: -abs(nu[t].v) if nu[t].v == nu[t].v else 0.0):
         def ex(j=j):
             c = ctx.exact[0]
             return cross3(sub(c[1], c[0]), sub(c[2], c[0]))[j]

@@ -1,1 +1,1 @@
-"""Number types and exact predicates: vectors over any field, the float filter, surds."""
+"""Number types and exact predicates: vectors over any field, the float filter, double-doubles, surds."""

@@ -203,7 +203,7 @@ def _cmd_fuzz(args) -> int:
         raise _Fail(f"--fail-on {' '.join(args.fail_on)}: 'never' contradicts the other classes; give never "
                     "alone, or only the classes that should fail the run")
     families = _families(args, FAMILIES)
-    methods = args.methods or list(H.METHODS)
+    methods = args.methods or list(H.DEFAULT_METHODS)
     if args.method:
         methods = methods + [m for m in args.method if m not in methods]
     try:
@@ -418,7 +418,8 @@ def build_parser() -> argparse.ArgumentParser:
     z.add_argument("--seed", type=int, default=0)
     z.add_argument("--families", nargs="*", metavar="NAME", help="generator families (default: all)")
     z.add_argument("--methods", nargs="*", metavar="NAME",
-                   help="methods (default: all built-in); module:function adds a plug-in checker")
+                   help="methods (default: all built-in but the opt-in peer conventions of "
+                        "oracles/conventions/); module:function adds a plug-in checker")
     z.add_argument("--method", action="append", metavar="MODULE:FUNCTION",
                    help="add one plug-in checker to the methods (repeatable)")
     z.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: CPUs)")

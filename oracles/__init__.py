@@ -30,6 +30,9 @@ tolerance, inside which the answer is UNKNOWN. The tolerances, all in
   force closure" asked with the hull's tolerance, not the offset's sign.
 * ``peers.DEXNET_THRESHOLD`` (1e-3): Dex-Net's own convention, not a
   rounding tolerance.
+* ``conventions.DEXNET_WRENCH_NORM_THRESH`` (1e-3), ``conventions.FROGGER_L_BAR_CUTOFF``
+  (1e-6), ``conventions.FROGGER_TOL_FCLOSURE`` (1e-5): the code-faithful conventions'
+  settings, their tools' defaults (oracles/conventions/).
 
 Each oracle and peer convention declares itself as data (`oracles.method.Method`:
 name, approximation, the dimensions where it applies, tolerances, status map)
@@ -43,10 +46,11 @@ import importlib
 from . import registry
 from .method import Method
 
-__all__ = ["available", "get", "describe", "reset", "hull", "socp", "lp", "peers", "TOLERANCES", "BINARY", "Method",
+__all__ = ["available", "get", "describe", "reset", "hull", "socp", "lp", "peers", "conventions", "TOLERANCES",
+           "BINARY", "Method",
            "registry"]
 
-_MODULES = ("hull", "socp", "lp", "peers")
+_MODULES = ("hull", "socp", "lp", "peers", "conventions")
 
 #: Every tolerance an oracle decides with: name -> why (the values are read from the modules, see
 #: `TOLERANCES`). Each method names the ones it uses in ``Method.tolerances``.
@@ -59,6 +63,9 @@ _WHY = {
     "lp.MU_RESOLVED": "friction the float facet normals resolve (angle min(mu, 1/mu) >> 1e-16)",
     "peers.ON_HULL": "GraspIt!'s on-hull test: an exactly zero offset rounds to either sign",
     "peers.DEXNET_THRESHOLD": "Dex-Net's convention (its default), not a rounding tolerance",
+    "conventions.DEXNET_WRENCH_NORM_THRESH": "Dex-Net's wrench_norm_thresh (its default), not a rounding tolerance",
+    "conventions.FROGGER_L_BAR_CUTOFF": "FRoGGeR's l_bar_cutoff (its default), not a rounding tolerance",
+    "conventions.FROGGER_TOL_FCLOSURE": "FRoGGeR's tol_fclosure, the success flag's tolerance (its default)",
 }
 
 

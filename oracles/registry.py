@@ -22,7 +22,7 @@ import functools
 import importlib
 import importlib.metadata
 
-__all__ = ["GROUP", "BUILTIN", "builtin_names", "installed", "plugin_names", "source", "load", "load_target",
+__all__ = ["GROUP", "BUILTIN", "OPT_IN", "builtin_names", "installed", "plugin_names", "source", "load", "load_target",
            "clear"]
 
 GROUP = "closure.methods"
@@ -37,7 +37,19 @@ BUILTIN = {
     "lp": "oracles.lp:METHOD",
     "graspit": "oracles.peers:GRASPIT",
     "dexnet": "oracles.peers:DEXNET",
+    "graspit-qhull": "oracles.conventions.graspit:METHOD",
+    "dexnet-qp": "oracles.conventions.dexnet:QP",
+    "dexnet-ferrari-canny": "oracles.conventions.dexnet:FERRARI_CANNY",
+    "dexnet-antipodal": "oracles.conventions.dexnet:ANTIPODAL",
+    "graspnet-soft": "oracles.conventions.graspnet:METHOD",
+    "frogger-min-weight": "oracles.conventions.frogger:MIN_WEIGHT",
+    "frogger-ferrari-canny": "oracles.conventions.frogger:FERRARI_CANNY",
 }
+
+#: built-in methods a campaign runs only when named (``--methods``): the code-faithful peer conventions
+#: (oracles/conventions/), tens of milliseconds a grasp each, beyond what the default campaign's minute holds
+OPT_IN = ("graspit-qhull", "dexnet-qp", "dexnet-ferrari-canny", "dexnet-antipodal", "graspnet-soft",
+          "frogger-min-weight", "frogger-ferrari-canny")
 
 _LOADED: dict = {}
 

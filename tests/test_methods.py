@@ -70,7 +70,10 @@ def test_pyproject_declares_the_builtin_table():
 def test_harness_names_come_from_the_registry():
     assert H.ORACLE_METHODS == tuple(registry.BUILTIN) == tuple(oracles.available())
     assert H.METHODS == ("check", "paper", "plain-float", "batch-numpy") + H.ORACLE_METHODS
-    assert H.BINARY == oracles.BINARY == ("graspit", "dexnet")
+    assert H.BINARY == oracles.BINARY == ("graspit", "dexnet") + registry.OPT_IN
+    # the code-faithful conventions run in a campaign only when named
+    assert H.DEFAULT_METHODS == tuple(m for m in H.METHODS if m not in registry.OPT_IN)
+    assert set(registry.OPT_IN) <= set(registry.BUILTIN)
     for name in H.ORACLE_METHODS:
         m = oracles.get(name)
         assert isinstance(m, Method) and m.name == name and m is H.describe(name)
@@ -161,7 +164,7 @@ def test_relation_reads_the_declared_approximation():
                     got = H.relation(name, v, t, dim)
                     if v == t:
                         want = "agree"
-                    elif name in ("graspit", "dexnet"):
+                    elif name in ("graspit", "dexnet") + registry.OPT_IN:
                         fc = t == "FORCE_CLOSURE"
                         want = "agree" if (v == "FORCE_CLOSURE") == fc else (
                             "expected" if dim == 3 and fc else "real")

@@ -13,7 +13,9 @@ import oracles
 from closure import Verdict
 
 FC, EQ, NO, UNK = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM, Verdict.UNKNOWN
-NAMES = oracles.available()
+#: the oracles and the definition-level peers; the code-faithful conventions (which may stop where
+#: their tools stop: ToolError) are tested in tests/test_peers_conventions.py
+NAMES = [n for n in oracles.available() if n not in oracles.registry.OPT_IN]
 IDS = [c[0] for c in CASES]
 
 
@@ -36,15 +38,16 @@ def implied(name, verdict, dim):
 def test_descriptions_are_the_declared_approximations():
     # what the harness classifies by: inscribed and circumscribed pyramids only in 3-D, exact cones
     # for the SOCP paths, the peers binary conventions on 3-D pyramids
-    got = {n: (oracles.describe(n).approximation, oracles.describe(n).dims) for n in NAMES}
+    every = oracles.available()
+    got = {n: (oracles.describe(n).approximation, oracles.describe(n).dims) for n in every}
     assert got == {"socp": ("exact", ()), "socp-cvxpy": ("exact", ()), "hull-inner": ("inner", (3,)),
                    "hull-outer": ("outer", (3,)), "lp": ("inner", (3,)), "graspit": ("binary", (3,)),
-                   "dexnet": ("binary", (3,))}
-    assert oracles.BINARY == ("graspit", "dexnet")
-    for n in NAMES:
+                   "dexnet": ("binary", (3,)), **dict.fromkeys(oracles.registry.OPT_IN, ("binary", (3,)))}
+    assert oracles.BINARY == ("graspit", "dexnet") + oracles.registry.OPT_IN
+    for n in every:
         assert oracles.describe(n).name == n
         assert set(oracles.describe(n).tolerances) <= set(oracles.TOLERANCES)
-    assert {t for n in NAMES for t in oracles.describe(n).tolerances} == set(oracles.TOLERANCES)
+    assert {t for n in every for t in oracles.describe(n).tolerances} == set(oracles.TOLERANCES)
 
 
 def test_available_and_get():

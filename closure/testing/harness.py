@@ -50,6 +50,8 @@ RELATIONS = ("agree", "unknown", "expected", "real")
 OWN_METHODS = ("check", "paper", "plain-float", "batch-numpy")
 ORACLE_METHODS = registry.builtin_names()
 METHODS = OWN_METHODS + ORACLE_METHODS
+#: what a campaign runs unless told (the registry's opt-in peer conventions run when named)
+DEFAULT_METHODS = tuple(m for m in METHODS if m not in registry.OPT_IN)
 #: methods that decide a whole shard at once
 VECTOR = ("plain-float", "batch-numpy")
 #: verdict names beyond closure.Verdict that the harness records

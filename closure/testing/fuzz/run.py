@@ -83,7 +83,7 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     from closure.testing.case import FileError
 
     families = list(families or FAMILIES)
-    given = list(methods or H.METHODS)
+    given = list(methods or H.DEFAULT_METHODS)
     for f in families:
         if f not in FAMILIES:
             raise InvalidArgument(f"family {f!r}: choose from {', '.join(FAMILIES)}")

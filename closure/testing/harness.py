@@ -43,7 +43,7 @@ from closure.verdict import Verdict
 from oracles import registry
 
 __all__ = ["METHODS", "RELATIONS", "CLASSES", "resolve", "load_plugin", "load_plugins", "method_class", "run_method",
-           "relation", "truth", "describe", "is_plugin", "is_binary", "is_method_name"]
+           "relation", "truth", "describe", "is_plugin", "is_binary", "is_method_name", "peer_cause"]
 
 RELATIONS = ("agree", "unknown", "expected", "real")
 #: the harness's own methods (closure itself); the oracles and peers come from the registry
@@ -291,6 +291,16 @@ def relation(name, verdict, true, dim):
     if approximation == "outer" and applies and verdict != "NO_EQUILIBRIUM" and rank[true] <= rank[verdict]:
         return "expected"
     return "real"
+
+
+def peer_cause(name, P, N, M, verdict, true):
+    """Why a peer convention's answer parts from the certified verdict (closure/testing/causes.py):
+    {cause, how, detail}, or None where it does not (or the method is not a peer)."""
+    if method_class(name) != "peer":
+        return None
+    from closure.testing.causes import classify
+
+    return classify(name, P, N, M, verdict, true, run=resolve(name))
 
 
 def signature(name, true, verdict, family):

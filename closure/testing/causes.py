@@ -192,6 +192,8 @@ def classify(name, points, normals, mu, verdict, true, *, run=None, status=None)
     D = 3 if P.shape[1] == 2 else 6
     if peer_fc:
         shape = _contacts_shape(P)
+        if shape == "collinear" and P.shape[1] == 2:  # planar collinear contacts can be force closure
+            shape = None
         if shape or (W is not None and np.all(np.isfinite(W)) and exact_rank(W) < D):
             return {"cause": "rank", "how": None, "detail": shape or "flat wrench set"}
     Ps, e = _scaled(P)

@@ -1,0 +1,84 @@
+"""The cause classifier (closure/testing/causes.py): the exact hull relation, and one constructed
+case per cause."""
+
+import numpy as np
+import pytest
+from test_peers_conventions import COINCIDENT, RING, TANGENT
+
+import closure
+from closure.testing import generators as G
+from closure.testing import harness as H
+from closure.testing.causes import CAUSES, classify, exact_rank, hull_relation, shrink_cause
+
+FRICTIONLESS_ONE = (*RING, [0.5, 0.5, 0.0])
+
+
+def test_hull_relation_is_exact():
+    assert hull_relation([[1, 0], [-1, 0], [0, 1], [0, -1]]) == "inside"
+    assert hull_relation([[1, 0], [-1, 0], [0, 1]]) == "boundary"
+    assert hull_relation([[1, 0], [-1, 0]]) == "boundary"  # flat: never inside
+    assert hull_relation([[1, 0], [0, 1]]) == "outside"
+    # one ulp decides: the origin exactly on a facet, and just inside it
+    e = 2.0 ** -52
+    assert hull_relation([[1, 1], [1, -1], [-1, 0]]) == "inside"
+    assert hull_relation([[0, 1], [0, -1], [1, 0]]) == "boundary"
+    assert hull_relation([[-e, 1], [-e, -1], [1, 0]]) == "inside"
+    assert hull_relation([[e, 1], [e, -1], [1, 0]]) == "outside"
+    assert hull_relation([[np.inf, 0], [-1, 0]]) is None
+    assert exact_rank([[1, 2, 3], [2, 4, 6], [1, 0, 0]]) == 2
+
+
+def cause(name, case):
+    P, N, M = (np.asarray(a, dtype=float) for a in case)
+    true = closure.check(P, N, M).verdict.name
+    v = H.run_method(name, P, N, M)[0]
+    return classify(name, P, N, M, v, true), true, v
+
+
+@pytest.mark.parametrize("name,case,want,how", [
+    ("frogger-ferrari-canny", FRICTIONLESS_ONE, "crash", None),          # assert mu > 0
+    ("graspnet-soft", G.case("random-3d", 0, 0), "soft-finger", None),   # +-tau n_i
+    ("dexnet-qp", COINCIDENT, "rank", None),                             # coincident contacts
+    ("frogger-min-weight", COINCIDENT, "rank", None),
+    ("dexnet-qp", G.case("tiny-3d", 0, 1), "scale", None),               # 1e-150 across
+    ("dexnet-qp", TANGENT, "rounding", None),                            # float pyramid exactly FC
+    ("dexnet-qp", FRICTIONLESS_ONE, "rounding", None),  # cos 120 deg rounded
+    ("dexnet-qp", G.case("marginal-3d", 0, 7), "equilibrium", "threshold"),  # hull touches the origin
+    ("dexnet-qp", G.case("near-marginal-3d", 0, 3), "tolerance", "threshold"),
+    ("graspit-qhull", G.case("near-marginal-3d", 0, 39), "equilibrium", "joggle"),
+    ("graspit", G.case("near-marginal-3d", 0, 0), "pyramid", None),      # its pyramid misses FC
+    ("graspit-qhull", G.case("near-marginal-3d", 0, 0), "rule", "positive-offset"),
+])
+def test_one_case_per_cause(name, case, want, how):
+    got, true, v = cause(name, case)
+    assert got is not None and got["cause"] == want, (got, true, v)
+    if how is not None:
+        got_how = got["how"]
+        if want == "rule":  # the rule's status comes from the answer's details
+            P, N, M = case
+            status = H.run_method(name, *case)[2]["details"]["status"]
+            got_how = classify(name, P, N, M, v, true, status=status)["how"]
+        assert got_how == how
+
+
+def test_agreement_unknown_and_unexplained():
+    assert classify("graspit-qhull", *RING, 0.5, "FORCE_CLOSURE", "FORCE_CLOSURE") is None
+    assert classify("dexnet-antipodal", *RING, 0.5, "UNKNOWN", "FORCE_CLOSURE") is None
+    assert classify("graspit", *RING, 0.5, "NO_EQUILIBRIUM", "INVALID") is None
+    # a test without a hull (the antipodal rule) has no exact wrench set to blame
+    got = classify("dexnet-antipodal", *RING, 0.5, "NO_EQUILIBRIUM", "FORCE_CLOSURE")
+    assert got["cause"] == "unexplained" and set(CAUSES) >= {got["cause"]}
+
+
+def test_harness_hook_only_for_peers():
+    P, N, M = G.case("marginal-3d", 0, 7)
+    assert H.peer_cause("dexnet-qp", P, N, M, "FORCE_CLOSURE", "EQUILIBRIUM")["cause"] == "equilibrium"
+    assert H.peer_cause("hull-inner", P, N, M, "NO_EQUILIBRIUM", "EQUILIBRIUM") is None
+
+
+def test_shrinking_keeps_the_cause():
+    P, N, M = G.case("tiny-3d", 0, 1)
+    Ps, Ns, Ms = shrink_cause("dexnet-qp", P, N, M, "NO_EQUILIBRIUM", "FORCE_CLOSURE", "scale", budget=6)
+    got = classify("dexnet-qp", Ps, Ns, Ms, H.run_method("dexnet-qp", Ps, Ns, Ms)[0],
+                   closure.check(Ps, Ns, Ms).verdict.name)
+    assert got["cause"] == "scale"

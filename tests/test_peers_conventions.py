@@ -1,0 +1,166 @@
+"""The code-faithful peer conventions (oracles/conventions/) on hand-made cases: each shows the
+documented behaviour of its tool (a grasp on its boundary, a joggle-dependent case with its seed,
+a frictionless contact), not certified truth."""
+
+import numpy as np
+import pytest
+
+import closure
+import oracles
+from closure.testing import generators as G
+from closure.testing.causes import hull_relation
+from oracles import conventions
+from oracles.conventions import ToolError, dexnet, frogger, graspit, graspnet
+
+FC, NO, UNK = "FORCE_CLOSURE", "NO_EQUILIBRIUM", "UNKNOWN"
+
+_A = np.radians([90.0, 210.0, 330.0])
+#: three contacts 120 degrees apart on the unit circle, pushing to its centre: force closure at mu = 1/2
+RING = (np.c_[np.cos(_A), np.sin(_A), np.zeros(3)], -np.c_[np.cos(_A), np.sin(_A), np.zeros(3)])
+#: an exactly marginal 3-D grasp: contact 3's cone touches the plane of the other two (truth: EQUILIBRIUM)
+TANGENT = ([[0.25, 4.0, 4.25], [0.25, 4.0, 5.0], [-1.5, 4.0, 5.5]],
+           [[-8.0, 4.0, 0.0], [1.0, 1.0, 3.0], [0.0, 0.0, -1.0]], [0.5, 0.5, 1.0])
+#: three coincident contacts (truth: EQUILIBRIUM: their forces can cancel, their torques are zero)
+COINCIDENT = ([[1.25, -0.75, 1.25]] * 3, [[3.0, 3.0, 1.0], [-1.0, 3.0, 0.0], [-1.0, -3.0, 2.0]], [1.0, 1.0, 1.0])
+PLANAR = ([[0, 0], [1, 0], [0, 1]], [[1, 1], [-1, 1], [0, -1]], 0.5)
+
+
+def verdict(name, *args, **kw):
+    return oracles.get(name)(*args, **kw).verdict.name
+
+
+def test_every_convention_names_its_commit_and_is_binary():
+    for name in oracles.registry.OPT_IN:
+        c = conventions.convention(name)
+        assert len(c["source"]["commit"]) == 40 and c["source"]["files"]
+        r = oracles.get(name)(*RING, 0.5)
+        assert r.details["binary"] is True and r.settings and not r.certified
+        if name != "dexnet-antipodal":
+            assert r.verdict.name == FC and closure.check(*RING, 0.5).verdict.name == FC
+            assert r.details["status"] in {**dict.fromkeys(graspit.STATUSES), **dict.fromkeys(dexnet.STATUSES),
+                                           **dict.fromkeys(frogger.STATUSES)}
+
+
+def test_planar_grasps_are_declined():
+    for name in oracles.registry.OPT_IN:
+        r = oracles.get(name)(*PLANAR)
+        assert r.verdict.name == UNK and r.reason and r.details["status"] in ("planar", "not-two-contacts")
+
+
+# ---- GraspIt! ----
+
+def test_graspit_epsilon_and_its_frame():
+    r = oracles.get("graspit-qhull")(*RING, 0.5)
+    assert r.details["epsilon"] == pytest.approx(-r.details["max_offset"]) and r.details["epsilon"] > 0
+    assert r.settings["qhull_options"] == "Pp n Qx QJ C-0.0001" and r.settings["seed"] == 1
+    tx, ty = graspit.frame(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]))
+    assert tx[0].tolist() == [0.0, -1.0, 0.0] or tx[0].tolist() == [-0.0, -1.0, 0.0]  # n x z along x
+    assert np.allclose(tx[1], [0.0, 1.0, 0.0]) and np.allclose(ty[1], [-1.0, 0.0, 0.0])  # n x x otherwise
+    W = graspit.wrenches(*RING, 0.5)
+    assert W.shape == (24, 6)
+
+
+def test_graspit_joggle_decides_an_exact_boundary_case():
+    """The tangent-plane grasp: its float pyramid is exactly force closure (rounding), its hull
+    passes the origin within 1e-10, and qhull's joggle seed decides the answer."""
+    assert closure.check(*TANGENT).verdict.name == "EQUILIBRIUM"
+    assert hull_relation(graspit.wrenches(*TANGENT)) == "inside"
+    answers = [graspit.check(*TANGENT, seed=s).verdict.name for s in range(1, 7)]
+    assert answers[:3] == [NO, NO, FC]  # seed 1 is qhull's default (GraspIt! passes no QR)
+    assert graspit.check(*TANGENT, seed=3).settings["qhull_options"].endswith("QR-3")
+    assert graspit.check(*TANGENT, seed=3).details["seed"] == 3
+
+
+def test_graspit_frictionless_contact_is_a_qhull_error_not_force_closure():
+    # a frictionless contact keeps 8 copies of its wrench; with GraspIt!'s C-0.0001 pre-merge qhull
+    # stops ("too degenerate"), and GraspIt! clears the wrench space: not force closure, epsilon -1
+    r = oracles.get("graspit-qhull")(*RING, [0.5, 0.5, 0.0])
+    assert r.verdict.name == NO and r.details["status"] == "qhull-error" and r.details["epsilon"] == -1.0
+    assert "QH" in r.details["qhull_error"]
+
+
+# ---- Dex-Net and graspnetAPI ----
+
+def test_dexnet_qp_threshold_calls_an_equilibrium_force_closure():
+    # one frictionless contact: an equilibrium, whose wrench hull touches the origin
+    assert closure.check(*RING, [0.5, 0.5, 0.0]).verdict.name == "EQUILIBRIUM"
+    r = oracles.get("dexnet-qp")(*RING, [0.5, 0.5, 0.0])
+    assert r.verdict.name == FC and r.details["min_norm"] < dexnet.WRENCH_NORM_THRESH
+    # the regulariser's part stays in the distance: never below sqrt(1e-10 / m)
+    assert r.details["min_norm"] >= np.sqrt(dexnet.WRENCH_REGULARIZER / 24) * 0.99
+
+
+def test_dexnet_qp_unscaled_torques_on_a_tiny_grasp():
+    P, N, M = G.case("tiny-3d", 0, 1)  # 1e-150 across: torques vanish beside the forces
+    assert closure.check(P, N, M).verdict.name == NO
+    assert verdict("dexnet-qp", P, N, M) == FC
+    assert verdict("dexnet-qp", P * 2.0 ** 497, N, M) == NO  # the same grasp at unit size
+
+
+def test_dexnet_ferrari_canny_weight_count_and_qhull_error():
+    P, N, M = G.case("near-marginal-3d", 0, 0)  # force closure by a hair
+    assert closure.check(P, N, M).verdict.name == FC
+    r = oracles.get("dexnet-ferrari-canny")(P, N, M)
+    assert r.verdict.name == NO and r.details["status"] == "zero-on-boundary" and r.details["nonzero_weights"] <= 5
+    # a frictionless contact: qhull cannot build the hull (pyhull's empty output): quality 0
+    r = oracles.get("dexnet-ferrari-canny")(*RING, [0.5, 0.5, 0.0])
+    assert r.verdict.name == NO and r.details["status"] == "qhull-error"
+    q = dexnet.ferrari_canny(*RING, 0.5, quality=True).details["quality"]
+    assert q >= np.sqrt(dexnet.WRENCH_REGULARIZER / 6)
+
+
+def test_dexnet_antipodal_two_contacts():
+    p1, p2 = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]
+    # frictionless contacts exactly along their line pass (arccos 1 = 0 is not > arctan 0): two
+    # frictionless contacts are never force closure
+    assert dexnet.antipodal_test(p1, [1, 0, 0], p2, [-1, 0, 0], 0.0, 0.0) == (True, "within-cones")
+    # use_abs_value: outward normals (pulling fingers) pass too
+    assert dexnet.antipodal_test(p1, [-1, 0, 0], p2, [1, 0, 0], 0.5, 0.5)[0] is True
+    # on the cone's boundary: angle atan(1/2) exactly representable up to rounding either way
+    assert dexnet.antipodal_test(p1, [1, 0.25, 0], p2, [-1, 0, 0], 0.5, 0.5)[0] is True
+    assert dexnet.antipodal_test(p1, [1, 0.75, 0], p2, [-1, 0, 0], 0.5, 0.5) == (False, "outside-cone")
+    assert dexnet.antipodal_test(p1, [1, 0, 0], p1, [-1, 0, 0], 0.5, 0.5) == (False, "same-point")
+    r = oracles.get("dexnet-antipodal")(*RING, 0.5)
+    assert r.verdict.name == UNK and r.details["status"] == "not-two-contacts"
+
+
+def test_graspnet_soft_fingers_always_close_three_contacts():
+    # +tau n_i and -tau n_i are both columns: their midpoint is the origin, whatever the grasp
+    P, N, M = G.case("random-3d", 0, 0)
+    assert closure.check(P, N, M).verdict.name == NO
+    r = oracles.get("graspnet-soft")(P, N, M)
+    assert r.verdict.name == FC and r.details["min_norm"] < 1e-4
+    W = graspnet.wrenches(P, N, M)
+    assert W.shape == (24 + 6, 6) and np.all(W[24:, :3] == 0)
+    assert np.allclose(W[24:27, 3:], np.pi * 0.005 ** 2 * 0.01 * np.asarray(M)[:, None]
+                       * (np.asarray(N) / np.linalg.norm(N, axis=1)[:, None]))
+
+
+# ---- FRoGGeR ----
+
+def test_frogger_frictionless_contact_stops_the_tool():
+    for name in ("frogger-min-weight", "frogger-ferrari-canny"):
+        with pytest.raises(ToolError, match="mu > 0"):
+            oracles.get(name)(*RING, [0.5, 0.5, 0.0])
+
+
+def test_frogger_min_weight_has_no_rank_check_and_a_tolerance():
+    assert closure.check(*COINCIDENT).verdict.name == "EQUILIBRIUM"
+    r = oracles.get("frogger-min-weight")(*COINCIDENT)
+    assert r.verdict.name == FC and r.details["l_star"] > 0  # the origin in the relative interior of a flat hull
+    r = oracles.get("frogger-min-weight")(*RING, 0.5)
+    assert r.details["l_bar"] == pytest.approx(1.0) and r.details["accept_at"] == pytest.approx(1e-6 / 12 - 1e-5)
+    # the success flag's tolerance accepts a hull that misses the origin by less than 1e-5 in the weights
+    P, N, M = G.case("tiny-3d", 0, 1)
+    loose, strict = frogger.min_weight(P, N, M), frogger.min_weight(P, N, M, strict=True)
+    assert loose.details["accept_at"] < 0 < strict.details["accept_at"]
+
+
+def test_frogger_ferrari_canny_flat_set_raises_and_frame():
+    with pytest.raises(ToolError, match="ConvexHull"):
+        oracles.get("frogger-ferrari-canny")(*COINCIDENT)
+    tx, ty = frogger.frame(np.array([[0.0, 0.0, 1.0]]))
+    z = np.array([1.2, 2.3, 0.0])
+    assert np.allclose(tx[0], z / np.linalg.norm(z)) and np.allclose(ty[0], np.cross([0, 0, 1], tx[0]))
+    W = frogger.wrenches(*RING, 0.5)
+    assert W.shape == (12, 6) and np.allclose(np.linalg.norm(W[:, :3], axis=1), 1.0)  # unit primitive forces

@@ -163,7 +163,9 @@ def markdown(summary) -> str:
         out += ["| signature | count | shrunk case files |", "|---|---:|---|"]
         for d in summary["disagreements"]:
             links = ", ".join(f"[{c}](cases/{c}.json)" for c in d.get("cases", []))
-            out.append(f"| {d['signature']} | {d['count']} | {links} |")
+            c = d.get("cause")  # a peer's: closure/testing/causes.py
+            why = f" (cause: {c['cause']}{', ' + c['how'] if c.get('how') else ''})" if c else ""
+            out.append(f"| {d['signature']}{why} | {d['count']} | {links} |")
     out += ["", "## Verdicts per method and family", ""]
     fams = p["families"]
     for m in ["truth"] + methods:

@@ -90,9 +90,11 @@ def summarize(out, wall_seconds=None, write=True, plugins=None):
     if write:
         cdir = os.path.join(out, "cases")
         for sig in sorted(real):
-            ids = []
+            ids, cause = [], None
             for x in examples.get(sig, [])[:SHRINK]:
                 P, N, M = (from_hex(x["inputs"][k]) for k in ("points", "normals", "mu"))
+                if cause is None:  # a peer's disagreement: why, from its first example (closure/testing/causes.py)
+                    cause = H.peer_cause(x["method"], P, N, M, x["verdict"], x["truth"])
                 Ps, Ns, Ms = shrink(x["method"], P, N, M, x["truth"], x["verdict"], plugins=plugins)
                 cid, _ = write_case(cdir, Ps, Ns, Ms, methods, signature=sig, original=x["inputs"],
                                     generator={"family": x["family"], "seed": x["seed"], "index": x["index"]},
@@ -100,7 +102,8 @@ def summarize(out, wall_seconds=None, write=True, plugins=None):
                 if cid not in ids:
                     ids.append(cid)
             summary["disagreements"].append({"signature": sig, "count": real[sig], "cases": ids,
-                                             "class": H.method_class(sig_method(sig))})
+                                             "class": H.method_class(sig_method(sig)),
+                                             **({"cause": cause} if cause else {})})
         from closure.testing.report import markdown, plots
 
         summary["plots"] = plots(summary, out)

@@ -1,6 +1,8 @@
 """The cause classifier (closure/testing/causes.py): the exact hull relation, and one constructed
 case per cause."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from test_peers_conventions import COINCIDENT, RING, TANGENT
@@ -8,6 +10,7 @@ from test_peers_conventions import COINCIDENT, RING, TANGENT
 import closure
 from closure.testing import generators as G
 from closure.testing import harness as H
+from closure.testing.case import inputs, load_case, replay
 from closure.testing.causes import CAUSES, classify, exact_rank, hull_relation, shrink_cause
 
 FRICTIONLESS_ONE = (*RING, [0.5, 0.5, 0.0])
@@ -82,3 +85,21 @@ def test_shrinking_keeps_the_cause():
     got = classify("dexnet-qp", Ps, Ns, Ms, H.run_method("dexnet-qp", Ps, Ns, Ms)[0],
                    closure.check(Ps, Ns, Ms).verdict.name)
     assert got["cause"] == "scale"
+
+
+PEER_CASES = sorted((Path(__file__).resolve().parent.parent / "reports" / "cases" / "peers").glob("*.json"))
+
+
+@pytest.mark.parametrize("path", PEER_CASES, ids=[p.stem for p in PEER_CASES])
+def test_report_case_files_replay_with_their_cause(path):
+    """reports/cases/peers/: each shrunk case replays, and each peer it records still has the cause
+    its note names (reports/make_peers.py)."""
+    case = load_case(path)
+    assert replay(case) == {}
+    P, N, M = inputs(case)
+    true = closure.check(P, N, M).verdict.name
+    for part in case["note"].removeprefix("peer causes: ").split("; "):
+        name, _, rest = part.partition(": ")
+        want = rest.split(" (")[0]
+        got = classify(name, P, N, M, case["results"][name]["verdict"], true)
+        assert got is not None and want.startswith(got["cause"]), (name, want, got)

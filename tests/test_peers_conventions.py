@@ -164,3 +164,20 @@ def test_frogger_ferrari_canny_flat_set_raises_and_frame():
     assert np.allclose(tx[0], z / np.linalg.norm(z)) and np.allclose(ty[0], np.cross([0, 0, 1], tx[0]))
     W = frogger.wrenches(*RING, 0.5)
     assert W.shape == (12, 6) and np.allclose(np.linalg.norm(W[:, :3], axis=1), 1.0)  # unit primitive forces
+
+
+def test_wrench_builders_take_k_contacts():
+    """closure.check takes three contacts today; the conventions' own parts take any k (two for
+    the antipodal test above, up to 16), so they follow their tools once check does."""
+    from oracles.conventions._wrench import Contacts
+
+    for k in (2, 4, 16):
+        rng = np.random.default_rng(k)
+        C = Contacts(rng.standard_normal((k, 3)), rng.standard_normal((k, 3)), np.full(k, 0.5))
+        assert graspit.wrenches(None, None, None, C=C).shape == (8 * k, 6)
+        assert dexnet.grasp_matrix(C).shape == (8 * k, 6)
+        assert dexnet.grasp_matrix(C, soft_fingers=True).shape == (10 * k, 6)
+        W = frogger.wrenches(None, None, None, C=C)
+        assert W.shape == (4 * k, 6)
+        lstar, outcome, _ = frogger.min_weight_lp(W)
+        assert outcome in ("solved", "infeasible", "failed") and (lstar is None or lstar <= 1.0 / (4 * k) + 1e-9)

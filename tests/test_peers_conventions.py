@@ -181,3 +181,18 @@ def test_wrench_builders_take_k_contacts():
         assert W.shape == (4 * k, 6)
         lstar, outcome, _ = frogger.min_weight_lp(W)
         assert outcome in ("solved", "infeasible", "failed") and (lstar is None or lstar <= 1.0 / (4 * k) + 1e-9)
+
+
+def test_two_contact_squeeze_through_the_methods():
+    """Two antipodal point contacts with friction: never force closure in 3-D (nothing resists a
+    torque about their line), yet the antipodal test (Nguyen's, no torsion) accepts them, as do the
+    threshold and the rank-blind min-weight LP; GraspIt!'s pre-merge makes the flat set a qhull error."""
+    P, N = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]
+    assert verdict("dexnet-antipodal", P, N, 0.5) == FC
+    assert oracles.get("graspnet-soft")(P, N, 0.5).details["test"] == "antipodal"
+    assert verdict("dexnet-qp", P, N, 0.5) == FC
+    assert verdict("frogger-min-weight", P, N, 0.5) == FC
+    r = oracles.get("graspit-qhull")(P, N, 0.5)
+    assert r.verdict.name == NO and r.details["status"] == "qhull-error"
+    with pytest.raises(ToolError):
+        oracles.get("frogger-ferrari-canny")(P, N, 0.5)

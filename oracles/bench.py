@@ -25,7 +25,8 @@ from closure.api import check
 from closure.verdict import Verdict
 
 #: closure.check, then every oracle of the registry, the cvxpy path also with a model compiled per grasp
-METHODS = ["closure.check"] + [m for name in oracles.available()
+#: (the opt-in peer conventions are timed in reports/peers.md)
+METHODS = ["closure.check"] + [m for name in oracles.available() if name not in oracles.registry.OPT_IN
                                for m in ((name, "socp-cvxpy-fresh") if name == "socp-cvxpy" else (name,))]
 
 

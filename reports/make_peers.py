@@ -172,13 +172,13 @@ def figure(out):
         for t in TRUTHS:
             decided = sum(tot[t][a] for a in ("FC", "not FC"))
             fc = tot[t]["FC"] if t != "FORCE_CLOSURE" else tot[t]["not FC"]
-            share[t].append(100.0 * fc / decided if decided else 0.0)
+            share[t].append(100.0 * fc / decided if decided else None)
     labels = {"EQUILIBRIUM": "equilibria called force closure", "NO_EQUILIBRIUM": "no-equilibrium called force closure",
               "FORCE_CLOSURE": "force closure missed"}
     fig, ax = plt.subplots(figsize=(9, 4.2))
     x = np.arange(len(peers))
     for k, t in enumerate(("EQUILIBRIUM", "NO_EQUILIBRIUM", "FORCE_CLOSURE")):
-        ax.bar(x + (k - 1) * 0.27, share[t], width=0.27, label=labels[t])
+        ax.bar(x + (k - 1) * 0.27, [v or 0.0 for v in share[t]], width=0.27, label=labels[t])
     ax.set_xticks(x, peers, rotation=35, ha="right", fontsize=8)
     ax.set_ylabel("% of the grasps of that truth it decided")
     ax.set_title("each peer convention against the certified verdict (all families)", fontsize=10)
@@ -220,11 +220,21 @@ def markdown(out, command):
     L += ["", "## Headline", "",
           "| convention | equilibria called FC | no-equilibrium called FC | FC missed | ms per grasp | "
           "x check_batch |", "|---|---:|---:|---:|---:|---:|"]
+    def pct(v):
+        return "-" if v is None else f"{v:.1f}%"
+
     for p in peers:
         s = per_grasp(p, planner)
-        L.append(f"| {p} | {fig['equilibria_called_fc_percent'][p]:.1f}% | "
-                 f"{fig['no_equilibrium_called_fc_percent'][p]:.1f}% | {fig['force_closure_missed_percent'][p]:.1f}% | "
+        L.append(f"| {p} | {pct(fig['equilibria_called_fc_percent'][p])} | "
+                 f"{pct(fig['no_equilibrium_called_fc_percent'][p])} | {pct(fig['force_closure_missed_percent'][p])} | "
                  f"{1e3 * s:.2f} | {s / base:.0f} |")
+    L += ["", "Each convention's most frequent causes (section Causes):", ""]
+    for p in peers:
+        top = list(out["causes"][p].items())[:3]
+        total = sum(out["causes"][p].values())
+        none = (" (a two-contact test: it declines every three-contact grasp here; the families give three "
+                "contacts, the ones closure.check decides today)")
+        L.append(f"* {p}: {total} disagreements" + (": " + ", ".join(f"{k} {v}" for k, v in top) if top else none))
     L += ["", f"Times per grasp: the mean over the random 3-D grasps and the paper's cube (the grasps a planner "
           f"produces), one process, wall time on a shared machine; check_batch takes {1e6 * base:.2f} us a grasp "
           f"there in one call of {BATCH:,} rows (its float filter decides nearly every row; the table below gives "

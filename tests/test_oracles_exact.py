@@ -266,9 +266,9 @@ def test_tiny_and_huge_inputs_keep_their_geometry():
 def test_every_tolerance_is_in_one_documented_place():
     # a decision near an exact zero is taken against a named tolerance, and every one is listed
     found = {}
-    for mod in (oracles.socp, oracles.lp, oracles.hull, oracles.peers):
+    for mod in (oracles.socp, oracles.lp, oracles.hull, oracles.peers, oracles.conventions):
         for name in dir(mod):
-            if name.isupper() and any(k in name for k in ("BAND", "TOL", "THRESHOLD", "ON_HULL", "RESOLVED")):
+            if name.isupper() and any(k in name for k in ("BAND", "TOL", "THRESH", "ON_HULL", "RESOLVED", "CUTOFF")):
                 found[f"{mod.__name__.split('.')[-1]}.{name}"] = getattr(mod, name)
     assert found == {k: v for k, (v, _) in oracles.TOLERANCES.items()}
     for key in found:
@@ -309,6 +309,8 @@ def test_answers_on_exact_equilibria_do_not_depend_on_rounding():
             continue
         equilibria += 1
         for name in oracles.available():
+            if name in oracles.registry.OPT_IN:  # the tools' own frames and moment centres: not invariant
+                continue
             a, b = oracles.get(name)(p, n, mu), oracles.get(name)(p + shift, k * n, mu)
             assert a.verdict == b.verdict, (name, p.tolist(), n.tolist(), mu, shift.tolist(), k, a.details, b.details)
     assert equilibria >= 15

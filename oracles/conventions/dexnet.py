@@ -63,6 +63,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from .._common import option
 from ..method import CLARABEL_STATUSES, FAILED, SOLVED, Method
+from . import DEXNET_WRENCH_NORM_THRESH
 from ._wrench import binary, contacts, cross, decline, dot, edges, norm, wrench_rows
 
 __all__ = ["qp", "ferrari_canny", "antipodal", "antipodal_test", "grasp_matrix", "min_norm", "frame",
@@ -72,7 +73,7 @@ __all__ = ["qp", "ferrari_canny", "antipodal", "antipodal_test", "grasp_matrix",
 SOURCE = {"repo": "BerkeleyAutomation/dex-net", "commit": "cccf93319095374b0eefc24b8b6cd40bc23966d2",
           "files": ["src/dexnet/grasping/quality.py", "src/dexnet/grasping/contacts.py"]}
 NUM_CONE_FACES = 8
-WRENCH_NORM_THRESH = 1e-3
+WRENCH_NORM_THRESH = DEXNET_WRENCH_NORM_THRESH  # its default; the tolerance is listed in oracles.TOLERANCES
 WRENCH_REGULARIZER = 1e-10
 #: weights above this count as nonzero in ferrari_canny_L1's boundary test
 WEIGHT_NONZERO = 1e-4

@@ -48,6 +48,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from ..method import FAILED, INFEASIBLE, SOLVED, Method
+from . import FROGGER_L_BAR_CUTOFF, FROGGER_TOL_FCLOSURE
 from ._wrench import ToolError, binary, contacts, cross, decline, dot, edges, norm, wrench_rows
 
 __all__ = ["min_weight", "ferrari_canny", "min_weight_lp", "wrenches", "frame", "MIN_WEIGHT", "FERRARI_CANNY",
@@ -56,8 +57,8 @@ __all__ = ["min_weight", "ferrari_canny", "min_weight_lp", "wrenches", "frame", 
 SOURCE = {"repo": "alberthli/frogger", "commit": "f91157f96a235fc3b070d7f7ec9f52c3140c2cba",
           "files": ["frogger/grasping.py", "frogger/metrics.py", "frogger/robots/robot_core.py", "frogger/solvers.py"]}
 NS = 4
-L_BAR_CUTOFF = 1e-6
-TOL_FCLOSURE = 1e-5
+L_BAR_CUTOFF = FROGGER_L_BAR_CUTOFF  # its defaults; the tolerances are listed in oracles.TOLERANCES
+TOL_FCLOSURE = FROGGER_TOL_FCLOSURE
 ZETA = np.array([1.2, 2.3, 3.4])
 ZETA_PRIME = np.array([3.4, 2.3, 1.2])
 STATUSES = ("accepted", "below-cutoff", "lp-infeasible", "lp-failed", "contained", "not-contained", "planar")

@@ -30,8 +30,6 @@ counted as force closure, a ``threshold``, the ``joggle``, a ``tolerance``) and 
 
 from __future__ import annotations
 
-import importlib
-
 from ._wrench import ToolError
 
 __all__ = ["CONVENTIONS", "ToolError", "convention", "wrenches", "DEXNET_WRENCH_NORM_THRESH", "FROGGER_L_BAR_CUTOFF",
@@ -54,7 +52,16 @@ FROGGER_TOL_FCLOSURE = 1e-5
 
 
 def _module(short):
-    return importlib.import_module(f"{__name__}.{short}")
+    """The convention module `short`, imported on first use (scipy, Clarabel come with it)."""
+    if short == "graspit":
+        from . import graspit as m
+    elif short == "dexnet":
+        from . import dexnet as m
+    elif short == "graspnet":
+        from . import graspnet as m
+    else:
+        from . import frogger as m
+    return m
 
 
 def convention(name) -> dict:

@@ -150,9 +150,14 @@ def test_frogger_min_weight_has_no_rank_check_and_a_tolerance():
     assert r.verdict.name == FC and r.details["l_star"] > 0  # the origin in the relative interior of a flat hull
     r = oracles.get("frogger-min-weight")(*RING, 0.5)
     assert r.details["l_bar"] == pytest.approx(1.0) and r.details["accept_at"] == pytest.approx(1e-6 / 12 - 1e-5)
-    # the success flag's tolerance accepts a hull that misses the origin by less than 1e-5 in the weights
-    P, N, M = G.case("tiny-3d", 0, 1)
+    # an equilibrium on the hull's boundary: l* = 0, below the metric's cut-off 1e-6 / 12, but the
+    # success flag's tolerance (g <= 1e-5) accepts it (reports/cases/peers/6d77bcf045c340e0.json)
+    P = [[-1.25, 0.75, -1.5], [-0.125, 1.5, 0.25], [-1.125, 0.375, 1.5]]
+    N = [[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]
+    M = [0.5, 1.0, 0.5]
+    assert closure.check(P, N, M).verdict.name == "EQUILIBRIUM"
     loose, strict = frogger.min_weight(P, N, M), frogger.min_weight(P, N, M, strict=True)
+    assert loose.details["l_star"] == 0 and loose.verdict.name == FC and strict.verdict.name == NO
     assert loose.details["accept_at"] < 0 < strict.details["accept_at"]
 
 

@@ -249,14 +249,15 @@ def markdown(out, command):
     L += ["", "check_batch's time on the degenerate families is mostly its exact fallback (the float filter declines "
           "exactly marginal rows); every convention decides every row in floats.", ""]
     L += ["## Confusion against the certified verdict", "",
-          "Rows: certified verdict; columns: the convention's answer. One table per convention, one column group "
-          "per set of families.", ""]
+          "Rows: a set of families and the certified verdict; columns: the convention's answer.", ""]
     for p in peers:
-        L += [f"**{p}**", "", "| truth | " + " | ".join(f"{g}: {a}" for g in GROUPS for a in ANSWERS) + " |",
-              "|---|" + "---:|" * (len(GROUPS) * len(ANSWERS))]
-        for t in TRUTHS:
-            L.append(f"| {t} | " + " | ".join(str(out["confusion"][p][g][t].get(a, 0)) for g in GROUPS
-                                            for a in ANSWERS) + " |")
+        L += [f"**{p}**", "", "| families | truth | " + " | ".join(ANSWERS) + " |",
+              "|---|---|" + "---:|" * len(ANSWERS)]
+        for g in GROUPS:
+            for t in TRUTHS:
+                c = out["confusion"][p][g][t]
+                if sum(c.values()):
+                    L.append(f"| {g} | {t} | " + " | ".join(str(c.get(a, 0)) for a in ANSWERS) + " |")
         L.append("")
     L += ["## Causes", "",
           "Each disagreement classified by closure/testing/causes.py (the hull relation of the convention's own "

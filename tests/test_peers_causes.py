@@ -103,3 +103,22 @@ def test_report_case_files_replay_with_their_cause(path):
         want = rest.split(" (")[0]
         got = classify(name, P, N, M, case["results"][name]["verdict"], true)
         assert got is not None and want.startswith(got["cause"]), (name, want, got)
+
+
+def test_report_is_written_from_its_json():
+    """reports/peers.md is reports/make_peers.py's markdown of reports/peers.json."""
+    import importlib.util
+    import json
+
+    root = Path(__file__).resolve().parent.parent
+    spec = importlib.util.spec_from_file_location("make_peers", root / "reports" / "make_peers.py")
+    mp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mp)
+    out = json.loads((root / "reports" / "peers.json").read_text())
+    md = (root / "reports" / "peers.md").read_text()
+    command = md.split("Command: `", 1)[1].split("`", 1)[0]
+    assert mp.markdown(out, command) == md
+    assert set(out["peers"]) == set(mp.PEERS) and out["cases"]
+    for per in out["cases"].values():  # every cause's case file is committed
+        for cid in per.values():
+            assert (root / "reports" / "cases" / "peers" / f"{cid}.json").exists()

@@ -56,12 +56,7 @@ def test_one_case_per_cause(name, case, want, how):
     got, true, v = cause(name, case)
     assert got is not None and got["cause"] == want, (got, true, v)
     if how is not None:
-        got_how = got["how"]
-        if want == "rule":  # the rule's status comes from the answer's details
-            P, N, M = case
-            status = H.run_method(name, *case)[2]["details"]["status"]
-            got_how = classify(name, P, N, M, v, true, status=status)["how"]
-        assert got_how == how
+        assert got["how"] == how
 
 
 def test_agreement_unknown_and_unexplained():

@@ -216,6 +216,11 @@ def classify(name, points, normals, mu, verdict, true, *, run=None, status=None)
         return {"cause": "pyramid", "how": None, "detail": f"origin {'on' if rel == 'boundary' else 'outside'} "
                                                           "the pyramid's hull"}
     if rel == "inside":
+        if status is None:  # the status its rule answered with: run it again (deterministic)
+            try:
+                status = (run(P, N, M).details or {}).get("status")
+            except Exception:
+                status = None
         return {"cause": "rule", "how": status, "detail": "the pyramid is exactly force closure"}
     return {"cause": "unexplained", "how": None, "detail": None}
 

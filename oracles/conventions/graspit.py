@@ -30,8 +30,11 @@ answer. qhull's joggle draws from its own generator seeded with ``seed`` (GraspI
 the joggle without rotating the input. ``details["seed"]`` records it.
 
 What it is not: GraspIt!'s qhull (2012.1, built with its own flags) but scipy's bundled qhull
-with the same options; the wrenches computed here without BLAS, so an offset within the joggle
-of 0 may differ from GraspIt!'s own build. Planar grasps are declined (UNKNOWN): GraspIt!
+with the same options, whose checks are newer: a frictionless contact's eight equal wrenches,
+pre-merged, stop it with a topology error (QH6227), which becomes "not force closure" here as
+any qhull error does in GraspIt!, where qhull 2012.1 may build a hull instead; the wrenches are
+computed here without BLAS, so an offset within the joggle of 0 may differ from GraspIt!'s own
+build. Planar grasps are declined (UNKNOWN): GraspIt!
 builds 6-D wrench spaces for 3-D bodies. No gravity, no L-infinity wrench space.
 
 Statuses (closed): ``no-positive-offset`` (force closure), ``positive-offset``,

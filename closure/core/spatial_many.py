@@ -1,0 +1,622 @@
+"""3-D grasps with k >= 4 contacts: floats propose, exact arithmetic decides.
+
+docs/design.md, section "3-D grasps with four or more contacts". There is no geometric
+procedure for k >= 4 in the paper, so the decision is a search for a certificate that is
+then proved exactly; the verdict is the verdict of the certificate that passes:
+
+* FORCE_CLOSURE: an internal force with every f_i in the relative interior of its cone
+  (the contacts of S, those with a nonzero force) and G mapping the cones' span on S onto
+  R^6 (rank 6, exact). Found from the exact-cone margin SOCP's primal (rounded to short
+  dyadic rationals, projected exactly onto G f = 0), else from a three-contact subset in
+  force closure (`closure.core.decide.decide`, exact; zero forces at the other contacts).
+* NO_EQUILIBRIUM: a wrench w with -g_i in the interior of K_i* at every contact,
+  ``g_i = w_f + w_t x c_i``: the SOCP's dual wrench rounded, else a subset's strict
+  wrench when it also separates the other contacts.
+* EQUILIBRIUM: a nonzero internal force in the closed cones (the rounded primal, an
+  antipodal pair, a subset's equilibrium force) and a nonzero wrench with -g_i in K_i*
+  (a left null vector of G on the cones' span, the pure torque about the line through two
+  contacts, the rounded dual, a subset's wrench extended to the other contacts).
+
+Where nothing passes, `closure.ExactnessLimit` is raised with the solver's margin bracket;
+a float never decides. The three certificate kinds exclude one another, so the order of
+the searches changes only the time and the certificate, never the verdict.
+
+Input: any object with ``points`` (k, 3), ``normals`` (k, 3) and ``mu`` (k,) float arrays
+(a `closure.Grasp`), k >= 4; every float is taken exactly. The margin problem is the one of
+`oracles.socp` (which closure's core never imports) for k contacts:
+
+    maximise t  s.t.  G f = 0,  sum_i n^_i . f_i = 1,  t <= 1,
+                      mu_i (n^_i . f_i) - t >= |T_i f_i|         (mu_i > 0)
+                      T_i f_i = 0,  n^_i . f_i >= t               (mu_i = 0)
+
+with unit normals n^_i, tangent frames T_i and moments about the float centroid o divided
+by a power of two r (exact maps back to the input frame).
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from itertools import combinations
+
+import numpy as np
+
+from closure.core.certificate import encode, rational_str
+from closure.core.cone import in_cone, in_dual
+from closure.errors import ExactnessLimit
+from closure.exact.vector import cross3, nullspace
+from closure.verdict import Verdict
+
+__all__ = ["decide", "SOLVES", "STATUSES", "BAND"]
+
+#: The solves tried in turn (Clarabel settings); the first is Clarabel's defaults written out,
+#: the next ones tighten the tolerances when rounding the first answer does not verify.
+SOLVES = (
+    {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8, "max_iter": 200},
+    {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "max_iter": 400,
+     "iterative_refinement_reltol": 1e-15, "iterative_refinement_abstol": 1e-15},
+)
+#: Clarabel's statuses, all of them: "solved" answers are rounded and checked, "infeasible" ones
+#: offer their dual ray as a separating wrench, "failed" ones offer nothing. A status not in the
+#: table is a failure.
+STATUSES = {"Solved": "solved", "AlmostSolved": "solved", "PrimalInfeasible": "infeasible",
+            "AlmostPrimalInfeasible": "infeasible", "DualInfeasible": "failed",
+            "AlmostDualInfeasible": "failed", "MaxIterations": "failed", "MaxTime": "failed",
+            "NumericalError": "failed", "InsufficientProgress": "failed",
+            "CallbackTerminated": "failed", "Unsolved": "failed"}
+#: |t| below this counts as "marginal" for choosing which searches to try first (only an order:
+#: nothing is decided from t).
+BAND = 1e-7
+#: Significant bits kept when rounding a float proposal (short certificates first, then all 53).
+BITS = (20, 53)
+
+
+# ---- exact data -------------------------------------------------------------------------------
+
+class _Exact:
+    """The grasp as Fractions (input frame) and the exact span columns of G."""
+
+    def __init__(self, grasp):
+        self.P = np.asarray(grasp.points, dtype=np.float64)
+        self.N = np.asarray(grasp.normals, dtype=np.float64)
+        self.M = np.asarray(grasp.mu, dtype=np.float64)
+        self.k = self.P.shape[0]
+        self.c = [[Fraction(float(x)) for x in row] for row in self.P]
+        self.n = [[Fraction(float(x)) for x in row] for row in self.N]
+        self.mu = [Fraction(float(m)) for m in self.M]
+
+    def columns(self, i):
+        """Wrenches (f, c_i x f) of a basis f of cone i's span: e_0, e_1, e_2, or the normal."""
+        c = self.c[i]
+        basis = [self.n[i]] if self.mu[i] == 0 else [
+            [Fraction(int(j == m)) for m in range(3)] for j in range(3)]
+        return [list(f) + cross3(c, f) for f in basis]
+
+    def g(self, wf, wt, i):
+        """g_i = w_f + w_t x c_i."""
+        t = cross3(wt, self.c[i])
+        return [a + b for a, b in zip(wf, t)]
+
+
+def _rank(cols) -> int:
+    import flint
+
+    if not cols:
+        return 0
+    return flint.fmpq_mat(len(cols), 6, [_fq(x) for col in cols for x in col]).rank()
+
+
+def _fq(x: Fraction):
+    import flint
+
+    return flint.fmpq(x.numerator, x.denominator)
+
+
+def _fr(q) -> Fraction:
+    return Fraction(int(q.p), int(q.q))
+
+
+def _round(x: float, bits: int) -> Fraction:
+    """x rounded to `bits` significant bits, as an exact dyadic Fraction (0 for non-finite x)."""
+    if not math.isfinite(x) or x == 0.0:
+        return Fraction(0)
+    m, e = math.frexp(x)
+    return Fraction(round(m * (1 << bits))) * Fraction(2) ** (e - bits)
+
+
+# ---- the margin problem -----------------------------------------------------------------------
+
+class _Float:
+    """Float data of the margin problem: origin o, length r (a power of two), unit normals, frames."""
+
+    def __init__(self, X: _Exact):
+        P = X.P
+        k = X.k
+        o = [0.0, 0.0, 0.0]
+        for i in range(k):
+            for j in range(3):
+                o[j] += float(P[i, j])
+        self.o = [x / k for x in o]
+        rad = 0.0
+        for i in range(k):
+            d = [float(P[i, j]) - self.o[j] for j in range(3)]
+            rad = max(rad, math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+        self.r = 2.0 ** math.frexp(rad)[1] if rad > 0 and math.isfinite(rad) else 1.0
+        self.p = [[(float(P[i, j]) - self.o[j]) / self.r for j in range(3)] for i in range(k)]
+        self.units, self.frames = [], []
+        for i in range(k):
+            v = [float(x) for x in X.N[i]]
+            s = max(abs(x) for x in v)
+            v = [x / s for x in v]
+            ln = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            u = [x / ln for x in v]
+            j = min(range(3), key=lambda m: abs(u[m]))
+            e = [0.0, 0.0, 0.0]
+            e[j] = 1.0
+            t1 = _fcross(u, e)
+            lt = math.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
+            t1 = [x / lt for x in t1]
+            self.units.append(u)
+            self.frames.append([t1, _fcross(u, t1)])
+
+    def finite(self) -> bool:
+        vals = [self.r] + [x for row in self.p for x in row] + [x for row in self.units for x in row]
+        return all(math.isfinite(x) for x in vals)
+
+
+def _fcross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _solve(X: _Exact, F: _Float, settings: dict):
+    """(status, x (3k+1) or None, z of the six balance rows or None, (lower, upper) bracket of t)."""
+    import clarabel
+    from scipy import sparse
+
+    k = X.k
+    nv = 3 * k + 1
+    zero, zb, nonneg, nb, socs = [], [], [], [], []
+    for j in range(6):  # balance: sum f = 0, sum p_i x f_i = 0
+        r = np.zeros(nv)
+        for i in range(k):
+            if j < 3:
+                r[3 * i + j] = 1.0
+            else:  # row j-3 of the cross-product matrix of p_i
+                p = F.p[i]
+                rows = ((0.0, -p[2], p[1]), (p[2], 0.0, -p[0]), (-p[1], p[0], 0.0))
+                r[3 * i:3 * i + 3] = rows[j - 3]
+        zero.append(r)
+        zb.append(0.0)
+    norm = np.zeros(nv)
+    for i in range(k):
+        u, T, mu = F.units[i], F.frames[i], float(X.M[i])
+        sl = slice(3 * i, 3 * i + 3)
+        norm[sl] = u
+        if mu == 0.0:
+            for trow in T:
+                r = np.zeros(nv)
+                r[sl] = trow
+                zero.append(r)
+                zb.append(0.0)
+            r = np.zeros(nv)
+            r[sl] = [-x for x in u]
+            r[-1] = 1.0
+            nonneg.append(r)
+            nb.append(0.0)
+            continue
+        head = np.zeros(nv)
+        head[sl] = [-mu * x for x in u]
+        head[-1] = 1.0
+        block = [head]
+        for trow in T:
+            r = np.zeros(nv)
+            r[sl] = [-x for x in trow]
+            block.append(r)
+        socs.append(block)
+    zero.append(norm)
+    zb.append(1.0)
+    cap = np.zeros(nv)
+    cap[-1] = 1.0
+    nonneg.append(cap)
+    nb.append(1.0)
+    rows = zero + nonneg + [r for block in socs for r in block]
+    A = np.array(rows)
+    b = np.array(zb + nb + [0.0] * sum(len(bl) for bl in socs))
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+        return "NonFiniteData", None, None, None
+    cones = [clarabel.ZeroConeT(len(zero)), clarabel.NonnegativeConeT(len(nonneg))]
+    cones += [clarabel.SecondOrderConeT(len(bl)) for bl in socs]
+    q = np.zeros(nv)
+    q[-1] = -1.0
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    for key, v in settings.items():
+        setattr(s, key, v)
+    solver = clarabel.DefaultSolver(sparse.csc_matrix((nv, nv)), q, sparse.csc_matrix(A), b, cones, s)
+    sol = solver.solve()
+    status = str(sol.status)
+    x = np.array(sol.x, dtype=float)
+    z = np.array(sol.z, dtype=float)[:6]
+    lo, hi = sorted((-float(sol.obj_val), -float(sol.obj_val_dual)))
+    x = x if x.size == nv and np.all(np.isfinite(x)) else None
+    z = z if z.size == 6 and np.all(np.isfinite(z)) and np.any(z) else None
+    return status, x, z, (lo, hi)
+
+
+# ---- exact certificates from float proposals --------------------------------------------------
+
+def _project(X: _Exact, S, forces):
+    """Exact internal forces on the contacts S nearest the rational `forces` (k rows), or None.
+
+    Frictionless contacts keep f_i = lambda_i n_i; the others are free. The correction is the
+    orthogonal projection onto ker G (in those variables) with G restricted to a basis of its
+    rows, in rational arithmetic (python-flint).
+    """
+    import flint
+
+    cols, var = [], []  # var: (contact, None) for lambda, (contact, j) for a coordinate
+    x = []
+    for i in S:
+        if X.mu[i] == 0:
+            nn = sum(v * v for v in X.n[i])
+            lam = sum(a * b for a, b in zip(forces[i], X.n[i])) / nn
+            cols.append(X.columns(i)[0])
+            var.append((i, None))
+            x.append(lam)
+        else:
+            for j, col in enumerate(X.columns(i)):
+                cols.append(col)
+                var.append((i, j))
+                x.append(forces[i][j])
+    m = len(cols)
+    G = flint.fmpq_mat(6, m, [_fq(cols[v][r]) for r in range(6) for v in range(m)])
+    xv = flint.fmpq_mat(m, 1, [_fq(a) for a in x])
+    rows = []  # a basis of G's rows
+    for r in range(6):
+        trial = rows + [r]
+        sub = flint.fmpq_mat(len(trial), m, [G[a, v] for a in trial for v in range(m)])
+        if sub.rank() == len(trial):
+            rows = trial
+    if rows:
+        A = flint.fmpq_mat(len(rows), m, [G[a, v] for a in rows for v in range(m)])
+        At = A.transpose()
+        y = (A * At).solve(A * xv)
+        xv = xv - At * y
+        if any((G * xv)[r, 0] != 0 for r in range(6)):  # pragma: no cover (exact by construction)
+            return None
+    out = [[Fraction(0)] * 3 for _ in range(X.k)]
+    for v, (i, j) in enumerate(var):
+        val = _fr(xv[v, 0])
+        if j is None:
+            out[i] = [val * a for a in X.n[i]]
+        else:
+            out[i][j] = val
+    return out
+
+
+def _forces_ok(X: _Exact, forces, strict: bool) -> bool:
+    """Every f_i in its closed cone (strict: every nonzero one in the relative interior; a
+    frictionless contact's force a positive multiple of its normal), not all zero."""
+    if not any(x for f in forces for x in f):
+        return False
+    for i, f in enumerate(forces):
+        if strict and not any(f):
+            continue
+        if X.mu[i] == 0 and strict:
+            if not _positive_multiple(f, X.n[i]):
+                return False
+        elif not in_cone(f, X.n[i], X.mu[i], strict=strict):
+            return False
+    return True
+
+
+def _positive_multiple(f, n) -> bool:
+    if any(x for x in cross3(f, n)):
+        return False
+    return sum(a * b for a, b in zip(f, n)) > 0
+
+
+def _wrench_ok(X: _Exact, wf, wt, strict: bool, contacts=None) -> bool:
+    """-g_i in K_i* (its interior if strict) at every contact (or those given); w nonzero."""
+    if not any(wf) and not any(wt):
+        return False
+    for i in range(X.k) if contacts is None else contacts:
+        h = [-a for a in X.g(wf, wt, i)]
+        if not in_dual(h, X.n[i], X.mu[i], strict=strict):
+            return False
+    return True
+
+
+def _primal_candidates(X, F, x):
+    """Rational forces from the solver's primal, one rounding per entry of BITS."""
+    for bits in BITS:
+        forces = [[_round(float(x[3 * i + j]), bits) for j in range(3)] for i in range(X.k)]
+        yield bits, _project(X, range(X.k), forces)
+
+
+def _wrench_from(F: _Float, z, bits: int, sign: int):
+    """The solver's balance multipliers as an exact input-frame wrench (w_f, w_t)."""
+    wf = [_round(sign * float(v), bits) for v in z[:3]]
+    wt = [_round(sign * float(v), bits) / Fraction(F.r) for v in z[3:]]
+    o = [Fraction(v) for v in F.o]
+    wf = [a - b for a, b in zip(wf, cross3(wt, o))]  # torque about o -> about the origin
+    return wf, wt
+
+
+def _dual_candidates(F, z):
+    for bits in BITS:
+        for sign in (1, -1):
+            yield bits, _wrench_from(F, z, bits, sign)
+
+
+def _spans(X: _Exact, forces) -> bool:
+    """G restricted to the span of the cones with a nonzero force has rank 6 (exact)."""
+    return _rank([c for i, f in enumerate(forces) if any(f) for c in X.columns(i)]) == 6
+
+
+def _find_force(X, F, primal, screened, cert_of):
+    """(rows as certificate numbers, radicands, path) of a nonzero internal force in the closed
+    cones, or None: the rounded primal, an antipodal pair, a subset's equilibrium force."""
+    def rows(forces):
+        return [[rational_str(x) for x in f] for f in forces]
+
+    if primal is not None:
+        for bits, f in _primal_candidates(X, F, primal):
+            if f is not None and _forces_ok(X, f, False):
+                return rows(f), None, f"primal{bits}"
+    f = _antipodal(X)
+    if f is not None:
+        return rows(f), None, "antipodal"
+    for v, t3, sub in screened:
+        if v is Verdict.EQUILIBRIUM:
+            cert = cert_of(t3, sub)
+            if cert is not None and "internal_force" in cert:
+                return _extend(cert, t3, X.k)["internal_force"], cert.get("radicands"), f"subset{list(t3)}"
+    return None
+
+
+def _find_wrench(X, F, duals, screened, cert_of):
+    """((w_f, w_t), path) of a rational nonzero wrench with every -g_i in K_i*, or None."""
+    w = None if X.full_rank else _null_wrench(X)
+    if w is not None and _wrench_ok(X, *w, False):
+        return w, "null"
+    for wf, wt in _pair_torques(X):
+        if _wrench_ok(X, wf, wt, False):
+            return (wf, wt), "pair-torque"
+    for z in duals:
+        for bits, (wf, wt) in _dual_candidates(F, z):
+            if _wrench_ok(X, wf, wt, False):
+                return (wf, wt), f"dual{bits}"
+    for _v, t3, sub in screened:
+        cert = cert_of(t3, sub)
+        w = _rational_wrench(cert) if cert is not None else None
+        if w is not None and _wrench_ok(X, *w, False):
+            return w, f"subset{list(t3)}"
+    return None
+
+
+def _equilibrium(X, F, primal, duals, screened, cert_of):
+    """(certificate, path) of an EQUILIBRIUM, or None."""
+    force = _find_force(X, F, primal, screened, cert_of)
+    if force is None:
+        return None
+    wrench = _find_wrench(X, F, duals, screened, cert_of)
+    if wrench is None:
+        return None
+    (rows, rads, fpath), (w, wpath) = force, wrench
+    out = encode(Verdict.EQUILIBRIUM, 3, wrench=w)
+    out["internal_force"] = rows
+    if rads:
+        out["radicands"] = rads
+    keys = ("format", "verdict", "dimension", "internal_force", "wrench", "radicands")
+    return {key: out[key] for key in keys if key in out}, f"{fpath}+{wpath}"
+
+
+# ---- exact constructions ----------------------------------------------------------------------
+
+def _null_wrench(X: _Exact):
+    """A nonzero wrench orthogonal to G(span K) (exact), when G is rank deficient there: every
+    g_i is orthogonal to cone i's span, so -g_i lies in K_i* (on its boundary)."""
+    cols = [col for i in range(X.k) for col in X.columns(i)]
+    basis = nullspace(cols, 6)  # w with col . w = 0 for every column
+    if not basis:
+        return None
+    w = basis[0]
+    return w[:3], w[3:]
+
+
+def _antipodal(X: _Exact):
+    """Two contacts pushing against each other along their common line, others zero."""
+    for i, j in combinations(range(X.k), 2):
+        d = [a - b for a, b in zip(X.c[j], X.c[i])]
+        if not any(d):
+            cands = [X.n[i], [-a for a in X.n[j]]]  # coincident contacts: f at i, -f at j
+        else:
+            cands = [d]
+        for f in cands:
+            if in_cone(f, X.n[i], X.mu[i]) and in_cone([-a for a in f], X.n[j], X.mu[j]):
+                forces = [[Fraction(0)] * 3 for _ in range(X.k)]
+                forces[i] = list(f)
+                forces[j] = [-a for a in f]
+                return forces
+    return None
+
+
+def _pair_torques(X: _Exact):
+    """Pure torques about the line through two contacts: g = 0 at both."""
+    for i, j in combinations(range(X.k), 2):
+        wt = [a - b for a, b in zip(X.c[j], X.c[i])]
+        if not any(wt):
+            continue
+        for s in (1, -1):
+            wts = [s * a for a in wt]
+            yield [-a for a in cross3(wts, X.c[i])], wts
+
+
+# ---- three-contact subsets --------------------------------------------------------------------
+
+def _triples(X: _Exact, loads):
+    """Non-collinear triples (collinear ones are never in force closure), by the solver's loads."""
+    out = []
+    for t in combinations(range(X.k), 3):
+        a, b, c = (X.c[i] for i in t)
+        if not any(cross3([p - q for p, q in zip(b, a)], [p - q for p, q in zip(c, a)])):
+            continue
+        out.append(t)
+    if loads is not None:
+        out.sort(key=lambda t: -(loads[t[0]] + loads[t[1]] + loads[t[2]]))
+    return out
+
+
+def _subgrasp(X: _Exact, t):
+    from closure.contact import Grasp
+
+    idx = list(t)
+    return Grasp(X.P[idx], X.N[idx], X.M[idx])
+
+
+def _parse(s):
+    """A certificate number: a Fraction, or None for an algebraic one (a list)."""
+    return Fraction(s) if isinstance(s, str) else None
+
+
+def _extend(cert, t, k):
+    """A three-contact certificate's numbers placed on contacts t of k (zero forces elsewhere)."""
+    out = {key: cert[key] for key in ("format", "verdict", "dimension")}
+    if "internal_force" in cert:
+        rows = [["0", "0", "0"] for _ in range(k)]
+        for r, i in enumerate(t):
+            rows[i] = cert["internal_force"][r]
+        out["internal_force"] = rows
+    if "wrench" in cert:
+        out["wrench"] = cert["wrench"]
+    if "radicands" in cert:
+        out["radicands"] = cert["radicands"]
+    return out
+
+
+def _rational_wrench(cert):
+    w = cert.get("wrench")
+    if w is None:
+        return None
+    vals = [_parse(s) for s in w["force"] + w["torque"]]
+    return None if any(v is None for v in vals) else (vals[:3], vals[3:])
+
+
+# ---- the decision -----------------------------------------------------------------------------
+
+def decide(grasp):
+    """(verdict, certificate, details) for a 3-D grasp with k >= 4 contacts, certified.
+
+    details: "contacts" (k), "solves" (each: settings name, status, outcome, bracket, iterations
+    of rounding tried), "path" (which search produced the certificate), "subsets" (triples
+    decided). Raises ExactnessLimit (with the margin bracket) when no certificate passes.
+    """
+    X = _Exact(grasp)
+    k = X.k
+    if X.P.ndim != 2 or X.P.shape[1] != 3 or k < 4:
+        raise ValueError(f"spatial_many.decide needs k >= 4 contacts in 3-D, got shape {X.P.shape}")
+    details: dict = {"contacts": k, "solves": [], "subsets": 0}
+    F = _Float(X)
+    full_rank = X.full_rank = _rank([c for i in range(k) for c in X.columns(i)]) == 6  # else never FC
+    details["span_rank_full"] = full_rank
+    brackets = []
+    loads = None
+    primal = None  # the last solver primal (for equilibrium forces)
+    duals = []
+
+    def done(verdict, cert, path):
+        details["path"] = path
+        return verdict, cert, details
+
+    solves = []
+    for si, settings in enumerate(SOLVES):
+        if not F.finite():
+            details["solves"].append({"settings": si, "status": "NonFiniteData", "outcome": "failed"})
+            break
+        status, x, z, bracket = _solve(X, F, settings)
+        outcome = STATUSES.get(status, "failed")
+        rec = {"settings": si, "status": status, "outcome": outcome, "bracket": bracket}
+        details["solves"].append(rec)
+        solves.append((outcome, x, z, bracket))
+        if outcome == "failed":
+            continue
+        if bracket is not None and outcome == "solved":
+            brackets.append(bracket)
+        t = float(x[-1]) if x is not None else None
+        if outcome == "solved" and x is not None:
+            primal = x
+            loads = [sum(F.units[i][j] * float(x[3 * i + j]) for j in range(3)) for i in range(k)]
+            if t is not None and t > 0 and full_rank:
+                for bits, forces in _primal_candidates(X, F, x):
+                    if forces is not None and _forces_ok(X, forces, True) and _spans(X, forces):
+                        rec["rounded"] = bits
+                        return done(Verdict.FORCE_CLOSURE, encode(Verdict.FORCE_CLOSURE, 3, forces=forces),
+                                    f"primal/{si}")
+        if z is not None:
+            duals.append(z)
+            if outcome == "infeasible" or (t is not None and t < 0):
+                for bits, (wf, wt) in _dual_candidates(F, z):
+                    if _wrench_ok(X, wf, wt, True):
+                        rec["rounded"] = bits
+                        return done(Verdict.NO_EQUILIBRIUM,
+                                    encode(Verdict.NO_EQUILIBRIUM, 3, wrench=(wf, wt)), f"dual/{si}")
+    # equilibrium from the constructions that need no subset
+    found = _equilibrium(X, F, primal, duals, (), None)
+    if found is not None:
+        return done(Verdict.EQUILIBRIUM, *found)
+    # the subsets: an exact three-contact force closure, or a strict wrench that also
+    # separates the other contacts
+    from closure.core.decide import decide as decide3
+
+    screened = []
+    for t3 in _triples(X, loads) if full_rank else ():
+        details["subsets"] += 1
+        sub = _subgrasp(X, t3)
+        try:
+            v, _, _ = decide3(sub, certify=False)
+        except ExactnessLimit:
+            continue
+        if v is Verdict.FORCE_CLOSURE:
+            _, cert, _ = decide3(sub)
+            return done(Verdict.FORCE_CLOSURE, _extend(cert, t3, k), f"subset{list(t3)}")
+        screened.append((v, t3, sub))
+    if not full_rank:  # no force closure: the subsets are screened for their wrenches only
+        for t3 in _triples(X, None):
+            details["subsets"] += 1
+            sub = _subgrasp(X, t3)
+            try:
+                v, _, _ = decide3(sub, certify=False)
+            except ExactnessLimit:
+                continue
+            screened.append((v, t3, sub))
+    certs = {}
+
+    def cert_of(t3, sub):
+        if t3 not in certs:
+            try:
+                certs[t3] = decide3(sub)[1]
+            except ExactnessLimit:
+                certs[t3] = None
+        return certs[t3]
+
+    for v, t3, sub in screened:
+        if v is Verdict.NO_EQUILIBRIUM:
+            cert = cert_of(t3, sub)
+            w = _rational_wrench(cert) if cert is not None else None
+            if w is not None and _wrench_ok(X, *w, True):
+                return done(Verdict.NO_EQUILIBRIUM, _extend(cert, t3, k), f"subset{list(t3)}")
+    found = _equilibrium(X, F, primal, duals, screened, cert_of)
+    if found is not None:
+        return done(Verdict.EQUILIBRIUM, *found)
+    force = _find_force(X, F, primal, screened, cert_of)
+    wrench = _find_wrench(X, F, duals, screened, cert_of)
+    lo = hi = None
+    if brackets:
+        lo, hi = max(b[0] for b in brackets), min(b[1] for b in brackets)
+        lo, hi = min(lo, hi), max(lo, hi)
+    statuses = ", ".join(r["status"] for r in details["solves"])
+    raise ExactnessLimit(
+        f"no certificate found for this {k}-contact grasp: the margin t lies in [{lo!r}, {hi!r}] "
+        f"by the solver (statuses: {statuses}); found {'a' if force is not None else 'no'} internal "
+        f"force in the closed cones and {'a' if wrench is not None else 'no'} weakly separating wrench")

@@ -1,0 +1,427 @@
+"""3-D grasps with k >= 4 contacts (closure.core.spatial_many): known answers, certificates, properties.
+
+Every certificate is checked by `certified` below: a Fraction-only check of the k-contact rules
+(docs/design.md, section "3-D grasps with four or more contacts"), written here with no code from
+closure.core, and by `closure.verify` as soon as it accepts k-row certificates.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from itertools import combinations
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from closure.contact import Grasp
+from closure.core import spatial_many
+from closure.core.decide import decide as decide3
+from closure.errors import ExactnessLimit
+from closure.verdict import Verdict
+
+FC, EQ, NO = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM
+
+
+def kgrasp(points, normals, mu):
+    """A validated closure.Grasp when closure.contact takes k contacts, else the same arrays."""
+    P = np.array(points, dtype=float)
+    N = np.array(normals, dtype=float)
+    M = np.broadcast_to(np.array(mu, dtype=float), (len(P),)).copy()
+    try:
+        return Grasp(P, N, M)
+    except Exception:
+        return SimpleNamespace(points=P, normals=N, mu=M, dim=3)
+
+
+def _verify_accepts_k() -> bool:
+    import closure
+
+    g = kgrasp(np.eye(3).tolist() + [[1.0, 1.0, 1.0]], [[-1.0, 0, 0]] * 4, 0.5)
+    if not isinstance(g, Grasp):
+        return False
+    cert = {"format": "closure-certificate/1", "verdict": "NO_EQUILIBRIUM", "dimension": 3,
+            "wrench": {"force": ["1", "0", "0"], "torque": ["0", "0", "0"]}}
+    try:
+        return closure.verify(g, certificate=cert)
+    except Exception:
+        return False
+
+
+VERIFY_K = _verify_accepts_k()
+
+
+# ---- an exact, independent check of k-row certificates ------------------------------------------
+
+def _num(s):
+    return Fraction(s)
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def _in_cone(f, n, mu, strict):
+    fn = _dot(f, n)
+    q = _dot(n, n) * _dot(f, f) - (1 + mu * mu) * fn * fn
+    if strict:
+        if mu == 0:
+            return fn > 0 and not any(_cross(f, n))
+        return fn > 0 and q < 0
+    return fn >= 0 and q <= 0
+
+
+def _in_dual(h, n, mu, strict):
+    hn = _dot(h, n)
+    q = mu * mu * _dot(n, n) * _dot(h, h) - (1 + mu * mu) * hn * hn
+    return (hn > 0 and q < 0) if strict else (hn >= 0 and q <= 0)
+
+
+def _rank(rows):
+    A = [list(r) for r in rows]
+    rank = 0
+    for col in range(6):
+        piv = next((i for i in range(rank, len(A)) if A[i][col] != 0), None)
+        if piv is None:
+            continue
+        A[rank], A[piv] = A[piv], A[rank]
+        for i in range(rank + 1, len(A)):
+            fac = A[i][col] / A[rank][col]
+            A[i] = [a - fac * b for a, b in zip(A[i], A[rank])]
+        rank += 1
+    return rank
+
+
+def own_check(g, cert) -> bool:
+    """The k-contact rules, in Fractions. Algebraic rows (a subset's certificate with radicands)
+    are checked by closure.verify on that three-contact subset, the other rows must be zero."""
+    c = [[Fraction(float(x)) for x in r] for r in g.points]
+    n = [[Fraction(float(x)) for x in r] for r in g.normals]
+    mu = [Fraction(float(m)) for m in g.mu]
+    k = len(c)
+    v = cert["verdict"]
+    assert set(cert) <= {"format", "verdict", "dimension", "internal_force", "wrench", "radicands"}
+    assert cert["format"] == "closure-certificate/1" and cert["dimension"] == 3
+    if "radicands" in cert:
+        import closure
+
+        rows = cert["internal_force"]
+        S = [i for i, r in enumerate(rows) if r != ["0", "0", "0"]]
+        if len(S) != 3:
+            return False
+        sub = dict(cert, internal_force=[rows[i] for i in S])
+        if "wrench" in sub:
+            return False  # never written with radicands and a k-contact wrench
+        return closure.verify(g.points[S], g.normals[S], g.mu[S], sub)
+    forces = None
+    if "internal_force" in cert:
+        forces = [[_num(x) for x in r] for r in cert["internal_force"]]
+        if len(forces) != k:
+            return False
+        for j in range(3):
+            if sum(f[j] for f in forces):
+                return False
+        m = [_cross(ci, fi) for ci, fi in zip(c, forces)]
+        for j in range(3):
+            if sum(x[j] for x in m):
+                return False
+        if not any(x for f in forces for x in f):
+            return False
+    if v == "FORCE_CLOSURE":
+        if "wrench" in cert or forces is None:
+            return False
+        S = [i for i, f in enumerate(forces) if any(f)]
+        if not all(_in_cone(forces[i], n[i], mu[i], True) for i in S):
+            return False
+        rows = []
+        for i in S:
+            basis = [n[i]] if mu[i] == 0 else [[Fraction(int(a == b)) for b in range(3)] for a in range(3)]
+            rows += [list(f) + _cross(c[i], f) for f in basis]
+        return _rank(rows) == 6
+    w = cert.get("wrench")
+    if w is None:
+        return False
+    wf = [_num(x) for x in w["force"]]
+    wt = [_num(x) for x in w["torque"]]
+    if not any(wf + wt):
+        return False
+    strict = v == "NO_EQUILIBRIUM"
+    for i in range(k):
+        gi = [a + b for a, b in zip(wf, _cross(wt, c[i]))]
+        if not _in_dual([-a for a in gi], n[i], mu[i], strict):
+            return False
+    if v == "EQUILIBRIUM":
+        return forces is not None and all(_in_cone(f, n[i], mu[i], False) for i, f in enumerate(forces))
+    return forces is None
+
+
+def certified(g, cert) -> bool:
+    ok = own_check(g, cert)
+    if VERIFY_K:
+        import closure
+
+        assert closure.verify(g, certificate=cert) == ok
+    return ok
+
+
+def run(points, normals, mu):
+    g = kgrasp(points, normals, mu)
+    v, cert, details = spatial_many.decide(g)
+    assert cert["verdict"] == v.name
+    assert certified(g, cert), (v, details, cert)
+    return v, details
+
+
+# ---- known answers --------------------------------------------------------------------------
+
+#: a regular tetrahedron's vertices; its face centres are minus the vertices over 3
+TETRA = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]], dtype=float)
+FACES = -TETRA  # face centres times 3: the centre of the face opposite vertex i is -v_i / 3
+INWARD = TETRA  # the inward normal at that face points back to the vertex: +v_i
+
+
+def test_tetrahedron_with_friction_is_force_closure():
+    # Four fingers at the face centres pushing inward: the unit forces n_i sum to zero (the
+    # face normals of a regular tetrahedron do) and their lines meet at the centre, so they are
+    # an internal force strictly inside every cone; with friction G has rank 6. With mu = 1/2
+    # each triple is in force closure by itself (the planes through three face centres cut the
+    # cones: the normals leave them at asin(1/3) = 19.5 deg < atan(1/2)).
+    v, d = run(FACES, INWARD, 0.5)
+    assert v is FC
+
+
+def test_tetrahedron_with_little_friction_needs_all_four():
+    # mu = 1/4 < tan(19.5 deg) = 0.354: every triple's plane misses the cones (no triple is
+    # even in equilibrium), yet the four unit normals are still an internal force strictly
+    # inside every cone: force closure only from all four contacts.
+    for t in combinations(range(4), 3):
+        idx = list(t)
+        assert decide3(Grasp(FACES[idx], INWARD[idx], 0.25), certify=False)[0] is NO
+    v, d = run(FACES, INWARD, 0.25)
+    assert v is FC
+    assert d["path"].startswith("primal")
+
+
+def test_tetrahedron_frictionless_is_equilibrium():
+    # Frictionless: each cone is its normal ray, so G on the cones' span has rank <= 4 < 6
+    # (no torque is resisted about any axis): never force closure. The equal normal forces
+    # still balance (they sum to zero through the centre): EQUILIBRIUM, with a pure torque
+    # about the centre as the weakly separating wrench (every g_i is orthogonal to n_i).
+    v, d = run(FACES, INWARD, 0.0)
+    assert v is EQ
+
+
+def test_four_frictionless_coplanar_on_a_cross_is_equilibrium():
+    # Four frictionless fingers in the plane z = 0 pushing to the centre: opposite pairs
+    # balance, but no force leaves the plane (rank 3): equilibrium, not force closure.
+    P = [[1, 0, 0], [-1, 0, 0], [0, 2, 0], [0, -2, 0]]
+    N = [[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]]
+    assert run(P, N, 0.0)[0] is EQ
+
+
+def test_four_frictionless_coplanar_one_way_is_no_equilibrium():
+    # All four normals have a positive x component: no balance at all.
+    P = [[1, 0, 0], [-1, 0, 0], [0, 2, 0], [0, -2, 0]]
+    N = [[1, 1, 0], [1, 0, 0], [2, -1, 0], [1, 1, 0]]
+    assert run(P, N, 0.0)[0] is NO
+
+
+def test_force_closure_triple_plus_a_finger():
+    # A triple in force closure keeps it with any fourth finger (G(K) only grows); the
+    # triple's certificate, with a zero force at the fourth finger, proves the whole grasp.
+    P = [[1, 0, 0], [-0.5, 1, 0], [-0.5, -1, 0]]
+    N = [[-1, 0, 0], [0.5, -1, 0], [0.5, 1, 0]]
+    sub = Grasp(P, N, 0.5)
+    v3, cert3, _ = decide3(sub)
+    assert v3 is FC
+    for extra, nx in (([0, 0, 3], [0, 0, 1]), ([5, 5, 5], [1, 1, 1])):  # pushing outward even
+        g = kgrasp(P + [extra], N + [nx], 0.5)
+        assert spatial_many.decide(g)[0] is FC
+        ext = spatial_many._extend(cert3, (0, 1, 2), 4)
+        assert ext["internal_force"][3] == ["0", "0", "0"]
+        assert certified(g, ext)
+
+
+def test_marginal_triple_plus_a_copy_of_a_finger():
+    # An exactly marginal three-contact squeeze (the generator family marginal-3d: the cone's
+    # edge lies along the segment between two contacts) plus a copy of one of its contacts:
+    # a repeated contact adds nothing to G(K), so the verdict is the triple's, EQUILIBRIUM.
+    from closure.testing.generators import case
+
+    for i in range(6):
+        P, N, M = case("marginal-3d", 5, i)
+        v3 = decide3(Grasp(P, N, M), certify=False)[0]
+        j = i % 3
+        v, d = run(np.vstack([P, P[j:j + 1]]), np.vstack([N, N[j:j + 1]]), np.r_[M, M[j]])
+        assert v is v3
+
+
+def test_all_normals_parallel_one_way_is_no_equilibrium():
+    # Every admissible force has a positive component along the common normal: no balance.
+    P = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]]
+    N = [[0, 0, 1], [0, 0, 2], [0, 0, 1], [0, 0, 3], [0, 0, 1]]
+    assert run(P, N, 0.5)[0] is NO
+
+
+def test_all_normals_parallel_frictionless_squeezes_are_equilibrium():
+    # Vertical frictionless fingers pressing on a plate from both sides along two vertical
+    # lines: the squeezes balance, but every force is vertical (rank 3): EQUILIBRIUM.
+    P = [[0, 0, 0], [0, 0, 1], [1, 0, 0], [1, 0, 1]]
+    N = [[0, 0, 1], [0, 0, -1], [0, 0, 1], [0, 0, -1]]
+    assert run(P, N, 0.0)[0] is EQ
+
+
+def test_sphere_grasp_with_friction_is_force_closure():
+    # Six fingers at the ends of the axes, pushing to the centre, with friction: the unit
+    # normals balance through the centre, strictly inside every cone; rank 6.
+    P = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]]
+    assert run(P, [[-a for a in p] for p in P], 0.25)[0] is FC
+
+
+def test_fewer_than_four_contacts_are_refused():
+    # three contacts are the paper's algorithm (closure.core.decide)
+    with pytest.raises(ValueError):
+        spatial_many.decide(kgrasp(FACES[:3], INWARD[:3], 0.5))
+
+
+# ---- properties -----------------------------------------------------------------------------
+
+COORD = st.integers(-4, 4).map(float)
+NORMAL = st.lists(st.integers(-3, 3), min_size=3, max_size=3).filter(any).map(lambda v: [float(x) for x in v])
+MU = st.sampled_from([0.0, 0.25, 0.5, 1.0])
+
+
+@st.composite
+def contacts(draw, k):
+    P = draw(st.lists(st.lists(COORD, min_size=3, max_size=3), min_size=k, max_size=k))
+    N = draw(st.lists(NORMAL, min_size=k, max_size=k))
+    M = draw(st.one_of(MU.map(lambda m: [m] * k), st.lists(MU, min_size=k, max_size=k)))
+    return np.array(P), np.array(N), np.array(M)
+
+
+def decide_or_none(P, N, M):
+    """The verdict, None where the decision reaches ExactnessLimit (counted by the caller)."""
+    try:
+        return run(P, N, M)[0]
+    except ExactnessLimit:
+        return None
+
+
+SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(st.integers(4, 5).flatmap(contacts), contacts(1))
+def test_adding_a_contact_never_loses_force_closure(g, extra):
+    P, N, M = g
+    v = decide_or_none(P, N, M)
+    w = decide_or_none(np.vstack([P, extra[0]]), np.vstack([N, extra[1]]), np.r_[M, extra[2]])
+    if v is FC:
+        assert w in (FC, None)
+    if w is not None and w is not FC:
+        assert v is not FC
+
+
+@SETTINGS
+@given(contacts(4))
+def test_a_force_closure_triple_gives_force_closure(g):
+    P, N, M = g
+    triple = decide3(Grasp(P[:3], N[:3], M[:3]), certify=False)[0]
+    v = decide_or_none(P, N, M)
+    if triple is FC:
+        assert v is FC
+
+
+@SETTINGS
+@given(st.integers(4, 6).flatmap(contacts), st.randoms(use_true_random=False))
+def test_permutation_invariance(g, rnd):
+    P, N, M = g
+    order = list(range(len(P)))
+    rnd.shuffle(order)
+    v = decide_or_none(P, N, M)
+    w = decide_or_none(P[order], N[order], M[order])
+    if v is not None and w is not None:
+        assert v is w
+
+
+def _rotation(q):
+    """s R for the quaternion q = (w, x, y, z), s = |q|^2: an integer matrix."""
+    w, x, y, z = q
+    return np.array([[w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z]], dtype=float)
+
+
+#: quaternions of norm 9 (rotations with denominator 9: the Pythagorean quadruples 1^2 + 4^2 + 8^2 = 9^2, ...)
+QUATERNIONS = [(1, 2, 2, 0), (2, 1, 0, 2), (0, 1, 2, 2), (2, 2, 1, 0), (1, 0, 2, 2)]
+
+
+@SETTINGS
+@given(st.integers(4, 6).flatmap(contacts), st.sampled_from(QUATERNIONS),
+       st.lists(st.integers(-5, 5), min_size=3, max_size=3))
+def test_exact_rigid_motions(g, q, shift):
+    # points 9 c, rotated to (9R) c + t (integers: exact), normals (9R) n (a positive multiple
+    # of R n, exact): the same grasp moved rigidly
+    P, N, M = g
+    R9 = _rotation(q)
+    assert np.array_equal(R9 @ R9.T, 81 * np.eye(3))
+    P9 = 9 * P
+    P2 = np.array([[sum(R9[a, b] * p[b] for b in range(3)) + shift[a] for a in range(3)] for p in P])
+    N2 = np.array([[sum(R9[a, b] * n[b] for b in range(3)) for a in range(3)] for n in N])
+    v = decide_or_none(P9, N, M)
+    w = decide_or_none(P2, N2, M)
+    if v is not None and w is not None:
+        assert v is w
+
+
+# ---- agreement with an exact-cone SOCP ----------------------------------------------------------
+
+def _reference_margin(P, N, M):
+    """The margin of an SOCP written independently (cvxpy, moments about the origin, normals
+    scaled to unit length): max t with G f = 0, sum n.f = 1, |f_i - (f_i.n)n| <= mu (f_i.n) - t."""
+    import cvxpy as cp
+
+    k = len(P)
+    f = cp.Variable((k, 3))
+    t = cp.Variable()
+    U = N / np.linalg.norm(N, axis=1)[:, None]
+    cons = [cp.sum(f, axis=0) == 0, t <= 1,
+            sum(cp.hstack([P[i, 1] * f[i, 2] - P[i, 2] * f[i, 1], P[i, 2] * f[i, 0] - P[i, 0] * f[i, 2],
+                           P[i, 0] * f[i, 1] - P[i, 1] * f[i, 0]]) for i in range(k)) == 0,
+            sum(U[i] @ f[i] for i in range(k)) == 1]
+    for i in range(k):
+        fn = U[i] @ f[i]
+        tang = f[i] - fn * U[i]
+        if M[i] == 0:
+            cons += [tang == 0, fn >= t]
+        else:
+            cons.append(cp.norm(tang) <= M[i] * fn - t)
+    prob = cp.Problem(cp.Maximize(t), cons)
+    prob.solve(solver=cp.CLARABEL)
+    if prob.status == "infeasible":
+        return -math.inf
+    return float(t.value) if prob.status == "optimal" else None
+
+
+@pytest.mark.parametrize("k", [4, 5, 6])
+def test_agrees_with_socp_outside_its_band(k):
+    rng = np.random.default_rng(100 + k)
+    decided = 0
+    for _ in range(25):
+        P = rng.standard_normal((k, 3))
+        N = -P + 0.9 * rng.standard_normal((k, 3))
+        M = rng.uniform(0.1, 1.0, k)
+        v, _ = run(P, N, M)
+        t = _reference_margin(P, N, M)
+        if t is None or abs(t) <= 1e-6:
+            continue
+        decided += 1
+        assert v is (FC if t > 0 else NO), (t, v)
+    assert decided >= 20

@@ -354,25 +354,29 @@ def _spans(X: _Exact, forces) -> bool:
     return _rank([c for i, f in enumerate(forces) if any(f) for c in X.columns(i)]) == 6
 
 
-def _find_force(X, F, primal, screened, cert_of):
-    """(rows as certificate numbers, radicands, path) of a nonzero internal force in the closed
-    cones, or None: the rounded primal, an antipodal pair, a subset's equilibrium force."""
+def _forces(X, F, primal, screened, cert_of):
+    """Nonzero internal forces in the closed cones, lazily: (rows as certificate numbers,
+    radicands, path, the exact forces or None if algebraic). The rounded primal, every
+    antipodal pair, every subset's equilibrium force."""
     def rows(forces):
         return [[rational_str(x) for x in f] for f in forces]
 
     if primal is not None:
         for bits, f in _primal_candidates(X, F, primal):
             if f is not None and _forces_ok(X, f, False):
-                return rows(f), None, f"primal{bits}"
-    f = _antipodal(X)
-    if f is not None:
-        return rows(f), None, "antipodal"
+                yield rows(f), None, f"primal{bits}", f
+                break
+    for pair, f in _antipodal(X):
+        yield rows(f), None, f"antipodal{list(pair)}", f
     for v, t3, sub in screened:
         if v is Verdict.EQUILIBRIUM:
             cert = cert_of(t3, sub)
             if cert is not None and "internal_force" in cert:
-                return _extend(cert, t3, X.k)["internal_force"], cert.get("radicands"), f"subset{list(t3)}"
-    return None
+                ext = _extend(cert, t3, X.k)["internal_force"]
+                exact = None
+                if "radicands" not in cert:
+                    exact = [[Fraction(x) for x in r] for r in ext]
+                yield ext, cert.get("radicands"), f"subset{list(t3)}", exact
 
 
 def _find_wrench(X, F, duals, screened, cert_of):
@@ -395,21 +399,182 @@ def _find_wrench(X, F, duals, screened, cert_of):
     return None
 
 
+#: How many equilibrium forces the face search (`_face_wrench`) tries before giving up.
+FACE_TRIES = 24
+
+
 def _equilibrium(X, F, primal, duals, screened, cert_of):
-    """(certificate, path) of an EQUILIBRIUM, or None."""
-    force = _find_force(X, F, primal, screened, cert_of)
-    if force is None:
+    """(certificate, path) of an EQUILIBRIUM, or None: the first force with a wrench that
+    needs no force, else each force in turn with the wrenches on its face (`_face_wrench`)."""
+    gen = _forces(X, F, primal, screened, cert_of)
+    first = next(gen, None)
+    if first is None:
         return None
-    wrench = _find_wrench(X, F, duals, screened, cert_of)
-    if wrench is None:
+
+    def cert(force, w, wpath):
+        rows, rads, fpath, _ = force
+        out = encode(Verdict.EQUILIBRIUM, 3, wrench=w)
+        out["internal_force"] = rows
+        if rads:
+            out["radicands"] = rads
+        keys = ("format", "verdict", "dimension", "internal_force", "wrench", "radicands")
+        return {key: out[key] for key in keys if key in out}, f"{fpath}+{wpath}"
+
+    found = _find_wrench(X, F, duals, screened, cert_of)
+    if found is not None:
+        return cert(first, *found)
+    tries = 0
+    for force in [first, *gen]:
+        if force[3] is None:
+            continue
+        tries += 1
+        if tries > FACE_TRIES:
+            break
+        w = _face_wrench(X, force[3])
+        if w is not None:
+            return cert(force, w, "face")
+    return None
+
+
+def _face_wrench(X: _Exact, forces):
+    """A weakly separating wrench for the equilibrium `forces` (exact), or None.
+
+    If f is an internal force in the closed cones and w separates weakly, then
+    w . G f = sum f_i . g_i = 0 with every term <= 0, so each -g_i lies in the face of K_i*
+    orthogonal to f_i: {0} where f_i is inside the cone, the ray of
+    h_i = |f_i|^2 n_i - (n_i . f_i) f_i where f_i is on its boundary, the plane orthogonal to
+    n_i for a frictionless contact. These are linear conditions on (w, lambda_i):
+    ``g_i + lambda_i h_i = 0``; their exact null space B is searched (Clarabel, over the
+    coefficients y) for lambda >= s and -g_l in K_l* shrunk by s at the unloaded contacts,
+    maximising s; the rounded y gives w = B y, checked exactly.
+    """
+    S = [i for i, f in enumerate(forces) if any(f)]
+    eqs, lam = [], []  # rows over (w_f, w_t, lambda...)
+    for i in S:
+        f, n = forces[i], X.n[i]
+        if X.mu[i] == 0:
+            lam.append(None)
+            continue
+        fn = sum(a * b for a, b in zip(f, n))
+        q = sum(a * a for a in n) * sum(a * a for a in f) - (1 + X.mu[i] ** 2) * fn * fn
+        lam.append(None if q else [sum(a * a for a in f) * b - fn * a for a, b in zip(f, n)])
+    nl = sum(1 for h in lam if h is not None)
+    width = 6 + nl
+    col = 6
+    for i, h in zip(S, lam):
+        c = X.c[i]
+        # g = w_f + w_t x c: component a is w_f[a] + (w_t x c)[a]
+        G = [[Fraction(int(a == b)) for b in range(3)] + list(r) for a, r in enumerate(_cross_rows(c))]
+        if X.mu[i] == 0:
+            n = X.n[i]
+            eqs.append([sum(n[a] * G[a][m] for a in range(3)) for m in range(6)] + [Fraction(0)] * nl)
+            continue
+        for a in range(3):
+            row = G[a] + [Fraction(0)] * nl
+            if h is not None:
+                row[col] = h[a]
+            eqs.append(row)
+        if h is not None:
+            col += 1
+    B = nullspace(eqs, width) if eqs else [[Fraction(int(a == b)) for b in range(width)] for a in range(width)]
+    if not B:
         return None
-    (rows, rads, fpath), (w, wpath) = force, wrench
-    out = encode(Verdict.EQUILIBRIUM, 3, wrench=w)
-    out["internal_force"] = rows
-    if rads:
-        out["radicands"] = rads
-    keys = ("format", "verdict", "dimension", "internal_force", "wrench", "radicands")
-    return {key: out[key] for key in keys if key in out}, f"{fpath}+{wpath}"
+    lam_cols = list(range(6, width))
+    free = [i for i in range(X.k) if i not in S]
+    y = _face_search(X, B, lam_cols, free)
+    if y is None:
+        return None
+    for bits in BITS:
+        yr = [_round(v, bits) for v in y]
+        u = [sum(b[m] * c for b, c in zip(B, yr)) for m in range(width)]
+        wf, wt = u[:3], u[3:6]
+        if all(v >= 0 for v in u[6:]) and _wrench_ok(X, wf, wt, False):
+            return wf, wt
+    return None
+
+
+def _cross_rows(c):
+    """Rows of the map w_t -> w_t x c."""
+    return [[Fraction(0), c[2], -c[1]], [-c[2], Fraction(0), c[0]], [c[1], -c[0], Fraction(0)]]
+
+
+def _face_search(X, B, lam_cols, free):
+    """Float coefficients y (len(B)) maximising the margin of `_face_wrench`'s conditions."""
+    import clarabel
+    from scipy import sparse
+
+    m = len(B)
+    Bf = np.array([[float(v) for v in b] for b in B]).T  # (width, m)
+    if not np.all(np.isfinite(Bf)):
+        return None
+    scale = np.abs(Bf).max(axis=0)
+    scale[scale == 0] = 1.0
+    Bf = Bf / scale
+    nv = m + 1
+    nonneg, socs = [], []
+    for j in range(m):  # |y_j| <= 1
+        for sgn in (1.0, -1.0):
+            r = np.zeros(nv)
+            r[j] = sgn
+            nonneg.append((r, 1.0))
+    r = np.zeros(nv)
+    r[-1] = 1.0
+    nonneg.append((r, 1.0))  # s <= 1
+    for cidx in lam_cols:  # lambda >= s: s - lambda <= 0
+        r = np.zeros(nv)
+        r[:m] = -Bf[cidx]
+        r[-1] = 1.0
+        nonneg.append((r, 0.0))
+    for i in free:
+        c = [float(v) for v in X.c[i]]
+        # h = -g = -(w_f + w_t x c) as rows over y
+        Gi = np.zeros((3, m))
+        for a in range(3):
+            Gi[a] = Bf[a]
+        wt = Bf[3:6]
+        Gi[0] += wt[1] * c[2] - wt[2] * c[1]
+        Gi[1] += wt[2] * c[0] - wt[0] * c[2]
+        Gi[2] += wt[0] * c[1] - wt[1] * c[0]
+        H = -Gi
+        hs = np.abs(H).max()
+        if not np.isfinite(hs) or hs == 0:
+            continue
+        H = H / hs
+        n = np.array([float(v) for v in X.n[i]])
+        n = n / math.sqrt(float(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]))
+        hn = n[0] * H[0] + n[1] * H[1] + n[2] * H[2]
+        mu = float(X.mu[i])
+        if mu == 0.0:
+            r = np.zeros(nv)
+            r[:m] = -hn
+            r[-1] = 1.0
+            nonneg.append((r, 0.0))
+            continue
+        tang = H - np.outer(n, hn)  # tangential part (3 rows over y)
+        head = np.zeros(nv)
+        head[:m] = -hn
+        head[-1] = 1.0
+        block = [head]
+        for a in range(3):
+            rr = np.zeros(nv)
+            rr[:m] = -mu * tang[a]
+            block.append(rr)
+        socs.append(block)
+    rows = [r for r, _ in nonneg] + [r for bl in socs for r in bl]
+    b = [v for _, v in nonneg] + [0.0] * sum(len(bl) for bl in socs)
+    cones = [clarabel.NonnegativeConeT(len(nonneg))] + [clarabel.SecondOrderConeT(len(bl)) for bl in socs]
+    q = np.zeros(nv)
+    q[-1] = -1.0
+    st = clarabel.DefaultSettings()
+    st.verbose = False
+    sol = clarabel.DefaultSolver(sparse.csc_matrix((nv, nv)), q, sparse.csc_matrix(np.array(rows)),
+                                 np.array(b), cones, st).solve()
+    if STATUSES.get(str(sol.status)) != "solved":
+        return None
+    x = np.array(sol.x)
+    if not np.all(np.isfinite(x)) or x[-1] < 0:
+        return None
+    return [float(v) for v in x[:m] / scale]
 
 
 # ---- exact constructions ----------------------------------------------------------------------
@@ -426,7 +591,8 @@ def _null_wrench(X: _Exact):
 
 
 def _antipodal(X: _Exact):
-    """Two contacts pushing against each other along their common line, others zero."""
+    """Two contacts pushing against each other along their common line, the others zero:
+    every such pair, as ((i, j), forces)."""
     for i, j in combinations(range(X.k), 2):
         d = [a - b for a, b in zip(X.c[j], X.c[i])]
         if not any(d):
@@ -438,8 +604,8 @@ def _antipodal(X: _Exact):
                 forces = [[Fraction(0)] * 3 for _ in range(X.k)]
                 forces[i] = list(f)
                 forces[j] = [-a for a in f]
-                return forces
-    return None
+                yield (i, j), forces
+                break
 
 
 def _pair_torques(X: _Exact):
@@ -609,7 +775,7 @@ def decide(grasp):
     found = _equilibrium(X, F, primal, duals, screened, cert_of)
     if found is not None:
         return done(Verdict.EQUILIBRIUM, *found)
-    force = _find_force(X, F, primal, screened, cert_of)
+    force = next(_forces(X, F, primal, screened, cert_of), None)
     wrench = _find_wrench(X, F, duals, screened, cert_of)
     lo = hi = None
     if brackets:

@@ -49,12 +49,16 @@ from closure.verdict import Verdict
 
 __all__ = ["decide", "SOLVES", "STATUSES", "BAND"]
 
-#: The solves tried in turn (Clarabel settings); the first is Clarabel's defaults written out,
-#: the next ones tighten the tolerances when rounding the first answer does not verify.
+#: The solves tried in turn (Clarabel settings) until a rounded answer verifies: Clarabel's
+#: defaults written out; tighter tolerances with more refinement; no equilibration and less
+#: regularisation (for the rare problem the first two end with MaxIterations or
+#: InsufficientProgress).
 SOLVES = (
     {"tol_gap_abs": 1e-8, "tol_gap_rel": 1e-8, "tol_feas": 1e-8, "max_iter": 200},
     {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "max_iter": 400,
      "iterative_refinement_reltol": 1e-15, "iterative_refinement_abstol": 1e-15},
+    {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "max_iter": 500,
+     "equilibrate_enable": False, "static_regularization_constant": 1e-10},
 )
 #: Clarabel's statuses, all of them: "solved" answers are rounded and checked, "infeasible" ones
 #: offer their dual ray as a separating wrench, "failed" ones offer nothing. A status not in the
@@ -169,48 +173,56 @@ def _fcross(a, b):
 
 
 def _solve(X: _Exact, F: _Float, settings: dict):
-    """(status, x (3k+1) or None, z of the six balance rows or None, (lower, upper) bracket of t)."""
+    """(status, x (3k+1: the forces, then t) or None, z of the six balance rows or None,
+    (lower, upper) bracket of t). A frictionless contact has one variable, its normal force."""
     import clarabel
     from scipy import sparse
 
     k = X.k
-    nv = 3 * k + 1
+    start, width = [], []
+    nv = 0
+    for i in range(k):
+        start.append(nv)
+        width.append(1 if float(X.M[i]) == 0.0 else 3)
+        nv += width[-1]
+    nv += 1
+
+    def put(r, i, vec):  # the row's coefficients of f_i = vec . (force)
+        if width[i] == 1:
+            u = F.units[i]
+            r[start[i]] = vec[0] * u[0] + vec[1] * u[1] + vec[2] * u[2]
+        else:
+            r[start[i]:start[i] + 3] = vec
+
     zero, zb, nonneg, nb, socs = [], [], [], [], []
     for j in range(6):  # balance: sum f = 0, sum p_i x f_i = 0
         r = np.zeros(nv)
         for i in range(k):
             if j < 3:
-                r[3 * i + j] = 1.0
+                put(r, i, [float(j == m) for m in range(3)])
             else:  # row j-3 of the cross-product matrix of p_i
                 p = F.p[i]
-                rows = ((0.0, -p[2], p[1]), (p[2], 0.0, -p[0]), (-p[1], p[0], 0.0))
-                r[3 * i:3 * i + 3] = rows[j - 3]
+                put(r, i, ((0.0, -p[2], p[1]), (p[2], 0.0, -p[0]), (-p[1], p[0], 0.0))[j - 3])
         zero.append(r)
         zb.append(0.0)
     norm = np.zeros(nv)
     for i in range(k):
         u, T, mu = F.units[i], F.frames[i], float(X.M[i])
-        sl = slice(3 * i, 3 * i + 3)
-        norm[sl] = u
-        if mu == 0.0:
-            for trow in T:
-                r = np.zeros(nv)
-                r[sl] = trow
-                zero.append(r)
-                zb.append(0.0)
+        put(norm, i, u)
+        if width[i] == 1:  # n.f >= t
             r = np.zeros(nv)
-            r[sl] = [-x for x in u]
+            r[start[i]] = -1.0
             r[-1] = 1.0
             nonneg.append(r)
             nb.append(0.0)
             continue
         head = np.zeros(nv)
-        head[sl] = [-mu * x for x in u]
+        put(head, i, [-mu * x for x in u])
         head[-1] = 1.0
         block = [head]
         for trow in T:
             r = np.zeros(nv)
-            r[sl] = [-x for x in trow]
+            put(r, i, [-x for x in trow])
             block.append(r)
         socs.append(block)
     zero.append(norm)
@@ -235,10 +247,18 @@ def _solve(X: _Exact, F: _Float, settings: dict):
     solver = clarabel.DefaultSolver(sparse.csc_matrix((nv, nv)), q, sparse.csc_matrix(A), b, cones, s)
     sol = solver.solve()
     status = str(sol.status)
-    x = np.array(sol.x, dtype=float)
+    y = np.array(sol.x, dtype=float)
     z = np.array(sol.z, dtype=float)[:6]
     lo, hi = sorted((-float(sol.obj_val), -float(sol.obj_val_dual)))
-    x = x if x.size == nv and np.all(np.isfinite(x)) else None
+    x = None
+    if y.size == nv and np.all(np.isfinite(y)):
+        x = np.zeros(3 * k + 1)
+        for i in range(k):
+            if width[i] == 1:
+                x[3 * i:3 * i + 3] = [y[start[i]] * a for a in F.units[i]]
+            else:
+                x[3 * i:3 * i + 3] = y[start[i]:start[i] + 3]
+        x[-1] = y[-1]
     z = z if z.size == 6 and np.all(np.isfinite(z)) and np.any(z) else None
     return status, x, z, (lo, hi)
 
@@ -595,8 +615,8 @@ def _antipodal(X: _Exact):
     every such pair, as ((i, j), forces)."""
     for i, j in combinations(range(X.k), 2):
         d = [a - b for a, b in zip(X.c[j], X.c[i])]
-        if not any(d):
-            cands = [X.n[i], [-a for a in X.n[j]]]  # coincident contacts: f at i, -f at j
+        if not any(d):  # coincident contacts: f at i, -f at j, f in K_i and in -K_j
+            cands = [X.n[i], [-a for a in X.n[j]], *_between(X, i, j)]
         else:
             cands = [d]
         for f in cands:
@@ -606,6 +626,28 @@ def _antipodal(X: _Exact):
                 forces[j] = [-a for a in f]
                 yield (i, j), forces
                 break
+
+
+def _between(X: _Exact, i, j):
+    """Directions proposed for f in K_i and -f in K_j (contacts at one point): on the arc
+    from the axis u of K_i to the axis v of -K_j, the middle of the angles allowed by both
+    (floats propose, rounded to 30 bits; the caller checks exactly)."""
+    u = [float(a) for a in X.n[i]]
+    v = [-float(a) for a in X.n[j]]
+    lu, lv = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if not (lu > 0 and lv > 0 and math.isfinite(lu) and math.isfinite(lv)):
+        return []
+    u, v = [a / lu for a in u], [a / lv for a in v]
+    cos = max(-1.0, min(1.0, u[0] * v[0] + u[1] * v[1] + u[2] * v[2]))
+    phi = math.acos(cos)
+    e = [b - cos * a for a, b in zip(u, v)]
+    le = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    if le == 0:
+        return [[_round(a, 30) for a in u]]
+    e = [a / le for a in e]
+    ai, aj = math.atan(float(X.mu[i])), math.atan(float(X.mu[j]))
+    theta = (phi + ai - aj) / 2
+    return [[_round(math.cos(theta) * a + math.sin(theta) * b, 30) for a, b in zip(u, e)]]
 
 
 def _pair_torques(X: _Exact):

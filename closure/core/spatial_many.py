@@ -134,19 +134,26 @@ class _Float:
     """Float data of the margin problem: origin o, length r (a power of two), unit normals, frames."""
 
     def __init__(self, X: _Exact):
-        P = X.P
+        from closure.core.context import _pow2_scale
+
+        # points scaled exactly by a power of two first, so that tiny and huge grasps give the
+        # solver numbers near 1 (subnormal inputs included)
+        P, scale = _pow2_scale(X.P)
         k = X.k
         o = [0.0, 0.0, 0.0]
         for i in range(k):
             for j in range(3):
                 o[j] += float(P[i, j])
         self.o = [x / k for x in o]
-        rad = 0.0
+        rad = 0.0  # the largest coordinate difference to o (no squares: they could overflow)
         for i in range(k):
-            d = [float(P[i, j]) - self.o[j] for j in range(3)]
-            rad = max(rad, math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+            for j in range(3):
+                rad = max(rad, abs(float(P[i, j]) - self.o[j]))
         self.r = 2.0 ** math.frexp(rad)[1] if rad > 0 and math.isfinite(rad) else 1.0
         self.p = [[(float(P[i, j]) - self.o[j]) / self.r for j in range(3)] for i in range(k)]
+        # the solver's origin and length in the input's units, exactly
+        self.o_exact = [Fraction(x) / scale for x in self.o]
+        self.r_exact = Fraction(self.r) / scale
         self.units, self.frames = [], []
         for i in range(k):
             v = [float(x) for x in X.N[i]]
@@ -357,9 +364,8 @@ def _primal_candidates(X, F, x):
 def _wrench_from(F: _Float, z, bits: int, sign: int):
     """The solver's balance multipliers as an exact input-frame wrench (w_f, w_t)."""
     wf = [_round(sign * float(v), bits) for v in z[:3]]
-    wt = [_round(sign * float(v), bits) / Fraction(F.r) for v in z[3:]]
-    o = [Fraction(v) for v in F.o]
-    wf = [a - b for a, b in zip(wf, cross3(wt, o))]  # torque about o -> about the origin
+    wt = [_round(sign * float(v), bits) / F.r_exact for v in z[3:]]
+    wf = [a - b for a, b in zip(wf, cross3(wt, F.o_exact))]  # torque about o -> about the origin
     return wf, wt
 
 
@@ -450,13 +456,13 @@ def _equilibrium(X, F, primal, duals, screened, cert_of):
         tries += 1
         if tries > FACE_TRIES:
             break
-        w = _face_wrench(X, force[3])
+        w = _face_wrench(X, F, force[3])
         if w is not None:
             return cert(force, w, "face")
     return None
 
 
-def _face_wrench(X: _Exact, forces):
+def _face_wrench(X: _Exact, F: _Float, forces):
     """A weakly separating wrench for the equilibrium `forces` (exact), or None.
 
     If f is an internal force in the closed cones and w separates weakly, then
@@ -501,7 +507,7 @@ def _face_wrench(X: _Exact, forces):
         return None
     lam_cols = list(range(6, width))
     free = [i for i in range(X.k) if i not in S]
-    y = _face_search(X, B, lam_cols, free)
+    y = _face_search(X, F, B, lam_cols, free)
     if y is None:
         return None
     for bits in BITS:
@@ -518,13 +524,18 @@ def _cross_rows(c):
     return [[Fraction(0), c[2], -c[1]], [-c[2], Fraction(0), c[0]], [c[1], -c[0], Fraction(0)]]
 
 
-def _face_search(X, B, lam_cols, free):
+def _face_search(X, F, B, lam_cols, free):
     """Float coefficients y (len(B)) maximising the margin of `_face_wrench`'s conditions."""
     import clarabel
     from scipy import sparse
 
     m = len(B)
-    Bf = np.array([[float(v) for v in b] for b in B]).T  # (width, m)
+
+    def solver_frame(b):  # g_i = w_f' + w_t' x p_i with w_f' = w_f + w_t x o, w_t' = r w_t, c_i = o + r p_i
+        wf, wt = b[:3], b[3:6]
+        return [a + c for a, c in zip(wf, cross3(wt, F.o_exact))] + [a * F.r_exact for a in wt] + list(b[6:])
+
+    Bf = np.array([[float(v) for v in solver_frame(b)] for b in B]).T  # (width, m)
     if not np.all(np.isfinite(Bf)):
         return None
     scale = np.abs(Bf).max(axis=0)
@@ -546,7 +557,7 @@ def _face_search(X, B, lam_cols, free):
         r[-1] = 1.0
         nonneg.append((r, 0.0))
     for i in free:
-        c = [float(v) for v in X.c[i]]
+        c = F.p[i]
         # h = -g = -(w_f + w_t x c) as rows over y
         Gi = np.zeros((3, m))
         for a in range(3):
@@ -561,6 +572,7 @@ def _face_search(X, B, lam_cols, free):
             continue
         H = H / hs
         n = np.array([float(v) for v in X.n[i]])
+        n = n / np.abs(n).max()
         n = n / math.sqrt(float(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]))
         hn = n[0] * H[0] + n[1] * H[1] + n[2] * H[2]
         mu = float(X.mu[i])

@@ -12,6 +12,7 @@ or more contacts".
 from __future__ import annotations
 
 import math
+import re
 import sys
 import time
 from collections import Counter
@@ -85,7 +86,7 @@ def parallel_k(k):
 
 FAMILIES = {
     "random-k4": random_k(4), "random-k5": random_k(5), "random-k6": random_k(6),
-    "sphere-k4": sphere_k(4), "sphere-k6": sphere_k(6),
+    "sphere-k4": sphere_k(4), "sphere-k5": sphere_k(5), "sphere-k6": sphere_k(6),
     "marginal3+finger": marginal_plus_finger,
     "frictionless-k4": frictionless_4,
     "coplanar-k4": coplanar_k(4), "coplanar-k5": coplanar_k(5),
@@ -118,7 +119,7 @@ def main(n=200, seed=0):
                 verdicts["limit"] += 1
                 continue
             verdicts[v.name] += 1
-            paths[d["path"].split("[")[0]] += 1
+            paths[re.sub(r"\[[^]]*\]", "", d["path"])] += 1
             if verify is not None and not verify(g, certificate=cert):
                 bad += 1
         cpu = time.process_time() - t0

@@ -425,3 +425,26 @@ def test_agrees_with_socp_outside_its_band(k):
         decided += 1
         assert v is (FC if t > 0 else NO), (t, v)
     assert decided >= 20
+
+
+def test_solver_failure_is_an_exactness_limit_never_a_guess(monkeypatch):
+    # With every solve failing, the tetrahedron with mu = 1/4 (force closure from all four
+    # contacts only, no antipodal pair) has no certificate the exact constructions reach:
+    # ExactnessLimit naming the (unknown) margin bracket and the statuses.
+    def failing(X, F, settings):
+        return "NumericalError", None, None, None
+
+    monkeypatch.setattr(spatial_many, "_solve", failing)
+    with pytest.raises(ExactnessLimit, match=r"margin t lies in \[None, None\].*NumericalError"):
+        spatial_many.decide(kgrasp(FACES, INWARD, 0.25))
+
+
+def test_statuses_are_a_closed_set():
+    import clarabel
+
+    names = {n for n in dir(clarabel.SolverStatus) if not n.startswith("_")}
+    assert set(spatial_many.STATUSES) >= names - {"name", "value"}
+    for P, N, mu in ((FACES, INWARD, 0.5), (FACES, INWARD, 0.0)):
+        _, _, d = spatial_many.decide(kgrasp(P, N, mu))
+        for rec in d["solves"]:
+            assert rec["outcome"] == spatial_many.STATUSES.get(rec["status"], "failed")

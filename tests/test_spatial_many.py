@@ -109,17 +109,20 @@ def own_check(g, cert) -> bool:
     v = cert["verdict"]
     assert set(cert) <= {"format", "verdict", "dimension", "internal_force", "wrench", "radicands"}
     assert cert["format"] == "closure-certificate/1" and cert["dimension"] == 3
-    if "radicands" in cert:
+    if "radicands" in cert:  # a subset's algebraic force (at most three nonzero rows)
         import closure
 
         rows = cert["internal_force"]
         S = [i for i, r in enumerate(rows) if r != ["0", "0", "0"]]
-        if len(S) != 3:
+        S = sorted(S + [i for i in range(k) if i not in S][:3 - len(S)])
+        if len(S) != 3 or any(r != ["0", "0", "0"] for i, r in enumerate(rows) if i not in S):
             return False
-        sub = dict(cert, internal_force=[rows[i] for i in S])
-        if "wrench" in sub:
-            return False  # never written with radicands and a k-contact wrench
-        return closure.verify(g.points[S], g.normals[S], g.mu[S], sub)
+        if not closure.verify(g.points[S], g.normals[S], g.mu[S], dict(cert, internal_force=[rows[i] for i in S])):
+            return False
+        if "wrench" not in cert:
+            return True
+        cert = {key: val for key, val in cert.items() if key not in ("internal_force", "radicands")}
+        v = "WEAK"  # the wrench alone, checked at all k contacts below
     forces = None
     if "internal_force" in cert:
         forces = [[_num(x) for x in r] for r in cert["internal_force"]]
@@ -159,7 +162,7 @@ def own_check(g, cert) -> bool:
             return False
     if v == "EQUILIBRIUM":
         return forces is not None and all(_in_cone(f, n[i], mu[i], False) for i, f in enumerate(forces))
-    return forces is None
+    return forces is None  # NO_EQUILIBRIUM, or WEAK: the wrench of an algebraic equilibrium
 
 
 def certified(g, cert) -> bool:

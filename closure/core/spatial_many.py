@@ -675,12 +675,13 @@ def _pair_torques(X: _Exact):
 
 # ---- three-contact subsets --------------------------------------------------------------------
 
-def _triples(X: _Exact, loads):
-    """Non-collinear triples (collinear ones are never in force closure), by the solver's loads."""
+def _triples(X: _Exact, loads, collinear=False):
+    """The non-collinear triples, by the solver's loads (collinear=True: the collinear ones,
+    never in force closure, screened last and only for their wrenches and forces)."""
     out = []
     for t in combinations(range(X.k), 3):
         a, b, c = (X.c[i] for i in t)
-        if not any(cross3([p - q for p, q in zip(b, a)], [p - q for p, q in zip(c, a)])):
+        if any(cross3([p - q for p, q in zip(b, a)], [p - q for p, q in zip(c, a)])) == collinear:
             continue
         out.append(t)
     if loads is not None:
@@ -801,15 +802,15 @@ def decide(grasp):
             _, cert, _ = decide3(sub)
             return done(Verdict.FORCE_CLOSURE, _extend(cert, t3, k), f"subset{list(t3)}")
         screened.append((v, t3, sub))
-    if not full_rank:  # no force closure: the subsets are screened for their wrenches only
-        for t3 in _triples(X, None):
-            details["subsets"] += 1
-            sub = _subgrasp(X, t3)
-            try:
-                v, _, _ = decide3(sub, certify=False)
-            except ExactnessLimit:
-                continue
-            screened.append((v, t3, sub))
+    # the rest are screened for their wrenches and forces only
+    for t3 in ([] if full_rank else _triples(X, None)) + _triples(X, None, collinear=True):
+        details["subsets"] += 1
+        sub = _subgrasp(X, t3)
+        try:
+            v, _, _ = decide3(sub, certify=False)
+        except ExactnessLimit:
+            continue
+        screened.append((v, t3, sub))
     certs = {}
 
     def cert_of(t3, sub):

@@ -413,6 +413,17 @@ def _reference_margin(P, N, M):
     return float(t.value) if prob.status == "optimal" else None
 
 
+def _oracle(P, N, M):
+    """oracles.socp's verdict where it takes k contacts (None before it does, or UNKNOWN)."""
+    from oracles import socp
+
+    try:
+        r = socp.check(P, N, M)
+    except Exception:  # a three-contact oracle refuses k rows
+        return None
+    return None if r.verdict is Verdict.UNKNOWN else r.verdict
+
+
 @pytest.mark.parametrize("k", [4, 5, 6])
 def test_agrees_with_socp_outside_its_band(k):
     rng = np.random.default_rng(100 + k)
@@ -422,6 +433,8 @@ def test_agrees_with_socp_outside_its_band(k):
         N = -P + 0.9 * rng.standard_normal((k, 3))
         M = rng.uniform(0.1, 1.0, k)
         v, _ = run(P, N, M)
+        o = _oracle(P, N, M)
+        assert o in (None, v)
         t = _reference_margin(P, N, M)
         if t is None or abs(t) <= 1e-6:
             continue

@@ -413,8 +413,7 @@ def _reference_margin(P, N, M):
     return float(t.value) if prob.status == "optimal" else None
 
 
-def _oracle(P, N, M):
-    """oracles.socp's verdict where it takes k contacts (None before it does, or UNKNOWN)."""
+def _socp(P, N, M):
     from oracles import socp
 
     try:
@@ -422,6 +421,20 @@ def _oracle(P, N, M):
     except Exception:  # a three-contact oracle refuses k rows
         return None
     return None if r.verdict is Verdict.UNKNOWN else r.verdict
+
+
+def _oracle_takes_k() -> bool:
+    # the tetrahedron with mu = 1/4 is in force closure through all four contacts only: an
+    # oracle reading three of them would say otherwise
+    return _socp(FACES, INWARD, np.full(4, 0.25)) is FC
+
+
+def _oracle(P, N, M):
+    """oracles.socp's verdict where it takes k contacts (None before it does, or UNKNOWN)."""
+    return _socp(P, N, M) if ORACLE_K else None
+
+
+ORACLE_K = _oracle_takes_k()
 
 
 @pytest.mark.parametrize("k", [4, 5, 6])

@@ -1,11 +1,11 @@
 """Rates and ExactnessLimit shares of closure.core.spatial_many (3-D, k >= 4) per family.
 
-    python reports/make_spatial_many.py [N]        (N grasps per family, default 200)
+    python reports/make_spatial_many.py [N] [--no-verify]     (N grasps per family, default 200)
 
 Prints one row per family: verdict counts, ExactnessLimit count, the paths that produced the
 certificates, and the rate in grasps per CPU second (time.process_time: the machine is shared,
 so wall time is inflated by other work). Every certificate is re-checked with closure.verify
-when it accepts k rows, else only counted. Docs: docs/design.md, section "3-D grasps with four
+(--no-verify: not, for the rate of the decision alone). Docs: docs/design.md, section "3-D grasps with four
 or more contacts".
 """
 
@@ -16,7 +16,6 @@ import re
 import sys
 import time
 from collections import Counter
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -29,10 +28,7 @@ from closure.testing.generators import case
 def _grasp(P, N, M):
     P, N = np.asarray(P, dtype=float), np.asarray(N, dtype=float)
     M = np.broadcast_to(np.asarray(M, dtype=float), (len(P),)).copy()
-    try:
-        return Grasp(P, N, M)
-    except Exception:  # closure.contact before k contacts
-        return SimpleNamespace(points=P, normals=N, mu=M, dim=3)
+    return Grasp(P, N, M)
 
 
 def random_k(k):
@@ -94,17 +90,10 @@ FAMILIES = {
 }
 
 
-def verifier():
+def main(n=200, seed=0, verify=True):
     import closure
 
-    probe = _grasp(np.eye(3).tolist() + [[1.0, 1.0, 1.0]], [[-1.0, 0, 0]] * 4, 0.5)
-    if not isinstance(probe, Grasp):
-        return None
-    return closure.verify
-
-
-def main(n=200, seed=0):
-    verify = verifier()
+    verify = closure.verify if verify else None
     print(f"{'family':18} {'N':>4} {'FC':>4} {'EQ':>4} {'NO':>4} {'limit':>5} {'grasps/s':>9}  paths")
     for name, make in FAMILIES.items():
         rng = np.random.default_rng([seed, sum(map(ord, name))])
@@ -132,4 +121,5 @@ def main(n=200, seed=0):
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200)
+    args = [a for a in sys.argv[1:] if a != "--no-verify"]
+    main(int(args[0]) if args else 200, verify="--no-verify" not in sys.argv)

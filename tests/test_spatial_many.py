@@ -1,8 +1,8 @@
 """3-D grasps with k >= 4 contacts (closure.core.spatial_many): known answers, certificates, properties.
 
-Every certificate is checked by `certified` below: a Fraction-only check of the k-contact rules
-(docs/design.md, section "3-D grasps with four or more contacts"), written here with no code from
-closure.core, and by `closure.verify` as soon as it accepts k-row certificates.
+Every certificate is checked by `certified` below: by `closure.verify`, and by a Fraction-only
+check of the k-contact rules (docs/design.md, section "3-D grasps with four or more contacts")
+written here with no code from closure.core, which must agree with it.
 """
 
 from __future__ import annotations
@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 from itertools import combinations
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -27,31 +26,9 @@ FC, EQ, NO = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM
 
 
 def kgrasp(points, normals, mu):
-    """A validated closure.Grasp when closure.contact takes k contacts, else the same arrays."""
-    P = np.array(points, dtype=float)
-    N = np.array(normals, dtype=float)
-    M = np.broadcast_to(np.array(mu, dtype=float), (len(P),)).copy()
-    try:
-        return Grasp(P, N, M)
-    except Exception:
-        return SimpleNamespace(points=P, normals=N, mu=M, dim=3)
-
-
-def _verify_accepts_k() -> bool:
-    import closure
-
-    g = kgrasp(np.eye(3).tolist() + [[1.0, 1.0, 1.0]], [[-1.0, 0, 0]] * 4, 0.5)
-    if not isinstance(g, Grasp):
-        return False
-    cert = {"format": "closure-certificate/1", "verdict": "NO_EQUILIBRIUM", "dimension": 3,
-            "wrench": {"force": ["1", "0", "0"], "torque": ["0", "0", "0"]}}
-    try:
-        return closure.verify(g, certificate=cert)
-    except Exception:
-        return False
-
-
-VERIFY_K = _verify_accepts_k()
+    """A validated closure.Grasp of k contacts (mu one number or k)."""
+    M = np.broadcast_to(np.array(mu, dtype=float), (len(points),)).copy()
+    return Grasp(np.array(points, dtype=float), np.array(normals, dtype=float), M)
 
 
 # ---- an exact, independent check of k-row certificates ------------------------------------------
@@ -166,11 +143,11 @@ def own_check(g, cert) -> bool:
 
 
 def certified(g, cert) -> bool:
-    ok = own_check(g, cert)
-    if VERIFY_K:
-        import closure
+    """closure.verify's answer, which the independent check above must share."""
+    import closure
 
-        assert closure.verify(g, certificate=cert) == ok
+    ok = closure.verify(g, certificate=cert)
+    assert own_check(g, cert) == ok
     return ok
 
 

@@ -46,6 +46,17 @@ def sphere_k(k):
     return make
 
 
+def plus_finger(family):
+    def make(rng, i):
+        P, N, M = case(family, 7, i)
+        p = rng.integers(-16, 17, 3) / 4.0
+        n = rng.integers(-3, 4, 3)
+        if not n.any():
+            n[0] = 1
+        return np.vstack([P, p]), np.vstack([N, n]), np.r_[M, rng.choice([0.25, 0.5, 1.0])]
+    return make
+
+
 def marginal_plus_finger(rng, i):
     P, N, M = case("marginal-3d", 7, i)
     p = rng.integers(-16, 17, 3) / 4.0
@@ -84,6 +95,9 @@ FAMILIES = {
     "random-k4": random_k(4), "random-k5": random_k(5), "random-k6": random_k(6),
     "sphere-k4": sphere_k(4), "sphere-k5": sphere_k(5), "sphere-k6": sphere_k(6),
     "marginal3+finger": marginal_plus_finger,
+    "near-marginal3+finger": plus_finger("near-marginal-3d"),
+    "tangent-plane3+finger": plus_finger("tangent-plane-3d"),
+    "coincident3+finger": plus_finger("coincident-3d"),
     "frictionless-k4": frictionless_4,
     "coplanar-k4": coplanar_k(4), "coplanar-k5": coplanar_k(5),
     "parallel-k4": parallel_k(4), "parallel-k5": parallel_k(5),

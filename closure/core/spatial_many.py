@@ -673,6 +673,98 @@ def _pair_torques(X: _Exact):
             yield [-a for a in cross3(wts, X.c[i])], wts
 
 
+# ---- the central path in extended precision (closure.core.spatial_refine) ---------------------
+
+def _reduced_rows(X: _Exact, F: _Float):
+    """A's exact rows over the reduced variables and t (the solver frame: p_i = (c_i - o) / r;
+    a frictionless contact's variable is lambda_i with f_i = lambda_i n_i), b, and the weights
+    n_i / s_i of the normalisation (s_i a power of two near |n_i|)."""
+    cols = []  # per variable: (contact, None) or (contact, j)
+    for i in range(X.k):
+        cols += [(i, None)] if X.mu[i] == 0 else [(i, j) for j in range(3)]
+    p = [[(a - o) / F.r_exact for a, o in zip(X.c[i], F.o_exact)] for i in range(X.k)]
+    weights = []
+    for i in range(X.k):
+        nn = float(sum(v * v for v in X.n[i]))
+        e = math.frexp(math.sqrt(nn))[1] if 0 < nn < math.inf else 0
+        weights.append([v / Fraction(2) ** e for v in X.n[i]] if nn < math.inf else [Fraction(v) for v in X.n[i]])
+    rows = [[] for _ in range(7)]
+    for i, j in cols:
+        f = X.n[i] if j is None else [Fraction(int(j == m)) for m in range(3)]
+        m = cross3(p[i], f)
+        for r in range(3):
+            rows[r].append(f[r])
+            rows[3 + r].append(m[r])
+        rows[6].append(sum(a * b for a, b in zip(weights[i], f)))
+    rows = [r + [Fraction(0)] for r in rows]
+    return rows, [Fraction(0)] * 6 + [Fraction(1)], cols
+
+
+def _refined(X: _Exact, F: _Float, primal, details):
+    """(verdict, certificate, path) from `spatial_refine.refine`, or None."""
+    from closure.core.spatial_refine import PREC, refine
+
+    if primal is None or not X.full_rank:
+        return None
+    rows, b, cols = _reduced_rows(X, F)
+    A7 = [r[:-1] for r in rows]
+    import flint
+
+    M = flint.fmpq_mat(7, len(cols), [_fq(v) for r in A7 for v in r])
+    if M.rank() != 7:
+        return None
+    # start: the float primal projected exactly onto G f = 0, scaled to the normalisation
+    forces = [[_round(float(primal[3 * i + j]), 53) for j in range(3)] for i in range(X.k)]
+    f = _project(X, range(X.k), forces)
+    if f is None:
+        return None
+    x = []
+    for i, j in cols:
+        if j is None:
+            x.append(sum(a * b for a, b in zip(f[i], X.n[i])) / sum(v * v for v in X.n[i]))
+        else:
+            x.append(f[i][j])
+    norm = sum(a * v for a, v in zip(A7[6], x))
+    if norm <= 0:
+        return None
+    x = [v / norm for v in x]
+    margins = []
+    for i in range(X.k):
+        fi = [float(v) for v in (f[i])]
+        u = F.units[i]
+        a = (fi[0] * u[0] + fi[1] * u[1] + fi[2] * u[2]) / float(norm)
+        tang = [fi[m] / float(norm) - a * u[m] for m in range(3)]
+        margins.append(float(X.M[i]) * a - math.sqrt(tang[0] ** 2 + tang[1] ** 2 + tang[2] ** 2)
+                       if X.mu[i] else a * math.sqrt(float(sum(v * v for v in X.n[i]))))
+    t0 = min(margins)
+    if not math.isfinite(t0):
+        return None
+    x.append(Fraction(min(t0, 0.0) - 1.0))
+    details["refine"] = rec = {"proposals": 0, "prec": PREC}
+    for kind, y in refine(X, x, rows, b, rec):
+        rec["proposals"] += 1
+        if kind == "primal":
+            forces = [[Fraction(0)] * 3 for _ in range(X.k)]
+            for v, (i, j) in zip(y, cols):
+                if j is None:
+                    forces[i] = [v * a for a in X.n[i]]
+                else:
+                    forces[i][j] = v
+            f = _project(X, range(X.k), forces)
+            if f is not None and _forces_ok(X, f, True) and _spans(X, f):
+                rec["end"] = "accepted"
+                return Verdict.FORCE_CLOSURE, encode(Verdict.FORCE_CLOSURE, 3, forces=f), "refined-primal"
+        else:
+            for sign in (1, -1):
+                wf = [sign * v for v in y[:3]]
+                wt = [sign * v / F.r_exact for v in y[3:6]]
+                wf = [a - c for a, c in zip(wf, cross3(wt, F.o_exact))]
+                if _wrench_ok(X, wf, wt, True):
+                    rec["end"] = "accepted"
+                    return Verdict.NO_EQUILIBRIUM, encode(Verdict.NO_EQUILIBRIUM, 3, wrench=(wf, wt)), "refined-dual"
+    return None
+
+
 # ---- three-contact subsets --------------------------------------------------------------------
 
 def _triples(X: _Exact, loads, collinear=False):
@@ -733,10 +825,16 @@ def decide(grasp):
     of rounding tried), "path" (which search produced the certificate), "subsets" (triples
     decided). Raises ExactnessLimit (with the margin bracket) when no certificate passes.
     """
+    if np.ndim(grasp.points) != 2 or np.shape(grasp.points)[1] != 3 or len(grasp.points) < 4:
+        raise ValueError(f"spatial_many.decide needs k >= 4 contacts in 3-D, got shape {np.shape(grasp.points)}")
+    return _decide(grasp, subsets=True)
+
+
+def _decide(grasp, subsets: bool):
+    """`decide` for k >= 3 contacts; subsets=False leaves out the three-contact subsets (for
+    k = 3 the subset is the paper's algorithm itself: tests compare the two with it off)."""
     X = _Exact(grasp)
     k = X.k
-    if X.P.ndim != 2 or X.P.shape[1] != 3 or k < 4:
-        raise ValueError(f"spatial_many.decide needs k >= 4 contacts in 3-D, got shape {X.P.shape}")
     details: dict = {"contacts": k, "solves": [], "subsets": 0}
     F = _Float(X)
     full_rank = X.full_rank = _rank([c for i in range(k) for c in X.columns(i)]) == 6  # else never FC
@@ -791,7 +889,7 @@ def decide(grasp):
     from closure.core.decide import decide as decide3
 
     screened = []
-    for t3 in _triples(X, loads) if full_rank else ():
+    for t3 in _triples(X, loads) if full_rank and subsets else ():
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:
@@ -803,7 +901,8 @@ def decide(grasp):
             return done(Verdict.FORCE_CLOSURE, _extend(cert, t3, k), f"subset{list(t3)}")
         screened.append((v, t3, sub))
     # the rest are screened for their wrenches and forces only
-    for t3 in ([] if full_rank else _triples(X, None)) + _triples(X, None, collinear=True):
+    rest = ([] if full_rank else _triples(X, None)) + _triples(X, None, collinear=True)
+    for t3 in rest if subsets else ():
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:
@@ -830,6 +929,10 @@ def decide(grasp):
     found = _equilibrium(X, F, primal, duals, screened, cert_of)
     if found is not None:
         return done(Verdict.EQUILIBRIUM, *found)
+    # margins below the float solves' resolution: the central path in 256-bit arithmetic
+    found = _refined(X, F, primal, details)
+    if found is not None:
+        return done(*found)
     force = next(_forces(X, F, primal, screened, cert_of), None)
     wrench = _find_wrench(X, F, duals, screened, cert_of)
     lo = hi = None

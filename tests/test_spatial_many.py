@@ -454,3 +454,27 @@ def test_statuses_are_a_closed_set():
         _, _, d = spatial_many.decide(kgrasp(P, N, mu))
         for rec in d["solves"]:
             assert rec["outcome"] == spatial_many.STATUSES.get(rec["status"], "failed")
+
+
+@pytest.mark.parametrize("family", ["random-3d", "marginal-3d", "near-marginal-3d", "frictionless-3d", "huge-3d"])
+def test_three_contacts_through_the_k_path_agree_with_the_paper(family):
+    # With the subsets left out (for three contacts the subset is the paper's algorithm), the
+    # margin problem, its exact rounding, the central path and the equilibrium constructions
+    # must give the verdict of closure.core.decide on three-contact grasps, certified, or
+    # ExactnessLimit on an equilibrium they do not reach (never a wrong verdict).
+    from closure.testing.generators import case
+
+    limits = 0
+    for i in range(12):
+        P, N, M = case(family, 3, i)
+        g = Grasp(P, N, M)
+        ref = decide3(g, certify=False)[0]
+        try:
+            v, cert, _ = spatial_many._decide(g, subsets=False)
+        except ExactnessLimit:
+            assert ref is EQ
+            limits += 1
+            continue
+        assert v is ref
+        assert certified(g, cert)
+    assert limits <= 1

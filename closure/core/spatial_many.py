@@ -382,18 +382,19 @@ def _spans(X: _Exact, forces) -> bool:
 
 def _forces(X, F, primal, screened, cert_of):
     """Nonzero internal forces in the closed cones, lazily: (rows as certificate numbers,
-    radicands, path, the exact forces or None if algebraic). The rounded primal, every
-    antipodal pair, every subset's equilibrium force."""
+    radicands, path, the exact forces or None if algebraic, and for a subset's force its
+    loaded contacts and rational wrench or None). The rounded primal, every antipodal pair,
+    every subset's equilibrium force."""
     def rows(forces):
         return [[rational_str(x) for x in f] for f in forces]
 
     if primal is not None:
         for bits, f in _primal_candidates(X, F, primal):
             if f is not None and _forces_ok(X, f, False):
-                yield rows(f), None, f"primal{bits}", f
+                yield rows(f), None, f"primal{bits}", f, None
                 break
     for pair, f in _antipodal(X):
-        yield rows(f), None, f"antipodal{list(pair)}", f
+        yield rows(f), None, f"antipodal{list(pair)}", f, None
     for v, t3, sub in screened:
         if v is Verdict.EQUILIBRIUM:
             cert = cert_of(t3, sub)
@@ -402,7 +403,8 @@ def _forces(X, F, primal, screened, cert_of):
                 exact = None
                 if "radicands" not in cert:
                     exact = [[Fraction(x) for x in r] for r in ext]
-                yield ext, cert.get("radicands"), f"subset{list(t3)}", exact
+                S = [i for i, r in enumerate(ext) if r != ["0", "0", "0"]]
+                yield ext, cert.get("radicands"), f"subset{list(t3)}", exact, (S, _rational_wrench(cert))
 
 
 def _find_wrench(X, F, duals, screened, cert_of):
@@ -438,7 +440,7 @@ def _equilibrium(X, F, primal, duals, screened, cert_of):
         return None
 
     def cert(force, w, wpath):
-        rows, rads, fpath, _ = force
+        rows, rads, fpath = force[:3]
         out = encode(Verdict.EQUILIBRIUM, 3, wrench=w)
         out["internal_force"] = rows
         if rads:
@@ -451,12 +453,13 @@ def _equilibrium(X, F, primal, duals, screened, cert_of):
         return cert(first, *found)
     tries = 0
     for force in [first, *gen]:
-        if force[3] is None:
+        exact, known = force[3], force[4]
+        if exact is None and (known is None or known[1] is None):
             continue
         tries += 1
         if tries > FACE_TRIES:
             break
-        w = _face_wrench(X, F, force[3])
+        w = _face_wrench(X, F, exact) if exact is not None else _face_of_wrench(X, F, *known)
         if w is not None:
             return cert(force, w, "face")
     return None
@@ -475,7 +478,7 @@ def _face_wrench(X: _Exact, F: _Float, forces):
     maximising s; the rounded y gives w = B y, checked exactly.
     """
     S = [i for i, f in enumerate(forces) if any(f)]
-    eqs, lam = [], []  # rows over (w_f, w_t, lambda...)
+    lam = []
     for i in S:
         f, n = forces[i], X.n[i]
         if X.mu[i] == 0:
@@ -484,6 +487,24 @@ def _face_wrench(X: _Exact, F: _Float, forces):
         fn = sum(a * b for a, b in zip(f, n))
         q = sum(a * a for a in n) * sum(a * a for a in f) - (1 + X.mu[i] ** 2) * fn * fn
         lam.append(None if q else [sum(a * a for a in f) * b - fn * a for a, b in zip(f, n)])
+    return _face_solve(X, F, S, lam)
+
+
+def _face_of_wrench(X: _Exact, F: _Float, S, wrench):
+    """`_face_wrench` for a force known only algebraically (a subset's irrational squeeze), with
+    the faces read off a rational weak wrench of that subset: at a loaded contact, -g_i of that
+    wrench spans the face (a ray, or {0} when g_i = 0)."""
+    lam = []
+    for i in S:
+        g = X.g(*wrench, i)
+        lam.append(None if X.mu[i] == 0 or not any(g) else [-a for a in g])
+    return _face_solve(X, F, S, lam)
+
+
+def _face_solve(X: _Exact, F: _Float, S, lam):
+    """The face search given, per loaded contact i of S, the ray h_i of its face (None: the
+    face is {0}, or the plane orthogonal to n_i for a frictionless contact)."""
+    eqs = []  # rows over (w_f, w_t, lambda...)
     nl = sum(1 for h in lam if h is not None)
     width = 6 + nl
     col = 6

@@ -257,6 +257,7 @@ def _solve(X: _Exact, F: _Float, settings: dict):
     y = np.array(sol.x, dtype=float)
     z = np.array(sol.z, dtype=float)[:6]
     lo, hi = sorted((-float(sol.obj_val), -float(sol.obj_val_dual)))
+    bracket = [lo, hi] if math.isfinite(lo) and math.isfinite(hi) else None  # JSON-ready
     x = None
     if y.size == nv and np.all(np.isfinite(y)):
         x = np.zeros(3 * k + 1)
@@ -267,7 +268,7 @@ def _solve(X: _Exact, F: _Float, settings: dict):
                 x[3 * i:3 * i + 3] = y[start[i]:start[i] + 3]
         x[-1] = y[-1]
     z = z if z.size == 6 and np.all(np.isfinite(z)) and np.any(z) else None
-    return status, x, z, (lo, hi)
+    return status, x, z, bracket
 
 
 # ---- exact certificates from float proposals --------------------------------------------------
@@ -842,9 +843,11 @@ def _rational_wrench(cert):
 def decide(grasp):
     """(verdict, certificate, details) for a 3-D grasp with k >= 4 contacts, certified.
 
-    details: "contacts" (k), "solves" (each: settings name, status, outcome, bracket, iterations
-    of rounding tried), "path" (which search produced the certificate), "subsets" (triples
-    decided). Raises ExactnessLimit (with the margin bracket) when no certificate passes.
+    details (JSON-ready): "contacts" (k); "span_rank_full"; "solves" (each: its index in SOLVES,
+    the Clarabel settings, status, outcome in STATUSES, bracket [lower, upper] of the margin or
+    None, and "rounded", the bits of the rounding that verified); "subsets" (triples screened);
+    "refine" (the central path's record, when it ran); "path" (which search produced the
+    certificate). Raises ExactnessLimit (with the margin bracket) when no certificate passes.
     """
     if np.ndim(grasp.points) != 2 or np.shape(grasp.points)[1] != 3 or len(grasp.points) < 4:
         raise ValueError(f"spatial_many.decide needs k >= 4 contacts in 3-D, got shape {np.shape(grasp.points)}")
@@ -872,11 +875,12 @@ def _decide(grasp, subsets: bool):
     solves = []
     for si, settings in enumerate(SOLVES):
         if not F.finite():
-            details["solves"].append({"settings": si, "status": "NonFiniteData", "outcome": "failed"})
+            details["solves"].append({"solve": si, "settings": dict(settings), "status": "NonFiniteData",
+                                      "outcome": "failed"})
             break
         status, x, z, bracket = _solve(X, F, settings)
         outcome = STATUSES.get(status, "failed")
-        rec = {"settings": si, "status": status, "outcome": outcome, "bracket": bracket}
+        rec = {"solve": si, "settings": dict(settings), "status": status, "outcome": outcome, "bracket": bracket}
         details["solves"].append(rec)
         solves.append((outcome, x, z, bracket))
         if outcome == "failed":
@@ -957,7 +961,7 @@ def _decide(grasp, subsets: bool):
     force = next(_forces(X, F, primal, screened, cert_of), None)
     wrench = _find_wrench(X, F, duals, screened, cert_of)
     lo = hi = None
-    if brackets:
+    if brackets:  # the tightest of the solves' brackets
         lo, hi = max(b[0] for b in brackets), min(b[1] for b in brackets)
         lo, hi = min(lo, hi), max(lo, hi)
     statuses = ", ".join(r["status"] for r in details["solves"])

@@ -7,6 +7,7 @@ written here with no code from closure.core, which must agree with it.
 
 from __future__ import annotations
 
+import json
 import math
 from fractions import Fraction
 from itertools import combinations
@@ -452,6 +453,7 @@ def test_statuses_are_a_closed_set():
     assert set(spatial_many.STATUSES) >= names - {"name", "value"}
     for P, N, mu in ((FACES, INWARD, 0.5), (FACES, INWARD, 0.0)):
         _, _, d = spatial_many.decide(kgrasp(P, N, mu))
+        json.dumps(d, allow_nan=False)  # details are JSON-ready
         for rec in d["solves"]:
             assert rec["outcome"] == spatial_many.STATUSES.get(rec["status"], "failed")
 
@@ -478,3 +480,42 @@ def test_three_contacts_through_the_k_path_agree_with_the_paper(family):
         assert v is ref
         assert certified(g, cert)
     assert limits <= 1
+
+
+def _hex(rows):
+    return [[float.fromhex(x) for x in r] for r in rows]
+
+
+#: two near-marginal triples (the generator family near-marginal-3d: marginal squeezes moved by a
+#: few ulps) with a fourth finger: margins of 1e-17 and -7e-10 relative to the solver's scale,
+#: below what the float solves resolve
+NEAR_MARGINAL = [
+    (_hex([["0x1.4000000000001p+0", "-0x1.a000000000000p+1", "0x1.8000000000003p+0"],
+           ["0x1.4ffffffffffffp+2", "-0x1.a000000000003p+1", "0x1.8000000000000p+0"],
+           ["-0x1.0000000000002p-1", "-0x1.9fffffffffffdp+1", "-0x1.0000000000000p+0"],
+           ["0x1.8000000000000p+1", "0x1.e000000000000p+1", "-0x1.8000000000000p+1"]]),
+     _hex([["0x1.0000000000002p+2", "0x1.0000000000000p+2", "0x1.7fffffffffffdp+1"],
+           ["-0x1.0000000000002p+2", "0x1.fffffffffffffp+1", "-0x1.7fffffffffffep+1"],
+           ["-0x1.7ffffffffffffp+1", "-0x1.ffffffffffffdp+0", "-0x1.0000000000001p+0"],
+           ["-0x1.0000000000000p+0", "0x1.8000000000000p+1", "-0x1.0000000000000p+1"]]),
+     [1.25, 1.25, 0.25, 0.25], FC),
+    (_hex([["-0x1.5ffffffffffffp+1", "0x1.c000000000003p+0", "-0x1.7fffffffffffep+1"],
+           ["-0x1.5ffffffffffffp+1", "-0x1.9000000000002p+2", "-0x1.7ffffffffffffp+1"],
+           ["-0x1.ffffffffffffep+0", "0x1.2000000000003p+2", "-0x1.7fffffffffffdp+1"],
+           ["-0x1.2000000000000p+1", "0x1.8000000000000p-1", "-0x1.0000000000000p+2"]]),
+     _hex([["0x1.7fffffffffffep+2", "-0x1.0000000000000p+3", "0x1.0000000000003p+3"],
+           ["-0x1.8000000000001p+2", "0x1.0000000000000p+3", "0x1.0000000000000p+3"],
+           ["-0x1.0000000000002p+0", "-0x1.ffffffffffffdp+0", "0x1.8000000000001p+1"],
+           ["0x1.0000000000000p+1", "-0x1.0000000000000p+1", "-0x1.0000000000000p+0"]]),
+     [1.25, 1.25, 1.0, 0.25], NO),
+]
+
+
+@pytest.mark.parametrize("case", range(len(NEAR_MARGINAL)))
+def test_near_marginal_grasps_need_the_central_path(case):
+    # the float solves' answers do not round to certificates; the 256-bit central path's do
+    P, N, M, expected = NEAR_MARGINAL[case]
+    v, d = run(P, N, M)
+    assert v is expected
+    assert d["path"].startswith("refined")
+    assert d["refine"]["end"] == "accepted"

@@ -88,9 +88,16 @@ class _Exact:
         self.c = [[Fraction(float(x)) for x in row] for row in self.P]
         self.n = [[Fraction(float(x)) for x in row] for row in self.N]
         self.mu = [Fraction(float(m)) for m in self.M]
+        self._columns = [None] * self.k
+        self.full_rank = None  # set by _decide
 
     def columns(self, i):
         """Wrenches (f, c_i x f) of a basis f of cone i's span: e_0, e_1, e_2, or the normal."""
+        if self._columns[i] is None:
+            self._columns[i] = self._make_columns(i)
+        return self._columns[i]
+
+    def _make_columns(self, i):
         c = self.c[i]
         basis = [self.n[i]] if self.mu[i] == 0 else [
             [Fraction(int(j == m)) for m in range(3)] for j in range(3)]
@@ -378,7 +385,10 @@ def _dual_candidates(F, z):
 
 def _spans(X: _Exact, forces) -> bool:
     """G restricted to the span of the cones with a nonzero force has rank 6 (exact)."""
-    return _rank([c for i, f in enumerate(forces) if any(f) for c in X.columns(i)]) == 6
+    S = [i for i, f in enumerate(forces) if any(f)]
+    if len(S) == X.k and X.full_rank is not None:
+        return X.full_rank
+    return _rank([c for i in S for c in X.columns(i)]) == 6
 
 
 def _forces(X, F, primal, screened, cert_of):

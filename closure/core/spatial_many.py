@@ -882,7 +882,6 @@ def _decide(grasp, subsets: bool):
         details["path"] = path
         return verdict, cert, details
 
-    solves = []
     for si, settings in enumerate(SOLVES):
         if not F.finite():
             details["solves"].append({"solve": si, "settings": dict(settings), "status": "NonFiniteData",
@@ -892,7 +891,6 @@ def _decide(grasp, subsets: bool):
         outcome = STATUSES.get(status, "failed")
         rec = {"solve": si, "settings": dict(settings), "status": status, "outcome": outcome, "bracket": bracket}
         details["solves"].append(rec)
-        solves.append((outcome, x, z, bracket))
         if outcome == "failed":
             continue
         if bracket is not None and outcome == "solved":
@@ -975,7 +973,12 @@ def _decide(grasp, subsets: bool):
         lo, hi = max(b[0] for b in brackets), min(b[1] for b in brackets)
         lo, hi = min(lo, hi), max(lo, hi)
     statuses = ", ".join(r["status"] for r in details["solves"])
+    path = details.get("refine")
+    central = "" if not path or path.get("t") is None else (
+        f"; the 256-bit central path ended at t = {path['t']!r} with barrier bound {path['upper']!r} "
+        f"(measured, not proved)")
     raise ExactnessLimit(
         f"no certificate found for this {k}-contact grasp: the margin t lies in [{lo!r}, {hi!r}] "
-        f"by the solver (statuses: {statuses}); found {'a' if force is not None else 'no'} internal "
-        f"force in the closed cones and {'a' if wrench is not None else 'no'} weakly separating wrench")
+        f"by the solver (statuses: {statuses}){central}; found {'an' if force is not None else 'no'} "
+        f"internal force in the closed cones and {'a' if wrench is not None else 'no'} weakly "
+        f"separating wrench")

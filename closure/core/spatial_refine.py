@@ -51,7 +51,8 @@ def refine(X, x0, rows, b, log=None):
     X: spatial_many._Exact; x0: a start over the reduced variables and t (Fractions) with
     A x0 = b, strictly inside the cones (t below every margin); rows, b: A's independent
     exact rows (the six balance rows first) and right-hand side, as Fractions. log: a dict
-    that receives "steps", "stages", "t" (the last iterate's margin), "end" (why it stopped).
+    that receives "steps", "stages", "t" (the last iterate's margin, a lower bound up to its
+    rounding), "upper" (t + m / tau, the barrier's upper bound), "end" (why it stopped).
     """
     from closure.core.collinear_exact import _FLINT
 
@@ -146,7 +147,7 @@ def _path(X, x0, rows, b, log):
         return val, g, H
 
     steps = 0
-    log.update(steps=0, stages=0, t=None, end="steps")
+    log.update(steps=0, stages=0, t=None, upper=None, end="steps")
     while steps < MAX_NEWTON:
         log["stages"] += 1
         # centre for this tau
@@ -198,6 +199,7 @@ def _path(X, x0, rows, b, log):
             x = y
         t = x[-1]
         log["t"] = float(t.mid())
+        log["upper"] = float((t + m / tau).mid())  # the barrier's bound on the margin
         # nu solves the KKT system of the step: at the centre, -nu / tau approximates the
         # multipliers of A's rows for the margin problem
         if t > 0:

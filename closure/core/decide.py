@@ -27,6 +27,7 @@ from closure.core.context import Ctx
 from closure.core.friction_cone import contact_cones_2d, contact_cones_3d
 from closure.core.point_test import run_point_test
 from closure.core.wrench import dual_holds, dual_rows_2d, dual_rows_3d, lift_3d, planar_wrench, to_input_frame
+from closure.exact.expansion import XF
 from closure.exact.filtered import AF
 from closure.exact.predicate import lazy
 from closure.exact.vector import cross3, det3, sub
@@ -45,13 +46,20 @@ def collinear(ctx) -> bool:
     """Are the three contacts on one line (coincident ones included)? Exact."""
     cf = ctx.cf
     if ctx.dim == 2:
-        return ctx.sign(_orient2d(*cf), lambda: _orient2d(*ctx.exact[0])) == 0
+        return ctx.sign(_orient2d(*cf), lambda: _orient2d(*ctx.exact[0]), lambda: _orient2d(*ctx.xf[0])) == 0
     nu = cross3(sub(cf[1], cf[0]), sub(cf[2], cf[0]))
-    for j in range(3):
+
+    @lazy
+    def nu_xf():
+        c = ctx.xf[0]
+        return cross3(sub(c[1], c[0]), sub(c[2], c[0]))
+
+    # the largest coordinate first: one the filter decides nonzero settles it
+    for j in sorted(range(3), key=lambda t: -abs(nu[t].v) if nu[t].v == nu[t].v else 0.0):
         def ex(j=j):
             c = ctx.exact[0]
             return cross3(sub(c[1], c[0]), sub(c[2], c[0]))[j]
-        if ctx.sign(nu[j], ex) != 0:
+        if ctx.sign(nu[j], ex, lambda j=j: nu_xf()[j]) != 0:
             return False
     return True
 
@@ -82,17 +90,20 @@ def decide(grasp, certify: bool = True, fast=None):
             kind = "coincident"
             M_af = IF.coincident_2d(AF(0.0), AF(1.0))
             M_ex = lambda: IF.coincident_2d(0, Fraction(1))  # noqa: E731
+            M_x = lambda: IF.coincident_2d(XF(0.0), XF(1.0))  # noqa: E731
         elif collinear(ctx):
             kind = "collinear"
             other = next(j for j in (1, 2) if ctx.c[j].tolist() != ctx.c[0].tolist())
             M_af = IF.collinear_2d(c, 0, other, AF(0.0))
             M_ex = lambda: IF.collinear_2d(ctx.exact[0], 0, other, 0)  # noqa: E731
+            M_x = lambda: IF.collinear_2d(ctx.xf[0], 0, other, XF(0.0))  # noqa: E731
         else:
             kind = "triangle"
             M_af = IF.squeeze(c, AF(0.0))
             M_ex = lambda: IF.squeeze(ctx.exact[0], 0)  # noqa: E731
+            M_x = lambda: IF.squeeze(ctx.xf[0], XF(0.0))  # noqa: E731
         M_exact = lazy(M_ex)
-        cones = contact_cones_2d(ctx, M_af, M_exact)
+        cones = contact_cones_2d(ctx, M_af, M_exact, lazy(M_x))
         m = 4 if kind == "coincident" else 3
         full_rank = _spans_wrench_space_2d(ctx, cones, kind)
     else:
@@ -111,7 +122,11 @@ def decide(grasp, certify: bool = True, fast=None):
     def rows_ex():
         return [r for cone in cones for r in cone.rows_exact()]
 
-    t = run_point_test(ctx, rows_af, rows_ex, generating, m, need_strict)
+    def rows_xf():  # the double-double rows, where every cone has them
+        got = [cone.rows_xf() for cone in cones]
+        return None if any(r is None for r in got) else [r for rows in got for r in rows]
+
+    t = run_point_test(ctx, rows_af, rows_ex, generating, m, need_strict, rows_xf)
     details["candidates"] = len(t.subsets)
     details["passing"] = len(t.passing)
     v = (Verdict.FORCE_CLOSURE if t.strict and full_rank else
@@ -167,11 +182,14 @@ def _spans_wrench_space_2d(ctx, cones, kind) -> bool:
 
     W = wrenches(ctx.cf, [cone.gens for cone in cones])
     W_ex = lazy(lambda: wrenches(ctx.exact[0], [cone.gens_exact() for cone in cones]))
+    W_x = lazy(lambda: wrenches(ctx.xf[0], [cone.gens_xf() for cone in cones]))
+    has_x = all(cone.has_xf for cone in cones)
 
     from itertools import combinations
 
     for a, b, c in combinations(range(len(W)), 3):
-        if ctx.sign(det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: det3(W_ex()[a], W_ex()[b], W_ex()[c])) != 0:
+        mid = (lambda a=a, b=b, c=c: det3(W_x()[a], W_x()[b], W_x()[c])) if has_x else None
+        if ctx.sign(det3(W[a], W[b], W[c]), lambda a=a, b=b, c=c: det3(W_ex()[a], W_ex()[b], W_ex()[c]), mid) != 0:
             return True
     return False
 

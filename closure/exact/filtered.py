@@ -175,6 +175,12 @@ class AA:
             bh = t - (t - b)
             bl = b - bh
             err = np.abs(((ah * bh - p) + ah * bl + al * bh) + al * bl)
+            aa, ab = np.abs(a), np.abs(b)
+            if ((aa < _BIG) & (ab < _BIG) & (np.abs(p) >= _TINY)).all():
+                # the common case, no zero, overflow or underflow anywhere: the lines below
+                # with every mask false, in the same order of operations
+                e = aa * o.e + ab * self.e + self.e * o.e
+                return AA(p, (e + ETA * ((self.e > 0) | (o.e > 0))) + err)
             zero = (a == 0.0) | (b == 0.0)
             bad = ~((np.abs(a) < _BIG) & (np.abs(b) < _BIG) & (np.abs(p) >= _TINY)) & ~zero
             rnd = np.where(zero, 0.0, np.where(bad, U * np.abs(p) + ETA, err))
@@ -189,27 +195,36 @@ class AA:
         v, e = self.v, self.e
         with np.errstate(all="ignore"):
             ok = np.isfinite(v) & np.isfinite(e) & ((e == 0.0) | (np.abs(v) > e * SAFETY))
-        s = np.sign(np.nan_to_num(v)).astype(np.int8)
-        return np.where(ok, s, np.int8(UNDECIDED)).astype(np.int8)
+        s = np.asarray((v > 0).astype(np.int8) - (v < 0).astype(np.int8))  # NaN: 0, never ok
+        s[~ok] = UNDECIDED
+        return s
 
 
 class Stats:
-    """How often the float filter decided a sign, and how often it fell back."""
+    """How often the float filter decided a sign, and how often it fell back.
 
-    __slots__ = ("decided", "exact")
+    Of the fallbacks (`exact`), `expansion` were decided by the double-double
+    stage (`closure.exact.expansion`); the rest took exact arithmetic.
+    """
+
+    __slots__ = ("decided", "exact", "expansion")
 
     def __init__(self):
         self.decided = 0
         self.exact = 0
+        self.expansion = 0
 
-    def count(self, decided: int, exact: int) -> None:
-        """Record `decided` signs fixed by the bound and `exact` that fell back."""
+    def count(self, decided: int, exact: int, expansion: int = 0) -> None:
+        """Record `decided` signs fixed by the bound and `exact` that fell back, of which
+        `expansion` the double-double stage fixed."""
         self.decided += decided
         self.exact += exact
+        self.expansion += expansion
 
     def add(self, other: "Stats") -> None:
         self.decided += other.decided
         self.exact += other.exact
+        self.expansion += other.expansion
 
     def to_dict(self) -> dict:
         total = self.decided + self.exact
@@ -217,4 +232,6 @@ class Stats:
             "sign_tests": total,
             "exact_fallbacks": self.exact,
             "fallback_rate": (self.exact / total) if total else 0.0,
+            "expansion_decided": self.expansion,
+            "exact_decided": self.exact - self.expansion,
         }

@@ -1,5 +1,8 @@
 """What every oracle shares: input, friction-cone edges, wrenches, certification.
 
+Every function takes k contacts (``Prepared.k``, whatever `closure.contact.as_grasp`
+accepts): the oracles are n-contact methods; nothing here assumes three.
+
 Wrenches are taken about the contacts' centroid with torques divided by a
 length scale (the largest distance of a contact from the centroid), so the
 numbers an oracle compares with its tolerance band do not depend on where
@@ -75,11 +78,12 @@ class Prepared:
     in the caller's units (inf if they do not fit a float).
     """
 
-    __slots__ = ("grasp", "dim", "units", "origin", "length", "_rel")
+    __slots__ = ("grasp", "dim", "k", "units", "origin", "length", "_rel")
 
     def __init__(self, grasp):
         self.grasp = grasp
         self.dim = grasp.dim
+        self.k = int(grasp.points.shape[0])  # number of contacts
         self.units = unit_rows(grasp.normals)
         p = np.asarray(grasp.points, dtype=float)
         k = _exponent(p)
@@ -91,7 +95,7 @@ class Prepared:
         r = float(np.sqrt(np.max(_sq_norms(rel))))
         if not r > 0:  # one point: every torque is zero whatever the length
             r, j = 1.0, 0
-        self._rel = rel / r  # (3, d): (c_i - origin) / length
+        self._rel = rel / r  # (k, d): (c_i - origin) / length
         with np.errstate(over="ignore"):
             self.origin = np.ldexp(o, k)
             self.length = float(np.ldexp(r, k + j))
@@ -157,10 +161,10 @@ def cone_edges(P: Prepared, edges: int, approximation: str, turn: float = 0.0):
     3-D: an m-edge pyramid, inscribed (edges on the cone) or circumscribed
     (edges scaled out by 1 / cos(pi / m), so its facets touch the cone); edge j
     at the angle turn + 2 pi j / m (radians) from t1 towards t2 of `frame`.
-    A frictionless contact has the single edge n.
+    A frictionless contact has the single edge n. One array per contact (k in all).
     """
     out = []
-    for i in range(3):
+    for i in range(P.k):
         nh, mu = P.units[i], float(P.grasp.mu[i])
         if mu == 0.0:
             out.append(np.array([nh]))
@@ -198,7 +202,7 @@ def span_rank(P: Prepared) -> int:
     contact, the normal ray at a frictionless one), relative to `SPAN_RANK_TOL`."""
     rows = []
     d = P.dim
-    for i in range(3):
+    for i in range(P.k):
         basis = [P.units[i]] if float(P.grasp.mu[i]) == 0.0 else list(np.eye(d))
         for f in basis:
             rows.append(np.r_[f, P.torque(i, f)])
@@ -207,9 +211,9 @@ def span_rank(P: Prepared) -> int:
 
 
 def grasp_matrix(P: Prepared):
-    """(D, 3 d) float grasp map in the oracle's frame (moments about the centroid / length)."""
+    """(D, k d) float grasp map in the oracle's frame (moments about the centroid / length)."""
     d = P.dim
-    blocks = [np.vstack([np.eye(d), P.torque_rows(i)]) for i in range(3)]
+    blocks = [np.vstack([np.eye(d), P.torque_rows(i)]) for i in range(P.k)]
     return np.hstack(blocks)
 
 
@@ -224,34 +228,34 @@ def _exact_kernel(P: Prepared):
     from closure.exact.vector import nullspace
 
     c = [[Fraction(float(x)) for x in row] for row in P.grasp.points]
-    d = P.dim
+    d, n = P.dim, P.k
     rows = []
     for j in range(d):  # sum of forces
-        rows.append([Fraction(int(k % d == j)) for k in range(3 * d)])
+        rows.append([Fraction(int(k % d == j)) for k in range(n * d)])
     if d == 2:
-        rows.append([v for i in range(3) for v in (-c[i][1], c[i][0])])
+        rows.append([v for i in range(n) for v in (-c[i][1], c[i][0])])
     else:
         for j in range(3):  # j-th moment component of c_i x f_i
             row = []
-            for i in range(3):
+            for i in range(n):
                 ci = c[i]
                 m = [[0, -ci[2], ci[1]], [ci[2], 0, -ci[0]], [-ci[1], ci[0], 0]]
                 row.extend(Fraction(x) for x in m[j])
             rows.append(row)
-    return nullspace(rows, 3 * d)
+    return nullspace(rows, n * d)
 
 
 def certify_forces(P: Prepared, f, verdict):
-    """An FC certificate from float forces f (3, d), projected exactly onto G f = 0."""
+    """An FC certificate from float forces f (k, d), projected exactly onto G f = 0."""
     try:
         basis = _exact_kernel(P)
         B = np.array([[float(x) for x in b] for b in basis]).T
         coef, *_ = np.linalg.lstsq(B, np.asarray(f, dtype=float).reshape(-1), rcond=None)
-        flat = [sum((Fraction(float(k)) * b[j] for k, b in zip(coef, basis)), Fraction(0)) for j in range(3 * P.dim)]
+        flat = [sum((Fraction(float(k)) * b[j] for k, b in zip(coef, basis)), Fraction(0)) for j in range(P.k * P.dim)]
     except (ValueError, OverflowError, np.linalg.LinAlgError):
         return None
     d = P.dim
-    forces = [[str(flat[i * d + j]) for j in range(d)] for i in range(3)]
+    forces = [[str(flat[i * d + j]) for j in range(d)] for i in range(P.k)]
     cert = {"format": "closure-certificate/1", "verdict": Verdict(verdict).name, "dimension": d,
             "internal_force": forces}
     g = P.grasp

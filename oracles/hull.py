@@ -2,7 +2,8 @@
 
 Salisbury and Roth / Mishra et al.: a grasp is in force closure iff the
 origin lies strictly inside the convex hull of the contact wrenches of the
-cones' edges. In 2-D the cone has exactly two edges, so the test is exact
+cones' edges. Any number of contacts k: the hull is of their k cones' edges
+(2k wrenches in 2-D, m k in 3-D). In 2-D the cone has exactly two edges, so the test is exact
 up to floating point; in 3-D each cone becomes an m-edge pyramid:
 ``approximation="inner"`` (inscribed: its force closure implies true force
 closure) or ``"outer"`` (circumscribed: its lack of force closure implies the

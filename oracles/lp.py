@@ -1,6 +1,6 @@
 """LP oracle: the cone-margin problem of `oracles.socp` over linearised cones (HiGHS).
 
-Each friction cone becomes the pyramid of its m edges (3-D; in 2-D the two
+Each of the k friction cones becomes the pyramid of its m edges (3-D; in 2-D the two
 edges are exact), inscribed by default: the margin constraints are
 ``h . f_i >= t`` for the unit inward normals h of the pyramid's facets, and
 ``T f_i = 0, n . f_i >= t`` for a frictionless contact. scipy's HiGHS
@@ -106,14 +106,14 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND):
             return result(Verdict.UNKNOWN, "lp", {"status": "not solved"}, settings,
                           reason=f"mu[{i}] is {m!r}, outside {lo:g} .. {hi:g}: the float facet normals "
                                  "cannot resolve that cone (use the socp oracle)")
-    nv = 3 * d + 1
+    nv = P.k * d + 1
     G = grasp_matrix(P)
     D = G.shape[0]
     A_eq = [np.r_[G[r], 0.0] for r in range(D)]
     b_eq = [0.0] * D
     norm = np.zeros(nv)
     A_ub, b_ub = [], []
-    for i in range(3):
+    for i in range(P.k):
         sl = slice(i * d, (i + 1) * d)
         norm[sl] = P.units[i]
         if float(P.grasp.mu[i]) == 0.0:
@@ -149,7 +149,7 @@ def check(points, normals, mu, *, edges=8, approximation="inner", band=BAND):
     details["margin"] = margin
     if margin > band:
         if rank == D:
-            cert = certify_forces(P, res.x[:-1].reshape(3, d), Verdict.FORCE_CLOSURE)
+            cert = certify_forces(P, res.x[:-1].reshape(P.k, d), Verdict.FORCE_CLOSURE)
             return result(Verdict.FORCE_CLOSURE, "lp", details, settings, certificate=cert)
         return result(Verdict.UNKNOWN, "lp", details, settings, reason=FLAT_SPAN)
     if margin < -band:

@@ -4,8 +4,8 @@
                             mu_i (n_i . f_i) - t >= |f_i - (n_i . f_i) n_i|   (mu_i > 0)
                             f_i = (n_i . f_i) n_i,  n_i . f_i >= t             (mu_i = 0)
 
-with unit normals n_i and moments about the contacts' centroid divided by
-their radius. Every nonzero admissible force has a positive normal sum, so
+for i = 1 .. k (any number of contacts), with unit normals n_i and moments
+about the contacts' centroid divided by their radius. Every nonzero admissible force has a positive normal sum, so
 the normalisation loses nothing. ``t > band`` means an internal force in
 the relative interior of every cone: FORCE_CLOSURE when G maps the cones'
 span onto the wrench space (numerical rank, `RANK_TOL`), else UNKNOWN (an
@@ -64,18 +64,18 @@ CVXPY_STATUS = {"optimal": "Solved", "infeasible": "PrimalInfeasible", "optimal_
 
 
 def _conic_data(P):
-    """Clarabel data for z = (f_1, f_2, f_3, t); minimise -t."""
+    """Clarabel data for z = (f_1, ..., f_k, t); minimise -t."""
     import clarabel
 
     d = P.dim
-    nv = 3 * d + 1
+    nv = P.k * d + 1
     G = grasp_matrix(P)
     D = G.shape[0]
     zero = [np.r_[G[r], 0.0] for r in range(D)]
     zb = [0.0] * D
     norm = np.zeros(nv)
     nonneg, nb, socs = [], [], []
-    for i in range(3):
+    for i in range(P.k):
         nh, T, mu = P.units[i], P.frame(i), float(P.grasp.mu[i])
         sl = slice(i * d, (i + 1) * d)
         norm[sl] = nh
@@ -143,22 +143,24 @@ def clear_cache() -> None:
 
 
 def _cvxpy_model(d, frictionless):
-    """A DPP model per (dimension, which contacts are frictionless), compiled once."""
+    """A DPP model per (dimension, which contacts are frictionless), compiled once; the length of
+    `frictionless` is the number of contacts, so each k has its own models."""
     import cvxpy as cp
 
     key = (d, frictionless)
     if key in _CVXPY_CACHE:
         return _CVXPY_CACHE[key]
     md = 1 if d == 2 else 3
-    f = [cp.Variable(d) for _ in range(3)]
+    k = len(frictionless)
+    f = [cp.Variable(d) for _ in range(k)]
     t = cp.Variable()
-    nh = [cp.Parameter(d) for _ in range(3)]
-    a = [cp.Parameter(d) for _ in range(3)]  # mu_i n_i
-    T = [cp.Parameter((d - 1, d)) for _ in range(3)]
-    M = [cp.Parameter((md, d)) for _ in range(3)]
-    balance = [sum(f) == 0, sum(M[i] @ f[i] for i in range(3)) == 0]
-    cons = balance + [sum(nh[i] @ f[i] for i in range(3)) == 1, t <= 1]
-    for i in range(3):
+    nh = [cp.Parameter(d) for _ in range(k)]
+    a = [cp.Parameter(d) for _ in range(k)]  # mu_i n_i
+    T = [cp.Parameter((d - 1, d)) for _ in range(k)]
+    M = [cp.Parameter((md, d)) for _ in range(k)]
+    balance = [sum(f) == 0, sum(M[i] @ f[i] for i in range(k)) == 0]
+    cons = balance + [sum(nh[i] @ f[i] for i in range(k)) == 1, t <= 1]
+    for i in range(k):
         if frictionless[i]:
             cons += [T[i] @ f[i] == 0, nh[i] @ f[i] >= t]
         else:
@@ -177,7 +179,7 @@ def _solve_cvxpy(P, settings, fresh=False):
     if fresh:
         _CVXPY_CACHE.pop((d, frictionless), None)
     prob, f, t, nh, a, T, M, balance = _cvxpy_model(d, frictionless)
-    for i in range(3):
+    for i in range(P.k):
         nh[i].value = P.units[i]
         a[i].value = float(P.grasp.mu[i]) * P.units[i]
         T[i].value = P.frame(i)
@@ -227,7 +229,7 @@ def check(points, normals, mu, *, band=BAND, path="direct", solver_settings=None
         return result(Verdict.UNKNOWN, name, details, rec, reason=f"solver status {status}")
     margin = float(x[-1])
     details["margin"] = margin
-    forces = x[:-1].reshape(3, P.dim)
+    forces = x[:-1].reshape(P.k, P.dim)
     if margin > band:
         if rank == D:
             cert = certify_forces(P, forces, Verdict.FORCE_CLOSURE)

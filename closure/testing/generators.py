@@ -8,10 +8,13 @@ are built exactly: dyadic coordinates, small-integer normals and mu = 1/2, 1,
 exact rigid motion (a signed permutation of the axes and a dyadic
 translation) and, where named, an exact power-of-two scaling are applied.
 
-    P, N, M = case("marginal-2d", seed=0, index=7)          # (3, d), (3, d), (3,)
-    P, N, M = cases("random-3d", seed=0, start=0, count=1000) # (count, 3, d), ...
+    P, N, M = case("marginal-2d", seed=0, index=7)          # (k, d), (k, d), (k,)
+    P, N, M = cases("random-3d", seed=0, start=0, count=1000) # (count, k, d), ...
 
-`FAMILIES[name].doc` says what each family stresses.
+`FAMILIES[name].doc` says what each family stresses and `FAMILIES[name].contacts` is its k.
+The three-contact families are the paper's (and the default campaign's); the families of
+k = 2, 4, 5, 6 contacts are named ``<kind>-<d>d-k<k>`` (``antipodal-2d-k2``, ``random-3d-k5``,
+``box-k4``, ...) and selected by `family_names` (``closure fuzz --contacts 2,3,4``).
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["FAMILIES", "family_names", "case", "cases", "RngDraw"]
+__all__ = ["FAMILIES", "family_names", "case", "cases", "RngDraw", "CONTACT_COUNTS"]
 
 MU10, MU20 = math.tan(math.radians(10)), math.tan(math.radians(20))
 
@@ -54,20 +57,29 @@ class Family:
     dim: int
     doc: str
     make: Callable
+    contacts: int = 3  # k: every case of the family has k contacts
 
 
 FAMILIES: dict = {}
+#: the contact counts the k-contact families cover (beside the paper's three)
+CONTACT_COUNTS = (2, 4, 5, 6)
 
 
-def _family(name, dim, doc):
+def _family(name, dim, doc, contacts=3):
     def deco(fn):
-        FAMILIES[name] = Family(name, dim, doc, fn)
+        FAMILIES[name] = Family(name, dim, doc, fn, contacts)
         return fn
     return deco
 
 
-def family_names():
-    return list(FAMILIES)
+def family_names(contacts=None):
+    """Names of the families, in registration order; with `contacts` (an int or a collection of
+    ints), only those whose cases have that many contacts. ``family_names((3,))`` is the default
+    campaign's list."""
+    if contacts is None:
+        return list(FAMILIES)
+    want = {int(contacts)} if isinstance(contacts, (int, np.integer)) else {int(c) for c in contacts}
+    return [n for n, f in FAMILIES.items() if f.contacts in want]
 
 
 # ---- exact building blocks -------------------------------------------------------
@@ -116,14 +128,14 @@ def _random2(draw):
     return draw.normal((3, 2)), draw.normal((3, 2)), _mu3(draw.choice([0.1, 0.5, 1.0]))
 
 
-def _surface(obj_fn):
-    cache = []
+def _surface(obj_fn, k=3, cache=None):
+    cache = [] if cache is None else cache
 
     def make(draw):
         if not cache:  # one object per process: building a mesh costs milliseconds
             cache.append(obj_fn())
-        P, N, _ = cache[0].sample_grasps(1, np.random.default_rng(draw.seed()))
-        return P[0], N[0], _mu3(draw.choice([MU10, MU20, 0.5]))
+        P, N, _ = cache[0].sample_grasps(1, np.random.default_rng(draw.seed()), contacts=k)
+        return P[0], N[0], np.full(k, float(draw.choice([MU10, MU20, 0.5])))
     return make
 
 
@@ -145,6 +157,10 @@ def _register_surfaces():
         ("mesh", mesh, "an 80-face icosphere mesh from trimesh: flat facets, many coplanar pairs"),
     ]:
         FAMILIES[name] = Family(name, 3, doc, _surface(fn))
+        _SURFACES.append((name, fn, doc))
+
+
+_SURFACES: list = []
 
 
 _register_surfaces()
@@ -173,6 +189,12 @@ def _marginal2(draw):
 @_family("marginal-3d", 3, "exactly marginal 3-D squeezes: the planar cone's edge lies exactly along the "
                            "segment between two contacts ((f.n)^2 (1 + mu^2) = |f|^2 |n|^2 with mu = 5/4)")
 def _marginal3(draw):
+    P, N, M = _marginal3_raw(draw)
+    P, N = _motion(draw, P, N)
+    return P, N, M
+
+
+def _marginal3_raw(draw):
     k = float(draw.integer(1, 8))
     P = np.zeros((3, 3))
     P[1, 0] = k
@@ -183,7 +205,6 @@ def _marginal3(draw):
                   [-k, 0.75 * k, draw.choice([1.0, -1.0]) * k],
                   _ivec(draw, 3)])
     M = np.array([1.25, 1.25, draw.choice([0.25, 0.5, 1.0])])
-    P, N = _motion(draw, P, N)
     return P, N, M
 
 
@@ -328,6 +349,190 @@ FAMILIES["near-concurrent-2d"] = Family("near-concurrent-2d", 2, "concurrent-2d 
                                         _near(_concurrent))
 
 
+# ---- k contacts: 2, 4, 5 and 6 ----------------------------------------------------------
+
+def _name(kind, d, k):
+    return f"{kind}-{d}d-k{k}" if d else f"{kind}-k{k}"
+
+
+def _contact_order(draw, *arrays):
+    """The same exact permutation of the contacts (rows) of each array, drawn (Fisher-Yates with the
+    draw, so it shrinks to the identity): no family keeps its special contacts first."""
+    k = len(arrays[0])
+    order = list(range(k))
+    for i in range(k - 1, 0, -1):
+        j = draw.integer(0, i)
+        order[i], order[j] = order[j], order[i]
+    return tuple(np.asarray(a)[order] for a in arrays)
+
+
+def _random_k(d, k):
+    def make(draw):
+        return draw.normal((k, d)), draw.normal((k, d)), np.full(k, draw.choice([0.1, 0.5, 1.0]))
+    return make
+
+
+#: orthonormal-up-to-scale integer pairs (v, w): v . w = 0 and |v| = |w|, so a tangential offset
+#: o w against the normal v has the exact ratio o / L of an axial length L v
+_EQUAL_PAIRS = {2: (((1, 0), (0, 1)), ((3, 4), (-4, 3)), ((1, 1), (-1, 1))),
+                3: (((1, 0, 0), (0, 1, 0)), ((1, 2, 2), (2, 1, -2)), ((2, 3, 6), (3, -6, 2)))}
+
+
+def _antipodal_raw(draw, d):
+    """Two fingers pushing along +-v, the second offset sideways by o = ratio * mu * L: ratio 0
+    (antipodal), 1/2 (inside both cones), 1 (exactly on both cone boundaries) or 2 (outside)."""
+    v, w = (np.array(x, dtype=float) for x in draw.choice(_EQUAL_PAIRS[d]))
+    L = float(draw.integer(1, 4))
+    mu = draw.choice([0.0, 0.25, 0.5, 1.0])
+    ratio = draw.choice([0.0, 0.5, 1.0, 2.0])
+    p0 = np.array([_dyadic(draw) for _ in range(d)])
+    p1 = p0 + L * v + (ratio * mu * L) * w
+    N = np.array([draw.integer(1, 3) * v, -draw.integer(1, 3) * v])
+    return np.array([p0, p1]), N, np.full(2, mu)
+
+
+def _antipodal(d):
+    def make(draw):
+        P, N, M = _antipodal_raw(draw, d)
+        P, N = _motion(draw, P, N)
+        return P, N, M
+    return make
+
+
+#: marginal_k_raw's pair and its weakly separating force direction u: in 2-D the normals
+#: (2, 1), (-2, 1) with mu = 1/2 have a cone edge along +-x; in 3-D the normals (4, -3, 4),
+#: (-4, -3, 4) with mu = 5/4 have cones tangent to the plane u . f = 0 along +-x
+_PAIR = {2: (((2.0, 1.0), (-2.0, 1.0)), 0.5, (0, 1)), 3: (((4.0, -3.0, 4.0), (-4.0, -3.0, 4.0)), 1.25, (0, -3, 4))}
+
+
+def _inside_halfspace(n, mu, u):
+    """Whether the cone of integer normal n and dyadic mu lies in {f : u . f >= 0}, exactly:
+    u . n >= 0 and (u . n)^2 (1 + mu^2) >= mu^2 |u|^2 |n|^2 (the angle between the axis and u is at
+    most the complement of the cone's half-angle). Fractions: no rounding."""
+    from fractions import Fraction
+
+    n = [Fraction(float(x)) for x in n]
+    m = Fraction(float(mu))
+    un = sum((Fraction(a) * b for a, b in zip(u, n)), Fraction(0))
+    uu = sum((Fraction(a) * a for a in u), Fraction(0))
+    nn = sum((b * b for b in n), Fraction(0))
+    return un >= 0 and un * un * (1 + m * m) >= m * m * uu * nn
+
+
+def marginal_k_raw(draw, d, k):
+    """An exactly marginal k-contact grasp before its rigid motion: (P, N, M, u).
+
+    Contacts 0 and 1 squeeze along the x axis exactly on their cone boundaries (`_PAIR`), an
+    equilibrium; every other contact's cone lies in the closed half-space u . f >= 0 of the force
+    direction u that the pair's cones touch, so the pure force wrench (u, 0) weakly separates every
+    contact wrench from -(u, 0): never force closure. The verdict is EQUILIBRIUM exactly (the tests
+    check each claim with Fractions)."""
+    (n0, n1), mu_pair, u = _PAIR[d]
+    L = float(draw.integer(1, 8))
+    c = float(draw.integer(1, 3))
+    P = np.zeros((k, d))
+    P[1, 0] = L
+    N = np.zeros((k, d))
+    N[0], N[1] = c * np.array(n0), c * np.array(n1)
+    M = np.full(k, mu_pair)
+    for i in range(2, k):
+        P[i] = [_dyadic(draw) for _ in range(d)]
+        mu = draw.choice([0.0, 0.25, 0.5])
+        n = draw.integer(1, 3) * np.array(u, dtype=float) + np.array([float(draw.integer(-2, 2)) for _ in range(d)])
+        if not n.any() or not _inside_halfspace(n, mu, u):
+            n = np.array(u, dtype=float)  # the cone about u itself lies in the half-space for every mu
+        N[i], M[i] = n, mu
+    return P, N, M, np.array(u, dtype=float)
+
+
+def _marginal_k(d, k):
+    def make(draw):
+        P, N, M, _ = marginal_k_raw(draw, d, k)
+        P, N, M = _contact_order(draw, P, N, M)
+        P, N = _motion(draw, P, N)
+        return P, N, M
+    return make
+
+
+def _marginal_plus(d, k):
+    """The marginal three-contact family's grasp before its motion, plus k - 3 fingers anywhere."""
+    def make(draw):
+        if d == 2:
+            P, N, M = _marginal_2d_raw(draw)
+        else:
+            P, N, M = _marginal3_raw(draw)
+        extra = k - 3
+        P = np.vstack([P, [[_dyadic(draw) for _ in range(d)] for _ in range(extra)]])
+        N = np.vstack([N, [_ivec(draw, d) for _ in range(extra)]])
+        M = np.concatenate([M, [draw.choice([0.0, 0.25, 0.5, 1.0]) for _ in range(extra)]])
+        P, N, M = _contact_order(draw, P, N, M)
+        P, N = _motion(draw, P, N)
+        return P, N, M
+    return make
+
+
+def _coplanar(k):
+    """k contacts on the plane z = 0; normals small integers (some in the plane, some across it)."""
+    def make(draw):
+        P = np.array([[_dyadic(draw), _dyadic(draw), 0.0] for _ in range(k)])
+        N = np.array([_ivec(draw, 3) for _ in range(k)])
+        P, N = _motion(draw, P, N)
+        return P, N, np.full(k, draw.choice([0.0, 0.25, 0.5, 1.0]))
+    return make
+
+
+def _parallel_k(d, k):
+    def make(draw):
+        n = np.array(_ivec(draw, d))
+        P = np.array([[_dyadic(draw) for _ in range(d)] for _ in range(k)])
+        N = np.array([draw.choice([1.0, -1.0]) * draw.integer(1, 3) * n for _ in range(k)])
+        return P, N, np.full(k, draw.choice([0.0, 0.25, 0.5, 1.0]))
+    return make
+
+
+def _frictionless_k(d, k):
+    def make(draw):
+        P = np.array([[_dyadic(draw) for _ in range(d)] for _ in range(k)])
+        N = np.array([_ivec(draw, d) for _ in range(k)])
+        M = np.array([draw.choice([0.0, 0.0, 0.5]) for _ in range(k)])
+        return P, N, M
+    return make
+
+
+def _register_k():
+    def add(name, dim, k, doc, make):
+        FAMILIES[name] = Family(name, dim, doc, make, k)
+
+    for d in (2, 3):
+        add(_name("antipodal", d, 2), d, 2, f"two fingers pushing along one line in {d}-D, the second offset "
+            "sideways by 0, 1/2, 1 or 2 times mu of the length: "
+            + ("force closure, exactly marginal, no equilibrium" if d == 2 else
+               "never force closure (the rotation about the line is free); equilibrium up to exactly marginal"),
+            _antipodal(d))
+    for k in CONTACT_COUNTS:
+        for d in (2, 3):
+            add(_name("random", d, k), d, k, f"generic {d}-D grasps of {k} contacts, as random-{d}d", _random_k(d, k))
+        for name, fn, doc in _SURFACES:
+            add(_name(name, 0, k), 3, k, f"{k} contacts on the {name} family's surface ({doc})",
+                _surface(fn, k))
+        for d in (2, 3):
+            add(_name("marginal", d, k), d, k, f"exactly marginal {d}-D equilibria of {k} contacts: a squeeze along "
+                "two cone boundaries, every other cone in the closed half-space the pair's cones touch",
+                _marginal_k(d, k))
+            add(_name("parallel", d, k), d, k, f"{k} parallel and antiparallel normals in {d}-D", _parallel_k(d, k))
+            add(_name("frictionless", d, k), d, k, f"{k} contacts in {d}-D, mu = 0 at some or all (four "
+                "frictionless fingers can hold a planar object, seven a spatial one)", _frictionless_k(d, k))
+        if k >= 4:
+            add(_name("coplanar", 3, k), 3, k, f"{k} contacts on one plane in 3-D", _coplanar(k))
+            for d in (2, 3):
+                add(_name("marginal-plus", d, k), d, k, f"marginal-{d}d's exactly marginal three contacts plus "
+                    f"{k - 3} finger{'s' if k > 4 else ''} anywhere: the subset is marginal, the grasp anything",
+                    _marginal_plus(d, k))
+
+
+_register_k()
+
+
 # ---- seeded access ----------------------------------------------------------------
 
 def _family_key(name):
@@ -335,7 +540,8 @@ def _family_key(name):
 
 
 def case(family, seed, index):
-    """One case: (points (3, d), normals (3, d), mu (3,)) floats, the same for the same arguments."""
+    """One case: (points (k, d), normals (k, d), mu (k,)) floats, the same for the same arguments
+    (k = ``FAMILIES[family].contacts``)."""
     if family not in FAMILIES:
         from closure.errors import InvalidArgument
 
@@ -343,13 +549,13 @@ def case(family, seed, index):
     rng = np.random.default_rng([int(seed), _family_key(family), int(index)])
     P, N, M = FAMILIES[family].make(RngDraw(rng))
     return (np.asarray(P, dtype=np.float64), np.asarray(N, dtype=np.float64),
-            np.broadcast_to(np.asarray(M, dtype=np.float64), (3,)).copy())
+            np.broadcast_to(np.asarray(M, dtype=np.float64), (FAMILIES[family].contacts,)).copy())
 
 
 def cases(family, seed, start, count):
-    """Cases start .. start + count - 1 of a family, stacked: (count, 3, d), (count, 3, d), (count, 3)."""
-    d = FAMILIES[family].dim
-    P, N, M = np.empty((count, 3, d)), np.empty((count, 3, d)), np.empty((count, 3))
+    """Cases start .. start + count - 1 of a family, stacked: (count, k, d), (count, k, d), (count, k)."""
+    d, k = FAMILIES[family].dim, FAMILIES[family].contacts
+    P, N, M = np.empty((count, k, d)), np.empty((count, k, d)), np.empty((count, k))
     for j in range(count):
         P[j], N[j], M[j] = case(family, seed, start + j)
     return P, N, M

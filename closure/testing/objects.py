@@ -6,6 +6,7 @@ polygons) with unit **inward** normals, vectorised, from a
 
     pts, nrm, labels = obj.sample(n, rng)            # (n, d), (n, d), (n,) int surface ids
     P, N, L = obj.sample_grasps(n, rng)               # (n, 3, d), (n, 3, d), (n, 3)
+    P, N, L = obj.sample_grasps(n, rng, contacts=k)   # (n, k, d), (n, k, d), (n, k)
 
 ``labels`` name the surface each point was drawn from (``obj.surfaces[label]``),
 which is how configuration classes ("two contacts on one face and one on the
@@ -62,6 +63,16 @@ def _count(n):
     return int(n)
 
 
+#: the contact counts a grasp may have (`closure.contact.as_grasp`'s range)
+MIN_CONTACTS, MAX_CONTACTS = 2, 16
+
+
+def _contacts(k):
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not MIN_CONTACTS <= k <= MAX_CONTACTS:
+        raise InvalidGrasp(f"contacts is {k!r}: give an integer from {MIN_CONTACTS} to {MAX_CONTACTS}")
+    return int(k)
+
+
 def _segment_distance(q, a, b):
     """Distance of 2-D points q (..., 2) to the segment from a to b."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
@@ -103,11 +114,13 @@ class _Object:
                 pts[idx], nrm[idx] = self._on(k, len(idx), rng)
         return pts, nrm, labels
 
-    def sample_grasps(self, n, rng=None, *, surface_weights="area"):
-        """n triples of independent contacts: (n, 3, d) points and normals, (n, 3) labels."""
-        n = _count(n)
-        pts, nrm, lab = self.sample(3 * n, rng, surface_weights=surface_weights)
-        return pts.reshape(n, 3, self.dim), nrm.reshape(n, 3, self.dim), lab.reshape(n, 3)
+    def sample_grasps(self, n, rng=None, *, surface_weights="area", contacts=3):
+        """n grasps of k = `contacts` independent contacts (2 to 16; triples by default): (n, k, d)
+        points and normals, (n, k) labels. The k n contacts are one `sample` call, so grasps of k
+        contacts are the same stream of points cut k at a time."""
+        n, k = _count(n), _contacts(contacts)
+        pts, nrm, lab = self.sample(k * n, rng, surface_weights=surface_weights)
+        return pts.reshape(n, k, self.dim), nrm.reshape(n, k, self.dim), lab.reshape(n, k)
 
     def distance(self, pts) -> np.ndarray:
         """Unsigned distance of points to the surface (for tests and checks)."""

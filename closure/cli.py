@@ -178,7 +178,7 @@ def _families(args, families) -> list:
             old = read_params(args.out)["families"]
         except (OSError, ClosureError):
             old = []  # no readable campaign: campaign() says what is wrong
-        if "mesh" in old and not _have_trimesh():
+        if any(_is_mesh(f) for f in old) and not _have_trimesh():
             from closure.errors import MissingExtra
 
             raise MissingExtra("the campaign being resumed has the mesh family, which needs trimesh: "
@@ -188,21 +188,40 @@ def _families(args, families) -> list:
         return args.families or list(families)
     print("closure fuzz: the mesh family needs trimesh, which is not installed (pip install "
           "'closure[mesh]'): this campaign leaves it out", file=sys.stderr)
-    return [f for f in families if f != "mesh"]
+    return [f for f in families if not _is_mesh(f)]
+
+
+def _is_mesh(family) -> bool:
+    """The families that sample trimesh's icosphere: mesh, and mesh-k<k> for other contact counts."""
+    return family == "mesh" or family.startswith("mesh-k")
+
+
+def _contacts(text):
+    """--contacts 2,3,4: the contact counts of a campaign's default families."""
+    try:
+        ks = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give contact counts separated by commas, e.g. 2,3,4") from None
+    if not ks or len(set(ks)) != len(ks):
+        raise argparse.ArgumentTypeError(f"{text!r}: give distinct contact counts, e.g. 2,3,4")
+    return ks
 
 
 def _cmd_fuzz(args) -> int:
     from closure.testing import fuzz as F
     from closure.testing import harness as H
     from closure.testing.fuzz.files import LOG
-    from closure.testing.generators import FAMILIES
+    from closure.testing.generators import family_names
 
     if not args.out:
         raise _Fail("--out is empty: give the campaign's folder, e.g. --out closure-fuzz")
     if "never" in args.fail_on and len(set(args.fail_on)) > 1:
         raise _Fail(f"--fail-on {' '.join(args.fail_on)}: 'never' contradicts the other classes; give never "
                     "alone, or only the classes that should fail the run")
-    families = _families(args, FAMILIES)
+    names = family_names(args.contacts)
+    if not names:
+        raise _Fail(f"--contacts {','.join(map(str, args.contacts))}: no family has that many contacts")
+    families = _families(args, names)
     methods = args.methods or list(H.METHODS)
     if args.method:
         methods = methods + [m for m in args.method if m not in methods]
@@ -416,7 +435,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     z.add_argument("--n", type=int, default=None, help="cases in all (default: a one-minute campaign)")
     z.add_argument("--seed", type=int, default=0)
-    z.add_argument("--families", nargs="*", metavar="NAME", help="generator families (default: all)")
+    z.add_argument("--families", nargs="*", metavar="NAME", help="generator families (default: all those of "
+                   "the --contacts counts)")
+    z.add_argument("--contacts", type=_contacts, default=(3,), metavar="K[,K...]",
+                   help="contact counts of the default families, e.g. 2,3,4 (default 3: the paper's three-contact "
+                   "families; 2, 4, 5 and 6 add families named ...-k2, ...-k4, ...)")
     z.add_argument("--methods", nargs="*", metavar="NAME",
                    help="methods (default: all built-in); module:function adds a plug-in checker")
     z.add_argument("--method", action="append", metavar="MODULE:FUNCTION",

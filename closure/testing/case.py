@@ -193,10 +193,17 @@ def _str(v, limit=1000):
     return isinstance(v, str) and len(v) <= limit
 
 
-def _rows(v, path, key, dims=(2, 3)):
-    if not (isinstance(v, list) and len(v) == 3 and all(isinstance(r, list) for r in v)
+#: the contact counts a case file may hold (`closure.contact.as_grasp` then decides whether it is a grasp)
+CASE_CONTACTS = (2, 16)
+
+
+def _rows(v, path, key, dims=(2, 3), count=None):
+    lo, hi = CASE_CONTACTS
+    if not (isinstance(v, list) and lo <= len(v) <= hi and all(isinstance(r, list) for r in v)
+            and (count is None or len(v) == count)
             and len({len(r) for r in v}) == 1 and len(v[0]) in dims):
-        _fail(path, f"{key} must be three rows of 2 or 3 float.hex strings")
+        rows = f"{count}" if count is not None else f"{lo} to {hi}"
+        _fail(path, f"{key} must be {rows} rows (one per contact) of 2 or 3 float.hex strings")
     return [[hexfloat(x, f"{key}[{i}][{j}]") for j, x in enumerate(r)] for i, r in enumerate(v)]
 
 
@@ -209,10 +216,10 @@ def _check_case(data, path):
         _fail(path, "inputs must be an object with points, normals and mu")
     try:
         pts = _rows(inp.get("points"), path, "inputs.points")
-        nrm = _rows(inp.get("normals"), path, "inputs.normals", dims=(len(pts[0]),))
+        nrm = _rows(inp.get("normals"), path, "inputs.normals", dims=(len(pts[0]),), count=len(pts))
         mu = inp.get("mu")
-        if not (isinstance(mu, list) and len(mu) == 3):
-            _fail(path, "inputs.mu must be three float.hex strings")
+        if not (isinstance(mu, list) and len(mu) == len(pts)):
+            _fail(path, f"inputs.mu must be {len(pts)} float.hex strings (one per contact)")
         mu = [hexfloat(x, f"inputs.mu[{i}]") for i, x in enumerate(mu)]
         grasp = as_grasp(pts, nrm, mu)
     except FileError:

@@ -52,6 +52,10 @@ ORACLE_METHODS = registry.builtin_names()
 METHODS = OWN_METHODS + ORACLE_METHODS
 #: methods that decide a whole shard at once
 VECTOR = ("plain-float", "batch-numpy")
+#: the paper's procedure and its float transcription decide three contacts only: on a grasp of k != 3
+#: contacts they answer UNKNOWN (`THREE_ONLY_REASON`), never an error
+THREE_ONLY = ("paper", "plain-float")
+THREE_ONLY_REASON = "a three-contact method: it does not decide grasps of other contact counts"
 #: verdict names beyond closure.Verdict that the harness records
 ERROR, UNVERIFIED, LIMIT = "ERROR", "UNVERIFIED", "EXACTNESS_LIMIT"
 
@@ -156,7 +160,7 @@ def resolve(name, plugins=None):
         return registry.load(name)
     if name in VECTOR:
         return lambda p, n, m: _vector(name, np.asarray(p, float)[None], np.asarray(n, float)[None],
-                                       np.broadcast_to(np.asarray(m, float), (3,))[None])[0][0]
+                                       np.broadcast_to(np.asarray(m, float), (len(p),))[None])[0][0]
     if is_plugin(name):
         if plugins and name in plugins:
             return plugins[name]
@@ -224,6 +228,8 @@ def run_method(name, P, N, M, fn=None, plugins=None):
     """One method on one case: (verdict name, margin, raw dict). Never raises (a plug-in that
     was not given in `plugins` is an error answer)."""
     try:
+        if name in THREE_ONLY and np.shape(P)[0] != 3:
+            return "UNKNOWN", None, {"reason": THREE_ONLY_REASON}
         fn = fn or resolve(name, plugins)
         out = fn(P, N, M)
         if name == "check":
@@ -314,7 +320,9 @@ def run_cases(family, P, N, M, methods, timer=None, plugins=None):
     answers = {}
     for name in methods:
         t = time.perf_counter()
-        if name in VECTOR:
+        if name in THREE_ONLY and P.shape[1] != 3:
+            answers[name] = [("UNKNOWN", None)] * len(P)
+        elif name in VECTOR:
             try:
                 answers[name] = [(v, m) for v, m, _ in _vector(name, P, N, M)]
             except ExactnessLimit:

@@ -142,7 +142,8 @@ def shape_ok(line, spec, methods):
                     and isinstance(x.get("inputs"), dict)):
                 return False
             P, N, M = (_hex_rows(x["inputs"].get(k) or [None]) for k in ("points", "normals", "mu"))
-            if P is None or N is None or M is None or P.shape != (3, dim) or N.shape != (3, dim) or M.shape != (3,):
+            k = FAMILIES[fam].contacts
+            if P is None or N is None or M is None or P.shape != (k, dim) or N.shape != (k, dim) or M.shape != (k,):
                 return False
     if not _consistent(line, methods, fam):
         return False

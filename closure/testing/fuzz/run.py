@@ -38,7 +38,7 @@ from closure.testing.fuzz.settings import (
 )
 from closure.testing.fuzz.shard import run_shard
 from closure.testing.fuzz.summary import summarize
-from closure.testing.generators import FAMILIES
+from closure.testing.generators import FAMILIES, family_names
 from closure.testing.interrupt import SigintDeferred, stop_pool
 
 
@@ -72,8 +72,12 @@ def _prepare_folder(out, resume):
 
 
 def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_size=25, jobs=1, resume=False,
-             scheduler=None, progress=True):
+             scheduler=None, progress=True, contacts=(3,)):
     """Run (or resume) a campaign into directory `out`; returns the summary dict.
+
+    Without `families`, the families whose grasps have one of the contact counts `contacts` (the
+    three-contact families by default: the campaign as it always was); campaign.json records the
+    families, so the counts need not be given again to resume.
 
     Plug-ins (module:function) are imported only from `methods`, the
     caller's list: a resumed campaign that used one needs it there again.
@@ -82,7 +86,10 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
     """
     from closure.testing.case import FileError
 
-    families = list(families or FAMILIES)
+    families = list(families or family_names(contacts))
+    if not families:
+        raise InvalidArgument(f"contacts is {contacts!r}: no family has that many contacts (3, or "
+                              f"{', '.join(str(k) for k in sorted({f.contacts for f in FAMILIES.values()}) if k != 3)})")
     given = list(methods or H.METHODS)
     for f in families:
         if f not in FAMILIES:

@@ -33,7 +33,7 @@ def complexity(P, N, M):
 def _candidates(P, N, M):
     """Simpler variants of a case, simplest first."""
     for simple in (0.0, 0.25, 0.5, 1.0):
-        for i in range(3):
+        for i in range(len(M)):
             if M[i] != simple:
                 M2 = M.copy()
                 M2[i] = simple
@@ -49,7 +49,7 @@ def _candidates(P, N, M):
             yield P, Nn, M
         yield P, N, np.round(M * g) / g
     for A_idx in (0, 1):
-        for i in range(3):
+        for i in range(P.shape[0]):
             for t in range(P.shape[1]):
                 A = (P, N)[A_idx]
                 if A[i, t] != 0:

@@ -1,0 +1,207 @@
+"""The oracles on k contacts (2, 4, 5, 6): known answers with their reasons, three-contact results
+unchanged through the k-contact code, and agreement with closure.check outside the tolerance bands
+on the k-contact families (docs/design.md, section "Oracles and peer conventions")."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import closure
+from closure import Verdict
+from closure.testing.generators import FAMILIES, cases
+from oracles import hull, lp, socp
+
+FC, EQ, NO, UNK = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM, Verdict.UNKNOWN
+
+ORACLES = {
+    "socp": socp.check,
+    "socp-cvxpy": lambda p, n, m: socp.check(p, n, m, path="cvxpy"),
+    "hull-inner": hull.check,
+    "hull-outer": lambda p, n, m: hull.check(p, n, m, approximation="outer"),
+    "lp": lp.check,
+}
+
+
+def _core_takes_k():
+    try:
+        closure.contact.as_grasp([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
+    except closure.InvalidGrasp:
+        return False
+    return True
+
+
+CORE_K = _core_takes_k()
+needs_core = pytest.mark.skipif(not CORE_K, reason="closure.check does not take k != 3 contacts in this tree")
+
+
+@pytest.fixture(autouse=True)
+def k_contacts(monkeypatch):
+    """Where closure's validation still takes three contacts only, let it take any k, so the oracles'
+    own k-contact code is tested (their certificates are then not asserted: verify needs the core)."""
+    if not CORE_K:
+        monkeypatch.setattr(closure.contact, "N_CONTACTS", None)
+        orig = closure.contact._check_rows
+
+        def rows(arr, name):
+            monkeypatch.setattr(closure.contact, "N_CONTACTS", arr.shape[0] if arr.ndim == 2 else 3)
+            orig(arr, name)
+        monkeypatch.setattr(closure.contact, "_check_rows", rows)
+    yield
+
+
+def run_all(P, N, M):
+    return {name: fn(P, N, M) for name, fn in ORACLES.items()}
+
+
+
+# ---- known answers ---------------------------------------------------------------------------
+
+ANTIPODAL_2D = ([[-1.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
+# the same pair with the second finger offset sideways by exactly mu times the length: the segment
+# lies on both cones' boundaries
+MARGINAL_PAIR_2D = ([[-1.0, 0.0], [1.0, 1.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
+TWO_POINT_3D = ([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], 0.5)
+CROSS_FRICTIONLESS_2D = ([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]],
+                         [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]], 0.0)
+# a regular tetrahedron's vertices, each finger pushing to the centre: friction closes it
+TETRA = np.array([[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]])
+TETRA_3D = (TETRA, -TETRA, 0.5)
+
+
+def polygon(k, mu):
+    a = 2 * np.pi * np.arange(k) / k
+    P = np.c_[np.cos(a), np.sin(a)]
+    return P, -P, mu
+
+
+def _verify(g, r):
+    if r.certified and CORE_K:
+        assert closure.verify(*g, r.certificate), r.method
+
+
+def test_antipodal_planar_pair_is_force_closure():
+    # both forces along the segment, strictly inside both cones; in the plane the two cones' four
+    # edges positively span the three wrench dimensions
+    for name, r in run_all(*ANTIPODAL_2D).items():
+        assert r.verdict == FC, (name, r.reason)
+        _verify(ANTIPODAL_2D, r)
+
+
+def test_marginal_pair_is_never_decided_wrongly():
+    # exactly on the cone boundaries: an equilibrium; float oracles see a margin of 0 within their band
+    for name, r in run_all(*MARGINAL_PAIR_2D).items():
+        assert r.verdict in (UNK, EQ), (name, r.verdict, r.reason)
+
+
+def test_two_point_contacts_in_3d_are_never_force_closure():
+    # the rotation about the line through the two contacts is free: the wrenches span 5 of 6 dimensions
+    for name, r in run_all(*TWO_POINT_3D).items():
+        assert r.verdict != FC, name
+        assert r.verdict == UNK, (name, r.verdict)  # an interior squeeze exists: not NO_EQUILIBRIUM either
+        assert "span" in r.reason or "flat" in r.reason, (name, r.reason)
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        P, N = rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
+        for name, r in run_all(P, N, 1.0).items():
+            assert r.verdict != FC, (name, P.tolist(), N.tolist())
+
+
+def test_four_frictionless_fingers_on_a_cross_are_an_equilibrium():
+    # every normal passes through the centre: forces balance, no torque can be resisted; the
+    # wrenches span 2 of 3 dimensions, so no float method may claim force closure or no equilibrium
+    for name, r in run_all(*CROSS_FRICTIONLESS_2D).items():
+        assert r.verdict in (UNK, EQ), (name, r.verdict)
+        assert r.verdict != FC and r.verdict != NO
+
+
+def test_tetrahedral_four_finger_grasp_is_force_closure():
+    for name, r in run_all(*TETRA_3D).items():
+        assert r.verdict == FC, (name, r.reason)
+        _verify(TETRA_3D, r)
+
+
+@pytest.mark.parametrize("k", [4, 5, 6])
+def test_regular_polygon_grasps(k):
+    # k fingers on a regular polygon pushing to the centre: with friction force closure; frictionless,
+    # every line of action meets the centre: an equilibrium (UNKNOWN to float methods)
+    g = polygon(k, 0.5)
+    for name, r in run_all(*g).items():
+        assert r.verdict == FC, (name, k)
+        _verify(g, r)
+    for name, r in run_all(*polygon(k, 0.0)).items():
+        assert r.verdict == UNK, (name, k, r.verdict)
+
+
+def test_frictionless_pinwheel_is_force_closure_in_the_plane():
+    # four fingers on a square's sides, off-centre: wrenches (-1, 0, 1/2), (1, 0, 1/2), (0, -1, -1/2),
+    # (0, 1, -1/2) sum to zero and span R^3, so they positively span it (four frictionless fingers
+    # suffice in the plane); a fifth finger cannot lose it
+    P = [[1.0, 0.5], [-1.0, -0.5], [0.5, 1.0], [-0.5, -1.0]]
+    N = [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]]
+    for name, r in run_all(P, N, 0.0).items():
+        assert r.verdict == FC, (name, r.reason)
+        _verify((P, N, 0.0), r)
+    for name, r in run_all(P + [[1.0, 0.0]], N + [[-1.0, 0.0]], 0.0).items():
+        assert r.verdict == FC, (name, r.reason)
+    # three of them alone: no balance of the forces along y
+    for name, r in run_all(P[:3], N[:3], 0.0).items():
+        assert r.verdict == NO, (name, r.reason)
+
+
+def test_k_contact_results_record_their_settings_and_validate():
+    P, N, M = polygon(5, 0.5)
+    r = socp.check(P, N, M)
+    assert r.settings["band"] == socp.BAND and r.settings["clarabel"] == socp.SETTINGS
+    assert r.details["status"] == "Solved" and r.details["wrench_space"] == 3
+    h = hull.check(P, N, M)
+    assert h.details["wrenches"] == 10 and h.settings["edges"] == 2
+    h3 = hull.check(*TETRA_3D)
+    assert h3.details["wrenches"] == 32 and h3.settings["edges"] == 8
+    for fn in ORACLES.values():
+        with pytest.raises(closure.InvalidGrasp):
+            fn([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]], [[1.0, 0.0]] * 3 + [[0.0, 0.0]], 0.5)
+        with pytest.raises(closure.InvalidGrasp):
+            fn(P, N, [0.5, 0.5])  # two friction coefficients for five contacts
+
+
+def test_cvxpy_models_are_kept_per_contact_count():
+    socp.clear_cache()
+    socp.check(*polygon(4, 0.5), path="cvxpy")
+    socp.check(*polygon(5, 0.5), path="cvxpy")
+    socp.check(*polygon(4, 0.5), path="cvxpy")
+    assert sorted(len(key[1]) for key in socp._CVXPY_CACHE) == [4, 5]
+    socp.clear_cache()
+
+
+# ---- agreement with closure.check on the k-contact families -------------------------------------
+
+K_FAMILIES = [n for n, f in FAMILIES.items() if f.contacts != 3 and not n.startswith("mesh")]
+
+
+def implied(name, verdict, dim):
+    """The true verdicts an oracle's answer allows (tests/test_oracles.py's rule)."""
+    if verdict == UNK:
+        return {FC, EQ, NO}
+    if name.startswith("socp") or dim == 2:
+        return {verdict}
+    if name in ("hull-inner", "lp"):
+        return {FC} if verdict == FC else {FC, EQ, NO}
+    return {NO} if verdict == NO else {FC, EQ, NO}  # hull-outer
+
+
+@needs_core
+@pytest.mark.parametrize("family", K_FAMILIES)
+def test_oracles_agree_with_check_on_k_contact_families(family):
+    P, N, M = cases(family, 21, 0, 8)
+    dim = FAMILIES[family].dim
+    for i in range(len(P)):
+        try:
+            true = closure.check(P[i], N[i], M[i]).verdict
+        except closure.ExactnessLimit:
+            continue
+        for name, fn in ORACLES.items():
+            r = fn(P[i], N[i], M[i])
+            assert true in implied(name, r.verdict, dim), (family, i, name, true, r.verdict)
+            if r.certified:
+                assert closure.verify(P[i], N[i], M[i], r.certificate), (family, i, name)

@@ -88,8 +88,9 @@ def campaign(out, *, n=DEFAULT_N, seed=0, families=None, methods=None, shard_siz
 
     families = list(families or family_names(contacts))
     if not families:
-        raise InvalidArgument(f"contacts is {contacts!r}: no family has that many contacts (3, or "
-                              f"{', '.join(str(k) for k in sorted({f.contacts for f in FAMILIES.values()}) if k != 3)})")
+        counts = sorted({f.contacts for f in FAMILIES.values()})
+        raise InvalidArgument(f"contacts is {contacts!r}: no family has that many contacts (choose from "
+                              f"{', '.join(map(str, counts))})")
     given = list(methods or H.METHODS)
     for f in families:
         if f not in FAMILIES:

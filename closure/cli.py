@@ -18,8 +18,8 @@ FAIL_ON = ("never", "certified", "oracle", "plugin", "baseline", "peer", "real",
 
 CONVENTION = """\
 Input convention: a JSON object {"points": P, "normals": N, "mu": M} with
-P and N lists of three rows (one per contact) of 2 or 3 coordinates, and
-M one friction coefficient or a list of three. Normals point INTO the
+P and N lists of k rows (one per contact, k = 2 to 16) of 2 or 3 coordinates,
+and M one friction coefficient or a list of k. Normals point INTO the
 object: the direction the finger pushes; any nonzero length. Numbers are
 JSON numbers or float.hex strings ("0x1.8p+1", with the 0x, denoting a float
 exactly); other strings, "0.5" included, are refused: write decimals as JSON
@@ -474,10 +474,11 @@ def build_parser() -> argparse.ArgumentParser:
         "planner's claims with the certified verdicts, and write OUT/verdicts.npy, verdicts.jsonl, invalid.jsonl, "
         "summary.json, summary.md, confusion.png and case files of the miscalled grasps under OUT/cases/ "
         "(closure replay re-checks them).",
-        epilog=_paragraphs("Formats: .npz members points (N, 3, d), normals (N, 3, d), mu (scalar, (N,) or "
-        "(N, 3)), optional claimed (N,) and ids (N,); .npy one structured array with those fields; .jsonl one "
-        "object {\"points\", \"normals\", \"mu\"[, \"claimed\", \"id\"]} per line; .csv columns p0x, p0y[, p0z], "
-        "..., n0x, ..., mu or mu0, mu1, mu2, optional claimed and id. A claim is a bool, a verdict name or code, "
+        epilog=_paragraphs("Formats: .npz members points (N, k, d), normals (N, k, d), mu (scalar, (N,) or "
+        "(N, k)), optional claimed (N,) and ids (N,); .npy one structured array with those fields; .jsonl one "
+        "object {\"points\", \"normals\", \"mu\"[, \"claimed\", \"id\"]} per line (rows of several k are "
+        "decided group by group); .csv columns p0x, p0y[, p0z], ..., n0x, ..., mu or mu0 .. mu{k-1}, optional "
+        "claimed and id. A claim is a bool, a verdict name or code, "
         "or a quality score with --claimed-threshold (score > T: claimed force closure). A row that is not a "
         "valid grasp is INVALID with its reason in invalid.jsonl; a file that is not what its name says is "
         "a one-line error.\n\n"

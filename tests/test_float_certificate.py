@@ -36,7 +36,7 @@ def test_workloads_certificates_verify(name):
     assert made >= 0.97 * len(P), made  # the path is there to take nearly every random row
 
 
-@pytest.mark.parametrize("family", sorted(FAMILIES))
+@pytest.mark.parametrize("family", sorted(f for f in FAMILIES if FAMILIES[f].contacts == 3))
 def test_families_emit_only_verified_certificates(family):
     P, N, M = cases(family, 11, 0, 40)
     codes = closure.check_batch(P, N, M, on_invalid="code")
@@ -157,7 +157,7 @@ def test_single_row_path(name):
             assert closure.verify(P[k], N[k], M[k], one)
 
 
-@pytest.mark.parametrize("family", sorted(FAMILIES))
+@pytest.mark.parametrize("family", sorted(f for f in FAMILIES if FAMILIES[f].contacts == 3))
 def test_families_single_row_path(family):
     P, N, M = cases(family, 12, 0, 25)
     for k in range(len(P)):

@@ -36,8 +36,10 @@ def test_generators_deterministic_and_valid():
         for x, y in zip(a, b):
             assert np.array_equal(x, y), fam
         P, N, M = a
-        assert P.shape == (3, G.FAMILIES[fam].dim) and M.shape == (3,)
-        closure.contact.as_grasp(P, N, M)  # valid input: finite, nonzero normals, mu >= 0
+        k = G.FAMILIES[fam].contacts
+        assert P.shape == (k, G.FAMILIES[fam].dim) and M.shape == (k,)
+        if k == 3:  # the k-contact families: tests/test_kcontacts_families.py
+            closure.contact.as_grasp(P, N, M)  # valid input: finite, nonzero normals, mu >= 0
     assert not np.array_equal(G.case("random-3d", 0, 0)[0], G.case("random-3d", 0, 1)[0])
     with pytest.raises(closure.InvalidArgument, match="family is 'nope'"):
         G.case("nope", 0, 0)

@@ -244,3 +244,42 @@ def test_marginal_k_families_are_equilibria(name):
     P, N, M = G.cases(name, 4, 0, 15)
     for i in range(len(P)):
         assert closure.check(P[i], N[i], M[i]).verdict == closure.EQUILIBRIUM, (name, i)
+
+
+# ---- campaigns ----------------------------------------------------------------------------------
+
+def test_fuzz_contacts_option_selects_families(tmp_path, monkeypatch):
+    from closure import cli as C
+    from closure.testing import fuzz as Fz
+
+    seen = {}
+
+    def fake(out, **kw):
+        seen.update(kw)
+        raise SystemExit(0)
+
+    monkeypatch.setattr(Fz, "campaign", fake)
+    with pytest.raises(SystemExit):
+        C.main(["fuzz", "--out", str(tmp_path / "a"), "--quiet"])
+    assert [f for f in seen["families"]] == [f for f in THREE if f != "mesh" or "mesh" in seen["families"]]
+    assert seen["n"] == 900
+    with pytest.raises(SystemExit):
+        C.main(["fuzz", "--out", str(tmp_path / "b"), "--quiet", "--contacts", "2,3,4"])
+    ks = {G.FAMILIES[f].contacts for f in seen["families"]}
+    assert ks == {2, 3, 4}
+    assert C.main(["fuzz", "--out", str(tmp_path / "c"), "--contacts", "7"]) == 2
+    with pytest.raises(SystemExit) as stop:  # argparse's own usage error
+        C.main(["fuzz", "--out", str(tmp_path / "c"), "--contacts", "two"])
+    assert stop.value.code == 2
+
+
+@pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not take k != 3 contacts in this tree")
+def test_a_mixed_contact_campaign(tmp_path):
+    from closure.testing import fuzz as Fz
+
+    fams = ["antipodal-2d-k2", "random-2d", "marginal-2d-k4", "marginal-plus-3d-k4", "random-3d-k5"]
+    s = Fz.campaign(str(tmp_path / "c"), n=40, families=fams, methods=["check", "batch-numpy", "paper",
+                    "plain-float", "socp", "hull-inner", "lp"], shard_size=4, progress=False)
+    assert s["cases"] == 40
+    assert s["findings"]["certified"] == 0 and s["findings"]["oracle"] == 0, s["disagreements"]
+    assert s["findings"]["no_truth"] == 0

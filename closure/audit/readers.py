@@ -1,6 +1,9 @@
 """Files of grasps, read chunk by chunk into arrays (docs/design.md, section "Auditing").
 
-Formats (k contacts, d = 2 or 3 coordinates; k = 3 is what `closure.check` accepts today):
+Formats (k contacts, d = 2 or 3 coordinates; the k that `closure.check` accepts are decided, others
+are INVALID rows with check's reason). An .npz or .npy holds one k (the shape of its arrays); a .jsonl
+may mix k and d, its rows grouped by shape (`Chunk.groups`); a .csv has one k (its p0 .. p{k-1}
+columns):
 
 * ``.npz``: members ``points`` (N, k, d), ``normals`` (N, k, d), ``mu`` (scalar, (N,) or (N, k)),
   optional ``claimed`` (N,) and ``ids`` (N,) (integers or strings). Each member is read row by

@@ -227,7 +227,7 @@ def audit(points, normals, mu, claimed=None, *, certificates=False, claimed_thre
           chunk=65536, kernel="auto") -> AuditReport:
     """Audit N grasps against a planner's claims.
 
-    points, normals: (N, 3, d); mu: scalar, (N,) or (N, 3), as for `closure.check_batch`.
+    points, normals: (N, k, d); mu: scalar, (N,) or (N, k), as for `closure.check_batch`.
     claimed: None, or (N,) bools (force closure or not), verdict codes or names, or quality scores
     with `claimed_threshold` (score > threshold means "claimed force closure"). ids: N names for the
     miscall lists (default: the row numbers). Bad rows are INVALID with a reason, never an error.

@@ -72,8 +72,9 @@ def test_unreadable_files(tmp_path, data, needle):
     ({"inputs": [1]}, "inputs must be an object"),
     ({"inputs__mu": ["0.5", "0.5", "0.5"]}, "float.hex"),              # decimal strings: never read as hex
     ({"inputs__mu": [0.5, 0.5, 0.5]}, "float.hex"),
-    ({"inputs__mu": ["0x1p-1"]}, "three"),
-    ({"inputs__points": [["0x0p+0"] * 3] * 4}, "three rows"),
+    ({"inputs__mu": ["0x1p-1"]}, "mu must be 3 float.hex"),           # one per contact
+    ({"inputs__points": [["0x0p+0"] * 3] * 4}, "normals must be 4 rows"),  # as many normals as points
+    ({"inputs__points": [["0x0p+0"] * 3] * 17}, "2 to 16 rows"),
     ({"inputs__normals": [["0x0p+0"] * 3] * 3}, "normals"),            # zero normals: the grasp check's message
     ({"inputs__points": [["0x1p+2000"] * 3] * 3}, "float range"),
     ({"results": {}}, "results"),

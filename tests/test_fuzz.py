@@ -38,8 +38,7 @@ def test_generators_deterministic_and_valid():
         P, N, M = a
         k = G.FAMILIES[fam].contacts
         assert P.shape == (k, G.FAMILIES[fam].dim) and M.shape == (k,)
-        if k == 3:  # the k-contact families: tests/test_kcontacts_families.py
-            closure.contact.as_grasp(P, N, M)  # valid input: finite, nonzero normals, mu >= 0
+        closure.contact.as_grasp(P, N, M)  # valid input: finite, nonzero normals, mu >= 0
     assert not np.array_equal(G.case("random-3d", 0, 0)[0], G.case("random-3d", 0, 1)[0])
     with pytest.raises(closure.InvalidArgument, match="family is 'nope'"):
         G.case("nope", 0, 0)

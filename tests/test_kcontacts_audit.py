@@ -17,13 +17,13 @@ from closure.testing.generators import cases
 
 def _core_takes_k():
     try:
-        closure.contact.as_grasp([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
+        closure.check([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
     except closure.InvalidGrasp:
         return False
     return True
 
 
-pytestmark = pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not take k != 3 contacts here")
+pytestmark = pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not decide k != 3 contacts here")
 
 
 def audit_cli(path, out, *extra):

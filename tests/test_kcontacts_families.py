@@ -67,6 +67,8 @@ def test_k_families_deterministic_and_shaped(name):
     assert P.shape == (6, f.contacts, f.dim) and N.shape == P.shape and M.shape == (6, f.contacts)
     assert np.isfinite(P).all() and np.isfinite(N).all() and (M >= 0).all()
     assert np.abs(N).sum(axis=2).min() > 0  # no zero normal
+    for i in range(len(P)):
+        closure.contact.as_grasp(P[i], N[i], M[i])  # valid input
 
 
 def test_three_contact_surfaces_unchanged_by_the_contacts_option():
@@ -231,13 +233,13 @@ def test_family_strategies_take_contacts(g):
 
 def _core_takes_k():
     try:
-        closure.contact.as_grasp([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
+        closure.check([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
     except closure.InvalidGrasp:
         return False
     return True
 
 
-@pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not take k != 3 contacts in this tree")
+@pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not decide k != 3 contacts in this tree")
 @pytest.mark.parametrize("name", [n for n, f in G.FAMILIES.items() if f.contacts != 3 and n.startswith("marginal-")
                                   and not n.startswith("marginal-plus")])
 def test_marginal_k_families_are_equilibria(name):
@@ -273,7 +275,7 @@ def test_fuzz_contacts_option_selects_families(tmp_path, monkeypatch):
     assert stop.value.code == 2
 
 
-@pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not take k != 3 contacts in this tree")
+@pytest.mark.skipif(not _core_takes_k(), reason="closure.check does not decide k != 3 contacts in this tree")
 def test_a_mixed_contact_campaign(tmp_path):
     from closure.testing import fuzz as Fz
 

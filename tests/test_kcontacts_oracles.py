@@ -23,16 +23,18 @@ ORACLES = {
 }
 
 
-def _core_takes_k():
+def _takes_k(fn):
     try:
-        closure.contact.as_grasp([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
+        fn([[0.0, 0.0], [1.0, 0.0]], [[1.0, 0.0], [-1.0, 0.0]], 0.5)
     except closure.InvalidGrasp:
         return False
     return True
 
 
-CORE_K = _core_takes_k()
-needs_core = pytest.mark.skipif(not CORE_K, reason="closure.check does not take k != 3 contacts in this tree")
+#: closure.contact and closure.verify take k contacts; closure.check decides them
+CORE_K = _takes_k(closure.contact.as_grasp)
+CHECK_K = _takes_k(closure.check)
+needs_core = pytest.mark.skipif(not CHECK_K, reason="closure.check does not decide k != 3 contacts in this tree")
 
 
 @pytest.fixture(autouse=True)

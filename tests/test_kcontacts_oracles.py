@@ -4,6 +4,8 @@ on the k-contact families (docs/design.md, section "Oracles and peer conventions
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
@@ -207,3 +209,129 @@ def test_oracles_agree_with_check_on_k_contact_families(family):
             assert true in implied(name, r.verdict, dim), (family, i, name, true, r.verdict)
             if r.certified:
                 assert closure.verify(P[i], N[i], M[i], r.certificate), (family, i, name)
+
+
+# ---- planar grasps of any k against an exact reference (Fractions), and 3-D cross-consistency ----
+
+def _dot(a, b):
+    return sum((x * y for x, y in zip(a, b)), Fraction(0))
+
+
+def _basis(vectors):
+    """Indices of a maximal linearly independent subset (exact Gaussian elimination)."""
+    rows, chosen = [], []
+    for i, v in enumerate(vectors):
+        w = list(v)
+        for r, p in rows:
+            if w[p]:
+                f = w[p] / r[p]
+                w = [a - f * b for a, b in zip(w, r)]
+        nz = next((j for j, x in enumerate(w) if x), None)
+        if nz is not None:
+            rows.append((w, nz))
+            chosen.append(i)
+    return chosen
+
+
+def _coordinates(vectors, basis):
+    """Each vector's coordinates in the basis vectors[basis] (they span every vector), exactly."""
+    B = [vectors[i] for i in basis]
+    r = len(B)
+    gram = [[_dot(B[a], B[b]) for b in range(r)] for a in range(r)]
+    out = []
+    for v in vectors:
+        rhs = [_dot(B[a], v) for a in range(r)]
+        A = [row[:] + [x] for row, x in zip(gram, rhs)]
+        for c in range(r):  # Gauss-Jordan on the (nonsingular) Gram matrix
+            p = next(i for i in range(c, r) if A[i][c])
+            A[c], A[p] = A[p], A[c]
+            A[c] = [x / A[c][c] for x in A[c]]
+            for i in range(r):
+                if i != c and A[i][c]:
+                    A[i] = [x - A[i][c] * y for x, y in zip(A[i], A[c])]
+        out.append([A[i][r] for i in range(r)])
+    return out
+
+
+def exact_verdict(vectors):
+    """FC, EQ or NO of a finite set of wrenches (the cone they generate): FC iff it is the whole
+    space; NO iff some w has w . g > 0 for every g (Gordan); else EQ. In the span's coordinates
+    (rank r) the dual cone {w : w . g >= 0} is pointed; its extreme rays are orthogonal to r - 1
+    independent g's, so checking those candidates decides everything."""
+    basis = _basis(vectors)
+    r, full = len(basis), len(vectors[0])
+    X = _coordinates(vectors, basis)
+    if r == 1:
+        cands = [[Fraction(1)], [Fraction(-1)]]
+    elif r == 2:
+        cands = [[s * -x[1], s * x[0]] for x in X for s in (1, -1)]
+    else:
+        cands = []
+        for a in range(len(X)):
+            for b in range(a + 1, len(X)):
+                u, v = X[a], X[b]
+                c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+                if any(c):
+                    cands += [c, [-x for x in c]]
+    rays = [w for w in cands if all(_dot(w, x) >= 0 for x in X)]
+    if not rays and r == full:
+        return FC
+    if not rays:  # rank-deficient with the span positively spanned: an equilibrium
+        return EQ
+    w = [sum((ray[j] for ray in rays), Fraction(0)) for j in range(r)]
+    return NO if all(_dot(w, x) > 0 for x in X) else EQ
+
+
+def planar_wrenches(P, N, M):
+    out = []
+    for p, n, m in zip(P, N, M):
+        p, n, m = [Fraction(float(x)) for x in p], [Fraction(float(x)) for x in n], Fraction(float(m))
+        t = [-n[1], n[0]]
+        edges = [n] if m == 0 else [[n[0] + m * t[0], n[1] + m * t[1]], [n[0] - m * t[0], n[1] - m * t[1]]]
+        out += [[e[0], e[1], p[0] * e[1] - p[1] * e[0]] for e in edges]
+    return out
+
+
+def test_exact_reference_on_the_known_planar_grasps():
+    assert exact_verdict(planar_wrenches(*np.broadcast_arrays(*ANTIPODAL_2D[:2]), [0.5, 0.5])) == FC
+    assert exact_verdict(planar_wrenches(*MARGINAL_PAIR_2D[:2], [0.5, 0.5])) == EQ
+    assert exact_verdict(planar_wrenches(*CROSS_FRICTIONLESS_2D[:2], [0.0] * 4)) == EQ
+    P, N = [[0.0, 0.0], [1.0, 0.0]], [[0.0, 1.0], [0.0, 1.0]]
+    assert exact_verdict(planar_wrenches(P, N, [0.25, 0.25])) == NO  # both pushing up
+
+
+PLANAR_K = [n for n, f in FAMILIES.items() if f.contacts != 3 and f.dim == 2]
+
+
+@pytest.mark.parametrize("family", PLANAR_K)
+def test_planar_oracles_are_exact_outside_their_bands(family):
+    P, N, M = cases(family, 31, 0, 10)
+    for i in range(len(P)):
+        true = exact_verdict(planar_wrenches(P[i], N[i], M[i]))
+        if CHECK_K:
+            assert closure.check(P[i], N[i], M[i]).verdict == true, (family, i)
+        for name, fn in ORACLES.items():
+            r = fn(P[i], N[i], M[i])
+            assert r.verdict in (true, UNK), (family, i, name, true, r.verdict)
+            if r.certified:
+                assert r.verdict == true and closure.verify(P[i], N[i], M[i], r.certificate), (family, i, name)
+
+
+SPATIAL_K = [n for n, f in FAMILIES.items() if f.contacts != 3 and f.dim == 3 and not n.startswith("mesh")]
+
+
+@pytest.mark.parametrize("family", SPATIAL_K)
+def test_spatial_oracles_are_consistent_with_each_other(family):
+    # what each approximation proves must hold of the exact-cone answer: an inscribed pyramid's force
+    # closure is force closure, a circumscribed one's NO_EQUILIBRIUM is no equilibrium
+    P, N, M = cases(family, 32, 0, 8)
+    for i in range(len(P)):
+        got = run_all(P[i], N[i], M[i])
+        allowed = {FC, EQ, NO}
+        for name, r in got.items():
+            allowed &= implied(name, r.verdict, 3)
+            if r.certified:
+                assert closure.verify(P[i], N[i], M[i], r.certificate), (family, i, name)
+        assert allowed, (family, i, {n: r.verdict.name for n, r in got.items()})
+        if family.startswith("antipodal") or family.endswith("-k2"):
+            assert all(r.verdict != FC for r in got.values())  # two contacts in 3-D: never

@@ -38,7 +38,7 @@ import traceback
 
 import numpy as np
 
-from closure.errors import ExactnessLimit, InvalidArgument
+from closure.errors import ExactnessLimit, InvalidArgument, InvalidGrasp
 from closure.verdict import Verdict
 from oracles import registry
 
@@ -325,7 +325,7 @@ def run_cases(family, P, N, M, methods, timer=None, plugins=None):
         elif name in VECTOR:
             try:
                 answers[name] = [(v, m) for v, m, _ in _vector(name, P, N, M)]
-            except ExactnessLimit:
+            except (ExactnessLimit, InvalidGrasp):  # a row beyond exactness, or a shape the batch refuses
                 answers[name] = [run_method(name, P[k], N[k], M[k])[:2] for k in range(len(P))]
         else:
             fn = resolve(name, plugins)  # campaign() resolved every name before any work: this cannot fail here

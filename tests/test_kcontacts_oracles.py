@@ -125,7 +125,7 @@ def test_tetrahedral_four_finger_grasp_is_force_closure():
         _verify(TETRA_3D, r)
 
 
-@pytest.mark.parametrize("k", [4, 5, 6])
+@pytest.mark.parametrize("k", [2, 4, 5, 6, 16])
 def test_regular_polygon_grasps(k):
     # k fingers on a regular polygon pushing to the centre: with friction force closure; frictionless,
     # every line of action meets the centre: an equilibrium (UNKNOWN to float methods)

@@ -8,10 +8,13 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import closure
 from closure import Verdict
 from closure.testing.generators import FAMILIES, cases
+from closure.testing.strategies import contact_grasps, extra_contacts
 from oracles import hull, lp, socp
 
 FC, EQ, NO, UNK = Verdict.FORCE_CLOSURE, Verdict.EQUILIBRIUM, Verdict.NO_EQUILIBRIUM, Verdict.UNKNOWN
@@ -335,3 +338,21 @@ def test_spatial_oracles_are_consistent_with_each_other(family):
         assert allowed, (family, i, {n: r.verdict.name for n, r in got.items()})
         if family.startswith("antipodal") or family.endswith("-k2"):
             assert all(r.verdict != FC for r in got.values())  # two contacts in 3-D: never
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(contact_grasps(contacts=(2, 3, 4, 5)).flatmap(lambda g: st.tuples(st.just(g), extra_contacts(g, 1))))
+def test_adding_a_contact_never_loses_force_closure(pair):
+    # G(K) only grows with a contact: an oracle's FORCE_CLOSURE stays (or drops into its band), and
+    # its NO_EQUILIBRIUM of the larger grasp rules out equilibrium of the smaller one
+    small, big = pair
+    for name in ("socp", "lp", "hull-inner", "hull-outer"):
+        a, b = ORACLES[name](*small), ORACLES[name](*big)
+        if a.verdict == FC:
+            assert b.verdict in (FC, UNK), (name, a.verdict, b.verdict)
+        if b.verdict == NO:
+            assert a.verdict in (NO, UNK), (name, a.verdict, b.verdict)
+    if small[0].shape[1] == 2:
+        a, b = exact_verdict(planar_wrenches(*small)), exact_verdict(planar_wrenches(*big))
+        rank = {NO: 0, EQ: 1, FC: 2}
+        assert rank[b] >= rank[a]

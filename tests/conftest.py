@@ -1,15 +1,19 @@
 """Hypothesis profiles: "ci" (chosen when the CI variable is set) draws the same
 examples on every run, so a landing does not depend on luck; "dev" (the default)
 draws new ones each run, to keep looking; "deep" looks 10x longer
-(`HYPOTHESIS_PROFILE=deep python -m pytest`)."""
+(`HYPOTHESIS_PROFILE=deep python -m pytest`). No profile has a deadline: tests assert
+properties, never times, and a loaded machine must not fail them."""
 
 import os
 
-from hypothesis import settings
+from hypothesis import HealthCheck, settings
 
-settings.register_profile("ci", derandomize=True, print_blob=True)
-settings.register_profile("dev", print_blob=True)
-settings.register_profile("deep", max_examples=1000, print_blob=True)
+# a loaded machine makes generation slow, not wrong
+_QUIET = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
+
+settings.register_profile("ci", derandomize=True, print_blob=True, **_QUIET)
+settings.register_profile("dev", print_blob=True, **_QUIET)
+settings.register_profile("deep", max_examples=1000, print_blob=True, **_QUIET)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
 
 import importlib.util  # noqa: E402

@@ -84,6 +84,15 @@ def _cmd_bench(args) -> int:
 
     if args.n < 1 or args.sample < 1:
         raise _Fail("--n and --sample must be >= 1")
+    if args.scaling:
+        from closure.studies import scaling
+
+        res = scaling.run(top=args.scaling_top, seed=args.seed, campaign_n=0 if args.no_campaigns else 400)
+        print(scaling.table(res))
+        if args.json:
+            with open(args.json, "w", encoding="utf-8") as fh:
+                json.dump(res, fh, indent=1)
+        return 0
     if args.audit:
         from closure.audit.bench import audit_bench, audit_table
 
@@ -363,6 +372,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--audit", action="store_true",
                    help="instead: check_batch on N 3d-random rows in memory beside `closure audit` of the same rows "
                    "in an .npz (warm, and cold in a fresh process with its peak memory)")
+    b.add_argument("--scaling", action="store_true",
+                   help="instead: check_batch against N (chunked, with peak memory) and threads, a degenerate mix of "
+                   "generator families with the share each stage decides, campaign cases/s against --jobs and dask")
+    b.add_argument("--scaling-top", type=float, default=1e7, metavar="N",
+                   help="--scaling: the largest N, a power of ten (default 1e7; up to 1e8)")
+    b.add_argument("--no-campaigns", action="store_true", help="--scaling: skip the campaigns")
     b.set_defaults(func=_cmd_bench)
     q = sub.add_parser(
         "paper",

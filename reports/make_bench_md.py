@@ -1,6 +1,7 @@
 """Write reports/bench.md from reports/bench.json (made by `closure bench`).
 
     closure bench --n 1000000 --sample 200 --json reports/bench.json
+    closure bench --scaling --json reports/scaling.json   # the scaling section (reports/make_scaling.py)
     python reports/make_bench_md.py
 """
 
@@ -89,6 +90,9 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
         txt += (f"* The direct Clarabel SOCP path runs {soc['socp-direct']['grasps_per_second']:.3g} grasps/s, "
                 f"{soc['socp-direct']['grasps_per_second'] / soc['socp-cvxpy']['grasps_per_second']:.2g}x the "
                 "cached cvxpy model (`reports/oracles.md` compares with a fresh cvxpy problem).\n")
+    from make_scaling import section  # the scaling section and its figures, from reports/scaling.json
+
+    txt += section()
     (HERE / "bench.md").write_text(txt, encoding="utf-8")
     print("wrote reports/bench.md")
 

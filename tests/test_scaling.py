@@ -71,3 +71,13 @@ def test_mix_reproducible():
 def test_sizes():
     assert S.sizes(10**7) == [10**3, 10**4, 10**5, 10**6, 10**7]
     assert S.sizes(1e8, 1e6) == [10**6, 10**7, 10**8]
+
+
+def test_campaign_rates_in_process():
+    c = S.campaign_run(n=8, jobs=(1,), families=("random-3d",), shard_size=4, dask=False)
+    (r,) = c["runs"]
+    assert r["executor"] == "process pool" and r["jobs"] == 1 and r["cases"] == 8
+    assert sum(r["verdicts"]["random-3d"].values()) == 8
+    assert "campaign" in S.table({"seed": 0, "chunk": 1, "machine": S.machine() | {"load_start": None},
+                                  "sizes": {}, "threads": {}, "mix": S.mix_run(1, families=("huge-3d",)),
+                                  "campaigns": c}).lower()

@@ -21,8 +21,9 @@ Four measurements, seeded, in one run (`run`; `table` prints them):
 * ``campaigns``: `closure.testing.fuzz.campaign` cases a second against
   ``jobs`` with the process pool and on a local dask.distributed cluster of as
   many single-threaded worker processes (skipped when distributed is missing).
-  The time is the campaign's own wall time for its shards (worker start-up
-  included, summary and cluster start-up not).
+  The time is the campaign's own wall time for its shards (the pool's worker
+  start-up included; the summary, and the dask cluster's start-up and warm-up,
+  not).
 
 Rates are wall-clock and move with the machine's load, which is recorded
 (load average at the start and the end).
@@ -221,6 +222,13 @@ def mix_run(count=100, seed=0, families=MIX_FAMILIES):
             "verdicts": _verdict_counts(dict(zip(*np.unique(codes, return_counts=True)))), "per_family": fams}
 
 
+def _warm_worker():
+    import closure.testing.harness  # noqa: F401
+
+    for d in (3, 2):
+        check_batch(*next(chunks(d, 4)))
+
+
 def campaign_run(n=400, jobs=(1, 2), seed=0, families=CAMPAIGN_FAMILIES, methods=CAMPAIGN_METHODS,
                  dask=True, shard_size=25):
     """Campaign cases a second against jobs: the process pool and (where installed) a local dask cluster."""
@@ -248,6 +256,7 @@ def campaign_run(n=400, jobs=(1, 2), seed=0, families=CAMPAIGN_FAMILIES, methods
             t = time.perf_counter()
             with LocalCluster(n_workers=j, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
                     Client(cl) as client:
+                client.run(_warm_worker)  # imports and kernels loaded before the timing, as a started cluster's
                 start = time.perf_counter() - t
                 r = one("dask LocalCluster", j, jobs=1, scheduler=client)
             r["cluster_start_seconds"] = start
@@ -337,6 +346,9 @@ def table(res) -> str:
     if c:
         out += ["", f"### Campaign cases a second against jobs ({c['n']} cases of {', '.join(c['families'])}; "
                 f"methods {', '.join(c['methods'])}; shards of {c['shard_size']})", "",
+                "jobs 1 on the process pool runs the shards in this process; jobs 2 spawns its workers inside "
+                "the timing (each imports closure and loads the kernels); dask workers are started and loaded "
+                "before it.", "",
                 "| executor | jobs | cases | seconds | cases/s |", "|---|---:|---:|---:|---:|"]
         for r in c["runs"]:
             start = r.get("cluster_start_seconds")

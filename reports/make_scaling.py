@@ -91,6 +91,12 @@ def section():
     figures(res)
     m = res["machine"]
     load = m["load_start"][0] if m.get("load_start") else None
+    calls = [(r["threads"], r.get("small_call_ms")) for r in res["threads"].get("3d", [])]
+    calls = [(t, ms) for t, ms in calls if ms is not None]
+    fixed = ("" if not calls else " A call's fixed cost (a 1e3-row 3-D call) was "
+             + ", ".join(f"{ms:.2g} ms with {t} thread{'s' if t > 1 else ''}" for t, ms in calls)
+             + ": where it grows with the threads, the parallel kernel waits for its threads to be scheduled"
+             " on the busy cores, which is what the small N pay.")
     return f"""
 ## Scaling: cost as the work grows
 
@@ -102,7 +108,7 @@ Command (one run; `closure bench --scaling --scaling-top 1e8` goes to 1e8 rows):
 Provisional: measured on a shared machine whose 1-minute load average was {load:.1f} at the start
 on {m['cores']} cores, so rates are lower and noisier than on an idle machine; verdict counts do
 not depend on the load. Rates are wall-clock; check_batch's rate against N counts its own time only
-(the random rows are drawn chunk by chunk, outside the timing).
+(the random rows are drawn chunk by chunk, outside the timing).{fixed}
 
 {table(res)}
 

@@ -81,3 +81,9 @@ def test_campaign_rates_in_process():
     assert "campaign" in S.table({"seed": 0, "chunk": 1, "machine": S.machine() | {"load_start": None},
                                   "sizes": {}, "threads": {}, "mix": S.mix_run(1, families=("huge-3d",)),
                                   "campaigns": c}).lower()
+
+
+def test_threads_in_a_fresh_process():
+    r = S.thread_run(3, 1, n=2000, repeats=1)
+    assert r["threads"] == 1 and r["numba_threads"] == 1 and r["n"] == 2000
+    assert r["grasps_per_second"] > 0 and r["small_call_ms"] > 0

@@ -152,7 +152,17 @@ def _threads_child():
         used = numba.get_num_threads()
     except ImportError:  # pragma: no cover
         used = None
-    print(json.dumps({"runs": runs, "numba_threads": used}))
+    print(json.dumps({"runs": runs, "numba_threads": used, "small_call_ms": _small_call_ms(P, N, M)}))
+
+
+def _small_call_ms(P, N, M, rows=1000, **kw):
+    """The median time of five check_batch calls on `rows` rows (ms): a call's fixed cost."""
+    times = []
+    for _ in range(5):
+        t = time.perf_counter()
+        check_batch(P[:rows], N[:rows], M[:rows], **kw)
+        times.append(1000 * (time.perf_counter() - t))
+    return float(np.median(times))
 
 
 def thread_run(dim, threads, n=10**6, seed=0, repeats=3):
@@ -164,7 +174,7 @@ def thread_run(dim, threads, n=10**6, seed=0, repeats=3):
             t = time.perf_counter()
             check_batch(P, N, M, threads=threads)
             runs.append(n / (time.perf_counter() - t))
-        knob, used = "check_batch(threads=)", threads
+        knob, used, small = "check_batch(threads=)", threads, _small_call_ms(P, N, M, threads=threads)
     else:
         root = str(Path(__file__).resolve().parents[2])  # this closure, not another one on the path
         env = {**os.environ, "NUMBA_NUM_THREADS": str(threads),
@@ -173,8 +183,9 @@ def thread_run(dim, threads, n=10**6, seed=0, repeats=3):
         out = subprocess.run([sys.executable, "-c", code, str(dim), str(n), str(seed), str(repeats)],
                              env=env, cwd=root, capture_output=True, text=True, check=True)
         got = json.loads(out.stdout.strip().splitlines()[-1])
-        runs, used, knob = got["runs"], got["numba_threads"], "NUMBA_NUM_THREADS (fresh process)"
-    return {"threads": threads, "numba_threads": used, "knob": knob, "n": n,
+        runs, used, small = got["runs"], got["numba_threads"], got["small_call_ms"]
+        knob = "NUMBA_NUM_THREADS (fresh process)"
+    return {"threads": threads, "numba_threads": used, "knob": knob, "n": n, "small_call_ms": small,
             "grasps_per_second": float(np.median(runs)), "runs_grasps_per_second": runs}
 
 
@@ -322,12 +333,13 @@ def table(res) -> str:
                        f"{v.get('EQUILIBRIUM', 0)} | {v.get('NO_EQUILIBRIUM', 0)} |")
     if res.get("threads"):
         out += ["", "### Grasps a second against threads", "",
-                "| d | threads | rows | grasps/s (median) | runs | knob |",
-                "|---|---:|---:|---:|---|---|"]
+                "| d | threads | rows | grasps/s (median) | runs | a 1e3-row call (ms) | knob |",
+                "|---|---:|---:|---:|---|---:|---|"]
         for d, rows in res["threads"].items():
             for r in rows:
                 out.append(f"| {d} | {r['threads']} | {r['n']} | {_fmt(r['grasps_per_second'])} | "
-                           + ", ".join(f"{x:.3g}" for x in r["runs_grasps_per_second"]) + f" | {r['knob']} |")
+                           + ", ".join(f"{x:.3g}" for x in r["runs_grasps_per_second"])
+                           + f" | {_fmt(r.get('small_call_ms'))} | {r['knob']} |")
     x = res["mix"]
     sh, st = x["sign_shares"], x["scalar_signs"]
     out += ["", f"### Degenerate mix ({x['count_each']} cases of each family, seed {x['seed']}, one 3-D batch)", "",

@@ -87,6 +87,8 @@ def _cmd_bench(args) -> int:
     if args.scaling:
         from closure.studies import scaling
 
+        if not 1e3 <= args.scaling_top <= 1e9:
+            raise _Fail("--scaling-top must be between 1e3 and 1e9")
         res = scaling.run(top=args.scaling_top, seed=args.seed, campaign_n=0 if args.no_campaigns else 400)
         print(scaling.table(res))
         if args.json:

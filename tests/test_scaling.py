@@ -87,3 +87,22 @@ def test_threads_in_a_fresh_process():
     r = S.thread_run(3, 1, n=2000, repeats=1)
     assert r["threads"] == 1 and r["numba_threads"] == 1 and r["n"] == 2000
     assert r["grasps_per_second"] > 0 and r["small_call_ms"] > 0
+
+
+def test_cli_scaling(tmp_path, capsys, monkeypatch, res):
+    import json
+
+    from closure.cli import main
+
+    seen = {}
+
+    def fake_run(**kw):
+        seen.update(kw)
+        return res
+
+    monkeypatch.setattr(S, "run", fake_run)
+    out = tmp_path / "scaling.json"
+    assert main(["bench", "--scaling", "--scaling-top", "1e4", "--no-campaigns", "--json", str(out)]) == 0
+    assert seen["top"] == 1e4 and seen["campaign_n"] == 0
+    assert "Degenerate mix" in capsys.readouterr().out
+    assert json.loads(out.read_text())["mix"]["rows"] == res["mix"]["rows"]

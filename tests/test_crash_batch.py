@@ -153,7 +153,7 @@ def test_cold_cache_is_detected(tmp_path):
     # a fresh NUMBA_CACHE_DIR has no compiled kernel: the first check_batch would compile (minutes)
     code = ("import numpy as np\nfrom closure.batch import driver as batch, numba_kernel as nb\n"
             "a = (np.zeros((1, 3, 3)),) * 2 + (np.zeros((1, 3)), np.zeros(1, np.int8),\n"
-            "     np.zeros(1, bool), np.zeros(1, bool))\n"
+            "     np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, np.int8))\n"
             "print(batch._cache_is_cold(nb.kernel_3d, a))")
     cold = _python(code, NUMBA_CACHE_DIR=str(tmp_path))
     assert cold.stdout.strip() == "True", cold.stderr
@@ -179,7 +179,7 @@ def test_compile_note_once_per_process_and_kernel(monkeypatch, capsys):
     monkeypatch.setattr(batch, "_cache_is_cold", lambda fn, args: True)
     for _ in range(3):
         batch._say_if_compiling(Fresh(), (), 3)
-    note = "closure: compiling the batch kernels for 3-D grasps, once, about 1-2 minutes...\n"
+    note = "closure: compiling the batch kernels for 3-D grasps, once, about 15 seconds...\n"
     assert capsys.readouterr().err == note
     batch._say_if_compiling(Fresh(), (), 2)  # the planar kernel is a second compilation
     assert capsys.readouterr().err == note.replace("3-D", "2-D")

@@ -37,6 +37,7 @@ products.
 from __future__ import annotations
 
 import math
+import os
 import sys
 from fractions import Fraction
 from itertools import combinations
@@ -377,15 +378,43 @@ def _numba_kernel(dim):
 
     def run(P, N, M):
         """(codes, ok, bad) for the rows of one chunk (float64, C-contiguous, writable: `_chunk`)."""
-        codes = np.empty(len(P), dtype=np.int8)
-        ok = np.empty(len(P), dtype=np.bool_)
-        bad = np.empty(len(P), dtype=np.bool_)
-        args = (P, N, M, codes, ok, bad)
+        n = len(P)
+        codes = np.empty(n, dtype=np.int8)
+        ok = np.empty(n, dtype=np.bool_)
+        bad = np.empty(n, dtype=np.bool_)
+        args = (P, N, M, codes, ok, bad) if dim == 2 else (P, N, M, codes, ok, bad, np.empty(n, dtype=np.int8))
         _say_if_compiling(fn, args, dim)
-        fn(*args)
+        _on_threads(fn, args, n)
         return codes, ok, bad
 
     return run
+
+
+#: rows per thread at least (below this a chunk runs on the calling thread)
+BLOCK = 4096
+_POOL: list = []  # [ThreadPoolExecutor], made on first use
+
+
+def _on_threads(fn, args, n) -> None:
+    """fn(*args) over rows 0..n-1, split into contiguous parts on up to numba.get_num_threads()
+    threads (the kernels release the GIL; `numba.set_num_threads` limits them as before). Slices
+    along the rows of C-contiguous arrays are C-contiguous: one compiled specialisation serves."""
+    parts = 1
+    if n >= 2 * BLOCK:
+        import numba
+
+        parts = max(1, min(numba.get_num_threads(), n // BLOCK))
+    if parts == 1:
+        fn(*args)
+        return
+    if not _POOL:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL.append(ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="closure-kernel"))
+    bounds = [n * p // parts for p in range(parts + 1)]
+    futures = [_POOL[0].submit(fn, *(a[lo:hi] for a in args)) for lo, hi in zip(bounds, bounds[1:])]
+    for f in futures:
+        f.result()
 
 
 _checked: list = []  # [True] once this process compared the constants
@@ -412,7 +441,7 @@ def _refresh_stale_cache(nb) -> None:
     nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
 
 
-COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 1-2 minutes...\n"
+COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 15 seconds...\n"
 _noted: set = set()  # the dimensions whose note this process has written
 
 

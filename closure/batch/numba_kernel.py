@@ -9,7 +9,14 @@ bounded by one constant per grasp (`_relative_bounds`). 3-D grasps run one
 per loop iteration; planar grasps run LANES at a time, rows and point test
 alike, in branch-free loops that the compiler vectorises, where two identities
 of planar rows leave only 24 of the point test's 60 signs to a bound
-(`_lane_point_test`). Rows are spread over the cores with ``prange``.
+(`_lane_point_test`). The kernels are serial and release the GIL:
+`closure.batch.driver` spreads a chunk's rows over threads.
+
+Compile time (docs/design.md, section "Architecture"): only `_one_3d` is inlined at numba's
+IR level, at its one call site (IR inlining re-types and re-lowers a function at every call
+site, which had multiplied the compile about fivefold; LLVM inlines the small helpers anyway),
+nothing is `parallel` (parfor lowering cost a quarter of what was left), and each entry
+point is compiled for one argument type only, on its first call.
 
 One file on purpose, although it is longer than the others: numba keys its
 on-disk cache by the file that defines each compiled function, not by the files
@@ -24,7 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # numba freezes these module globals as compile-time constants (`closure.exact.roundoff`
 # holds their derivations); SAFETY here is the batch kernels' factor, not the scalar one
@@ -68,25 +75,25 @@ PB = np.array([b for _, b in PAIRS], dtype=np.int64)
 COORD = np.array([[0, 1], [0, 2], [1, 2]], dtype=np.int64)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _mul(a, ae, b, be):
     v = a * b
     return v, abs(a) * be + abs(b) * ae + ae * be + U2 * abs(v) + ETA
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _add(a, ae, b, be):
     v = a + b
     return v, ae + be + U2 * abs(v)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _sub(a, ae, b, be):
     v = a - b
     return v, ae + be + U2 * abs(v)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _sign(v, e):
     """-1, 0 (never certain here), 1, or UNDECIDED."""
     if not (math.isfinite(v) and math.isfinite(e)):
@@ -96,7 +103,7 @@ def _sign(v, e):
     return UNDECIDED
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _dot3(x, xe, y, ye):
     s, se = _mul(x[0], xe[0], y[0], ye[0])
     t, te = _mul(x[1], xe[1], y[1], ye[1])
@@ -110,7 +117,7 @@ def _dot3(x, xe, y, ye):
 # otherwise the row goes to the exact path
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _relative_bounds(H, He):
     """(good, rho): the largest relative error rho of the structural non-zero H
     entries; good is False when an entry is out of range or rho > RHO_MAX (then
@@ -132,7 +139,7 @@ def _relative_bounds(H, He):
     return True, rho
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _add_probe(probe, x0, x1, x2, s):
     """probe += s X / max|X_t| (any vector will do: the probe is checked on its own)."""
     m = max(abs(x0), max(abs(x1), abs(x2)))
@@ -142,7 +149,7 @@ def _add_probe(probe, x0, x1, x2, s):
         probe[2] += s * (x2 / m)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _probe_is_interior(H, rho, probe):
     """Is every row certainly of one strict sign at the probe X? Then X, or -X, is a point
     where every row is > 0: the cone has an interior, which is force closure by the point
@@ -276,8 +283,9 @@ def _point_test(H, rho, sg, strict, probe):
     return NO, True
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True)  # the one IR-inlined function: a call passing 16 arrays costs a third of the row
 def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
+    """(code, ok, zero-cone mask: bit i where contact i's planar cone holds only the zero force)."""
     # not collinear, certainly
     ux, uxe = _sub(c[1, 0], 0.0, c[0, 0], 0.0)
     uy, uye = _sub(c[1, 1], 0.0, c[0, 1], 0.0)
@@ -296,7 +304,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     n2, n2e = _sub(c1, c1e, c2, c2e)
     s0, s1, s2 = _sign(n0, n0e), _sign(n1, n1e), _sign(n2, n2e)
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-        return NO, False
+        return NO, False, 0
     # Classify the planar cones first, from the plane normal nu (cheap):
     # Z = (1+mu^2)(n.nu)^2 - mu^2 |n|^2 |nu|^2 is > 0 when the plane misses the
     # cone (sin beta > sin alpha), < 0 when it cuts it, 0 when it touches.
@@ -311,6 +319,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     nn2, nn2e = _add(a, ae, b, be)  # |nu|^2
     nzero = 0
     zi = -1
+    zmask = 0
     for i in range(3):
         m2, m2e = _mul(mu[i], 0.0, mu[i], 0.0)
         W[i], We[i] = _add(1.0, 0.0, m2, m2e)
@@ -331,18 +340,21 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         z, ze = _sub(a, ae, b, be)
         sz = _sign(z, ze)
         if sz == UNDECIDED:
-            return NO, False
+            return NO, False, 0
         if sz > 0:
             nzero += 1
             zi = i
+            zmask |= 1 << i
     if nzero >= 2:
-        return NO, True
+        return NO, True, zmask
     if nzero == 0:
-        return _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
-    return _squeeze(c, n, zi, W, We, d, de, nz)
+        code, good = _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
+    else:
+        code, good = _squeeze(c, n, zi, W, We, d, de, nz)
+    return code, good, zmask
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _cone_form(nn, nne, ab, abe, an, ane, bn, bne, w, we):
     """|n|^2 (a . b) - w (a . n)(b . n), w = 1 + mu^2: the double friction cone's quadratic form
     (negative inside), from the dot products and their bounds.
@@ -416,7 +428,7 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     return _point_test(H, rho, sg, strict, u)  # u is free once the rows are built: the probe
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _squeeze(c, n, zi, W, We, d, de, nz):
     """Contact zi holds only zero force: the squeeze between the other two."""
     j = 1 if zi == 0 else 0
@@ -447,7 +459,7 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
     return NO, True
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _rows_2d(c, n, mu, H, He):
     """Fill the six point-test rows of a planar grasp; False: leave it to the exact path."""
     for i in range(3):
@@ -488,10 +500,7 @@ def _rows_2d(c, n, mu, H, He):
     return True
 
 
-BLOCK = 2048
-
-
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _invalid(c, n, mu):
     """Non-finite values, a zero normal, or a negative friction coefficient."""
     for i in range(3):
@@ -513,7 +522,7 @@ def _invalid(c, n, mu):
 SCALE_AT = 2.0 ** 100
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _rescaled(A, out, per_contact):
     """Copy A (3, d) into out, scaled by powers of two to magnitudes near 1 (one factor, or
     one per contact) where an entry is far from 1 and the scaling is exact; True if it scaled. Verdicts do not
@@ -551,7 +560,7 @@ def _rescaled(A, out, per_contact):
     return scaled
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _workspace():
     """Per-block scratch arrays: H, He (6, 3), sg, strict (6,), then 3-vectors for 3-D."""
     return (np.zeros((6, 3)), np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_),
@@ -559,25 +568,28 @@ def _workspace():
             np.empty(3), np.empty(3))
 
 
-@njit(parallel=True, cache=True)
-def kernel_3d(P, N, M, codes, ok, bad):
-    """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path)."""
-    n = P.shape[0]
-    nblocks = (n + BLOCK - 1) // BLOCK
-    for blk in prange(nblocks):
-        H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
-        cs, ns = np.empty((3, 3)), np.empty((3, 3))
-        for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            bad[k] = _invalid(P[k], N[k], M[k])
-            if bad[k]:
-                codes[k], ok[k] = -2, False
-            else:
-                code, good = _one_3d(P[k], N[k], M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
-                if not good and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
-                    # far from 1 (huge or tiny): again, exactly rescaled (only after a failure: no cost
-                    # for the rows the first attempt decides)
-                    code, good = _one_3d(cs, ns, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
-                codes[k], ok[k] = code, good
+@njit(cache=True, nogil=True)
+def kernel_3d(P, N, M, codes, ok, bad, zk):
+    """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path), bad[k] (an
+    invalid row), zk[k] (bit i set where contact i's planar cone holds only the zero force; known
+    where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads."""
+    H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+    cs, ns = np.empty((3, 3)), np.empty((3, 3))
+    for k in range(P.shape[0]):
+        bad[k] = _invalid(P[k], N[k], M[k])
+        zk[k] = 0
+        if bad[k]:
+            codes[k], ok[k] = -2, False
+            continue
+        c, nk = P[k], N[k]
+        for attempt in range(2):  # one call site: `_one_3d` is inlined
+            code, good, z = _one_3d(c, nk, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+            if good or attempt == 1 or not (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+                break
+            # far from 1 (huge or tiny): again, exactly rescaled (only after a failure: no cost
+            # for the rows the first attempt decides)
+            c, nk = cs, ns
+        codes[k], ok[k], zk[k] = code, good, z
 
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
@@ -751,52 +763,50 @@ def _lane_point_test(S, C3, SO, m, codes, oks, W):
             codes[g], oks[g] = (EQ if total[g] > 0 else NO), uns[g] == 0
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def kernel_2d(P, N, M, codes, ok, bad):
     """Decide 2-D rows in place, as kernel_3d; LANES grasps at a time through `_lane_rows` and
     `_lane_point_test`, and the lanes they cannot take (bad, collinear, frictionless, huge or
-    tiny) one at a time: huge or tiny rows exactly rescaled through `_point_test`."""
+    tiny) one at a time: huge or tiny rows exactly rescaled through `_point_test`. Serial, without
+    the GIL, as kernel_3d."""
     n = P.shape[0]
-    nblocks = (n + BLOCK - 1) // BLOCK
-    for blk in prange(nblocks):
-        H, He = np.zeros((6, 3)), np.zeros((6, 3))
-        sg, strict, probe = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
-        IN = np.ones((15, LANES))
-        S = np.zeros((6, 3, LANES))
-        C3, SO = np.zeros(LANES), np.zeros(LANES)
-        good, RHO = np.zeros(LANES), np.zeros(LANES)
-        W = np.zeros((18, LANES))
-        lc = np.zeros(LANES, dtype=np.int8)
-        lok = np.zeros(LANES, dtype=np.bool_)
-        cs, ns = np.empty((3, 2)), np.empty((3, 2))
-        end = min(n, (blk + 1) * BLOCK)
-        for start in range(blk * BLOCK, end, LANES):
-            m = min(LANES, end - start)
-            for g in range(m):
-                k = start + g
-                for i in range(3):
-                    IN[5 * i, g] = P[k, i, 0]
-                    IN[5 * i + 1, g] = P[k, i, 1]
-                    IN[5 * i + 2, g] = N[k, i, 0]
-                    IN[5 * i + 3, g] = N[k, i, 1]
-                    IN[5 * i + 4, g] = M[k, i]
-            _lane_rows(IN, S, C3, SO, good, RHO, m)
-            _lane_point_test(S, C3, SO, m, lc, lok, W)
-            for g in range(m):
-                k = start + g
-                if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
-                    bad[k] = False
-                    codes[k], ok[k] = lc[g], lok[g]
-                    if not lok[g]:  # unsure: the scalar test on the same rows, which tries the probe
-                        for r in range(6):
-                            for t in range(3):
-                                H[r, t] = S[r, t, g]
-                        codes[k], ok[k] = _point_test(H, RHO[g], sg, strict, probe)
-                    continue
-                bad[k] = _invalid(P[k], N[k], M[k])
-                codes[k], ok[k] = (-2 if bad[k] else NO), False
-                if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
-                    if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
-                        fine, rho = _relative_bounds(H, He)
-                        if fine:
-                            codes[k], ok[k] = _point_test(H, rho, sg, strict, probe)
+    H, He = np.zeros((6, 3)), np.zeros((6, 3))
+    sg, strict, probe = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
+    IN = np.ones((15, LANES))
+    S = np.zeros((6, 3, LANES))
+    C3, SO = np.zeros(LANES), np.zeros(LANES)
+    good, RHO = np.zeros(LANES), np.zeros(LANES)
+    W = np.zeros((18, LANES))
+    lc = np.zeros(LANES, dtype=np.int8)
+    lok = np.zeros(LANES, dtype=np.bool_)
+    cs, ns = np.empty((3, 2)), np.empty((3, 2))
+    for start in range(0, n, LANES):
+        m = min(LANES, n - start)
+        for g in range(m):
+            k = start + g
+            for i in range(3):
+                IN[5 * i, g] = P[k, i, 0]
+                IN[5 * i + 1, g] = P[k, i, 1]
+                IN[5 * i + 2, g] = N[k, i, 0]
+                IN[5 * i + 3, g] = N[k, i, 1]
+                IN[5 * i + 4, g] = M[k, i]
+        _lane_rows(IN, S, C3, SO, good, RHO, m)
+        _lane_point_test(S, C3, SO, m, lc, lok, W)
+        for g in range(m):
+            k = start + g
+            if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
+                bad[k] = False
+                codes[k], ok[k] = lc[g], lok[g]
+                if not lok[g]:  # unsure: the scalar test on the same rows, which tries the probe
+                    for r in range(6):
+                        for t in range(3):
+                            H[r, t] = S[r, t, g]
+                    codes[k], ok[k] = _point_test(H, RHO[g], sg, strict, probe)
+                continue
+            bad[k] = _invalid(P[k], N[k], M[k])
+            codes[k], ok[k] = (-2 if bad[k] else NO), False
+            if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+                if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
+                    fine, rho = _relative_bounds(H, He)
+                    if fine:
+                        codes[k], ok[k] = _point_test(H, rho, sg, strict, probe)

@@ -7,7 +7,7 @@ from closure.errors import InvalidArgument
 from closure.result import Result
 from closure.verdict import Verdict
 
-__all__ = ["check"]
+__all__ = ["check", "check_once"]
 
 METHODS = ("exact", "paper")
 
@@ -25,17 +25,52 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     method="exact" (default): the completed geometric algorithm; exact for
     the floats given, every result certified. method="paper": the paper's
     literal procedure (Li, Liu and Cai 2003), for comparison; uncertified.
+
+    details["path"] says which way an exact result was reached: "batch" (the compiled batch
+    kernel decided the grasp by its float filter and the float path proved the certificate:
+    `closure.batch.single`; the first such call of a process loads the kernels, or compiles
+    them once after an install, saying so on stderr) or "exact" (`closure.core.decide`, for
+    every grasp the kernel leaves unsure, whose float certificate is declined, or without
+    numba). The verdict is the same either way; only "exact" results carry the point test's
+    "candidates" and "passing" and count their signs in details["filter"] and
+    `closure.filter_stats` (docs/design.md, section 4, "The float path").
     """
     grasp = as_grasp(points, normals, mu)
     if method == "exact":
-        from closure.batch.float_certificate import certificate_of
-        from closure.core.decide import decide
-
-        verdict, cert, details = decide(grasp, fast=certificate_of)
-        return Result(Verdict(verdict), True, cert, "exact", details)
+        return _exact(grasp, fast=True)
     if method == "paper":
         from closure.core.paper import decide_paper
 
         verdict, details = decide_paper(grasp)
         return Result(Verdict(verdict), False, None, "paper", details)
     raise InvalidArgument(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")
+
+
+def check_once(points, normals=None, mu=None, *, method: str = "exact") -> Result:
+    """`check` for a process that decides one grasp (`closure check FILE`, `closure plot`): the same
+    verdict and certificate contract, by `closure.core.decide` (details["path"] "exact") unless the
+    compiled kernels are loaded already, since loading them (numba's import and the cached kernels,
+    one to two seconds) costs far more than they save on one grasp."""
+    from closure.batch.single import loaded
+
+    if method != "exact" or loaded():
+        return check(points, normals, mu, method=method)
+    return _exact(as_grasp(points, normals, mu), fast=False)
+
+
+def _exact(grasp, fast: bool) -> Result:
+    """method="exact": the fast path (`closure.batch.single.check_one`) if asked and it answers, else
+    `decide` with the float certificate tried first."""
+    if fast:
+        from closure.batch.single import check_one
+
+        found = check_one(grasp)
+        if found is not None:
+            verdict, cert, details = found
+            return Result(Verdict(verdict), True, cert, "exact", details)
+    from closure.batch.float_certificate import certificate_of
+    from closure.core.decide import decide
+
+    verdict, cert, details = decide(grasp, fast=certificate_of)
+    details["path"] = "exact"
+    return Result(Verdict(verdict), True, cert, "exact", details)

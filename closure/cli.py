@@ -10,7 +10,7 @@ import os
 import shlex
 import sys
 
-from closure.api import METHODS, check
+from closure.api import METHODS, check_once
 from closure.errors import ClosureError, ExactnessLimit
 
 #: the names of closure.testing.fuzz.FAIL_ON (kept here so that `closure check` does not import the harness)
@@ -71,7 +71,7 @@ def _load(path: str) -> dict:
 
 def _cmd_check(args) -> int:
     grasp = _load(args.file)
-    result = check(grasp["points"], grasp["normals"], grasp["mu"], method=args.method)
+    result = check_once(grasp["points"], grasp["normals"], grasp["mu"], method=args.method)
     out = result.to_dict()
     out["input"] = grasp
     json.dump(out, sys.stdout, indent=None if args.compact else 2)
@@ -138,7 +138,7 @@ def _cmd_plot(args) -> int:
     from closure.studies.plot import grasp_figure, save
 
     grasp = _load(args.file)
-    result = check(grasp["points"], grasp["normals"], grasp["mu"])
+    result = check_once(grasp["points"], grasp["normals"], grasp["mu"])
     out = args.output or (args.file.rsplit(".", 1)[0] + ".png" if args.file != "-" else "grasp.png")
     fig = grasp_figure(grasp["points"], grasp["normals"], grasp["mu"],
                        title=f"{result.verdict.name} (certified)" if result.certified else result.verdict.name)

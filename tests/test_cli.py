@@ -84,7 +84,7 @@ def test_no_exact_answer_is_its_own_exit_status(tmp_path, monkeypatch, capsys):
     def limit(*args, **kwargs):
         raise ExactnessLimit("no exact evidence (forced)")
 
-    monkeypatch.setattr(C, "check", limit)
+    monkeypatch.setattr(C, "check_once", limit)
     f = tmp_path / "g.json"
     f.write_text('{"points": [[0, 0], [1, 0], [0, 1]], "normals": [[0, 1], [-1, 0], [1, -1]], "mu": 0.5}')
     assert C.main(["check", str(f)]) == 3

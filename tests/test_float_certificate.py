@@ -146,7 +146,7 @@ def test_forces_acceptance_rejects_forces_outside():
 
 @pytest.mark.parametrize("name", ["3d-random", "2d-random", "cube"])
 def test_single_row_path(name):
-    """certificate_of (plain Python floats for NO_EQUILIBRIUM) proves what the batch proves."""
+    """certificate_of (compiled for one row where numba is installed) proves what the batch proves."""
     P, N, M = workload(name, 150, 4)
     codes, certs = _batch(P, N, M)
     for k in range(150):
@@ -157,8 +157,16 @@ def test_single_row_path(name):
             assert closure.verify(P[k], N[k], M[k], one)
 
 
+def _rows(p, n, mu):
+    return (np.array(p, dtype=np.float64)[None], np.array(n, dtype=np.float64)[None],
+            np.array(np.broadcast_to(mu, (3,)), dtype=np.float64)[None])
+
+
+@pytest.mark.numba
 @pytest.mark.parametrize("family", sorted(FAMILIES))
 def test_families_single_row_path(family):
+    # the compiled one-row certificate is tried for either verdict on every row: a proof that holds
+    # is one of the row's true verdict (the proofs are sound whatever they are given)
     P, N, M = cases(family, 12, 0, 25)
     for k in range(len(P)):
         try:
@@ -166,19 +174,38 @@ def test_families_single_row_path(family):
         except closure.InvalidGrasp:
             continue
         assert closure.verify(P[k], N[k], M[k], r.certificate)
-        c = fc._one_wrench(P[k].tolist(), N[k].tolist(), np.broadcast_to(M[k], (3,)).tolist())
-        if c is not None:
-            assert r.verdict == closure.Verdict.NO_EQUILIBRIUM  # only ever proved for such rows
-            assert closure.verify(P[k], N[k], M[k], c)
+        for v in (closure.Verdict.NO_EQUILIBRIUM, closure.Verdict.FORCE_CLOSURE):
+            c = fc.one_row(*_rows(P[k], N[k], M[k]), int(v))
+            if c is not None:
+                assert r.verdict == v
+                assert closure.verify(P[k], N[k], M[k], c)
 
 
+@pytest.mark.numba
+@pytest.mark.parametrize("name", ["3d-random", "2d-random", "cube"])
+def test_compiled_and_numpy_certificates_agree(name):
+    # certify_3d and certify_2d run the numpy code's first stages (`COMPILED_STAGES`) and `_fc` in the same float
+    # operations: the same numbers wherever both prove a certificate
+    P, N, M = workload(name, 400, 6)
+    codes = closure.check_batch(P, N, M)
+    auto, ref = fc.certificates(P, N, M, codes), fc.certificates(P, N, M, codes, kernel="numpy")
+    assert sum(a is not None for a in auto) >= sum(r is not None for r in ref) - 2
+    same = sum(a == r for a, r in zip(auto, ref) if a is not None and r is not None)
+    assert same >= 0.99 * sum(a is not None and r is not None for a, r in zip(auto, ref))
+    _all_verify(P, N, M, codes, auto)
+
+
+@pytest.mark.numba
 def test_single_row_proof_rejects_the_boundary():
-    P = [[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]
-    N = [[0.0, 0, 1]] * 3
-    assert not fc._one_proved(P, N, [1.0] * 3, [-1.0, 0, -1], [0.0] * 3, 3)
-    assert not fc._one_proved(P, N, [1.0] * 3, [-np.nextafter(1.0, 0.0), 0, -1], [0.0] * 3, 3)
-    assert fc._one_proved(P, N, [1.0] * 3, [0.0, 0, -1], [0.0] * 3, 3)
-    assert not fc._one_proved(P, N, [1.0] * 3, [0.0, 0, 0], [0.0] * 3, 3)
+    from closure.batch.numba_kernel import _wrench_proof
+
+    P = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    N = np.array([[0.0, 0, 1]] * 3)
+    mu, z = np.ones(3), np.zeros(3)
+    assert not _wrench_proof(P, N, mu, np.array([-1.0, 0, -1]), z, 3)
+    assert not _wrench_proof(P, N, mu, np.array([-np.nextafter(1.0, 0.0), 0, -1]), z, 3)
+    assert _wrench_proof(P, N, mu, np.array([0.0, 0, -1]), z, 3)
+    assert not _wrench_proof(P, N, mu, np.zeros(3), z, 3)
 
 
 def test_canonical_strings():

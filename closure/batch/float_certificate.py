@@ -23,6 +23,11 @@ coordinates, so their evidence is exact rational data:
   with the pure torque about the line c_j c_k (``w_t = t (c_k - c_j)``, ``w_f = -w_t x c_j``:
   ``g_j = g_k = 0`` exactly, and ``-g_i`` along the contact plane's normal).
 
+Where numba is installed, the pure forces, the planar wrench and the FORCE_CLOSURE squeeze run
+compiled first, one row at a time (`numba_kernel.certify_3d`, `certify_2d`: the same candidates and
+float operations, the same proof), for a batch and for `closure.check`'s one row (`one_row`); the
+numpy stages take the rows they decline, and everything with kernel="numpy" or without numba.
+
 Acceptance: every claim the certificate makes is evaluated in float arithmetic with a proved
 absolute error bound (`closure.batch.driver.F`, the batch kernels' model: 2^-52 relative per
 operation, products with the propagated bounds and the underflow term ETA; constants in
@@ -508,10 +513,11 @@ def _gc_paused():
                 gc.enable()
 
 
-def certificates(P, N, M, codes, kinds=(FC, EQ, NO)) -> list:
+def certificates(P, N, M, codes, kinds=(FC, EQ, NO), kernel="auto") -> list:
     """One certificate dict or None per row (see the module docstring). P, N (n, 3, d); M one value,
     (n,) one per grasp or (n, 3) one per contact; codes: the rows' verdict codes (exact). kinds: the
-    verdicts to try."""
+    verdicts to try. kernel: "auto" (the compiled `numba_kernel.certify_3d` / `certify_2d` first where numba is
+    installed, the numpy stages for the rows it declines) or "numpy" (numpy alone, the reference)."""
     P = np.asarray(P, dtype=np.float64)
     N = np.asarray(N, dtype=np.float64)
     M = np.asarray(M, dtype=np.float64)
@@ -528,22 +534,113 @@ def certificates(P, N, M, codes, kinds=(FC, EQ, NO)) -> list:
     out = [None] * n
     with np.errstate(all="ignore"), _gc_paused():
         finite = np.isfinite(P).all(axis=(1, 2)) & np.isfinite(N).all(axis=(1, 2)) & np.isfinite(M).all(axis=1)
+        want = finite & np.isin(codes, [k for k in kinds if k != EQ])
+        first = 0  # the first numpy stage of NO_EQUILIBRIUM rows
+        if kernel != "numpy" and want.any() and _certify(d) is not None:
+            _compiled(P, N, M, codes, np.flatnonzero(want), out)
+            first = COMPILED_STAGES
+        left = np.array([c is None for c in out], dtype=bool)
         if NO in kinds:
-            _no_rows(P, N, M, np.flatnonzero((codes == NO) & finite), out)
-        if FC in kinds:
+            _no_rows(P, N, M, np.flatnonzero((codes == NO) & finite & left), out, first)
+        if FC in kinds and not first:  # the compiled `_fc_proof` is `_fc` itself
             _fc(P, N, M, np.flatnonzero((codes == FC) & finite & np.all(M > 0, axis=1)), out)
         if EQ in kinds and d == 3:
             _eq_3d(P, N, M, np.flatnonzero((codes == EQ) & finite), out)
     return out
 
 
-def _no_rows(P, N, M, rows, out):
+#: the numpy stages (`STAGES`) that `numba_kernel.certify_3d` / `certify_2d` run compiled: pure forces and
+#: the planar wrench
+COMPILED_STAGES = 2
+_KERNEL: list = []  # [(certify_2d, certify_3d) or None], set on first use
+NOTE = "closure: compiling the float certificates' kernel for {d}-D grasps, once, about {s} seconds...\n"
+
+
+def _certify(d):
+    """`numba_kernel.certify_3d` or `certify_2d` for dimension d, or None without numba."""
+    if not _KERNEL:
+        try:
+            from closure.batch import numba_kernel as nb
+        except ImportError:  # numba not installed: the numpy stages serve
+            _KERNEL.append(None)
+        else:
+            from closure.batch.driver import _refresh_stale_cache
+
+            _refresh_stale_cache(nb)
+            _KERNEL.append((nb.certify_2d, nb.certify_3d))
+    return None if _KERNEL[0] is None else _KERNEL[0][d - 2]
+
+
+def _run_compiled(P, N, M, codes):
+    """certify_3d / certify_2d on C-contiguous float64 P, N (n, 3, d), M (n, 3) and int8 codes (n,):
+    (found, vals), the one argument type they are compiled for (`closure.batch.driver._chunk`)."""
+    d = P.shape[2]
+    fn = _KERNEL[0][d - 2]
+    n = len(P)
+    found, vals = np.zeros(n, dtype=np.int8), np.zeros((n, 6))
+    args = (P, N, M, codes, found, vals)
+    if d not in _SAID:
+        _SAID.add(d)
+        from closure.batch.driver import _cache_is_cold, _noted
+
+        if not _noted and not fn.signatures and _cache_is_cold(fn, args):  # one note per process
+            import sys
+
+            _noted.add("certificates")
+            sys.stderr.write(NOTE.format(d=d, s=COMPILE_SECONDS))
+            sys.stderr.flush()
+    from closure.batch.driver import _on_threads
+
+    _on_threads(fn, args, n)
+    return found, vals
+
+
+_SAID: set = set()  # the dimensions whose compile note this process has considered
+#: what the note says (CPU time from an empty cache, docs/design.md, section "Certificates", "The float path")
+COMPILE_SECONDS = "15-20"
+
+
+def _compiled(P, N, M, codes, rows, out):
+    """The certificates `numba_kernel.certify_3d` / `certify_2d` prove for the given rows, into out."""
+    d = P.shape[2]
+    c = np.ascontiguousarray(codes[rows], dtype=np.int8)
+    found, vals = _run_compiled(*(np.ascontiguousarray(a[rows]) for a in (P, N, M)), c)
+    got = found > 0
+    no = np.flatnonzero(got & (c == NO))
+    _emit_wrenches(out, d, rows[no], vals[no, :d], vals[no, d:d + (1 if d == 2 else 3)])
+    p = P[rows]
+    for k in np.flatnonzero(got & (c == FC)).tolist():
+        out[int(rows[k])] = {"format": FORMAT, "verdict": "FORCE_CLOSURE", "dimension": d,
+                             "internal_force": _exact_squeeze(p[k].tolist(), vals[k, :3].tolist())}
+
+
+def one_row(P, N, M, v):
+    """The compiled float certificate of one row, or None (`closure.check`'s fast path): P, N (1, 3, d),
+    M (1, 3) C-contiguous writable float64 (fresh copies: a Grasp's arrays are read-only and may be
+    Fortran-ordered, and each layout would compile a specialisation of its own), v its verdict code
+    (NO or FC)."""
+    if _certify(P.shape[2]) is None:
+        return None
+    found, vals = _run_compiled(P, N, M, np.full(1, v, dtype=np.int8))
+    if not found[0]:
+        return None
+    d = P.shape[2]
+    w = vals[0].tolist()
+    if v == FC:
+        return {"format": FORMAT, "verdict": "FORCE_CLOSURE", "dimension": d,
+                "internal_force": _exact_squeeze(P[0].tolist(), w[:3])}
+    strs = _strs(w[:d + (1 if d == 2 else 3)])
+    return {"format": FORMAT, "verdict": "NO_EQUILIBRIUM", "dimension": d,
+            "wrench": {"force": strs[:d], "torque": strs[d] if d == 2 else strs[d:]}}
+
+
+def _no_rows(P, N, M, rows, out, first=0):
     if not len(rows):
         return
     d = P.shape[2]
     p, nv, mu = P[rows], N[rows], M[rows]
     todo = np.arange(len(rows))
-    for stage in STAGES:
+    for stage in STAGES[first:]:
         # the stage's candidates for its rows, rounded and screened in plain floats all at once
         # (one numpy call for all of them: one row at a time, numpy's cost per call dominates)
         cands = list(stage(p[todo], nv[todo], mu[todo]))
@@ -646,192 +743,16 @@ def _eq_cert(p, i, j, k, s, t):
 
 
 def certificate_of(grasp, verdict):
-    """The fast certificate of one `closure.Grasp` with its (exact) verdict, or None (`closure.check`).
-
-    NO_EQUILIBRIUM first goes through `_one_wrench` (plain Python floats: numpy's cost per call
-    would be most of the time for one row); the batch code serves the rest."""
+    """The fast certificate of one `closure.Grasp` with its (exact) verdict, or None (`closure.check`):
+    the compiled `certify_3d` / `certify_2d` first (`one_row`) if this process has loaded them already
+    (`closure.check_once` must not load numba for one grasp), then the numpy stages."""
     v = int(verdict)
     if v not in (FC, EQ, NO):
         return None
-    if v == NO:
-        cert = _one_wrench(grasp.points.tolist(), grasp.normals.tolist(), grasp.mu.tolist())
+    P, N = grasp.points[None], grasp.normals[None]
+    M = np.broadcast_to(grasp.mu, (3,))[None]
+    if v != EQ and _KERNEL and _KERNEL[0] is not None:
+        cert = one_row(*(np.array(a, dtype=np.float64, order="C") for a in (P, N, M)), v)
         if cert is not None:
             return cert
-    return certificates(grasp.points[None], grasp.normals[None], grasp.mu[None], np.array([v]))[0]
-
-
-# ---- one row in Python floats ------------------------------------------------------------------
-
-def _sdot(a, b):
-    s = a[0] * b[0]
-    for x, y in zip(a[1:], b[1:]):
-        s = s + x * y
-    return s
-
-
-def _sunit(v):
-    r = math.sqrt(_sdot(v, v))
-    return [x / r for x in v]
-
-
-def _ssub(a, b):
-    return [x - y for x, y in zip(a, b)]
-
-
-def _sround(x):
-    m, e = math.frexp(x)
-    return math.ldexp(round(math.ldexp(m, BITS)), e - BITS)
-
-
-def _one_wrench(p, n, mu):
-    """A proved NO_EQUILIBRIUM certificate of one row (lists of floats), or None: the pure forces,
-    then the planar dual test, as in the batch (`STAGES`), each screened in floats, then proved
-    with `SF`. Any exception of float arithmetic (a division by zero) simply declines."""
-    d = len(p[0])
-    try:
-        for wf, wt in _one_candidates(p, n, mu, d):
-            wf, wt = [_sround(x) for x in wf], [_sround(x) for x in wt]
-            if _one_screen(p, n, mu, wf, wt, d) and _one_proved(p, n, mu, wf, wt, d):
-                return {"format": FORMAT, "verdict": "NO_EQUILIBRIUM", "dimension": d,
-                        "wrench": {"force": _strs(wf), "torque": _strs(wt)[0] if d == 2 else _strs(wt)}}
-    except (ArithmeticError, ValueError):
-        return None
-    return None
-
-
-def _one_moment(wt, c, d):
-    if d == 2:
-        return [-(wt[0] * c[1]), wt[0] * c[0]]
-    return cross3(wt, c)
-
-
-def _one_screen(p, n, mu, wf, wt, d):
-    for i in range(3):
-        h = [-(a + b) for a, b in zip(wf, _one_moment(wt, p[i], d))]
-        u = _sunit(n[i])
-        hn = _sdot(h, u)
-        if not hn - mu[i] * math.sqrt(max(_sdot(h, h) - hn * hn, 0.0)) > 0:
-            return False
-    return True
-
-
-def _one_proved(p, n, mu, wf, wt, d):
-    """`wrench_proved` for one row, with `SF`."""
-    if not any(wf) and not any(wt):
-        return False
-    Wf, Wt = [SF(float(x)) for x in wf], [SF(float(x)) for x in wt]
-    one = SF(1.0)
-    for i in range(3):
-        c, nv, m = [SF(float(x)) for x in p[i]], [SF(float(x)) for x in n[i]], SF(float(mu[i]))
-        h = [-(a + b) for a, b in zip(Wf, _one_moment(Wt, c, d))]
-        hn = dot(h, nv)
-        mm = m * m
-        q = mm * dot(nv, nv) * dot(h, h) - (one + mm) * (hn * hn)
-        s1, ok1 = hn.sign()
-        s2, ok2 = q.sign()
-        if not (ok1 and s1 > 0 and ok2 and s2 < 0):
-            return False
-    return True
-
-
-def _one_candidates(p, n, mu, d):
-    U = [_sunit(v) for v in n]
-    zt = [0.0] * (1 if d == 2 else 3)
-    yield [-(a + b + c) for a, b, c in zip(*U)], zt
-    for i, j in ((0, 1), (0, 2), (1, 2)):
-        yield [-(a + b) for a, b in zip(U[i], U[j])], zt
-    if d == 3:
-        cc = cross3(_ssub(U[1], U[0]), _ssub(U[2], U[0]))
-        sg = -1.0 if _sdot(cc, U[0]) < 0 else 1.0
-        yield [-x * sg for x in cc], zt
-        yield _one_planar_lift(p, n, mu)
-    else:
-        yield _one_planar_2d(p, n, mu)
-
-
-def _one_point_test(R):
-    """The sum of the normalised passing candidates of the rows R (lists of 3 floats)."""
-    if len(R) <= 2:
-        return [sum(r[t] for r in R) for t in range(3)] if R else [0.0, 0.0, 0.0]
-    x = [0.0, 0.0, 0.0]
-    for a, b in combinations(range(len(R)), 2):
-        X = cross3(R[a], R[b])
-        V = [_sdot(R[r], X) for r in range(len(R)) if r != a and r != b]
-        o = 1.0 if all(v >= 0 for v in V) else -1.0 if all(v <= 0 for v in V) else 0.0
-        m = max(abs(t) for t in X)
-        if o and m > 0:
-            x = [xs + t * (o / m) for xs, t in zip(x, X)]
-    return x
-
-
-def _normalised(row):
-    m = max(abs(t) for t in row)
-    return [t / m for t in row] if m > 0 else row
-
-
-def _one_planar_2d(p, n, mu):
-    c0 = p[0]
-    R = []
-    for i in range(3):
-        u = _sunit(n[i])
-        perp = [-u[1], u[0]]
-        di = _ssub(p[i], c0)
-        for sg in (-1.0, 1.0):
-            e = [a + sg * mu[i] * b for a, b in zip(u, perp)]
-            R.append(_normalised([-e[0], -e[1], -(di[0] * e[1] - di[1] * e[0])]))
-    x = _one_point_test(R)
-    wt = x[2]
-    return [x[0] + wt * c0[1], x[1] - wt * c0[0]], [wt]
-
-
-def _one_planar_lift(p, n, mu):
-    """`_planar_lift` for one row."""
-    c0 = p[0]
-    u0, v0 = _ssub(p[1], c0), _ssub(p[2], c0)
-    nu = cross3(u0, v0)
-    R, wedge = [], []
-    for i in range(3):
-        j, k = [t for t in range(3) if t != i]
-        u, v = _ssub(p[j], p[i]), _ssub(p[k], p[i])
-        nv, w = n[i], 1 + mu[i] * mu[i]
-        nn, un, vn = _sdot(nv, nv), _sdot(u, nv), _sdot(v, nv)
-        A = nn * _sdot(u, u) - w * un * un
-        B = nn * _sdot(u, v) - w * un * vn
-        C = nn * _sdot(v, v) - w * vn * vn
-        D = B * B - A * C
-        wedge.append(D > 0)
-        if not D > 0:
-            continue
-        r = math.sqrt(D)
-        di = _ssub(p[i], c0)
-        for L1 in (B - r, B + r):
-            e = [L1 * a - A * b for a, b in zip(u, v)]
-            if _sdot(e, nv) < 0:
-                e = [-t for t in e]
-            e = _sunit(e)
-            R.append(_normalised([-_sdot(u0, e), -_sdot(v0, e), -_sdot(cross3(di, e), nu)]))
-    x = _one_point_test(R)
-    wf = [x[0] * a + x[1] * b for a, b in zip(u0, v0)]
-    wtq = [x[2] * t for t in nu]
-    nunu = _sdot(nu, nu)
-    s = []
-    for i in range(3):
-        nv, m = n[i], mu[i]
-        h0 = [-(a + b) for a, b in zip(wf, cross3(wtq, _ssub(p[i], c0)))]
-        mm, w, nn = m * m, 1 + m * m, _sdot(nv, nv)
-        hn, vn = _sdot(h0, nv), _sdot(nu, nv)
-        a = mm * nn * nunu - w * vn * vn
-        b = -2 * mm * nn * _sdot(h0, nu) + 2 * w * hn * vn
-        if wedge[i]:
-            s.append(-b / (2 * a))
-            continue
-        cq = mm * nn * _sdot(h0, h0) - w * hn * hn
-        side = -1.0 if vn > 0 else 1.0
-        disc = math.sqrt(max(b * b - 4 * a * cq, 0.0))
-        top = max(t * side for t in ((-b - disc) / (2 * a), (-b + disc) / (2 * a), hn / vn))
-        base = math.sqrt(_sdot(h0, h0) / nunu)
-        s.append(side * (2 * max(top, 0.0) + (base if base > 0 else 1.0)))
-    lam, al, be = s[0], s[2] - s[0], s[0] - s[1]
-    wf3 = [a + lam * t for a, t in zip(wf, nu)]
-    wt3 = [a + al * b + be * c for a, b, c in zip(wtq, u0, v0)]
-    return [a - b for a, b in zip(wf3, cross3(wt3, c0))], wt3
+    return certificates(P, N, M, np.array([v]), kernel="numpy")[0]

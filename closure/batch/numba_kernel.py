@@ -10,7 +10,10 @@ per loop iteration; planar grasps run LANES at a time, rows and point test
 alike, in branch-free loops that the compiler vectorises, where two identities
 of planar rows leave only 24 of the point test's 60 signs to a bound
 (`_lane_point_test`). The kernels are serial and release the GIL:
-`closure.batch.driver` spreads a chunk's rows over threads.
+`closure.batch.driver` spreads a chunk's rows over threads, and `closure.check` calls
+them on one row. `certify_3d` and `certify_2d` find and prove the float
+certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`closure.batch.float_certificate`'s
+first stages), for a batch or for one row.
 
 Compile time (docs/design.md, section "Architecture"): only `_one_3d` is inlined at numba's
 IR level, at its one call site (IR inlining re-types and re-lowers a function at every call
@@ -572,7 +575,8 @@ def _workspace():
 def kernel_3d(P, N, M, codes, ok, bad, zk):
     """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path), bad[k] (an
     invalid row), zk[k] (bit i set where contact i's planar cone holds only the zero force; known
-    where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads."""
+    where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads,
+    and `closure.check` one row."""
     H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
     cs, ns = np.empty((3, 3)), np.empty((3, 3))
     for k in range(P.shape[0]):
@@ -810,3 +814,507 @@ def kernel_2d(P, N, M, codes, ok, bad):
                     fine, rho = _relative_bounds(H, He)
                     if fine:
                         codes[k], ok[k] = _point_test(H, rho, sg, strict, probe)
+
+
+# ---- the float certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`certify_3d`, `certify_2d`) -----
+# `closure.batch.float_certificate`'s first stages for one row at a time, compiled: the same candidates
+# in the same order and float operations as its numpy code (`_pure_forces`, `_planar`; `_fc`), screened
+# the same way, then proved with the same error model as its `F` (`_mul`, `_add`, `_sub` here): a
+# certificate is returned only where every claim of `closure.checker.claims` holds with
+# |v| > e * SAFETY. A candidate that is not finite fails its screen or its proof, so it is never
+# returned. Kept in this file for its cache (see the top).
+
+BITS = 24  # `float_certificate.BITS`
+
+
+@njit(cache=True)
+def _fd(a, b):
+    """a . b in plain floats, over len(a) terms. (No length argument: numba compiles a function once per
+    literal value it is called with.)"""
+    s = a[0] * b[0]
+    for t in range(1, len(a)):
+        s = s + a[t] * b[t]
+    return s
+
+
+@njit(cache=True)
+def _fcross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True)
+def _funit(v):
+    r = math.sqrt(_fd(v, v))
+    for t in range(len(v)):
+        v[t] = v[t] / r
+
+
+@njit(cache=True)
+def _fround(x):
+    """x to BITS significant bits, ties to even; zeros and non-finite values kept (`float_certificate._round`)."""
+    if not math.isfinite(x) or x == 0.0:
+        return x
+    m, e = math.frexp(x)
+    return math.ldexp(np.rint(math.ldexp(m, BITS)), e - BITS)
+
+
+@njit(cache=True)
+def _moment(wt, c, d, out):
+    """w_t x c (3-D) or w_t perp(c) = (-t c_1, t c_0) (2-D), plain floats."""
+    if d == 2:
+        out[0] = -(wt[0] * c[1])
+        out[1] = wt[0] * c[0]
+    else:
+        _fcross(wt, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def _wrench_screen(c, n, mu, wf, wt, d, h, mom, u):
+    for i in range(3):
+        _moment(wt, c[i], d, mom)
+        for t in range(d):
+            h[t] = -(wf[t] + mom[t])
+            u[t] = n[i, t]
+        _funit(u)
+        hn = _fd(h, u)
+        if not hn - mu[i] * math.sqrt(max(_fd(h, h) - hn * hn, 0.0)) > 0:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _wrench_proof(c, n, mu, wf, wt, d):
+    """`float_certificate.wrench_proved` for one row: h_i = -(w_f + w_t x c_i) strictly inside every dual cone."""
+    nz = False
+    for t in range(d):
+        nz = nz or wf[t] != 0.0
+    for t in range(1 if d == 2 else 3):
+        nz = nz or wt[t] != 0.0
+    if not nz:
+        return False
+    hv, he = np.zeros(3), np.zeros(3)
+    for i in range(3):
+        ci = c[i]
+        for t in range(d):
+            if d == 2:  # -(w_f + (-(t c_1), t c_0))
+                if t == 0:
+                    m, me = _mul(wt[0], 0.0, ci[1], 0.0)
+                    m = -m
+                else:
+                    m, me = _mul(wt[0], 0.0, ci[0], 0.0)
+            else:
+                t1, t2 = (t + 1) % 3, (t + 2) % 3
+                a, ae = _mul(wt[t1], 0.0, ci[t2], 0.0)
+                b, be = _mul(wt[t2], 0.0, ci[t1], 0.0)
+                m, me = _sub(a, ae, b, be)
+            s, se = _add(wf[t], 0.0, m, me)
+            hv[t], he[t] = -s, se
+        ni = n[i]
+        hn, hne = _mul(hv[0], he[0], ni[0], 0.0)
+        nn, nne = _mul(ni[0], 0.0, ni[0], 0.0)
+        hh, hhe = _mul(hv[0], he[0], hv[0], he[0])
+        for t in range(1, d):
+            a, ae = _mul(hv[t], he[t], ni[t], 0.0)
+            hn, hne = _add(hn, hne, a, ae)
+            a, ae = _mul(ni[t], 0.0, ni[t], 0.0)
+            nn, nne = _add(nn, nne, a, ae)
+            a, ae = _mul(hv[t], he[t], hv[t], he[t])
+            hh, hhe = _add(hh, hhe, a, ae)
+        mm, mme = _mul(mu[i], 0.0, mu[i], 0.0)
+        a, ae = _mul(mm, mme, nn, nne)
+        a, ae = _mul(a, ae, hh, hhe)
+        w, we = _add(1.0, 0.0, mm, mme)
+        b, be = _mul(hn, hne, hn, hne)
+        b, be = _mul(w, we, b, be)
+        q, qe = _sub(a, ae, b, be)
+        if not (_sign(hn, hne) == 1 and _sign(q, qe) == -1):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _fpoint_test(R, nr, x):
+    """`float_certificate._point_test_x` on the first nr rows of R (nr, 3): x = the sum of the
+    normalised passing candidates (two rows or fewer: their sum)."""
+    for t in range(3):
+        x[t] = 0.0
+    if nr <= 2:
+        for r in range(nr):
+            for t in range(3):
+                x[t] = x[t] + R[r, t]
+        return
+    X = np.empty(3)
+    for a in range(nr):
+        for b in range(a + 1, nr):
+            _fcross(R[a], R[b], X)
+            allpos = allneg = True
+            for r in range(nr):
+                if r == a or r == b:
+                    continue
+                v = _fd(R[r], X)
+                allpos = allpos and v >= 0
+                allneg = allneg and v <= 0
+            o = 1.0 if allpos else -1.0 if allneg else 0.0
+            m = abs(X[0])
+            for t in (1, 2):
+                if abs(X[t]) > m:
+                    m = abs(X[t])
+            if o != 0.0 and m > 0:
+                for t in range(3):
+                    x[t] = x[t] + X[t] * (o / m)
+
+
+@njit(cache=True)
+def _normalise_row(R, r):
+    m = abs(R[r, 0])
+    for t in (1, 2):
+        if abs(R[r, t]) > m:
+            m = abs(R[r, t])
+    if m > 0:
+        for t in range(3):
+            R[r, t] = R[r, t] / m
+
+
+@njit(inline="always", cache=True)  # one call site
+def _planar_2d_wrench(c, n, mu, wf, wt):
+    """`float_certificate._planar_2d` for one row."""
+    R = np.zeros((6, 3))
+    u = np.empty(2)
+    nr = 0
+    for i in range(3):
+        u[0], u[1] = n[i, 0], n[i, 1]
+        _funit(u)
+        p0, p1 = -u[1], u[0]
+        d0, d1 = c[i, 0] - c[0, 0], c[i, 1] - c[0, 1]
+        for sg in (-1.0, 1.0):
+            e0 = u[0] + sg * mu[i] * p0
+            e1 = u[1] + sg * mu[i] * p1
+            R[nr, 0], R[nr, 1], R[nr, 2] = -e0, -e1, -(d0 * e1 - d1 * e0)
+            _normalise_row(R, nr)
+            nr += 1
+    x = np.empty(3)
+    _fpoint_test(R, nr, x)
+    t = x[2]
+    wf[0] = x[0] + t * c[0, 1]
+    wf[1] = x[1] - t * c[0, 0]
+    wt[0] = t
+
+
+@njit(inline="always", cache=True)  # one call site
+def _planar_lift_wrench(c, n, mu, wf3, wt3):
+    """`float_certificate._planar_lift` for one row: the planar dual wrench, lifted per contact."""
+    c0 = c[0]
+    u0, v0, nu = np.empty(3), np.empty(3), np.empty(3)
+    for t in range(3):
+        u0[t] = c[1, t] - c0[t]
+        v0[t] = c[2, t] - c0[t]
+    _fcross(u0, v0, nu)
+    R = np.zeros((6, 3))
+    wedge = np.zeros(3, dtype=np.bool_)
+    u, v, e, di, tmp = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    nr = 0
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(3):
+            u[t] = c[j, t] - c[i, t]
+            v[t] = c[k, t] - c[i, t]
+        nv = n[i]
+        w = 1 + mu[i] * mu[i]
+        nn, un, vn = _fd(nv, nv), _fd(u, nv), _fd(v, nv)
+        A = nn * _fd(u, u) - w * un * un
+        B = nn * _fd(u, v) - w * un * vn
+        C = nn * _fd(v, v) - w * vn * vn
+        D = B * B - A * C
+        wedge[i] = D > 0
+        if not D > 0:
+            continue
+        r = math.sqrt(D)
+        for t in range(3):
+            di[t] = c[i, t] - c0[t]
+        for h in range(2):
+            L1 = B - r if h == 0 else B + r
+            for t in range(3):
+                e[t] = L1 * u[t] - A * v[t]
+            if _fd(e, nv) < 0:
+                for t in range(3):
+                    e[t] = -e[t]
+            _funit(e)
+            _fcross(di, e, tmp)
+            R[nr, 0], R[nr, 1], R[nr, 2] = -_fd(u0, e), -_fd(v0, e), -_fd(tmp, nu)
+            _normalise_row(R, nr)
+            nr += 1
+    x = np.empty(3)
+    _fpoint_test(R, nr, x)
+    wf, wtq, h0 = np.empty(3), np.empty(3), np.empty(3)
+    for t in range(3):
+        wf[t] = x[0] * u0[t] + x[1] * v0[t]
+        wtq[t] = x[2] * nu[t]
+    nunu = _fd(nu, nu)
+    s = np.empty(3)
+    for i in range(3):
+        nv, m = n[i], mu[i]
+        for t in range(3):
+            di[t] = c[i, t] - c0[t]
+        _fcross(wtq, di, tmp)
+        for t in range(3):
+            h0[t] = -(wf[t] + tmp[t])
+        mm, w, nn = m * m, 1 + m * m, _fd(nv, nv)
+        hn, vn = _fd(h0, nv), _fd(nu, nv)
+        a = mm * nn * nunu - w * vn * vn
+        b = -2 * mm * nn * _fd(h0, nu) + 2 * w * hn * vn
+        if wedge[i]:
+            s[i] = -b / (2 * a)
+            continue
+        cq = mm * nn * _fd(h0, h0) - w * hn * hn
+        side = -1.0 if vn > 0 else 1.0
+        disc = math.sqrt(max(b * b - 4 * a * cq, 0.0))
+        top = ((-b - disc) / (2 * a)) * side  # Python's max: the first unless a later one is greater
+        t1 = ((-b + disc) / (2 * a)) * side
+        if t1 > top:
+            top = t1
+        t2 = (hn / vn) * side
+        if t2 > top:
+            top = t2
+        if 0.0 > top:
+            top = 0.0
+        base = math.sqrt(_fd(h0, h0) / nunu)
+        s[i] = side * (2 * top + (base if base > 0 else 1.0))
+    lam, al, be = s[0], s[2] - s[0], s[0] - s[1]
+    for t in range(3):
+        wf[t] = wf[t] + lam * nu[t]
+        wt3[t] = wtq[t] + al * u0[t] + be * v0[t]
+    _fcross(wt3, c0, tmp)
+    for t in range(3):
+        wf3[t] = wf[t] - tmp[t]
+
+
+@njit(cache=True, error_model="numpy")
+def _try_wrench(c, n, mu, wf, wt, out):
+    """Round the candidate (w_f, w_t) to BITS bits, screen it in plain floats, prove it (see above):
+    True, with out[:d] = w_f and out[d:] = w_t (one number in 2-D, three in 3-D), if proved."""
+    d = c.shape[1]
+    nt = 1 if d == 2 else 3
+    for t in range(d):
+        wf[t] = _fround(wf[t])
+    for t in range(nt):
+        wt[t] = _fround(wt[t])
+    h, mom, u = np.empty(d), np.empty(d), np.empty(d)
+    if not (_wrench_screen(c, n, mu, wf, wt, d, h, mom, u) and _wrench_proof(c, n, mu, wf, wt, d)):
+        return False
+    for t in range(d):
+        out[t] = wf[t]
+    for t in range(nt):
+        out[d + t] = wt[t]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _pure_wrench(c, n, mu, out):
+    """The pure-force candidates of `float_certificate._pure_forces` in order (minus the sum of the
+    unit normals, of each pair, and in 3-D the centre of their spherical triangle), each tried with
+    `_try_wrench`: the number of the first proved (1, 2, ...), or 0."""
+    d = c.shape[1]
+    U = np.empty((3, d))
+    for i in range(3):
+        for t in range(d):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+    wf, wt = np.zeros(d), np.zeros(1 if d == 2 else 3)
+    cc, a, b = np.empty(3), np.empty(3), np.empty(3)
+    for q in range(5 if d == 3 else 4):
+        for t in range(wt.shape[0]):
+            wt[t] = 0.0
+        if q == 0:
+            for t in range(d):
+                wf[t] = -(U[0, t] + U[1, t] + U[2, t])
+        elif q <= 3:
+            i = 0 if q <= 2 else 1
+            j = 1 if q == 1 else 2
+            for t in range(d):
+                wf[t] = -(U[i, t] + U[j, t])
+        else:
+            for t in range(3):
+                a[t] = U[1, t] - U[0, t]
+                b[t] = U[2, t] - U[0, t]
+            _fcross(a, b, cc)
+            sg = -1.0 if _fd(cc, U[0]) < 0 else 1.0
+            for t in range(3):
+                wf[t] = -cc[t] * sg
+        if _try_wrench(c, n, mu, wf, wt, out):
+            return q + 1
+    return 0
+
+
+@njit(inline="always", cache=True)
+def _fc_rows_2d(c, n, mu, H):
+    """`float_certificate._fc_rows` for one planar row: the six edge rows in squeeze coordinates."""
+    dj, dk, al = np.empty(2), np.empty(2), np.empty(2)
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(2):
+            dj[t] = c[j, t] - c[i, t]
+            dk[t] = c[k, t] - c[i, t]
+        nv, m = n[i], mu[i]
+        pj, pk = COORD[i, 0], COORD[i, 1]
+        nx, ny = nv[0], nv[1]
+        for h in range(2):
+            if h == 0:  # mu n - perp(n), perp(x, y) = (-y, x)
+                al[0], al[1] = m * nx + ny, m * ny - nx
+            else:
+                al[0], al[1] = m * nx - ny, m * ny + nx
+            H[2 * i + h, pj] = _fd(al, dj)
+            H[2 * i + h, pk] = _fd(al, dk)
+
+
+@njit(inline="always", cache=True)
+def _fc_rows_3d(c, n, mu, H):
+    """`float_certificate._fc_rows` for one 3-D row: the six edge rows of the planar cones."""
+    dj, dk = np.empty(3), np.empty(3)
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(3):
+            dj[t] = c[j, t] - c[i, t]
+            dk[t] = c[k, t] - c[i, t]
+        nv, m = n[i], mu[i]
+        pj, pk = COORD[i, 0], COORD[i, 1]
+        w = 1 + m * m
+        nn = _fd(nv, nv)
+        un, vn = _fd(dj, nv), _fd(dk, nv)
+        uu, vv, uv = _fd(dj, dj), _fd(dk, dk), _fd(dj, dk)
+        A = nn * uu - w * un * un
+        B = nn * uv - w * un * vn
+        C = nn * vv - w * vn * vn
+        r = math.sqrt(max(B * B - A * C, 0.0))
+        yn0, yn1 = vv * un - uv * vn, uu * vn - uv * un
+        for h in range(2):
+            L1 = B - r if h == 0 else B + r
+            sg = -1.0 if A * yn0 + L1 * yn1 < 0 else 1.0
+            H[2 * i + h, pj] = A * sg
+            H[2 * i + h, pk] = L1 * sg
+
+
+@njit(cache=True, error_model="numpy")
+def _fc_proof(c, n, mu, H, x):
+    """The FORCE_CLOSURE evidence of one row from its edge rows H (6, 3) (`_fc_rows_2d`, `_fc_rows_3d`):
+    squeeze coordinates x (3,) from `float_certificate._point_test_x` in the same float operations,
+    rounded to BITS bits, with the forces f_i = sum_k x_k M[i][k] (`_squeeze_forces_F`) proved strictly
+    inside their cones (`forces_proved`, `_mul` and friends). True if proved (the certificate's forces
+    are then computed exactly from x)."""
+    d = c.shape[1]
+    # `_point_test_x`: the sum of the normalised passing candidates, in PAIRS order
+    X = np.empty(3)
+    for t in range(3):
+        x[t] = 0.0
+    for p in range(15):
+        a, b = PA[p], PB[p]
+        _fcross(H[a], H[b], X)
+        allpos = allneg = True
+        for r in range(6):
+            if r == a or r == b:
+                continue
+            v = H[r, 0] * X[0] + H[r, 1] * X[1] + H[r, 2] * X[2]
+            allpos = allpos and v >= 0
+            allneg = allneg and v <= 0
+        o = 1.0 if allpos else -1.0 if allneg else 0.0
+        mx = max(abs(X[0]), max(abs(X[1]), abs(X[2])))
+        s = o / (mx if mx > 0 else math.inf)
+        for t in range(3):
+            y = X[t] * s
+            if math.isnan(y):
+                y = 0.0
+            elif math.isinf(y):  # np.nan_to_num
+                y = 1.7976931348623157e308 if y > 0 else -1.7976931348623157e308
+            x[t] = y if p == 0 else x[t] + y
+    nz = False
+    for t in range(3):
+        x[t] = _fround(x[t])
+        if not math.isfinite(x[t]):
+            return False
+        nz = nz or x[t] != 0.0
+    if not nz:
+        return False
+    # `forces_proved(_squeeze_forces_F)`: f_i = x_a (c_j - c_i) + x_b (c_k - c_i), strictly in its cone
+    fv, fe = np.empty(d), np.empty(d)
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        xa, xb = x[COORD[i, 0]], x[COORD[i, 1]]
+        for t in range(d):
+            g, ge = _sub(c[j, t], 0.0, c[i, t], 0.0)
+            p1, p1e = _mul(xa, 0.0, g, ge)
+            g, ge = _sub(c[k, t], 0.0, c[i, t], 0.0)
+            p2, p2e = _mul(xb, 0.0, g, ge)
+            fv[t], fe[t] = _add(p1, p1e, p2, p2e)
+        nv = n[i]
+        fn, fne = _mul(fv[0], fe[0], nv[0], 0.0)
+        nn, nne = _mul(nv[0], 0.0, nv[0], 0.0)
+        ff, ffe = _mul(fv[0], fe[0], fv[0], fe[0])
+        for t in range(1, d):
+            a_, ae = _mul(fv[t], fe[t], nv[t], 0.0)
+            fn, fne = _add(fn, fne, a_, ae)
+            a_, ae = _mul(nv[t], 0.0, nv[t], 0.0)
+            nn, nne = _add(nn, nne, a_, ae)
+            a_, ae = _mul(fv[t], fe[t], fv[t], fe[t])
+            ff, ffe = _add(ff, ffe, a_, ae)
+        mm, mme = _mul(mu[i], 0.0, mu[i], 0.0)
+        w, we = _add(1.0, 0.0, mm, mme)
+        q, qe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, w, we)
+        if not (_sign(fn, fne) == 1 and _sign(q, qe) == -1):
+            return False
+    return True
+
+
+
+
+@njit(cache=True, error_model="numpy")
+def _fc_mu(mu):
+    """Friction at every contact (`_fc_proof` needs it)."""
+    return mu[0] > 0.0 and mu[1] > 0.0 and mu[2] > 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def certify_3d(P, N, M, codes, found, vals):
+    """The float certificates of 3-D rows whose verdict codes are known (exact): for a NO_EQUILIBRIUM
+    row found[k] = the candidate proved (1-5 the pure forces of `_pure_wrench`, 6 the planar wrench
+    lifted, `_planar_lift_wrench`; 0: none) with vals[k, :3] = w_f, vals[k, 3:] = w_t; for a
+    FORCE_CLOSURE row found[k] = 1 where `_fc_proof` proved the squeeze coordinates vals[k, :3]; 0
+    for every other row (the numpy stages of `closure.batch.float_certificate` try those). P, N
+    (n, 3, 3), M (n, 3), vals (n, 6). Serial, without the GIL: the batch path and `closure.check`'s
+    one row share it."""
+    wf, wt, H = np.zeros(3), np.zeros(3), np.zeros((6, 3))
+    for k in range(P.shape[0]):
+        found[k] = 0
+        if codes[k] == NO:
+            q = _pure_wrench(P[k], N[k], M[k], vals[k])
+            if q == 0:
+                _planar_lift_wrench(P[k], N[k], M[k], wf, wt)
+                q = 6 if _try_wrench(P[k], N[k], M[k], wf, wt, vals[k]) else 0
+            found[k] = q
+        elif codes[k] == FC and _fc_mu(M[k]):
+            H[:, :] = 0.0
+            _fc_rows_3d(P[k], N[k], M[k], H)
+            found[k] = 1 if _fc_proof(P[k], N[k], M[k], H, vals[k]) else 0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def certify_2d(P, N, M, codes, found, vals):
+    """`certify_3d` for planar rows: candidates 1-4 the pure forces, 5 the planar wrench
+    (`_planar_2d_wrench`); vals[k, :2] = w_f, vals[k, 2] = w_t."""
+    wf, wt, H = np.zeros(2), np.zeros(1), np.zeros((6, 3))
+    for k in range(P.shape[0]):
+        found[k] = 0
+        if codes[k] == NO:
+            q = _pure_wrench(P[k], N[k], M[k], vals[k])
+            if q == 0:
+                _planar_2d_wrench(P[k], N[k], M[k], wf, wt)
+                q = 5 if _try_wrench(P[k], N[k], M[k], wf, wt, vals[k]) else 0
+            found[k] = q
+        elif codes[k] == FC and _fc_mu(M[k]):
+            H[:, :] = 0.0
+            _fc_rows_2d(P[k], N[k], M[k], H)
+            found[k] = 1 if _fc_proof(P[k], N[k], M[k], H, vals[k]) else 0

@@ -1,0 +1,111 @@
+"""closure.check's two paths (docs/design.md, section 4, "The float path"): the compiled kernel
+with the float certificate ("batch") and decide() ("exact") give the same verdicts, and every
+certificate verifies."""
+
+import numpy as np
+import pytest
+from cases_known import CASES
+from hypothesis import HealthCheck, given, settings
+from strategies import grasps
+
+import closure
+from closure.api import _exact, check_once
+from closure.batch import float_certificate as fc
+from closure.studies.bench import workload
+from closure.testing.generators import FAMILIES, case
+
+pytestmark = pytest.mark.numba
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+KEYS = {"contacts", "cones", "filter", "certificate_path", "path"}
+
+
+def exact(p, n, mu):
+    return _exact(closure.Grasp(p, n, mu), fast=False)
+
+
+def same(p, n, mu):
+    r = closure.check(p, n, mu)
+    e = exact(p, n, mu)
+    assert r.verdict == e.verdict and r.certified
+    assert closure.verify(p, n, mu, r.certificate)
+    assert e.details["path"] == "exact"
+    if r.details["path"] == "batch":  # what decide would report for these keys
+        assert set(r.details) == KEYS
+        assert [r.details[k] for k in ("contacts", "cones", "certificate_path")] == \
+               [e.details[k] for k in ("contacts", "cones", "certificate_path")]
+        assert r.details["filter"] == {"sign_tests": 0, "exact_fallbacks": 0, "fallback_rate": 0.0}
+    else:
+        assert r.details == e.details
+    return r
+
+
+@SETTINGS
+@given(grasps())
+def test_both_paths_agree(g):
+    same(*g)
+
+
+@pytest.mark.parametrize("family", list(FAMILIES))
+def test_both_paths_agree_on_every_family(family):
+    for i in range(12):
+        same(*case(family, 3, i))
+
+
+def test_known_cases_on_both_paths():
+    for name, p, n, mu, expected, _, _ in CASES:
+        assert same(p, n, mu).verdict == expected, name
+
+
+def test_random_grasps_take_the_fast_path():
+    for wl in ("3d-random", "2d-random", "cube"):
+        P, N, M = workload(wl, 200, 5)
+        paths = [same(P[k], N[k], M[k]).details["path"] for k in range(200)]
+        assert paths.count("batch") >= 198, wl
+
+
+def test_the_batch_path_and_the_fast_path_share_one_specialisation():
+    # check's one row and check_batch's chunks reach the same compiled kernels with the same types
+    from closure.batch import numba_kernel as nb
+
+    for wl, fn, cert in (("3d-random", nb.kernel_3d, nb.certify_3d), ("2d-random", nb.kernel_2d, nb.certify_2d)):
+        P, N, M = workload(wl, 50, 1)
+        closure.check_batch(P, N, M)
+        for k in range(5):
+            assert closure.check(P[k], N[k], M[k]).details["path"] == "batch"
+        closure.check_batch(P.astype(np.float32), N, 0.5)
+        fc.certificates(P, N, M, closure.check_batch(P, N, M))
+        assert len(fn.signatures) == 1 and len(cert.signatures) == 1
+
+
+def test_input_forms_and_a_grasp_take_the_same_path():
+    P, N, M = workload("3d-random", 3, 0)
+    p, n = P[0], N[0]
+    r = closure.check(p, n, 0.5)
+    for args in ((p.tolist(), n.tolist(), [0.5] * 3), (np.asfortranarray(p), n.T.copy().T, np.float32(0.5)),
+                 (closure.Grasp(p, n, 0.5),)):
+        s = closure.check(*args)
+        assert s.verdict == r.verdict and s.certificate == r.certificate and s.details == r.details
+
+
+def test_check_once_takes_the_exact_path_in_a_fresh_process():
+    import subprocess
+    import sys
+
+    code = ("from closure.api import check_once; import sys; "
+            "r = check_once([[0, 0], [4, 0], [2, 2]], [[1, 0], [-1, 0], [0, -1]], 0.5); "
+            "print(r.details['path'], 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["exact", "False"]
+    # once the kernel is loaded in a process, check_once uses it too
+    closure.check([[0, 0], [4, 0], [2, 2]], [[1, 0], [-1, 0], [0, -1]], 0.5)
+    assert check_once([[0, 0], [4, 0], [2, 2]], [[1, 0], [-1, 0], [0, -1]], 0.5).details["path"] == "batch"
+
+
+def test_filter_stats_count_only_the_exact_path():
+    before = closure.filter_stats.decided + closure.filter_stats.exact
+    P, N, M = workload("3d-random", 5, 0)
+    for k in range(5):
+        assert closure.check(P[k], N[k], M[k]).details["path"] == "batch"
+    assert closure.filter_stats.decided + closure.filter_stats.exact == before
+    r = exact(P[0], N[0], M[0])
+    assert closure.filter_stats.decided + closure.filter_stats.exact == before + r.details["filter"]["sign_tests"]

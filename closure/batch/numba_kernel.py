@@ -18,8 +18,9 @@ first stages), for a batch or for one row.
 Compile time (docs/design.md, section "Architecture"): only `_one_3d` is inlined at numba's
 IR level, at its one call site (IR inlining re-types and re-lowers a function at every call
 site, which had multiplied the compile about fivefold; LLVM inlines the small helpers anyway),
-nothing is `parallel` (parfor lowering cost a quarter of what was left), and each entry
-point is compiled for one argument type only, on its first call.
+nothing is `parallel` (parfor lowering cost a quarter of what was left), no helper is
+called with a literal argument (`_rescaled_row`), and each entry point is compiled for one
+argument type only, on its first call.
 
 One file on purpose, although it is longer than the others: numba keys its
 on-disk cache by the file that defines each compiled function, not by the files
@@ -321,7 +322,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     b, be = _mul(nuz, nuze, nuz, nuze)
     nn2, nn2e = _add(a, ae, b, be)  # |nu|^2
     nzero = 0
-    zi = -1
+    zi = np.int64(-1)  # not a literal: see `_rescaled_row`
     zmask = 0
     for i in range(3):
         m2, m2e = _mul(mu[i], 0.0, mu[i], 0.0)
@@ -564,6 +565,18 @@ def _rescaled(A, out, per_contact):
 
 
 @njit(cache=True)
+def _rescaled_row(c, n, cs, ns):
+    """`_rescaled` of a row's points (one factor) into cs and of its normals (one per contact) into ns;
+    True if either scaled. The flag is a loop value, not a literal: numba types a call with a literal
+    argument (a constant, or a variable's first value) as a specialisation of its own and compiles it,
+    even where a wider type replaces it later."""
+    scaled = False
+    for which in range(2):
+        scaled |= _rescaled(c, cs, which == 1) if which == 0 else _rescaled(n, ns, which == 1)
+    return scaled
+
+
+@njit(cache=True)
 def _workspace():
     """Per-block scratch arrays: H, He (6, 3), sg, strict (6,), then 3-vectors for 3-D."""
     return (np.zeros((6, 3)), np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_),
@@ -588,7 +601,7 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
         c, nk = P[k], N[k]
         for attempt in range(2):  # one call site: `_one_3d` is inlined
             code, good, z = _one_3d(c, nk, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
-            if good or attempt == 1 or not (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+            if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
                 break
             # far from 1 (huge or tiny): again, exactly rescaled (only after a failure: no cost
             # for the rows the first attempt decides)
@@ -809,7 +822,7 @@ def kernel_2d(P, N, M, codes, ok, bad):
                 continue
             bad[k] = _invalid(P[k], N[k], M[k])
             codes[k], ok[k] = (-2 if bad[k] else NO), False
-            if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
+            if not bad[k] and _rescaled_row(P[k], N[k], cs, ns):
                 if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
                     fine, rho = _relative_bounds(H, He)
                     if fine:
@@ -982,7 +995,7 @@ def _planar_2d_wrench(c, n, mu, wf, wt):
     """`float_certificate._planar_2d` for one row."""
     R = np.zeros((6, 3))
     u = np.empty(2)
-    nr = 0
+    nr = np.int64(0)  # not a literal: see `_rescaled_row`
     for i in range(3):
         u[0], u[1] = n[i, 0], n[i, 1]
         _funit(u)
@@ -1014,7 +1027,7 @@ def _planar_lift_wrench(c, n, mu, wf3, wt3):
     R = np.zeros((6, 3))
     wedge = np.zeros(3, dtype=np.bool_)
     u, v, e, di, tmp = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    nr = 0
+    nr = np.int64(0)  # not a literal: see `_rescaled_row`
     for i in range(3):
         j = 1 if i == 0 else 0
         k = 1 if i == 2 else 2

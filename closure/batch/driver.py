@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import threading
 from fractions import Fraction
 from itertools import combinations
 
@@ -390,30 +391,41 @@ def _numba_kernel(dim):
     return run
 
 
-#: rows per thread at least (below this a chunk runs on the calling thread)
+#: rows per part at least (below twice this a chunk runs on the calling thread)
 BLOCK = 4096
 _POOL: list = []  # [ThreadPoolExecutor], made on first use
 
 
 def _on_threads(fn, args, n) -> None:
-    """fn(*args) over rows 0..n-1, split into contiguous parts on up to numba.get_num_threads()
-    threads (the kernels release the GIL; `numba.set_num_threads` limits them as before). Slices
-    along the rows of C-contiguous arrays are C-contiguous: one compiled specialisation serves."""
-    parts = 1
+    """fn(*args) over rows 0..n-1 on up to numba.get_num_threads() threads (the kernels release the
+    GIL; `numba.set_num_threads` limits them as before): each thread takes the next part of 4 BLOCK
+    rows until none is left, so a thread slowed by other work takes fewer. Slices along the rows of
+    C-contiguous arrays are C-contiguous: one compiled specialisation serves."""
+    threads = 1
     if n >= 2 * BLOCK:
         import numba
 
-        parts = max(1, min(numba.get_num_threads(), n // BLOCK))
-    if parts == 1:
+        threads = max(1, min(numba.get_num_threads(), n // BLOCK))
+    if threads == 1:
         fn(*args)
         return
     if not _POOL:
         from concurrent.futures import ThreadPoolExecutor
 
         _POOL.append(ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="closure-kernel"))
-    bounds = [n * p // parts for p in range(parts + 1)]
-    futures = [_POOL[0].submit(fn, *(a[lo:hi] for a in args)) for lo, hi in zip(bounds, bounds[1:])]
-    for f in futures:
+    step = 4 * BLOCK
+    starts = iter(range(0, n, step))
+    lock = threading.Lock()
+
+    def work():
+        while True:
+            with lock:
+                lo = next(starts, None)
+            if lo is None:
+                return
+            fn(*(a[lo:lo + step] for a in args))
+
+    for f in [_POOL[0].submit(work) for _ in range(threads)]:
         f.result()
 
 

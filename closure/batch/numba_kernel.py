@@ -15,9 +15,10 @@ them on one row. `certify_3d` and `certify_2d` find and prove the float
 certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`closure.batch.float_certificate`'s
 first stages), for a batch or for one row.
 
-Compile time (docs/design.md, section "Architecture"): only `_one_3d` is inlined at numba's
-IR level, at its one call site (IR inlining re-types and re-lowers a function at every call
-site, which had multiplied the compile about fivefold; LLVM inlines the small helpers anyway),
+Compile time (docs/design.md, section "The filter and its error model"): a function is inlined
+at numba's IR level only at its one call site (`_one_3d`, `_squeeze`, `_invalid`, the certificate
+stages: IR inlining re-types and re-lowers a function at every call site, which had multiplied
+the compile about fivefold; LLVM inlines the small scalar helpers anyway),
 nothing is `parallel` (parfor lowering cost a quarter of what was left), no helper is
 called with a literal argument (`_rescaled_row`), and each entry point is compiled for one
 argument type only, on its first call.
@@ -287,7 +288,7 @@ def _point_test(H, rho, sg, strict, probe):
     return NO, True
 
 
-@njit(inline="always", cache=True)  # the one IR-inlined function: a call passing 16 arrays costs a third of the row
+@njit(inline="always", cache=True)  # at its one call site: a call passing 16 arrays costs a third of the row
 def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     """(code, ok, zero-cone mask: bit i where contact i's planar cone holds only the zero force)."""
     # not collinear, certainly
@@ -432,7 +433,7 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     return _point_test(H, rho, sg, strict, u)  # u is free once the rows are built: the probe
 
 
-@njit(cache=True)
+@njit(inline="always", cache=True)  # small, one call site per kernel: a call passing arrays costs more
 def _squeeze(c, n, zi, W, We, d, de, nz):
     """Contact zi holds only zero force: the squeeze between the other two."""
     j = 1 if zi == 0 else 0
@@ -504,7 +505,7 @@ def _rows_2d(c, n, mu, H, He):
     return True
 
 
-@njit(cache=True)
+@njit(inline="always", cache=True)  # small, one call site per kernel: a call passing arrays costs more
 def _invalid(c, n, mu):
     """Non-finite values, a zero normal, or a negative friction coefficient."""
     for i in range(3):

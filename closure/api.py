@@ -7,7 +7,7 @@ from closure.errors import InvalidArgument, InvalidGrasp
 from closure.result import Result
 from closure.verdict import Verdict
 
-__all__ = ["check"]
+__all__ = ["check", "check_once"]
 
 METHODS = ("exact", "paper")
 
@@ -25,6 +25,15 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     method="exact" (default): the completed geometric algorithm; exact for
     the floats given, every result certified. method="paper": the paper's
     literal procedure (Li, Liu and Cai 2003), for comparison; uncertified.
+
+    details["path"] says which way an exact result was reached: "batch" (the compiled batch
+    kernel decided the grasp by its float filter and the float path proved the certificate:
+    `closure.batch.single`; the first such call of a process loads the kernels, or compiles
+    them once after an install, saying so on stderr) or "exact" (`closure.core.decide`, for
+    every grasp the kernel leaves unsure, whose float certificate is declined, or without
+    numba). The verdict is the same either way; only "exact" results carry the point test's
+    "candidates" and "passing" and count their signs in details["filter"] and
+    `closure.filter_stats` (docs/design.md, section 4, "The float path").
     """
     grasp = as_grasp(points, normals, mu)
     if method not in METHODS:
@@ -32,11 +41,7 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
     if grasp.k != 3:
         return _check_k(grasp, method)
     if method == "exact":
-        from closure.batch.float_certificate import certificate_of
-        from closure.core.decide import decide
-
-        verdict, cert, details = decide(grasp, fast=certificate_of)
-        return Result(Verdict(verdict), True, cert, "exact", details)
+        return _exact(grasp, fast=True)
     if method == "paper":
         from closure.core.paper import decide_paper
 
@@ -53,3 +58,34 @@ def _check_k(grasp, method: str) -> Result:
             "contacts: use method 'exact'"
         )
     raise InvalidGrasp(f"a {grasp.dim}-D grasp with {grasp.k} contacts: k contacts not yet decided")
+
+
+def check_once(points, normals=None, mu=None, *, method: str = "exact") -> Result:
+    """`check` for a process that decides one grasp (`closure check FILE`, `closure plot`): the same
+    verdict and certificate contract, by `closure.core.decide` (details["path"] "exact") unless the
+    compiled kernels are loaded already, since loading them (numba's import and the cached kernels,
+    one to two seconds) costs far more than they save on one grasp."""
+    from closure.batch.single import loaded
+
+    grasp = as_grasp(points, normals, mu)
+    if method != "exact" or grasp.k != 3 or loaded():
+        return check(grasp, method=method)
+    return _exact(grasp, fast=False)
+
+
+def _exact(grasp, fast: bool) -> Result:
+    """method="exact": the fast path (`closure.batch.single.check_one`) if asked and it answers, else
+    `decide` with the float certificate tried first."""
+    if fast:
+        from closure.batch.single import check_one
+
+        found = check_one(grasp)
+        if found is not None:
+            verdict, cert, details = found
+            return Result(Verdict(verdict), True, cert, "exact", details)
+    from closure.batch.float_certificate import certificate_of
+    from closure.core.decide import decide
+
+    verdict, cert, details = decide(grasp, fast=certificate_of)
+    details["path"] = "exact"
+    return Result(Verdict(verdict), True, cert, "exact", details)

@@ -37,7 +37,9 @@ products.
 from __future__ import annotations
 
 import math
+import os
 import sys
+import threading
 from fractions import Fraction
 from itertools import combinations
 
@@ -377,15 +379,54 @@ def _numba_kernel(dim):
 
     def run(P, N, M):
         """(codes, ok, bad) for the rows of one chunk (float64, C-contiguous, writable: `_chunk`)."""
-        codes = np.empty(len(P), dtype=np.int8)
-        ok = np.empty(len(P), dtype=np.bool_)
-        bad = np.empty(len(P), dtype=np.bool_)
-        args = (P, N, M, codes, ok, bad)
+        n = len(P)
+        codes = np.empty(n, dtype=np.int8)
+        ok = np.empty(n, dtype=np.bool_)
+        bad = np.empty(n, dtype=np.bool_)
+        args = (P, N, M, codes, ok, bad) if dim == 2 else (P, N, M, codes, ok, bad, np.empty(n, dtype=np.int8))
         _say_if_compiling(fn, args, dim)
-        fn(*args)
+        _on_threads(fn, args, n)
         return codes, ok, bad
 
     return run
+
+
+#: rows per part at least (below twice this a chunk runs on the calling thread)
+BLOCK = 4096
+_POOL: list = []  # [ThreadPoolExecutor], made on first use
+
+
+def _on_threads(fn, args, n) -> None:
+    """fn(*args) over rows 0..n-1 on up to numba.get_num_threads() threads (the kernels release the
+    GIL; `numba.set_num_threads` limits them as before): each thread takes the next part of 4 BLOCK
+    rows until none is left, so a thread slowed by other work takes fewer. Slices along the rows of
+    C-contiguous arrays are C-contiguous: one compiled specialisation serves."""
+    threads = 1
+    if n >= 2 * BLOCK:
+        import numba
+
+        threads = max(1, min(numba.get_num_threads(), n // BLOCK))
+    if threads == 1:
+        fn(*args)
+        return
+    if not _POOL:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL.append(ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="closure-kernel"))
+    step = 4 * BLOCK
+    starts = iter(range(0, n, step))
+    lock = threading.Lock()
+
+    def work():
+        while True:
+            with lock:
+                lo = next(starts, None)
+            if lo is None:
+                return
+            fn(*(a[lo:lo + step] for a in args))
+
+    for f in [_POOL[0].submit(work) for _ in range(threads)]:
+        f.result()
 
 
 _checked: list = []  # [True] once this process compared the constants
@@ -412,7 +453,7 @@ def _refresh_stale_cache(nb) -> None:
     nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
 
 
-COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 1-2 minutes...\n"
+COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 15 seconds...\n"
 _noted: set = set()  # the dimensions whose note this process has written
 
 

@@ -9,7 +9,19 @@ bounded by one constant per grasp (`_relative_bounds`). 3-D grasps run one
 per loop iteration; planar grasps run LANES at a time, rows and point test
 alike, in branch-free loops that the compiler vectorises, where two identities
 of planar rows leave only 24 of the point test's 60 signs to a bound
-(`_lane_point_test`). Rows are spread over the cores with ``prange``.
+(`_lane_point_test`). The kernels are serial and release the GIL:
+`closure.batch.driver` spreads a chunk's rows over threads, and `closure.check` calls
+them on one row. `certify_3d` and `certify_2d` find and prove the float
+certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`closure.batch.float_certificate`'s
+first stages), for a batch or for one row.
+
+Compile time (docs/design.md, section "The filter and its error model"): a function is inlined
+at numba's IR level only at its one call site (`_one_3d`, `_squeeze`, `_invalid`, the certificate
+stages: IR inlining re-types and re-lowers a function at every call site, which had multiplied
+the compile about fivefold; LLVM inlines the small scalar helpers anyway),
+nothing is `parallel` (parfor lowering cost a quarter of what was left), no helper is
+called with a literal argument (`_rescaled_row`), and each entry point is compiled for one
+argument type only, on its first call.
 
 One file on purpose, although it is longer than the others: numba keys its
 on-disk cache by the file that defines each compiled function, not by the files
@@ -24,7 +36,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # numba freezes these module globals as compile-time constants (`closure.exact.roundoff`
 # holds their derivations); SAFETY here is the batch kernels' factor, not the scalar one
@@ -68,25 +80,25 @@ PB = np.array([b for _, b in PAIRS], dtype=np.int64)
 COORD = np.array([[0, 1], [0, 2], [1, 2]], dtype=np.int64)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _mul(a, ae, b, be):
     v = a * b
     return v, abs(a) * be + abs(b) * ae + ae * be + U2 * abs(v) + ETA
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _add(a, ae, b, be):
     v = a + b
     return v, ae + be + U2 * abs(v)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _sub(a, ae, b, be):
     v = a - b
     return v, ae + be + U2 * abs(v)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _sign(v, e):
     """-1, 0 (never certain here), 1, or UNDECIDED."""
     if not (math.isfinite(v) and math.isfinite(e)):
@@ -96,7 +108,7 @@ def _sign(v, e):
     return UNDECIDED
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _dot3(x, xe, y, ye):
     s, se = _mul(x[0], xe[0], y[0], ye[0])
     t, te = _mul(x[1], xe[1], y[1], ye[1])
@@ -110,7 +122,7 @@ def _dot3(x, xe, y, ye):
 # otherwise the row goes to the exact path
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _relative_bounds(H, He):
     """(good, rho): the largest relative error rho of the structural non-zero H
     entries; good is False when an entry is out of range or rho > RHO_MAX (then
@@ -132,7 +144,7 @@ def _relative_bounds(H, He):
     return True, rho
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _add_probe(probe, x0, x1, x2, s):
     """probe += s X / max|X_t| (any vector will do: the probe is checked on its own)."""
     m = max(abs(x0), max(abs(x1), abs(x2)))
@@ -142,7 +154,7 @@ def _add_probe(probe, x0, x1, x2, s):
         probe[2] += s * (x2 / m)
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _probe_is_interior(H, rho, probe):
     """Is every row certainly of one strict sign at the probe X? Then X, or -X, is a point
     where every row is > 0: the cone has an interior, which is force closure by the point
@@ -276,8 +288,9 @@ def _point_test(H, rho, sg, strict, probe):
     return NO, True
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True)  # at its one call site: a call passing 16 arrays costs a third of the row
 def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
+    """(code, ok, zero-cone mask: bit i where contact i's planar cone holds only the zero force)."""
     # not collinear, certainly
     ux, uxe = _sub(c[1, 0], 0.0, c[0, 0], 0.0)
     uy, uye = _sub(c[1, 1], 0.0, c[0, 1], 0.0)
@@ -296,7 +309,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     n2, n2e = _sub(c1, c1e, c2, c2e)
     s0, s1, s2 = _sign(n0, n0e), _sign(n1, n1e), _sign(n2, n2e)
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-        return NO, False
+        return NO, False, 0
     # Classify the planar cones first, from the plane normal nu (cheap):
     # Z = (1+mu^2)(n.nu)^2 - mu^2 |n|^2 |nu|^2 is > 0 when the plane misses the
     # cone (sin beta > sin alpha), < 0 when it cuts it, 0 when it touches.
@@ -310,7 +323,8 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     b, be = _mul(nuz, nuze, nuz, nuze)
     nn2, nn2e = _add(a, ae, b, be)  # |nu|^2
     nzero = 0
-    zi = -1
+    zi = np.int64(-1)  # not a literal: see `_rescaled_row`
+    zmask = 0
     for i in range(3):
         m2, m2e = _mul(mu[i], 0.0, mu[i], 0.0)
         W[i], We[i] = _add(1.0, 0.0, m2, m2e)
@@ -331,18 +345,21 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         z, ze = _sub(a, ae, b, be)
         sz = _sign(z, ze)
         if sz == UNDECIDED:
-            return NO, False
+            return NO, False, 0
         if sz > 0:
             nzero += 1
             zi = i
+            zmask |= 1 << i
     if nzero >= 2:
-        return NO, True
+        return NO, True, zmask
     if nzero == 0:
-        return _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
-    return _squeeze(c, n, zi, W, We, d, de, nz)
+        code, good = _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
+    else:
+        code, good = _squeeze(c, n, zi, W, We, d, de, nz)
+    return code, good, zmask
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _cone_form(nn, nne, ab, abe, an, ane, bn, bne, w, we):
     """|n|^2 (a . b) - w (a . n)(b . n), w = 1 + mu^2: the double friction cone's quadratic form
     (negative inside), from the dot products and their bounds.
@@ -416,7 +433,7 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     return _point_test(H, rho, sg, strict, u)  # u is free once the rows are built: the probe
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True)  # small, one call site per kernel: a call passing arrays costs more
 def _squeeze(c, n, zi, W, We, d, de, nz):
     """Contact zi holds only zero force: the squeeze between the other two."""
     j = 1 if zi == 0 else 0
@@ -447,7 +464,7 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
     return NO, True
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _rows_2d(c, n, mu, H, He):
     """Fill the six point-test rows of a planar grasp; False: leave it to the exact path."""
     for i in range(3):
@@ -488,10 +505,7 @@ def _rows_2d(c, n, mu, H, He):
     return True
 
 
-BLOCK = 2048
-
-
-@njit(inline="always", cache=True)
+@njit(inline="always", cache=True)  # small, one call site per kernel: a call passing arrays costs more
 def _invalid(c, n, mu):
     """Non-finite values, a zero normal, or a negative friction coefficient."""
     for i in range(3):
@@ -513,7 +527,7 @@ def _invalid(c, n, mu):
 SCALE_AT = 2.0 ** 100
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
 def _rescaled(A, out, per_contact):
     """Copy A (3, d) into out, scaled by powers of two to magnitudes near 1 (one factor, or
     one per contact) where an entry is far from 1 and the scaling is exact; True if it scaled. Verdicts do not
@@ -551,7 +565,19 @@ def _rescaled(A, out, per_contact):
     return scaled
 
 
-@njit(inline="always", cache=True)
+@njit(cache=True)
+def _rescaled_row(c, n, cs, ns):
+    """`_rescaled` of a row's points (one factor) into cs and of its normals (one per contact) into ns;
+    True if either scaled. The flag is a loop value, not a literal: numba types a call with a literal
+    argument (a constant, or a variable's first value) as a specialisation of its own and compiles it,
+    even where a wider type replaces it later."""
+    scaled = False
+    for which in range(2):
+        scaled |= _rescaled(c, cs, which == 1) if which == 0 else _rescaled(n, ns, which == 1)
+    return scaled
+
+
+@njit(cache=True)
 def _workspace():
     """Per-block scratch arrays: H, He (6, 3), sg, strict (6,), then 3-vectors for 3-D."""
     return (np.zeros((6, 3)), np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_),
@@ -559,25 +585,29 @@ def _workspace():
             np.empty(3), np.empty(3))
 
 
-@njit(parallel=True, cache=True)
-def kernel_3d(P, N, M, codes, ok, bad):
-    """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path)."""
-    n = P.shape[0]
-    nblocks = (n + BLOCK - 1) // BLOCK
-    for blk in prange(nblocks):
-        H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
-        cs, ns = np.empty((3, 3)), np.empty((3, 3))
-        for k in range(blk * BLOCK, min(n, (blk + 1) * BLOCK)):
-            bad[k] = _invalid(P[k], N[k], M[k])
-            if bad[k]:
-                codes[k], ok[k] = -2, False
-            else:
-                code, good = _one_3d(P[k], N[k], M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
-                if not good and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
-                    # far from 1 (huge or tiny): again, exactly rescaled (only after a failure: no cost
-                    # for the rows the first attempt decides)
-                    code, good = _one_3d(cs, ns, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
-                codes[k], ok[k] = code, good
+@njit(cache=True, nogil=True)
+def kernel_3d(P, N, M, codes, ok, bad, zk):
+    """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path), bad[k] (an
+    invalid row), zk[k] (bit i set where contact i's planar cone holds only the zero force; known
+    where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads,
+    and `closure.check` one row."""
+    H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+    cs, ns = np.empty((3, 3)), np.empty((3, 3))
+    for k in range(P.shape[0]):
+        bad[k] = _invalid(P[k], N[k], M[k])
+        zk[k] = 0
+        if bad[k]:
+            codes[k], ok[k] = -2, False
+            continue
+        c, nk = P[k], N[k]
+        for attempt in range(2):  # one call site: `_one_3d` is inlined
+            code, good, z = _one_3d(c, nk, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+            if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
+                break
+            # far from 1 (huge or tiny): again, exactly rescaled (only after a failure: no cost
+            # for the rows the first attempt decides)
+            c, nk = cs, ns
+        codes[k], ok[k], zk[k] = code, good, z
 
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
@@ -751,52 +781,554 @@ def _lane_point_test(S, C3, SO, m, codes, oks, W):
             codes[g], oks[g] = (EQ if total[g] > 0 else NO), uns[g] == 0
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def kernel_2d(P, N, M, codes, ok, bad):
     """Decide 2-D rows in place, as kernel_3d; LANES grasps at a time through `_lane_rows` and
     `_lane_point_test`, and the lanes they cannot take (bad, collinear, frictionless, huge or
-    tiny) one at a time: huge or tiny rows exactly rescaled through `_point_test`."""
+    tiny) one at a time: huge or tiny rows exactly rescaled through `_point_test`. Serial, without
+    the GIL, as kernel_3d."""
     n = P.shape[0]
-    nblocks = (n + BLOCK - 1) // BLOCK
-    for blk in prange(nblocks):
-        H, He = np.zeros((6, 3)), np.zeros((6, 3))
-        sg, strict, probe = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
-        IN = np.ones((15, LANES))
-        S = np.zeros((6, 3, LANES))
-        C3, SO = np.zeros(LANES), np.zeros(LANES)
-        good, RHO = np.zeros(LANES), np.zeros(LANES)
-        W = np.zeros((18, LANES))
-        lc = np.zeros(LANES, dtype=np.int8)
-        lok = np.zeros(LANES, dtype=np.bool_)
-        cs, ns = np.empty((3, 2)), np.empty((3, 2))
-        end = min(n, (blk + 1) * BLOCK)
-        for start in range(blk * BLOCK, end, LANES):
-            m = min(LANES, end - start)
-            for g in range(m):
-                k = start + g
-                for i in range(3):
-                    IN[5 * i, g] = P[k, i, 0]
-                    IN[5 * i + 1, g] = P[k, i, 1]
-                    IN[5 * i + 2, g] = N[k, i, 0]
-                    IN[5 * i + 3, g] = N[k, i, 1]
-                    IN[5 * i + 4, g] = M[k, i]
-            _lane_rows(IN, S, C3, SO, good, RHO, m)
-            _lane_point_test(S, C3, SO, m, lc, lok, W)
-            for g in range(m):
-                k = start + g
-                if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
-                    bad[k] = False
-                    codes[k], ok[k] = lc[g], lok[g]
-                    if not lok[g]:  # unsure: the scalar test on the same rows, which tries the probe
-                        for r in range(6):
-                            for t in range(3):
-                                H[r, t] = S[r, t, g]
-                        codes[k], ok[k] = _point_test(H, RHO[g], sg, strict, probe)
+    H, He = np.zeros((6, 3)), np.zeros((6, 3))
+    sg, strict, probe = np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
+    IN = np.ones((15, LANES))
+    S = np.zeros((6, 3, LANES))
+    C3, SO = np.zeros(LANES), np.zeros(LANES)
+    good, RHO = np.zeros(LANES), np.zeros(LANES)
+    W = np.zeros((18, LANES))
+    lc = np.zeros(LANES, dtype=np.int8)
+    lok = np.zeros(LANES, dtype=np.bool_)
+    cs, ns = np.empty((3, 2)), np.empty((3, 2))
+    for start in range(0, n, LANES):
+        m = min(LANES, n - start)
+        for g in range(m):
+            k = start + g
+            for i in range(3):
+                IN[5 * i, g] = P[k, i, 0]
+                IN[5 * i + 1, g] = P[k, i, 1]
+                IN[5 * i + 2, g] = N[k, i, 0]
+                IN[5 * i + 3, g] = N[k, i, 1]
+                IN[5 * i + 4, g] = M[k, i]
+        _lane_rows(IN, S, C3, SO, good, RHO, m)
+        _lane_point_test(S, C3, SO, m, lc, lok, W)
+        for g in range(m):
+            k = start + g
+            if good[g] > 0:  # a valid row (NaN, inf, zero normals and mu < 0 are never good)
+                bad[k] = False
+                codes[k], ok[k] = lc[g], lok[g]
+                if not lok[g]:  # unsure: the scalar test on the same rows, which tries the probe
+                    for r in range(6):
+                        for t in range(3):
+                            H[r, t] = S[r, t, g]
+                    codes[k], ok[k] = _point_test(H, RHO[g], sg, strict, probe)
+                continue
+            bad[k] = _invalid(P[k], N[k], M[k])
+            codes[k], ok[k] = (-2 if bad[k] else NO), False
+            if not bad[k] and _rescaled_row(P[k], N[k], cs, ns):
+                if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
+                    fine, rho = _relative_bounds(H, He)
+                    if fine:
+                        codes[k], ok[k] = _point_test(H, rho, sg, strict, probe)
+
+
+# ---- the float certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`certify_3d`, `certify_2d`) -----
+# `closure.batch.float_certificate`'s first stages for one row at a time, compiled: the same candidates
+# in the same order and float operations as its numpy code (`_pure_forces`, `_planar`; `_fc`), screened
+# the same way, then proved with the same error model as its `F` (`_mul`, `_add`, `_sub` here): a
+# certificate is returned only where every claim of `closure.checker.claims` holds with
+# |v| > e * SAFETY. A candidate that is not finite fails its screen or its proof, so it is never
+# returned. Kept in this file for its cache (see the top).
+
+BITS = 24  # `float_certificate.BITS`
+
+
+@njit(cache=True)
+def _fd(a, b):
+    """a . b in plain floats, over len(a) terms. (No length argument: numba compiles a function once per
+    literal value it is called with.)"""
+    s = a[0] * b[0]
+    for t in range(1, len(a)):
+        s = s + a[t] * b[t]
+    return s
+
+
+@njit(cache=True)
+def _fcross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True)
+def _funit(v):
+    r = math.sqrt(_fd(v, v))
+    for t in range(len(v)):
+        v[t] = v[t] / r
+
+
+@njit(cache=True)
+def _fround(x):
+    """x to BITS significant bits, ties to even; zeros and non-finite values kept (`float_certificate._round`)."""
+    if not math.isfinite(x) or x == 0.0:
+        return x
+    m, e = math.frexp(x)
+    return math.ldexp(np.rint(math.ldexp(m, BITS)), e - BITS)
+
+
+@njit(cache=True)
+def _moment(wt, c, d, out):
+    """w_t x c (3-D) or w_t perp(c) = (-t c_1, t c_0) (2-D), plain floats."""
+    if d == 2:
+        out[0] = -(wt[0] * c[1])
+        out[1] = wt[0] * c[0]
+    else:
+        _fcross(wt, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def _wrench_screen(c, n, mu, wf, wt, d, h, mom, u):
+    for i in range(3):
+        _moment(wt, c[i], d, mom)
+        for t in range(d):
+            h[t] = -(wf[t] + mom[t])
+            u[t] = n[i, t]
+        _funit(u)
+        hn = _fd(h, u)
+        if not hn - mu[i] * math.sqrt(max(_fd(h, h) - hn * hn, 0.0)) > 0:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _wrench_proof(c, n, mu, wf, wt, d):
+    """`float_certificate.wrench_proved` for one row: h_i = -(w_f + w_t x c_i) strictly inside every dual cone."""
+    nz = False
+    for t in range(d):
+        nz = nz or wf[t] != 0.0
+    for t in range(1 if d == 2 else 3):
+        nz = nz or wt[t] != 0.0
+    if not nz:
+        return False
+    hv, he = np.zeros(3), np.zeros(3)
+    for i in range(3):
+        ci = c[i]
+        for t in range(d):
+            if d == 2:  # -(w_f + (-(t c_1), t c_0))
+                if t == 0:
+                    m, me = _mul(wt[0], 0.0, ci[1], 0.0)
+                    m = -m
+                else:
+                    m, me = _mul(wt[0], 0.0, ci[0], 0.0)
+            else:
+                t1, t2 = (t + 1) % 3, (t + 2) % 3
+                a, ae = _mul(wt[t1], 0.0, ci[t2], 0.0)
+                b, be = _mul(wt[t2], 0.0, ci[t1], 0.0)
+                m, me = _sub(a, ae, b, be)
+            s, se = _add(wf[t], 0.0, m, me)
+            hv[t], he[t] = -s, se
+        ni = n[i]
+        hn, hne = _mul(hv[0], he[0], ni[0], 0.0)
+        nn, nne = _mul(ni[0], 0.0, ni[0], 0.0)
+        hh, hhe = _mul(hv[0], he[0], hv[0], he[0])
+        for t in range(1, d):
+            a, ae = _mul(hv[t], he[t], ni[t], 0.0)
+            hn, hne = _add(hn, hne, a, ae)
+            a, ae = _mul(ni[t], 0.0, ni[t], 0.0)
+            nn, nne = _add(nn, nne, a, ae)
+            a, ae = _mul(hv[t], he[t], hv[t], he[t])
+            hh, hhe = _add(hh, hhe, a, ae)
+        mm, mme = _mul(mu[i], 0.0, mu[i], 0.0)
+        a, ae = _mul(mm, mme, nn, nne)
+        a, ae = _mul(a, ae, hh, hhe)
+        w, we = _add(1.0, 0.0, mm, mme)
+        b, be = _mul(hn, hne, hn, hne)
+        b, be = _mul(w, we, b, be)
+        q, qe = _sub(a, ae, b, be)
+        if not (_sign(hn, hne) == 1 and _sign(q, qe) == -1):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _fpoint_test(R, nr, x):
+    """`float_certificate._point_test_x` on the first nr rows of R (nr, 3): x = the sum of the
+    normalised passing candidates (two rows or fewer: their sum)."""
+    for t in range(3):
+        x[t] = 0.0
+    if nr <= 2:
+        for r in range(nr):
+            for t in range(3):
+                x[t] = x[t] + R[r, t]
+        return
+    X = np.empty(3)
+    for a in range(nr):
+        for b in range(a + 1, nr):
+            _fcross(R[a], R[b], X)
+            allpos = allneg = True
+            for r in range(nr):
+                if r == a or r == b:
                     continue
-                bad[k] = _invalid(P[k], N[k], M[k])
-                codes[k], ok[k] = (-2 if bad[k] else NO), False
-                if not bad[k] and (_rescaled(P[k], cs, False) | _rescaled(N[k], ns, True)):
-                    if _rows_2d(cs, ns, M[k], H, He):  # huge or tiny: again, exactly rescaled
-                        fine, rho = _relative_bounds(H, He)
-                        if fine:
-                            codes[k], ok[k] = _point_test(H, rho, sg, strict, probe)
+                v = _fd(R[r], X)
+                allpos = allpos and v >= 0
+                allneg = allneg and v <= 0
+            o = 1.0 if allpos else -1.0 if allneg else 0.0
+            m = abs(X[0])
+            for t in (1, 2):
+                if abs(X[t]) > m:
+                    m = abs(X[t])
+            if o != 0.0 and m > 0:
+                for t in range(3):
+                    x[t] = x[t] + X[t] * (o / m)
+
+
+@njit(cache=True)
+def _normalise_row(R, r):
+    m = abs(R[r, 0])
+    for t in (1, 2):
+        if abs(R[r, t]) > m:
+            m = abs(R[r, t])
+    if m > 0:
+        for t in range(3):
+            R[r, t] = R[r, t] / m
+
+
+@njit(inline="always", cache=True)  # one call site
+def _planar_2d_wrench(c, n, mu, wf, wt):
+    """`float_certificate._planar_2d` for one row."""
+    R = np.zeros((6, 3))
+    u = np.empty(2)
+    nr = np.int64(0)  # not a literal: see `_rescaled_row`
+    for i in range(3):
+        u[0], u[1] = n[i, 0], n[i, 1]
+        _funit(u)
+        p0, p1 = -u[1], u[0]
+        d0, d1 = c[i, 0] - c[0, 0], c[i, 1] - c[0, 1]
+        for sg in (-1.0, 1.0):
+            e0 = u[0] + sg * mu[i] * p0
+            e1 = u[1] + sg * mu[i] * p1
+            R[nr, 0], R[nr, 1], R[nr, 2] = -e0, -e1, -(d0 * e1 - d1 * e0)
+            _normalise_row(R, nr)
+            nr += 1
+    x = np.empty(3)
+    _fpoint_test(R, nr, x)
+    t = x[2]
+    wf[0] = x[0] + t * c[0, 1]
+    wf[1] = x[1] - t * c[0, 0]
+    wt[0] = t
+
+
+@njit(inline="always", cache=True)  # one call site
+def _planar_lift_wrench(c, n, mu, wf3, wt3):
+    """`float_certificate._planar_lift` for one row: the planar dual wrench, lifted per contact."""
+    c0 = c[0]
+    u0, v0, nu = np.empty(3), np.empty(3), np.empty(3)
+    for t in range(3):
+        u0[t] = c[1, t] - c0[t]
+        v0[t] = c[2, t] - c0[t]
+    _fcross(u0, v0, nu)
+    R = np.zeros((6, 3))
+    wedge = np.zeros(3, dtype=np.bool_)
+    u, v, e, di, tmp = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    nr = np.int64(0)  # not a literal: see `_rescaled_row`
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(3):
+            u[t] = c[j, t] - c[i, t]
+            v[t] = c[k, t] - c[i, t]
+        nv = n[i]
+        w = 1 + mu[i] * mu[i]
+        nn, un, vn = _fd(nv, nv), _fd(u, nv), _fd(v, nv)
+        A = nn * _fd(u, u) - w * un * un
+        B = nn * _fd(u, v) - w * un * vn
+        C = nn * _fd(v, v) - w * vn * vn
+        D = B * B - A * C
+        wedge[i] = D > 0
+        if not D > 0:
+            continue
+        r = math.sqrt(D)
+        for t in range(3):
+            di[t] = c[i, t] - c0[t]
+        for h in range(2):
+            L1 = B - r if h == 0 else B + r
+            for t in range(3):
+                e[t] = L1 * u[t] - A * v[t]
+            if _fd(e, nv) < 0:
+                for t in range(3):
+                    e[t] = -e[t]
+            _funit(e)
+            _fcross(di, e, tmp)
+            R[nr, 0], R[nr, 1], R[nr, 2] = -_fd(u0, e), -_fd(v0, e), -_fd(tmp, nu)
+            _normalise_row(R, nr)
+            nr += 1
+    x = np.empty(3)
+    _fpoint_test(R, nr, x)
+    wf, wtq, h0 = np.empty(3), np.empty(3), np.empty(3)
+    for t in range(3):
+        wf[t] = x[0] * u0[t] + x[1] * v0[t]
+        wtq[t] = x[2] * nu[t]
+    nunu = _fd(nu, nu)
+    s = np.empty(3)
+    for i in range(3):
+        nv, m = n[i], mu[i]
+        for t in range(3):
+            di[t] = c[i, t] - c0[t]
+        _fcross(wtq, di, tmp)
+        for t in range(3):
+            h0[t] = -(wf[t] + tmp[t])
+        mm, w, nn = m * m, 1 + m * m, _fd(nv, nv)
+        hn, vn = _fd(h0, nv), _fd(nu, nv)
+        a = mm * nn * nunu - w * vn * vn
+        b = -2 * mm * nn * _fd(h0, nu) + 2 * w * hn * vn
+        if wedge[i]:
+            s[i] = -b / (2 * a)
+            continue
+        cq = mm * nn * _fd(h0, h0) - w * hn * hn
+        side = -1.0 if vn > 0 else 1.0
+        disc = math.sqrt(max(b * b - 4 * a * cq, 0.0))
+        top = ((-b - disc) / (2 * a)) * side  # Python's max: the first unless a later one is greater
+        t1 = ((-b + disc) / (2 * a)) * side
+        if t1 > top:
+            top = t1
+        t2 = (hn / vn) * side
+        if t2 > top:
+            top = t2
+        if 0.0 > top:
+            top = 0.0
+        base = math.sqrt(_fd(h0, h0) / nunu)
+        s[i] = side * (2 * top + (base if base > 0 else 1.0))
+    lam, al, be = s[0], s[2] - s[0], s[0] - s[1]
+    for t in range(3):
+        wf[t] = wf[t] + lam * nu[t]
+        wt3[t] = wtq[t] + al * u0[t] + be * v0[t]
+    _fcross(wt3, c0, tmp)
+    for t in range(3):
+        wf3[t] = wf[t] - tmp[t]
+
+
+@njit(cache=True, error_model="numpy")
+def _try_wrench(c, n, mu, wf, wt, out):
+    """Round the candidate (w_f, w_t) to BITS bits, screen it in plain floats, prove it (see above):
+    True, with out[:d] = w_f and out[d:] = w_t (one number in 2-D, three in 3-D), if proved."""
+    d = c.shape[1]
+    nt = 1 if d == 2 else 3
+    for t in range(d):
+        wf[t] = _fround(wf[t])
+    for t in range(nt):
+        wt[t] = _fround(wt[t])
+    h, mom, u = np.empty(d), np.empty(d), np.empty(d)
+    if not (_wrench_screen(c, n, mu, wf, wt, d, h, mom, u) and _wrench_proof(c, n, mu, wf, wt, d)):
+        return False
+    for t in range(d):
+        out[t] = wf[t]
+    for t in range(nt):
+        out[d + t] = wt[t]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _pure_wrench(c, n, mu, out):
+    """The pure-force candidates of `float_certificate._pure_forces` in order (minus the sum of the
+    unit normals, of each pair, and in 3-D the centre of their spherical triangle), each tried with
+    `_try_wrench`: the number of the first proved (1, 2, ...), or 0."""
+    d = c.shape[1]
+    U = np.empty((3, d))
+    for i in range(3):
+        for t in range(d):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+    wf, wt = np.zeros(d), np.zeros(1 if d == 2 else 3)
+    cc, a, b = np.empty(3), np.empty(3), np.empty(3)
+    for q in range(5 if d == 3 else 4):
+        for t in range(wt.shape[0]):
+            wt[t] = 0.0
+        if q == 0:
+            for t in range(d):
+                wf[t] = -(U[0, t] + U[1, t] + U[2, t])
+        elif q <= 3:
+            i = 0 if q <= 2 else 1
+            j = 1 if q == 1 else 2
+            for t in range(d):
+                wf[t] = -(U[i, t] + U[j, t])
+        else:
+            for t in range(3):
+                a[t] = U[1, t] - U[0, t]
+                b[t] = U[2, t] - U[0, t]
+            _fcross(a, b, cc)
+            sg = -1.0 if _fd(cc, U[0]) < 0 else 1.0
+            for t in range(3):
+                wf[t] = -cc[t] * sg
+        if _try_wrench(c, n, mu, wf, wt, out):
+            return q + 1
+    return 0
+
+
+@njit(inline="always", cache=True)
+def _fc_rows_2d(c, n, mu, H):
+    """`float_certificate._fc_rows` for one planar row: the six edge rows in squeeze coordinates."""
+    dj, dk, al = np.empty(2), np.empty(2), np.empty(2)
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(2):
+            dj[t] = c[j, t] - c[i, t]
+            dk[t] = c[k, t] - c[i, t]
+        nv, m = n[i], mu[i]
+        pj, pk = COORD[i, 0], COORD[i, 1]
+        nx, ny = nv[0], nv[1]
+        for h in range(2):
+            if h == 0:  # mu n - perp(n), perp(x, y) = (-y, x)
+                al[0], al[1] = m * nx + ny, m * ny - nx
+            else:
+                al[0], al[1] = m * nx - ny, m * ny + nx
+            H[2 * i + h, pj] = _fd(al, dj)
+            H[2 * i + h, pk] = _fd(al, dk)
+
+
+@njit(inline="always", cache=True)
+def _fc_rows_3d(c, n, mu, H):
+    """`float_certificate._fc_rows` for one 3-D row: the six edge rows of the planar cones."""
+    dj, dk = np.empty(3), np.empty(3)
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        for t in range(3):
+            dj[t] = c[j, t] - c[i, t]
+            dk[t] = c[k, t] - c[i, t]
+        nv, m = n[i], mu[i]
+        pj, pk = COORD[i, 0], COORD[i, 1]
+        w = 1 + m * m
+        nn = _fd(nv, nv)
+        un, vn = _fd(dj, nv), _fd(dk, nv)
+        uu, vv, uv = _fd(dj, dj), _fd(dk, dk), _fd(dj, dk)
+        A = nn * uu - w * un * un
+        B = nn * uv - w * un * vn
+        C = nn * vv - w * vn * vn
+        r = math.sqrt(max(B * B - A * C, 0.0))
+        yn0, yn1 = vv * un - uv * vn, uu * vn - uv * un
+        for h in range(2):
+            L1 = B - r if h == 0 else B + r
+            sg = -1.0 if A * yn0 + L1 * yn1 < 0 else 1.0
+            H[2 * i + h, pj] = A * sg
+            H[2 * i + h, pk] = L1 * sg
+
+
+@njit(cache=True, error_model="numpy")
+def _fc_proof(c, n, mu, H, x):
+    """The FORCE_CLOSURE evidence of one row from its edge rows H (6, 3) (`_fc_rows_2d`, `_fc_rows_3d`):
+    squeeze coordinates x (3,) from `float_certificate._point_test_x` in the same float operations,
+    rounded to BITS bits, with the forces f_i = sum_k x_k M[i][k] (`_squeeze_forces_F`) proved strictly
+    inside their cones (`forces_proved`, `_mul` and friends). True if proved (the certificate's forces
+    are then computed exactly from x)."""
+    d = c.shape[1]
+    # `_point_test_x`: the sum of the normalised passing candidates, in PAIRS order
+    X = np.empty(3)
+    for t in range(3):
+        x[t] = 0.0
+    for p in range(15):
+        a, b = PA[p], PB[p]
+        _fcross(H[a], H[b], X)
+        allpos = allneg = True
+        for r in range(6):
+            if r == a or r == b:
+                continue
+            v = H[r, 0] * X[0] + H[r, 1] * X[1] + H[r, 2] * X[2]
+            allpos = allpos and v >= 0
+            allneg = allneg and v <= 0
+        o = 1.0 if allpos else -1.0 if allneg else 0.0
+        mx = max(abs(X[0]), max(abs(X[1]), abs(X[2])))
+        s = o / (mx if mx > 0 else math.inf)
+        for t in range(3):
+            y = X[t] * s
+            if math.isnan(y):
+                y = 0.0
+            elif math.isinf(y):  # np.nan_to_num
+                y = 1.7976931348623157e308 if y > 0 else -1.7976931348623157e308
+            x[t] = y if p == 0 else x[t] + y
+    nz = False
+    for t in range(3):
+        x[t] = _fround(x[t])
+        if not math.isfinite(x[t]):
+            return False
+        nz = nz or x[t] != 0.0
+    if not nz:
+        return False
+    # `forces_proved(_squeeze_forces_F)`: f_i = x_a (c_j - c_i) + x_b (c_k - c_i), strictly in its cone
+    fv, fe = np.empty(d), np.empty(d)
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        xa, xb = x[COORD[i, 0]], x[COORD[i, 1]]
+        for t in range(d):
+            g, ge = _sub(c[j, t], 0.0, c[i, t], 0.0)
+            p1, p1e = _mul(xa, 0.0, g, ge)
+            g, ge = _sub(c[k, t], 0.0, c[i, t], 0.0)
+            p2, p2e = _mul(xb, 0.0, g, ge)
+            fv[t], fe[t] = _add(p1, p1e, p2, p2e)
+        nv = n[i]
+        fn, fne = _mul(fv[0], fe[0], nv[0], 0.0)
+        nn, nne = _mul(nv[0], 0.0, nv[0], 0.0)
+        ff, ffe = _mul(fv[0], fe[0], fv[0], fe[0])
+        for t in range(1, d):
+            a_, ae = _mul(fv[t], fe[t], nv[t], 0.0)
+            fn, fne = _add(fn, fne, a_, ae)
+            a_, ae = _mul(nv[t], 0.0, nv[t], 0.0)
+            nn, nne = _add(nn, nne, a_, ae)
+            a_, ae = _mul(fv[t], fe[t], fv[t], fe[t])
+            ff, ffe = _add(ff, ffe, a_, ae)
+        mm, mme = _mul(mu[i], 0.0, mu[i], 0.0)
+        w, we = _add(1.0, 0.0, mm, mme)
+        q, qe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, w, we)
+        if not (_sign(fn, fne) == 1 and _sign(q, qe) == -1):
+            return False
+    return True
+
+
+
+
+@njit(cache=True, error_model="numpy")
+def _fc_mu(mu):
+    """Friction at every contact (`_fc_proof` needs it)."""
+    return mu[0] > 0.0 and mu[1] > 0.0 and mu[2] > 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def certify_3d(P, N, M, codes, found, vals):
+    """The float certificates of 3-D rows whose verdict codes are known (exact): for a NO_EQUILIBRIUM
+    row found[k] = the candidate proved (1-5 the pure forces of `_pure_wrench`, 6 the planar wrench
+    lifted, `_planar_lift_wrench`; 0: none) with vals[k, :3] = w_f, vals[k, 3:] = w_t; for a
+    FORCE_CLOSURE row found[k] = 1 where `_fc_proof` proved the squeeze coordinates vals[k, :3]; 0
+    for every other row (the numpy stages of `closure.batch.float_certificate` try those). P, N
+    (n, 3, 3), M (n, 3), vals (n, 6). Serial, without the GIL: the batch path and `closure.check`'s
+    one row share it."""
+    wf, wt, H = np.zeros(3), np.zeros(3), np.zeros((6, 3))
+    for k in range(P.shape[0]):
+        found[k] = 0
+        if codes[k] == NO:
+            q = _pure_wrench(P[k], N[k], M[k], vals[k])
+            if q == 0:
+                _planar_lift_wrench(P[k], N[k], M[k], wf, wt)
+                q = 6 if _try_wrench(P[k], N[k], M[k], wf, wt, vals[k]) else 0
+            found[k] = q
+        elif codes[k] == FC and _fc_mu(M[k]):
+            H[:, :] = 0.0
+            _fc_rows_3d(P[k], N[k], M[k], H)
+            found[k] = 1 if _fc_proof(P[k], N[k], M[k], H, vals[k]) else 0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def certify_2d(P, N, M, codes, found, vals):
+    """`certify_3d` for planar rows: candidates 1-4 the pure forces, 5 the planar wrench
+    (`_planar_2d_wrench`); vals[k, :2] = w_f, vals[k, 2] = w_t."""
+    wf, wt, H = np.zeros(2), np.zeros(1), np.zeros((6, 3))
+    for k in range(P.shape[0]):
+        found[k] = 0
+        if codes[k] == NO:
+            q = _pure_wrench(P[k], N[k], M[k], vals[k])
+            if q == 0:
+                _planar_2d_wrench(P[k], N[k], M[k], wf, wt)
+                q = 5 if _try_wrench(P[k], N[k], M[k], wf, wt, vals[k]) else 0
+            found[k] = q
+        elif codes[k] == FC and _fc_mu(M[k]):
+            H[:, :] = 0.0
+            _fc_rows_2d(P[k], N[k], M[k], H)
+            found[k] = 1 if _fc_proof(P[k], N[k], M[k], H, vals[k]) else 0

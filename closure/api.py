@@ -13,9 +13,9 @@ METHODS = ("exact", "paper")
 
 
 def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
-    """Decide force closure of a three-finger grasp, exactly, with a certificate.
+    """Decide force closure of a grasp of k fingers (2 <= k <= 16), exactly, with a certificate.
 
-    points, normals: (3, d) with d = 2 or 3, lists or arrays; normals point
+    points, normals: (k, d) with d = 2 or 3, lists or arrays; normals point
     inward (the direction a finger pushes), any nonzero length. mu: one
     friction coefficient, or one per contact (>= 0). Or ``check(grasp)``
     with one `closure.Grasp` (validated when it was made) and normals and mu
@@ -24,11 +24,10 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
 
     method="exact" (default): the completed geometric algorithm; exact for
     the floats given, every result certified. method="paper": the paper's
-    literal procedure (Li, Liu and Cai 2003), for comparison; uncertified.
+    literal procedure (Li, Liu and Cai 2003), for comparison; uncertified;
+    three contacts only. Grasps of k != 3 contacts: see `_check_k`.
     """
     grasp = as_grasp(points, normals, mu)
-    if method not in METHODS:
-        raise InvalidArgument(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")
     if grasp.k != 3:
         return _check_k(grasp, method)
     if method == "exact":
@@ -46,10 +45,20 @@ def check(points, normals=None, mu=None, *, method: str = "exact") -> Result:
 
 
 def _check_k(grasp, method: str) -> Result:
-    """A grasp of k != 3 contacts (docs/design.md, section "The decision procedure")."""
+    """A grasp of k != 3 contacts (docs/design.md, section "The decision procedure"): planar ones in
+    closure.core.planar_many, 3-D pairs in closure.core.pair, 3-D k >= 4 in closure.core.spatial_many."""
     if method == "paper":
         raise InvalidGrasp(
             f"method 'paper' is the paper's three-contact procedure; this grasp has {grasp.k} "
             "contacts: use method 'exact'"
         )
-    raise InvalidGrasp(f"a {grasp.dim}-D grasp with {grasp.k} contacts: k contacts not yet decided")
+    if method != "exact":
+        raise InvalidArgument(f"method is {method!r}: choose one of {', '.join(map(repr, METHODS))}")
+    if grasp.dim == 2:
+        from closure.core.planar_many import decide
+    elif grasp.k == 2:
+        from closure.core.pair import decide
+    else:
+        from closure.core.spatial_many import decide
+    verdict, cert, details = decide(grasp)
+    return Result(Verdict(verdict), True, cert, "exact", details)

@@ -91,8 +91,8 @@ def test_bad_input():
     with pytest.raises(closure.InvalidGrasp, match="ragged"):
         closure.check_batch([[[0, 0], [1, 0], [0, 1]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]]],
                             [[[1, 0], [0, 1], [1, 1]], [[1, 0, 0], [0, 1, 0], [1, 1, 0]]], 0.5)
-    with pytest.raises(closure.InvalidGrasp, match=r"\(N, 3, 2\)"):
-        closure.check_batch(np.zeros((4, 2, 3)), np.ones((4, 2, 3)), 0.5)
+    with pytest.raises(closure.InvalidGrasp, match=r"\(N, k, 2\).*2 <= k <= 16"):
+        closure.check_batch(np.zeros((4, 1, 3)), np.ones((4, 1, 3)), 0.5)
     with pytest.raises(closure.InvalidGrasp, match="mu has shape"):
         closure.check_batch(np.zeros((4, 3, 3)), np.ones((4, 3, 3)), np.ones(5))
     mu = np.full(4, 0.5)

@@ -43,7 +43,7 @@ from itertools import combinations
 
 import numpy as np
 
-from closure.contact import as_grasp
+from closure.contact import MAX_CONTACTS, MIN_CONTACTS, as_grasp
 from closure.core.cone import cone_form
 from closure.core.internal_force import PAIR
 from closure.errors import InvalidArgument, InvalidGrasp
@@ -265,7 +265,7 @@ def plain_float(P, N, M):
 
 def _as_batch(points, normals, mu):
     """The inputs as arrays of their own dtype (no float64 copy: chunks convert, see `_chunk`),
-    shapes and dtypes checked; mu broadcast to (N, 3) as a view."""
+    shapes and dtypes checked; mu broadcast to (N, k) as a view."""
     for name, a in (("points", points), ("normals", normals), ("mu", mu)):
         if np.ma.isMaskedArray(a):  # np.asarray would decide from the hidden values
             raise InvalidGrasp(f"{name} is a masked array: give a plain array with every entry set")
@@ -277,19 +277,20 @@ def _as_batch(points, normals, mu):
                            "give (N, 3, d) arrays") from None
     for name, a in (("points", P), ("normals", Nn)):
         _check_dtype(name, a)
-        if a.ndim != 3 or a.shape[1] != 3 or a.shape[2] not in (2, 3):
-            raise InvalidGrasp(f"{name} has shape {a.shape}: expected (N, 3, 2) or (N, 3, 3)")
+        if a.ndim != 3 or not MIN_CONTACTS <= a.shape[1] <= MAX_CONTACTS or a.shape[2] not in (2, 3):
+            raise InvalidGrasp(f"{name} has shape {a.shape}: expected (N, k, 2) or (N, k, 3), "
+                               f"{MIN_CONTACTS} <= k <= {MAX_CONTACTS} contacts")
     if P.shape != Nn.shape:
         raise InvalidGrasp(f"normals has shape {Nn.shape} but points has shape {P.shape}")
     M = np.asarray(mu)
     _check_dtype("mu", M)
-    N = P.shape[0]
+    N, K = P.shape[0], P.shape[1]
     if M.ndim == 0:
-        M = np.broadcast_to(M, (N, 3))
+        M = np.broadcast_to(M, (N, K))
     elif M.shape == (N,):
-        M = np.broadcast_to(M[:, None], (N, 3))
-    elif M.shape != (N, 3):
-        raise InvalidGrasp(f"mu has shape {M.shape}: give a scalar, (N,) or (N, 3) for N = {N}")
+        M = np.broadcast_to(M[:, None], (N, K))
+    elif M.shape != (N, K):
+        raise InvalidGrasp(f"mu has shape {M.shape}: give a scalar, (N,) or (N, {K}) for N = {N}")
     return P, Nn, M
 
 
@@ -451,7 +452,8 @@ KERNELS = ("auto", "numba", "numpy")
 def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False, kernel="auto", chunk=262144):
     """Verdict codes (int8, Verdict values) of N grasps, exactly equal to closure.check's.
 
-    points, normals: (N, 3, d), d = 2 or 3; mu: scalar, (N,) or (N, 3); any
+    points, normals: (N, k, d), d = 2 or 3, 2 <= k <= 16 (k != 3: closure/batch/many.py);
+    mu: scalar, (N,) or (N, k); any
     real dtype, converted chunk by chunk (values float64 does not hold, such as
     ints above 2^53, are invalid rows, as in closure.check).
     kernel: "numba" (compiled, parallel; the first call compiles it, then it
@@ -472,6 +474,10 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     if kernel not in KERNELS:
         raise InvalidArgument(f"kernel is {kernel!r}: choose one of {', '.join(map(repr, KERNELS))}")
     P, Nn, M = _as_batch(points, normals, mu)
+    if P.shape[1] != 3:  # k contacts: closure/batch/many.py
+        from closure.batch.many import check_batch_k
+
+        return check_batch_k(P, Nn, M, on_invalid=on_invalid, return_filter=return_filter, chunk=chunk)
     N, d = P.shape[0], P.shape[2]
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)

@@ -96,9 +96,12 @@ class _Wrenches:
         """The edge (force) of each wrench, Fractions."""
         return [(w[0], w[1]) for w in self.exact()]
 
-    def signs(self, approx: AA, exact_of) -> np.ndarray:
-        """Signs of an AA array; undecided entries from exact_of(index) (Fractions)."""
+    def signs(self, approx: AA, exact_of, zero=None) -> np.ndarray:
+        """Signs of an AA array; undecided entries from exact_of(index) (Fractions). zero: index
+        arrays of entries that are zero by construction (a determinant with a repeated row)."""
         s = approx.signs()
+        if zero is not None:
+            s[zero] = 0
         bad = np.argwhere(s == UNDECIDED)
         self.stats.count(s.size - len(bad), len(bad))
         for idx in map(tuple, bad):
@@ -127,8 +130,10 @@ class _Polar:
         B = [_col(x, ib) for x in W.af]
         X = _cross(A, B)
         ex = W.exact
+        pr = np.arange(len(ia))
         S = W.signs(_dot_af(X, W.af),
-                    lambda idx: _dot(_cross(ex()[ia[idx[0]]], ex()[ib[idx[0]]]), ex()[idx[1]]))
+                    lambda idx: _dot(_cross(ex()[ia[idx[0]]], ex()[ib[idx[0]]]), ex()[idx[1]]),
+                    (np.concatenate([pr, pr]), np.concatenate([ia, ib])))
         rank3 = bool(np.any(S))
         self.rank = 3 if rank3 else None
         self.details = {"candidates": 0, "passing": 0}
@@ -161,7 +166,8 @@ class _Polar:
         def nu_ex():
             return _cross(ex()[a], ex()[b])
 
-        T = W.signs(_dot_af(Y, W.af), lambda idx: _dot(_cross(nu_ex(), ex()[idx[0]]), ex()[idx[1]]))
+        T = W.signs(_dot_af(Y, W.af), lambda idx: _dot(_cross(nu_ex(), ex()[idx[0]]), ex()[idx[1]]),
+                    (np.arange(m), np.arange(m)))
         self._setup(list(range(m)), T, lambda j: _cross(nu_ex(), ex()[j]),
                     [(y.v, y.e) for y in Y], None)
         self.nonempty = True  # nu itself is in P
@@ -172,14 +178,10 @@ class _Polar:
         self.exact_of = exact_of
         self.approx = approx
         self.approx_b = approx_b
-        passing = []
-        strict_rows = np.zeros(S.shape[1], dtype=bool)
-        for p in range(len(keys)):
-            row = S[p]
-            for o in (1, -1):
-                if np.all(o * row <= 0):
-                    passing.append((p, o))
-                    strict_rows |= o * row < 0
+        # (the signs are small integers: these reductions are exact)
+        pos, neg = np.all(S <= 0, axis=1), np.all(S >= 0, axis=1)
+        passing = sorted([(int(p), 1) for p in np.flatnonzero(pos)] + [(int(p), -1) for p in np.flatnonzero(neg)])
+        strict_rows = np.any(S[pos] < 0, axis=0) | np.any(S[neg] > 0, axis=0)
         self.passing = passing
         self.nonempty = bool(passing) if self.rank == 3 else True
         self.strict = bool(passing) and bool(np.all(strict_rows))
@@ -312,6 +314,53 @@ def _short(lam: list) -> list:
     return [Fraction(v, g or 1) for v in ints]
 
 
+def _det_af(a, b, c):
+    """det(a, b, c) of float triples of arrays, written out (no BLAS, no reductions)."""
+    return (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+            + a[2] * (b[0] * c[1] - b[1] * c[0]))
+
+
+def _positive_kernel(W: _Wrenches) -> list | None:
+    """lambda >= 1 with W lambda = 0, for a force closure: lambda = 1 + mu with mu >= 0 on three
+    wrenches whose cone holds -s, s = sum_j w_j (it exists: the w_j positively span R^3).
+
+    The three are chosen in floats (the triple whose Cramer coefficients for -s are the most
+    positive, a deterministic choice from written-out determinants), then solved exactly; None
+    if the exact coefficients are not all >= 0 (the caller then runs the exact simplex)."""
+    m = W.m
+    from itertools import combinations
+
+    tri = np.array(list(combinations(range(m), 3)))
+    if not len(tri):
+        return None
+    w = [x.v for x in W.af]
+    sv = [-sum(x.tolist()) for x in w]  # a float guess (summed in order): the choice is proved exactly below
+    A = [x[tri[:, 0]] for x in w]
+    B = [x[tri[:, 1]] for x in w]
+    C = [x[tri[:, 2]] for x in w]
+    with np.errstate(all="ignore"):
+        D = _det_af(A, B, C)
+        S = [np.full(len(tri), x) for x in sv]
+        ca, cb, cc = _det_af(S, B, C) / D, _det_af(A, S, C) / D, _det_af(A, B, S) / D
+        score = np.minimum(np.minimum(ca, cb), cc) / (np.abs(ca) + np.abs(cb) + np.abs(cc))
+    score = np.where(np.isfinite(score), score, -np.inf)
+    ex = W.exact()
+    s = [-sum(x[j] for x in ex) for j in range(3)]
+    for t in np.argsort(-score, kind="stable")[:3]:
+        a, b, c = (ex[int(j)] for j in tri[t])
+        D = _dot(a, _cross(b, c))
+        if not D:
+            continue
+        mu = (_dot(s, _cross(b, c)) / D, _dot(a, _cross(s, c)) / D, _dot(a, _cross(b, s)) / D)
+        if min(mu) < 0:
+            continue
+        lam = [Fraction(1)] * m
+        for j, x in zip(tri[t].tolist(), mu):
+            lam[j] += x
+        return lam
+    return None
+
+
 def verdict_only(grasp) -> Verdict:
     """The verdict of a planar grasp of any k (no certificate)."""
     return _Polar(_Wrenches(grasp)).verdict()
@@ -328,7 +377,9 @@ def decide(grasp, certify: bool = True):
         k = grasp.k
         ex = W.exact()
         if v is Verdict.FORCE_CLOSURE:
-            lam = _simplex(ex, [Fraction(0)] * 3, Fraction(1), None)
+            lam = _positive_kernel(W)
+            if lam is None:
+                lam = _simplex(ex, [Fraction(0)] * 3, Fraction(1), None)
             if lam is None:
                 raise AssertionError("planar_many: no strictly positive kernel vector for a force closure")
             cert = encode(v, 2, forces=_forces(W, _short(lam), k))

@@ -1,0 +1,138 @@
+"""check_batch for grasps of k != 3 contacts: (N, k, d) arrays, codes equal to closure.check's.
+
+docs/design.md, section "The decision procedure", "2-D, k contacts". Planar rows go through a
+numpy kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
+wrenches, every candidate ``w_a x w_b`` and every sign ``(w_a x w_b) . w_j`` as error-bounded
+arrays, `closure.exact.filtered.AA`), with a frictionless contact's ray written as two equal
+edges so that every row has m = 2k wrenches (a repeated wrench changes neither the cone nor the
+candidates' verdict). A row whose signs the bound leaves undecided, or whose wrenches do not
+have rank 3, goes to `planar_many.verdict_only` (exact). 3-D rows go through `closure.check`'s
+deciders one by one (`closure.core.pair`, `closure.core.spatial_many`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from closure.contact import as_grasp
+from closure.errors import InvalidGrasp
+from closure.exact.filtered import AA, UNDECIDED
+from closure.verdict import Verdict
+
+__all__ = ["check_batch_k", "planar_kernel"]
+
+#: sign entries per chunk of the planar kernel (rows * pairs * wrenches): bounds its memory
+_CELLS = 1 << 18
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def planar_kernel(P, Nn, M):
+    """(codes int8, ok bool) for planar rows (n, k, 2), mu (n, k): ok where the float bound decided
+    every sign and the wrenches have rank 3 (the codes of the other rows are meaningless)."""
+    n, k, _ = P.shape
+    m = 2 * k
+    # contact i gives wrenches 2i (edge +) and 2i + 1 (edge -); mu = 0: both the normal
+    sgn = np.tile(np.array([1.0, -1.0]), k)
+    own = np.repeat(np.arange(k), 2)
+    cx, cy = AA(P[:, own, 0]), AA(P[:, own, 1])
+    nx, ny = AA(Nn[:, own, 0]), AA(Nn[:, own, 1])
+    smu = AA(M[:, own] * sgn)
+    ex = nx - smu * ny
+    ey = ny + smu * nx
+    W = (ex, ey, cx * ey - cy * ex)
+    ia, ib = np.triu_indices(m, 1)
+    X = _cross([w[:, ia] for w in W], [w[:, ib] for w in W])
+    S = ((X[0][:, :, None] * W[0][:, None, :] + X[1][:, :, None] * W[1][:, None, :])
+         + X[2][:, :, None] * W[2][:, None, :])
+    s = S.signs()  # (n, pairs, m), small integers: the reductions below are exact
+    pr = np.arange(len(ia))
+    s[:, pr, ia] = 0  # det(w_a, w_b, w_a) and det(w_a, w_b, w_b) are zero by construction
+    s[:, pr, ib] = 0
+    # a frictionless contact's two wrenches are equal (the bound cannot see the zeros that
+    # makes when products round): a candidate built on the second one repeats one built on
+    # the first (or its opposite; both orientations are tried), so it is dropped, and the
+    # second's sign column is the first's wherever either is decided
+    fr = M == 0  # (n, k)
+    dup = (ia % 2 == 1)[None, :] & fr[:, ia // 2] | (ib % 2 == 1)[None, :] & fr[:, ib // 2]
+    s = np.where(dup[:, :, None], np.int8(0), s)
+    even, odd = s[:, :, 0::2], s[:, :, 1::2]
+    merged = np.where(even != UNDECIDED, even, odd)
+    s[:, :, 0::2] = np.where(fr[:, None, :], merged, even)
+    s[:, :, 1::2] = np.where(fr[:, None, :], merged, odd)
+    ok = ~np.any(s == UNDECIDED, axis=(1, 2))
+    live = np.any(s != 0, axis=2)
+    ok &= np.any(live, axis=1)  # rank 3 (else the exact path: rank 2 or 1)
+    pos = np.all(s <= 0, axis=2) & live
+    neg = np.all(s >= 0, axis=2) & live
+    nonempty = np.any(pos | neg, axis=1)
+    strict_rows = np.any((s < 0) & pos[:, :, None], axis=1) | np.any((s > 0) & neg[:, :, None], axis=1)
+    strict = nonempty & np.all(strict_rows, axis=1)
+    codes = np.where(~nonempty, np.int8(Verdict.FORCE_CLOSURE),
+                     np.where(strict, np.int8(Verdict.NO_EQUILIBRIUM), np.int8(Verdict.EQUILIBRIUM)))
+    return codes.astype(np.int8), ok
+
+
+def _exact_code(grasp) -> int:
+    if grasp.dim == 2:
+        from closure.core.planar_many import verdict_only
+
+        return int(verdict_only(grasp))
+    if grasp.k == 2:
+        from closure.core.pair import decide
+
+        return int(decide(grasp, certify=False)[0])
+    from closure.core.spatial_many import decide
+
+    return int(decide(grasp)[0])
+
+
+def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144):
+    """codes (and the filter mask) of grasps (N, k, d), k != 3; arguments as `check_batch` (checked there)."""
+    from closure.batch.driver import INVALID, _bad_rows, _chunk, _rescale, _row_error
+
+    N, k, d = P.shape
+    codes = np.empty(N, dtype=np.int8)
+    decided = np.zeros(N, dtype=bool)
+    if d == 2:
+        pairs = k * (2 * k - 1)
+        chunk = max(1, min(chunk, _CELLS // (pairs * 2 * k)))
+    m = min(N, chunk) if N else 1
+    pbuf, nbuf, mbuf = np.empty((m, k, d)), np.empty((m, k, d)), np.empty((m, k))
+    pending = []
+    for s in range(0, N, chunk):
+        sl = slice(s, min(N, s + chunk))
+        Pc, ip = _chunk(P[sl], pbuf)
+        Nc, inn = _chunk(Nn[sl], nbuf)
+        Mc, im = _chunk(M[sl], mbuf)
+        bad = _bad_rows(Pc, Nc, Mc)
+        for inexact in (ip, inn, im):
+            if inexact is not None:
+                bad = bad | inexact
+        if bad.any() and on_invalid == "raise":
+            r = int(np.flatnonzero(bad)[0]) + s
+            raise _row_error(r, P[r], Nn[r], M[r])
+        if d == 2:
+            with np.errstate(all="ignore"):
+                kc, ok = planar_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
+                                                 np.where(bad[:, None, None], 1.0, Nc)),
+                                       np.where(bad[:, None], 0.0, Mc))
+            ok &= ~bad
+        else:
+            kc, ok = np.zeros(len(Pc), dtype=np.int8), np.zeros(len(Pc), dtype=bool)
+        codes[sl] = np.where(bad, np.int8(INVALID), kc)
+        decided[sl] = ok
+        pending.append(np.flatnonzero(~ok & ~bad) + s)
+    for rows in pending:
+        for r in rows:
+            try:
+                grasp = as_grasp(P[r], Nn[r], M[r])
+            except InvalidGrasp as exc:  # pragma: no cover (the chunk checks catch these first)
+                if on_invalid == "raise":
+                    raise InvalidGrasp(f"row {r}: {exc}") from None
+                codes[r] = INVALID
+                continue
+            codes[r] = _exact_code(grasp)
+    return (codes, decided) if return_filter else codes

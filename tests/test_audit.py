@@ -367,7 +367,7 @@ def test_jsonl_mixes_2d_and_3d_rows_and_takes_what_check_takes(tmp_path, capsys)
     for k in range(30):
         rows.append({"points": P3[k].tolist(), "normals": N3[k].tolist(), "mu": float(mu3[k]), "id": f"a{k}"})
         rows.append({"points": P2[k].tolist(), "normals": N2[k].tolist(), "mu": [0.3, 0.4, 0.5], "id": f"b{k}"})
-    rows.append({"points": [[0, 0, 0]] * 4, "normals": [[1, 0, 0]] * 4, "mu": 0.5, "id": "four"})
+    rows.append({"points": [[0, 0, 0]] * 17, "normals": [[1, 0, 0]] * 17, "mu": 0.5, "id": "seventeen"})
     f = tmp_path / "g.jsonl"
     f.write_text("".join(json.dumps(r) + "\n" for r in rows))
     out = tmp_path / "out"
@@ -376,9 +376,9 @@ def test_jsonl_mixes_2d_and_3d_rows_and_takes_what_check_takes(tmp_path, capsys)
     assert np.array_equal(v[0:60:2], closure.check_batch(P3, N3, mu3, on_invalid="code"))
     assert np.array_equal(v[1:60:2], closure.check_batch(P2, N2, [0.3, 0.4, 0.5] * np.ones((30, 3))))
     bad = lines(out / "invalid.jsonl")
-    assert bad[-1]["id"] == "four" and bad[-1]["row"] == 60 and "points" in bad[-1]["reason"]
-    assert bad[-1]["reason"] == pytest.raises(closure.InvalidGrasp, closure.check, [[0, 0, 0]] * 4,
-                                              [[1, 0, 0]] * 4, 0.5).value.args[0]
+    assert bad[-1]["id"] == "seventeen" and bad[-1]["row"] == 60 and "points" in bad[-1]["reason"]
+    assert bad[-1]["reason"] == pytest.raises(closure.InvalidGrasp, closure.check, [[0, 0, 0]] * 17,
+                                              [[1, 0, 0]] * 17, 0.5).value.args[0]
 
 
 def test_a_2d_csv_with_per_contact_friction(tmp_path):

@@ -70,10 +70,13 @@ class _Wrenches:
         cx, cy = AA(c[o, 0]), AA(c[o, 1])
         nx, ny = AA(n[o, 0]), AA(n[o, 1])
         smu = AA(np.array(sign, dtype=np.float64) * mu[o])  # +-mu, exact (0 for a ray)
-        # e = n + s mu perp(n), perp(n) = (-n_y, n_x)
-        ex = nx - smu * ny
-        ey = ny + smu * nx
-        self.af = (ex, ey, cx * ey - cy * ex)
+        # e = n + s mu perp(n), perp(n) = (-n_y, n_x); torque c x e. Each step is one AA
+        # operation on stacked arrays (the same values and bounds as one by one, fewer calls)
+        t = _stack([smu, smu]) * _stack([ny, nx])
+        e = _stack([nx, ny]) + _stack([-t[0], t[1]])
+        ex, ey = e[0], e[1]
+        q = _stack([cx, cy]) * _stack([ey, ex])
+        self.af = (ex, ey, q[0] - q[1])
         self._grasp = grasp
         self._ex = None
         self.stats = Stats()
@@ -109,9 +112,24 @@ class _Wrenches:
         return s
 
 
+def _stack(items) -> AA:
+    """AA arrays of one shape stacked along a new first axis (broadcast first)."""
+    v = np.broadcast_arrays(*[x.v for x in items], *[x.e for x in items])
+    h = len(items)
+    return AA(np.stack(v[:h]), np.stack(v[h:]))
+
+
+def _cross_af(A, B):
+    """A x B for AA triples: one stacked product, one stacked difference (``a1 b2 - a2 b1``, ...)."""
+    p = _stack([A[1], A[2], A[0], A[2], A[0], A[1]]) * _stack([B[2], B[0], B[1], B[1], B[2], B[0]])
+    d = p[:3] - p[3:]
+    return (d[0], d[1], d[2])
+
+
 def _dot_af(X, W):
-    """X . W for AA triples X (shape (P,)) and W (shape (m,)): an AA (P, m)."""
-    return (X[0][:, None] * W[0][None, :] + X[1][:, None] * W[1][None, :]) + X[2][:, None] * W[2][None, :]
+    """X . W for AA triples X (shape (P,)) and W (shape (m,)): an AA (P, m), ``(x0 w0 + x1 w1) + x2 w2``."""
+    p = _stack([x[:, None] for x in X]) * _stack([w[None, :] for w in W])
+    return (p[0] + p[1]) + p[2]
 
 
 def _col(a: AA, idx) -> AA:
@@ -128,7 +146,7 @@ class _Polar:
         ia, ib = np.triu_indices(m, 1)
         A = [_col(x, ia) for x in W.af]
         B = [_col(x, ib) for x in W.af]
-        X = _cross(A, B)
+        X = _cross_af(A, B)
         ex = W.exact
         pr = np.arange(len(ia))
         S = W.signs(_dot_af(X, W.af),

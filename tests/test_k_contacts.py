@@ -348,3 +348,16 @@ def test_antipodal_3d_pair_is_equilibrium_never_force_closure():
     assert r.verdict == EQ and closure.verify(P2, N2, 1.0, r.certificate)
     r = closure.check(P2, N2, 0.25)  # narrow cones at a common point: separated
     assert r.verdict == NO and closure.verify(P2, N2, 0.25, r.certificate)
+
+
+def test_coincident_3d_pair_whose_cones_touch_along_an_irrational_ray():
+    # half-angles atan(1/2) and atan(1/4) sum to atan(6/7): -n_1 at exactly that angle from n_0
+    # (turned about z by a 3-4-5 rotation, so the common ray is irrational): an equilibrium whose
+    # force lies over square roots; a little less friction separates the cones
+    P = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    N = [[0.0, 0.0, 1.0], [-18.0, -24.0, -35.0]]
+    r = closure.check(P, N, [0.5, 0.25])
+    assert r.verdict == EQ and "radicands" in r.certificate and closure.verify(P, N, [0.5, 0.25], r.certificate)
+    for mu, v in (([0.5, 0.2499], NO), ([0.5, 0.2501], EQ)):
+        r = closure.check(P, N, mu)
+        assert r.verdict == v and closure.verify(P, N, mu, r.certificate)

@@ -18,9 +18,10 @@ docs/design.md, section "The decision procedure", "3-D, two contacts". With d = 
 Coincident points: EQUILIBRIUM iff ``K_0`` meets ``-K_1`` outside 0 (the angle between n_0 and
 -n_1 at most alpha_0 + alpha_1, decided exactly by squaring); the force and the separating
 vector (in the interiors of both dual cones) are rounded from floats and proved exactly.
-`closure.ExactnessLimit` is raised where no rational evidence is found: two coincident contacts
-whose cones touch along a single ray that no float direction hits (the ray is irrational in
-general), or overlaps and separations thinner than a float direction resolves.
+Where two coincident contacts' cones touch along a single ray that no float direction hits, the
+ray is written exactly over two square roots (`_touching_ray`; the certificate has radicands).
+`closure.ExactnessLimit` is raised where no evidence is found: overlaps and separations of two
+coincident contacts' cones thinner than a float direction resolves.
 """
 
 from __future__ import annotations
@@ -151,6 +152,20 @@ def _rational(v):
     return tuple(Fraction(float(math.ldexp(x, -e))) for x in v)
 
 
+def _touching_ray(a, ma, b, mb):
+    """The one common ray of two cones (axes a, b, tan of the half-angles ma, mb) that touch:
+    at angle alpha_a from a towards b, ``sin(alpha_b) a^ + sin(alpha_a) b^`` (the angle between
+    the axes is alpha_a + alpha_b), times ``sqrt(1+ma^2) sqrt(1+mb^2) |a| |b|``:
+    ``mb sqrt(D_0) a + ma sqrt(D_1) b`` with ``D_0 = (1+ma^2)|b|^2``, ``D_1 = (1+mb^2)|a|^2``,
+    exact in Q(sqrt D_0, sqrt D_1) (`closure.exact.surd`)."""
+    from closure.exact.surd import Field
+
+    F = Field()
+    s0 = F.root((1 + ma * ma) * _dot(b, b))
+    s1 = F.root((1 + mb * mb) * _dot(a, a))
+    return tuple(s0 * (mb * x) + s1 * (ma * y) for x, y in zip(a, b))
+
+
 def _coincident(c, n, mu):
     """(verdict, forces, wrench) for two contacts at one point."""
     a, b = n[0], _scale(n[1], -1)
@@ -163,10 +178,11 @@ def _coincident(c, n, mu):
             f = _rational(v)
             if f is not None and _in_cone(f, n[0], mu[0]) and _in_cone(_scale(f, -1), n[1], mu[1]):
                 return Verdict.EQUILIBRIUM, [f, _scale(f, -1)], pure
-        raise ExactnessLimit(
-            "two coincident contacts whose cones " + ("touch along a single ray" if meet == 0 else
-                                                     "overlap in a sliver") +
-            ": no rational common force found (the ray is irrational in general)")
+        if meet == 0:
+            r = _touching_ray(a, mu[0], b, mu[1])
+            return Verdict.EQUILIBRIUM, [r, tuple(-x for x in r)], pure
+        raise ExactnessLimit("two coincident contacts whose cones overlap in a sliver thinner than a float "
+                             "direction resolves: no rational common force found")
     # separate: h in the interiors of both dual cones (axes n_0, n_1, half-angles pi/2 - alpha_i)
     for v in _between(n[0], math.pi / 2 - half[0], n[1], math.pi / 2 - half[1]):
         h = _rational(v)

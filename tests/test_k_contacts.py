@@ -361,3 +361,11 @@ def test_coincident_3d_pair_whose_cones_touch_along_an_irrational_ray():
     for mu, v in (([0.5, 0.2499], NO), ([0.5, 0.2501], EQ)):
         r = closure.check(P, N, mu)
         assert r.verdict == v and closure.verify(P, N, mu, r.certificate)
+
+
+def test_coincident_3d_pair_with_a_frictionless_ray_inside_the_other_cone():
+    # the intersection is the ray itself (no interior): the force is along it
+    P = [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]
+    N = [[0.0, 0.0, 1.0], [-0.25, 0.125, -1.0]]
+    r = closure.check(P, N, [0.5, 0.0])
+    assert r.verdict == EQ and closure.verify(P, N, [0.5, 0.0], r.certificate)

@@ -174,7 +174,8 @@ def _coincident(c, n, mu):
     torque = (Fraction(1), Fraction(0), Fraction(0))
     pure = (_scale(_cross(torque, c[0]), -1), torque)  # g_i = 0 at the common point
     if meet >= 0:
-        for v in _between(a, half[0], b, half[1]) + [np.array([float(x) for x in a])]:
+        # a and b themselves: a ray (mu = 0) inside the other cone is all of the intersection
+        for v in _between(a, half[0], b, half[1]) + [np.array([float(x) for x in v]) for v in (a, b)]:
             f = _rational(v)
             if f is not None and _in_cone(f, n[0], mu[0]) and _in_cone(_scale(f, -1), n[1], mu[1]):
                 return Verdict.EQUILIBRIUM, [f, _scale(f, -1)], pure

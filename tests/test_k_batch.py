@@ -67,3 +67,18 @@ def test_batch_two_contacts_3d_equals_check():
     codes = closure.check_batch(P, N, M)
     assert codes.tolist() == [int(closure.check(P[i], N[i], M[i]).verdict) for i in range(200)]
     assert int(closure.Verdict.FORCE_CLOSURE) not in codes.tolist()
+
+
+def test_batch_3d_pairs_with_full_mantissas_and_marginal_rows_equal_check():
+    rng = np.random.default_rng(8)
+    P, N = rng.normal(size=(300, 2, 3)), rng.normal(size=(300, 2, 3))
+    N[::2, 0] = P[::2, 1] - P[::2, 0] + rng.normal(size=(150, 3)) * 0.3
+    N[::2, 1] = P[::2, 0] - P[::2, 1] + rng.normal(size=(150, 3)) * 0.3
+    M = rng.uniform(0.0, 1.0, size=(300, 2))
+    # exactly marginal: d = (1, 0, 1) on the edge of a 45-degree cone about the z axis
+    P[::5] = [[0.0, 0.0, 0.0], [1.0, 0.0, 1.0]]
+    N[::5] = [[0.0, 0.0, 1.0], [-1.0, 0.0, -1.0]]
+    M[::5] = [1.0, 0.5]
+    codes, decided = closure.check_batch(P, N, M, return_filter=True)
+    assert codes.tolist() == [int(closure.check(P[i], N[i], M[i]).verdict) for i in range(300)]
+    assert codes[0] == int(closure.Verdict.EQUILIBRIUM) and decided.mean() > 0.9

@@ -6,8 +6,10 @@ wrenches, every candidate ``w_a x w_b`` and every sign ``(w_a x w_b) . w_j`` as 
 arrays, `closure.exact.filtered.AA`), with a frictionless contact's ray written as two equal
 edges so that every row has m = 2k wrenches (a repeated wrench changes neither the cone nor the
 candidates' verdict). A row whose signs the bound leaves undecided, or whose wrenches do not
-have rank 3, goes to `planar_many.verdict_only` (exact). 3-D rows go through `closure.check`'s
-deciders one by one (`closure.core.pair`, `closure.core.spatial_many`).
+have rank 3, goes to `planar_many.verdict_only` (exact). 3-D pairs go through `pair_kernel`
+(the four cone tests of `closure.core.pair` on error-bounded arrays; coincident points and
+undecided signs to `pair.decide`), 3-D rows of k >= 4 contacts through `closure.core.spatial_many`
+one by one.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from closure.errors import InvalidGrasp
 from closure.exact.filtered import AA, UNDECIDED
 from closure.verdict import Verdict
 
-__all__ = ["check_batch_k", "planar_kernel"]
+__all__ = ["check_batch_k", "pair_kernel", "planar_kernel"]
 
 #: sign entries per chunk of the planar kernel (rows * pairs * wrenches): bounds its memory
 _CELLS = 1 << 18
@@ -75,6 +77,27 @@ def planar_kernel(P, Nn, M):
     return codes.astype(np.int8), ok
 
 
+def pair_kernel(P, Nn, M):
+    """(codes int8, ok bool) for 3-D pairs (n, 2, 3), mu (n, 2): EQUILIBRIUM iff d = c_1 - c_0
+    lies in K_0 and -d in K_1, or the reverse; ok where every sign is decided and d != 0."""
+    d = [AA(P[:, 1, j]) - AA(P[:, 0, j]) for j in range(3)]
+    dd = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]
+    inside, outside = [], []
+    ok = np.any(P[:, 1] != P[:, 0], axis=1)
+    for i in range(2):
+        n = [AA(Nn[:, i, j]) for j in range(3)]
+        fn = (d[0] * n[0] + d[1] * n[1]) + d[2] * n[2]
+        nn = (n[0] * n[0] + n[1] * n[1]) + n[2] * n[2]
+        m = AA(M[:, i])
+        q = nn * dd - (AA(np.ones(len(P))) + m * m) * (fn * fn)
+        sf, sq = fn.signs(), q.signs()
+        ok &= (sf != UNDECIDED) & (sq != UNDECIDED)
+        inside.append((sf >= 0) & (sq <= 0) & (sf != UNDECIDED))  # d in K_i
+        outside.append((sf <= 0) & (sq <= 0))  # -d in K_i (read only where ok)
+    eq = (inside[0] & outside[1]) | (outside[0] & inside[1])
+    return np.where(eq, np.int8(Verdict.EQUILIBRIUM), np.int8(Verdict.NO_EQUILIBRIUM)).astype(np.int8), ok
+
+
 def _exact_code(grasp) -> int:
     if grasp.dim == 2:
         from closure.core.planar_many import verdict_only
@@ -119,6 +142,12 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
                 kc, ok = planar_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
                                                  np.where(bad[:, None, None], 1.0, Nc)),
                                        np.where(bad[:, None], 0.0, Mc))
+            ok &= ~bad
+        elif k == 2:
+            with np.errstate(all="ignore"):
+                kc, ok = pair_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
+                                               np.where(bad[:, None, None], 1.0, Nc)),
+                                     np.where(bad[:, None], 0.0, Mc))
             ok &= ~bad
         else:
             kc, ok = np.zeros(len(Pc), dtype=np.int8), np.zeros(len(Pc), dtype=bool)

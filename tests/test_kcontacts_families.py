@@ -245,7 +245,7 @@ def _core_takes_k():
 def test_marginal_k_families_are_equilibria(name):
     P, N, M = G.cases(name, 4, 0, 15)
     for i in range(len(P)):
-        assert closure.check(P[i], N[i], M[i]).verdict == closure.EQUILIBRIUM, (name, i)
+        assert closure.check(P[i], N[i], M[i]).verdict == closure.Verdict.EQUILIBRIUM, (name, i)
 
 
 # ---- campaigns ----------------------------------------------------------------------------------

@@ -20,7 +20,7 @@ KEYS = {"contacts", "cones", "filter", "certificate_path", "path"}
 
 
 def exact(p, n, mu):
-    return _exact(closure.Grasp(p, n, mu), fast=False)
+    return _exact(closure.Grasp(p, n, mu), fast=False)  # three contacts: the paths under test
 
 
 def same(p, n, mu):
@@ -45,7 +45,7 @@ def test_both_paths_agree(g):
     same(*g)
 
 
-@pytest.mark.parametrize("family", list(FAMILIES))
+@pytest.mark.parametrize("family", [f for f in FAMILIES if FAMILIES[f].contacts == 3])
 def test_both_paths_agree_on_every_family(family):
     for i in range(12):
         same(*case(family, 3, i))

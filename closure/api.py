@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 from closure.contact import as_grasp
 from closure.errors import InvalidArgument, InvalidGrasp
 from closure.result import Result
@@ -85,16 +87,23 @@ def check_once(points, normals=None, mu=None, *, method: str = "exact") -> Resul
 def _exact(grasp, fast: bool) -> Result:
     """method="exact": the fast path (`closure.batch.single.check_one`) if asked and it answers, else
     `decide` with the float certificate tried first."""
+    deferred = False
     if fast:
-        from closure.batch.single import check_one
+        from closure.batch.single import DEFER, check_one
 
         found = check_one(grasp)
-        if found is not None:
+        deferred = found is DEFER
+        if found is not None and not deferred:
             verdict, cert, details = found
             return Result(Verdict(verdict), True, cert, "exact", details)
     from closure.batch.float_certificate import certificate_of
     from closure.core.decide import decide
 
+    t = time.process_time()
     verdict, cert, details = decide(grasp, fast=certificate_of)
+    if deferred:  # the kernels would compile: count what the exact path costs until that pays
+        from closure.batch.single import charge
+
+        charge(grasp.dim, time.process_time() - t)
     details["path"] = "exact"
     return Result(Verdict(verdict), True, cert, "exact", details)

@@ -19,6 +19,15 @@ SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[Heal
 KEYS = {"contacts", "cones", "filter", "certificate_path", "path"}
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _compiled():
+    # check compiles its kernels only once the exact path has repaid them (closure.batch.single);
+    # these tests are about the fast path, so it is made ready at once
+    from closure.batch.single import prepare
+
+    prepare()
+
+
 def exact(p, n, mu):
     return _exact(closure.Grasp(p, n, mu), fast=False)  # three contacts: the paths under test
 
@@ -109,3 +118,32 @@ def test_filter_stats_count_only_the_exact_path():
     assert closure.filter_stats.decided + closure.filter_stats.exact == before
     r = exact(P[0], N[0], M[0])
     assert closure.filter_stats.decided + closure.filter_stats.exact == before + r.details["filter"]["sign_tests"]
+
+
+def test_a_cold_cache_defers_the_compile_until_the_exact_path_has_repaid_it(monkeypatch):
+    # while the kernels would compile, check decides on the exact path and charges its CPU time;
+    # once the charge passes COMPILE_COST the fast path runs (here the kernels are already compiled,
+    # so "would compile" is simulated, and the cost is set to a few grasps' worth)
+    from closure.batch import single
+
+    monkeypatch.setattr(single, "_READY", set())
+    monkeypatch.setattr(single, "_SPENT", {2: 0.0, 3: 0.0})
+    monkeypatch.setattr(single, "_would_compile", lambda d, fn, args: True)
+    monkeypatch.setattr(single, "COMPILE_COST", 0.05)
+    P, N, M = workload("3d-random", 400, 11)
+    paths = [closure.check(P[i], N[i], M[i]).details["path"] for i in range(len(P))]
+    first = paths.index("batch")
+    assert first > 0 and set(paths[:first]) == {"exact"}  # deferred first, every one exact
+    assert single._SPENT[3] >= 0.05 and single._SPENT[2] == 0.0  # charged to its own dimension
+    assert 3 in single._READY and paths[first:].count("batch") >= 0.9 * (len(P) - first)
+
+
+def test_prepare_makes_the_fast_path_ready_at_once(monkeypatch):
+    from closure.batch import single
+
+    monkeypatch.setattr(single, "_READY", set())
+    monkeypatch.setattr(single, "_would_compile", lambda d, fn, args: True)
+    single.prepare(2)
+    assert single._READY == {2}
+    P, N, M = workload("2d-random", 50, 3)
+    assert [closure.check(P[i], N[i], M[i]).details["path"] for i in range(50)].count("batch") >= 45

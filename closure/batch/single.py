@@ -18,6 +18,16 @@ have friction at every contact (2-D), so details holds ``contacts`` ("triangle")
 does not run here, and are absent.
 
 Without numba there is no fast path (None for every grasp).
+
+*When it compiles.* Loading kernels numba has cached costs a second or two, and `check_one` does it
+on first use. Compiling them (after an install, or where the cache cannot be written) costs about
+30 CPU seconds per dimension, which one grasp, or a thousand, would never repay. So while a
+dimension's kernels would compile, `check_one` answers DEFER and the caller decides on the exact
+path, charging its CPU time here (`charge`); once the exact path has cost the process as much as the
+compile would (`COMPILE_COST`), the kernels compile (saying so once on stderr) and the fast path
+runs from then on. That is the ski-rental rule: a short job never waits for a compile, and a long
+one spends at most about twice what the better choice in hindsight would have. `prepare(d)`
+compiles (or loads) at once, for a caller that knows it will check many grasps.
 """
 
 from __future__ import annotations
@@ -27,12 +37,20 @@ import numpy as np
 from closure.batch import float_certificate as fc
 from closure.verdict import Verdict
 
-__all__ = ["check_one", "loaded"]
+__all__ = ["COMPILE_COST", "DEFER", "charge", "check_one", "loaded", "prepare"]
 
 _KERNELS: list = []  # [None] without numba, else [(kernel_2d, kernel_3d)], set on first use
 _ANNOUNCED: set = set()  # the dimensions whose compile note this process has considered
 EQ = int(Verdict.EQUILIBRIUM)
 WEDGES = ["wedge", "wedge", "wedge"]
+
+#: CPU seconds the exact path may cost a process before a dimension's kernels compile: about what the
+#: compile costs (the batch kernel ~15 s and the certificate routine ~15-19 s from an empty cache,
+#: docs/design.md, section "Certificates", "The float path")
+COMPILE_COST = 30.0
+DEFER = "defer"  # check_one's answer while a compile is not yet worth it
+_SPENT = {2: 0.0, 3: 0.0}  # CPU seconds charged to the exact path while deferring, by dimension
+_READY: set = set()  # the dimensions whose kernels are loaded, cached, or judged worth compiling
 
 
 def loaded() -> bool:
@@ -72,8 +90,40 @@ def _say_if_compiling(fn, args, d) -> None:
     sys.stderr.flush()
 
 
+def charge(d: int, seconds: float) -> None:
+    """Add the CPU seconds the exact path spent on a grasp of dimension d that check_one deferred."""
+    _SPENT[d] += seconds
+
+
+def _would_compile(d: int, fn, args) -> bool:
+    """Would the first fast-path call of dimension d compile the kernel or the certificate routine?"""
+    from closure.batch.driver import _cache_is_cold
+
+    if not fn.signatures and _cache_is_cold(fn, args):
+        return True
+    cert = fc._certify(d)
+    if cert is None or cert.signatures:
+        return False
+    P, M = np.zeros((1, 3, d)), np.zeros((1, 3))
+    return _cache_is_cold(cert, (P, P, M, np.zeros(1, dtype=np.int8), np.zeros(1, dtype=np.int8),
+                                 np.zeros((1, 6))))
+
+
+def prepare(d: int | None = None) -> None:
+    """Load or compile closure.check's kernels for dimension d (both if None) now, rather than after
+    the exact path has repaid the compile (see the module docstring)."""
+    for dim in (2, 3) if d is None else (d,):
+        _READY.add(dim)
+        p = np.zeros((3, dim))
+        p[1, 0] = p[2, 1] = 1.0
+        from closure.contact import Grasp
+
+        check_one(Grasp(p, -p + p.mean(axis=0), 0.5))  # one grasp runs (and compiles) both routines
+
+
 def check_one(grasp):
-    """(verdict code, certificate, details) of a `closure.Grasp`, or None: see the module docstring."""
+    """(verdict code, certificate, details) of a `closure.Grasp`, None, or DEFER: see the module
+    docstring."""
     fns = _kernels()
     if fns is None:
         return None
@@ -89,6 +139,10 @@ def check_one(grasp):
         fn, args = fns[1], (P, N, M, codes, ok, bad, zk)
     else:
         fn, args = fns[0], (P, N, M, codes, ok, bad)
+    if d not in _READY:
+        if _SPENT[d] < COMPILE_COST and _would_compile(d, fn, args):
+            return DEFER
+        _READY.add(d)
     if d not in _ANNOUNCED:
         _ANNOUNCED.add(d)
         _say_if_compiling(fn, args, d)

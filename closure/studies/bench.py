@@ -144,6 +144,9 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
                                "unknown": int(np.sum(plain == -1)),
                                "wrong": int(np.sum((plain != codes) & (plain != -1)))}
         k = min(sample, rows_n)
+        from closure.batch.single import prepare
+
+        prepare(P.shape[2])  # closure.check's kernels compiled before it is timed, not after it repays them
         methods = {"closure.check": lambda p, q, m: check(p, q, m),
                    "paper": lambda p, q, m: check(p, q, m, method="paper")}
         if oracles_too:

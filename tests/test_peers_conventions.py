@@ -161,6 +161,19 @@ def test_frogger_min_weight_has_no_rank_check_and_a_tolerance():
     assert loose.details["accept_at"] < 0 < strict.details["accept_at"]
 
 
+def test_frogger_min_weight_infeasible_lp_is_accepted_as_frogger_does():
+    """Three contacts on the plane z = 0 all pushing up (+z): every primitive force has the same
+    z-component 1/sqrt(1 + mu^2) > 0, so with weights summing to 1 the force sum has that
+    z-component too: W a = 0 has no solution, the LP is infeasible. FRoGGeR ignores the status and
+    reads quantecon's unwritten x (zeros): l* = 0 >= 1e-6/12 - 1e-5, accepted."""
+    P, N, M = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]] * 3, 0.1
+    assert closure.check(P, N, M).verdict.name == NO
+    r = frogger.min_weight(P, N, M)
+    assert r.verdict.name == FC and r.details["status"] == "lp-infeasible" and r.details["l_star"] == 0.0
+    assert r.details["lp_status"] == 2 and "l* read as 0" in r.settings["on_infeasible"]
+    assert frogger.min_weight(P, N, M, strict=True).verdict.name == NO  # 0 < 1e-6 / 12
+
+
 def test_frogger_ferrari_canny_flat_set_raises_and_frame():
     with pytest.raises(ToolError, match="ConvexHull"):
         oracles.get("frogger-ferrari-canny")(*COINCIDENT)

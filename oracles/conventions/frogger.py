@@ -24,7 +24,15 @@ the wrenches' hull, whatever the hull's dimension: there is no rank test). The g
 tol_fclosure: l* >= 1e-6 / (4 k) - 1e-5, a bar below zero, so a wrench hull that misses the
 origin by up to 1e-5 in the weights passes. ``strict=True`` drops the solver tolerance (l* >=
 1e-6 / (4 k), the metric's own cut-off). An LP without a solution (the wrenches' affine hull
-misses the origin) is "not force closure".
+misses the origin, or quantecon's phase 1 leaves a residual above its FEA_TOL = 1e-6): FRoGGeR never
+reads the LP status. quantecon's `linprog_simplex` returns, when phase 1 fails (status 2), its
+result vector `x = np.empty(n)` unwritten (quantecon/optimize/linprog_simplex.py, `x = np.empty(n)`
+and `return SimplexResult(x, ...)` after phase 1), and `min_weight_lp` / `_compute_l` take l* =
+x[-2] - x[-1] from it. Under numba that fresh allocation reads as zeros, so l* = 0 and g =
+1e-6 / (4 k) <= 1e-5: the success flag *accepts* the grasp. The convention follows that: status
+``lp-infeasible`` with ``l_star`` 0.0 (``l_star_source``: "unwritten"), force closure unless
+``strict`` (0 < 1e-6 / (4 k)). ``settings["on_infeasible"]`` records the rule. (np.empty's memory
+is not guaranteed to be zero: on another allocator FRoGGeR's answer there is undefined.)
 
 ``frogger-ferrari-canny`` (`_ferrari_canny_L1`, lamb = 1, c = 0): the hull of the wrenches by
 scipy's ConvexHull (options: scipy's default for 6-D, ``Qx``, with its ``Qt``), Q = min over
@@ -36,7 +44,8 @@ LP; its matrix products (BLAS) but elementwise sums; its object (normals from th
 gradient); planar grasps are declined (UNKNOWN). FRoGGeR takes one mu; each contact's own is
 used here.
 
-Statuses (closed): ``accepted`` (force closure), ``below-cutoff``, ``lp-infeasible``,
+Statuses (closed): ``accepted`` (force closure), ``below-cutoff``, ``lp-infeasible`` (force
+closure unless strict, as above),
 ``lp-failed`` (min-weight); ``contained`` (force closure), ``not-contained`` (Ferrari-Canny);
 ``planar``. A crash (mu = 0, a qhull error) is ToolError, not a status.
 """
@@ -112,15 +121,20 @@ def min_weight(points, normals, mu, *, center=(0.0, 0.0, 0.0), strict=False):
     C = _contacts(points, normals, mu, name)
     settings = {"tool": "FRoGGeR", "commit": SOURCE["commit"], "ns": NS, "l_bar_cutoff": L_BAR_CUTOFF,
                 "tol_fclosure": None if strict else TOL_FCLOSURE, "center": list(map(float, center)),
-                "solver": "HiGHS (FRoGGeR: quantecon simplex)"}
+                "solver": "HiGHS (FRoGGeR: quantecon simplex)",
+                "on_infeasible": "l* read as 0 (FRoGGeR ignores the LP status; quantecon leaves x unwritten)"}
     if C.dim != 3:
         return decline(name, "planar", "FRoGGeR decides 3-D grasps", settings)
     W = wrenches(points, normals, mu, center=center, C=C)
     lstar, outcome, status = min_weight_lp(W)
-    if outcome != SOLVED:
-        st = "lp-infeasible" if outcome == INFEASIBLE else "lp-failed"
-        return binary(False, name, {"status": st, "lp_status": status}, settings)
     bar = L_BAR_CUTOFF / (NS * C.k) - (0.0 if strict else TOL_FCLOSURE)
+    if outcome == INFEASIBLE:
+        # FRoGGeR reads quantecon's unwritten x (zeros under numba): l* = 0 against the same bar
+        fc = 0.0 >= bar
+        return binary(fc, name, {"status": "lp-infeasible", "l_star": 0.0, "l_star_source": "unwritten",
+                                 "accept_at": bar, "lp_status": status}, settings)
+    if outcome != SOLVED:
+        return binary(False, name, {"status": "lp-failed", "lp_status": status}, settings)
     fc = lstar >= bar
     return binary(fc, name, {"status": "accepted" if fc else "below-cutoff", "l_star": lstar,
                              "l_bar": lstar * NS * C.k,

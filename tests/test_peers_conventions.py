@@ -138,6 +138,29 @@ def test_graspnet_soft_fingers_always_close_three_contacts():
 
 # ---- FRoGGeR ----
 
+def test_dexnet_solver_failure_stops_the_tool():
+    """RING 2^100 times as large: torques 2^100 beside unit forces, a Gram matrix near 2^200 and a
+    1e-10 regulariser lost in it; cvxopt raises there (Rank(A) < p or Rank([P; A; G]) < n), which
+    Dex-Net does not catch: ToolError (ERROR), not "not force closure"."""
+    P = RING[0] * 2.0 ** 100
+    for name in ("dexnet-qp", "graspnet-soft"):
+        with pytest.raises(ToolError, match="min-norm QP fails"):
+            oracles.get(name)(P, RING[1], 0.5)
+    from closure.testing import harness as H
+    assert H.run_method("dexnet-qp", P, RING[1], [0.5] * 3, H.resolve("dexnet-qp"))[0] == "ERROR"
+
+
+def test_graspnet_soft_three_contacts_is_always_force_closure():
+    """Its torsion columns +tau n_i and -tau n_i have the origin as midpoint: the weights 1/2, 1/2
+    on them give min-norm at most sqrt(reg / 2) ~ 7e-6 < 1e-3 for any grasp: three contacts on a plane all
+    pushing the same way (no equilibrium at all) are force closure to it."""
+    P, N = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]] * 3
+    assert closure.check(P, N, 0.1).verdict.name == NO
+    r = graspnet.check(P, N, 0.1)
+    # the optimum is at most sqrt(1e-10 / 2); the solver stops within its own tolerance above it
+    assert r.verdict.name == FC and r.details["min_norm"] < 1e-4
+
+
 def test_frogger_frictionless_contact_stops_the_tool():
     for name in ("frogger-min-weight", "frogger-ferrari-canny"):
         with pytest.raises(ToolError, match="mu > 0"):

@@ -42,13 +42,18 @@ NaN, which exceeds nothing and passes). Each contact's own mu is used. Defined f
 contacts; for any other count it is declined (UNKNOWN), as Dex-Net itself falls back to
 force_closure_qp there (``dexnet-qp``).
 
-What they are not: cvxopt's interior-point solver (Clarabel solves the same QP; a failed solve
-is "not force closure"); pyhull's qhull 2012.1 fed 12-digit strings (scipy's qhull on the
+A failed QP solve stops Dex-Net: `min_norm_vector_in_facet` calls `cvx.solvers.qp` with no
+try, and `grasp_quality` does not catch what it raises (on huge grasps cvxopt's ``ValueError:
+Rank(A) < p or Rank([P; A; G]) < n``), so a solve that fails here raises ToolError (the harness
+records ERROR), in all three QP-based conventions (and ``graspnet-soft``).
+
+What they are not: cvxopt's interior-point solver (Clarabel solves the same QP: the grasps on
+which the solve fails are Clarabel's, not necessarily those where cvxopt raises); pyhull's qhull 2012.1 fed 12-digit strings (scipy's qhull on the
 floats); Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
 planar grasps are declined (UNKNOWN): Dex-Net is a 3-D tool.
 
 Statuses (closed): ``min-norm-below-threshold`` (force closure), ``min-norm-above-threshold``,
-``solver-failed``, ``qhull-error``, ``zero-on-boundary`` (Ferrari-Canny's weight count),
+``qhull-error``, ``zero-on-boundary`` (Ferrari-Canny's weight count),
 ``within-cones`` (antipodal force closure), ``same-point``, ``outside-cone``,
 ``not-two-contacts``, ``planar``.
 """
@@ -64,7 +69,7 @@ from scipy.spatial import ConvexHull, QhullError
 from .._common import option
 from ..method import CLARABEL_STATUSES, FAILED, SOLVED, Method
 from . import DEXNET_WRENCH_NORM_THRESH
-from ._wrench import binary, contacts, cross, decline, dot, edges, norm, wrench_rows
+from ._wrench import ToolError, binary, contacts, cross, decline, dot, edges, norm, wrench_rows
 
 __all__ = ["qp", "ferrari_canny", "antipodal", "antipodal_test", "grasp_matrix", "min_norm", "frame",
            "QP", "FERRARI_CANNY", "ANTIPODAL", "WRENCH_NORM_THRESH", "WRENCH_REGULARIZER", "NUM_CONE_FACES",
@@ -79,7 +84,7 @@ WRENCH_REGULARIZER = 1e-10
 WEIGHT_NONZERO = 1e-4
 FINGER_RADIUS = 0.005
 STATUS_MAP = {**dict.fromkeys(CLARABEL_STATUSES, FAILED), "Solved": SOLVED, "AlmostSolved": SOLVED}
-STATUSES = ("min-norm-below-threshold", "min-norm-above-threshold", "solver-failed", "qhull-error",
+STATUSES = ("min-norm-below-threshold", "min-norm-above-threshold", "qhull-error",
             "zero-on-boundary", "within-cones", "same-point", "outside-cone", "not-two-contacts", "planar")
 
 
@@ -147,11 +152,19 @@ def _settings(name, **kw):
             "solver": "clarabel (Dex-Net: cvxopt)", **kw}
 
 
-def _qp_answer(name, W, settings, method):
+def _solved_min_norm(name, W, method):
+    """min_norm(W), or ToolError where the solve fails: Dex-Net does not catch cvxopt's raise."""
     dist, lam, status = min_norm(W)
-    solved = method.outcome(status) == SOLVED
-    fc = solved and dist < WRENCH_NORM_THRESH
-    st = "solver-failed" if not solved else ("min-norm-below-threshold" if fc else "min-norm-above-threshold")
+    if method.outcome(status) != SOLVED:
+        raise ToolError(f"{name}: the min-norm QP fails ({status}); Dex-Net's min_norm_vector_in_facet "
+                        "(quality.py) does not catch cvxopt's error there")
+    return dist, lam, status
+
+
+def _qp_answer(name, W, settings, method):
+    dist, lam, status = _solved_min_norm(name, W, method)
+    fc = dist < WRENCH_NORM_THRESH
+    st = "min-norm-below-threshold" if fc else "min-norm-above-threshold"
     return binary(fc, name, {"status": st, "min_norm": dist, "solver_status": status}, settings)
 
 
@@ -189,11 +202,10 @@ def ferrari_canny(points, normals, mu, *, center=None, box_max=None, quality=Fal
     except (QhullError, ValueError) as exc:
         return binary(False, name, {"status": "qhull-error", "quality": 0.0,
                                     "qhull_error": " ".join(str(exc).split())[:200]}, settings)
-    dist, lam, status = min_norm(W)
-    if FERRARI_CANNY.outcome(status) != SOLVED or not dist <= WRENCH_NORM_THRESH:
-        st = "solver-failed" if FERRARI_CANNY.outcome(status) != SOLVED else "min-norm-above-threshold"
-        return binary(False, name, {"status": st, "quality": 0.0, "min_norm": dist, "solver_status": status},
-                      settings)
+    dist, lam, status = _solved_min_norm(name, W, FERRARI_CANNY)
+    if not dist <= WRENCH_NORM_THRESH:
+        return binary(False, name, {"status": "min-norm-above-threshold", "quality": 0.0, "min_norm": dist,
+                                    "solver_status": status}, settings)
     nonzero = int(np.sum(lam > WEIGHT_NONZERO))
     if nonzero <= W.shape[1] - 1:
         return binary(False, name, {"status": "zero-on-boundary", "quality": 0.0, "min_norm": dist,

@@ -14,8 +14,12 @@ antipodal test (``dexnet-antipodal``'s rule), where none of those settings enter
 count with `force_closure_qp` on the soft-finger grasp matrix: the 8 edge wrenches per contact
 with torques times 0.01, and for every contact two more columns, pure torsions
 (0, +-pi r^2 mu n_i 0.01) with no force. Those columns are not wrenches a point contact with
-friction can apply: a soft finger's torsional friction (here about 7.9e-7 mu per unit normal
-force) can close a grasp the point-contact model leaves open.
+friction can apply, and with them the test is constant: +tau n_i and -tau n_i have the origin
+as their midpoint, so the min-norm objective is at most sqrt(1e-10 / 2) ~ 7e-6 (the solver
+returns it within its tolerance, ~1e-4 at most) < 1e-3 for every grasp (whatever its contacts, normals or mu). With three or more contacts ``graspnet-soft``
+answers force closure for every input; its only other answer is a solver failure (ToolError).
+graspnetAPI's own evaluation never reaches that path: its grasps have two contacts, which take
+the antipodal test.
 
 graspnetAPI scores a grasp by the smallest of mu = 1.2, 1.0, ..., 0.2 at which this test still
 says force closure; here the grasp's own mu is used, each contact's own in its cone and its

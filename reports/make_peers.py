@@ -2,13 +2,14 @@
 
 Run from the repository root:
 
-    python reports/make_peers.py            # about 10 minutes on two loaded cores
+    python reports/make_peers.py            # about 5 minutes on two loaded cores
     python reports/make_peers.py --n 40     # grasps per family (the paper's cube: 2 n)
 
 Every peer convention (the definition-level `graspit`, `dexnet` of oracles/peers.py and the
 code-faithful conventions of oracles/conventions/) on the same grasps: random 3-D grasps, the
-paper's cube (side 3, friction half-angle 10 degrees), the object surfaces and every degenerate
-family of closure/testing/generators.py. For each: the confusion against the certified verdict
+paper's cube (side 3, friction half-angle 10 degrees), the object surfaces, the three-contact
+degenerate families of closure/testing/generators.py and two two-contact 3-D families (GROUPS
+names them all). For each: the confusion against the certified verdict
 (check_batch), the causes of its disagreements (closure/testing/causes.py) with counts and one
 shrunk case file per cause, its time per grasp beside check_batch's, and a figure.
 """
@@ -34,7 +35,7 @@ from closure.studies.bench import workload  # noqa: E402
 from closure.testing import causes as C  # noqa: E402
 from closure.testing import harness as H  # noqa: E402
 from closure.testing.fuzz.shrinking import write_case  # noqa: E402
-from closure.testing.generators import FAMILIES, cases  # noqa: E402
+from closure.testing.generators import cases  # noqa: E402
 from closure.testing.versions import versions  # noqa: E402
 from closure.verdict import Verdict  # noqa: E402
 from oracles import conventions, registry  # noqa: E402
@@ -42,9 +43,15 @@ from oracles import conventions, registry  # noqa: E402
 PEERS = ("graspit", "dexnet") + registry.OPT_IN
 RANDOM = ("random-3d",)
 SURFACES = ("box", "cone", "cylinder", "sphere", "mesh")
+#: the families, named (not taken from FAMILIES at run time: new families must not change the report)
+DEGENERATE_3D = ("marginal-3d", "parallel-3d", "collinear-3d", "coincident-3d", "frictionless-3d",
+                 "tangent-plane-3d", "huge-3d", "tiny-3d", "near-marginal-3d")
+PLANAR = ("random-2d", "marginal-2d", "parallel-2d", "collinear-2d", "coincident-2d", "frictionless-2d",
+          "concurrent-2d", "edge-in-cone-2d", "huge-2d", "tiny-2d", "near-marginal-2d", "near-concurrent-2d")
+#: two contacts in 3-D: the antipodal tests' path (dexnet-antipodal, graspnet-soft's k = 2)
+TWO_CONTACTS = ("antipodal-3d-k2", "random-3d-k2")
 GROUPS = {"random 3-D": RANDOM, "the paper's cube": ("cube",), "object surfaces": SURFACES,
-          "degenerate 3-D": tuple(f for f in FAMILIES if FAMILIES[f].dim == 3 and f not in RANDOM + SURFACES),
-          "planar (2-D)": tuple(f for f in FAMILIES if FAMILIES[f].dim == 2)}
+          "degenerate 3-D": DEGENERATE_3D, "planar (2-D)": PLANAR, "two contacts (3-D)": TWO_CONTACTS}
 TRUTHS = ("FORCE_CLOSURE", "EQUILIBRIUM", "NO_EQUILIBRIUM")
 ANSWERS = ("FC", "not FC", "UNKNOWN", "ERROR")
 CASES_DIR = ROOT / "reports" / "cases" / "peers"
@@ -73,6 +80,7 @@ def run(n, seed, budget):
     secs, calls = Counter(), Counter()  # keyed by (peer, group); check_batch is the peer "check_batch"
     check_batch(*rows("random-3d", 4, 0))  # load the kernels before timing
     check_batch(*rows("marginal-2d", 4, 0))
+    check_batch(*rows(TWO_CONTACTS[0], 4, 0))
     for group, fams in GROUPS.items():
         for fam in fams:
             P, N, M = (np.ascontiguousarray(a) for a in rows(fam, n, seed))
@@ -232,9 +240,23 @@ def markdown(out, command):
     for p in peers:
         top = list(out["causes"][p].items())[:3]
         total = sum(out["causes"][p].values())
-        none = (" (a two-contact test: it declines every three-contact grasp here; the families give three "
-                "contacts, the ones closure.check decides today)")
-        L.append(f"* {p}: {total} disagreements" + (": " + ", ".join(f"{k} {v}" for k, v in top) if top else none))
+        L.append(f"* {p}: {total} disagreements" + (": " + ", ".join(f"{k} {v}" for k, v in top) if top else ""))
+    L += ["", "Read with the rules behind them:", "",
+          "* graspnet-soft with three or more contacts answers force closure for every input: its torsion columns "
+          "+tau n_i and -tau n_i have the origin as midpoint, so the min-norm point is always below the threshold "
+          "(oracles/conventions/graspnet.py). Its figures on three-contact grasps are a consequence of that rule, "
+          "not a measurement of closure; only its two-contact rows (the antipodal test) discriminate.",
+          "* dexnet-antipodal decides only two contacts: it declines (UNKNOWN) every three-contact grasp; its "
+          "rows are the two-contact families.",
+          "* frogger-min-weight reads an infeasible LP as FRoGGeR does (quantecon leaves its result unwritten, "
+          "read as l* = 0: accepted); those are the `unwritten-lp` causes.",
+          "* dexnet-*: the tangent frame is the exact maximiser of the inner product with (1, 0, 0), not Dex-Net's "
+          "search over 1000 angles from an SVD basis (LAPACK's basis differs between builds); on marginal grasps "
+          "this flips verdicts against the threshold: 2 of 20 marginal-3d grasps (seed 0) that Dex-Net's own code "
+          "calls not force closure are force closure here.",
+          "* Dex-Net's solver failing (cvxopt raises on huge grasps and Dex-Net does not catch it) is ERROR.",
+          "* two contacts in 3-D are never force closure with point contacts (nothing resists a torque about "
+          "their line): every two-contact answer of force closure is a disagreement."]
     L += ["", f"Times per grasp: the mean over the random 3-D grasps and the paper's cube (the grasps a planner "
           f"produces), one process, wall time on a shared machine; check_batch takes {1e6 * base:.2f} us a grasp "
           f"there in one call of {BATCH:,} rows (its float filter decides nearly every row; the table below gives "
@@ -264,7 +286,11 @@ def markdown(out, command):
           "float wrenches decided exactly, in Fractions): crash, soft-finger (torsion columns), rank (no rank "
           "check: collinear or coincident contacts, a flat wrench set), scale (beyond 2^+-20; agrees once scaled "
           "by an exact power of two), rounding (the float wrenches exactly force closure, the grasp not), "
-          "equilibrium and tolerance (an equilibrium, or no equilibrium, let through by the rule in brackets), "
+          "equilibrium and tolerance (an equilibrium, or no equilibrium, let through by what the bracket names, "
+          "read from that case's own answer: joggle when another qhull seed answers otherwise, on-hull for an "
+          "offset of exactly 0, float-offset for negative float offsets with the origin not inside, threshold "
+          "for a positive min-norm below 1e-3, tolerance for FRoGGeR's success tolerance, float-lp, "
+          "unwritten-lp for an infeasible LP read as l* = 0), "
           "pyramid (its own pyramid exactly not force closure: the documented miss near the boundary), rule "
           "(its own pyramid force closure, refused by the status in brackets). One shrunk case file per cause "
           "(reports/cases/peers/, `closure replay` re-runs it).", "", "| convention | cause | count | case file |",

@@ -59,6 +59,16 @@ def test_one_case_per_cause(name, case, want, how):
         assert got["how"] == how
 
 
+def test_joggle_is_established_by_the_seeds():
+    """near-marginal-3d #39: graspit-qhull's default seed (1) says force closure, seed 17 does not:
+    the answer depends on qhull's joggle, so the cause's ``how`` is ``joggle``."""
+    from oracles.conventions import graspit
+
+    P, N, M = G.case("near-marginal-3d", 0, 39)
+    assert graspit.check(P, N, M).verdict.name == "FORCE_CLOSURE"
+    assert graspit.check(P, N, M, seed=17).verdict.name == "NO_EQUILIBRIUM"
+
+
 def test_agreement_unknown_and_unexplained():
     assert classify("graspit-qhull", *RING, 0.5, "FORCE_CLOSURE", "FORCE_CLOSURE") is None
     assert classify("dexnet-antipodal", *RING, 0.5, "UNKNOWN", "FORCE_CLOSURE") is None
@@ -98,6 +108,33 @@ def test_report_case_files_replay_with_their_cause(path):
         want = rest.split(" (")[0]
         got = classify(name, P, N, M, case["results"][name]["verdict"], true)
         assert got is not None and want.startswith(got["cause"]), (name, want, got)
+
+
+def _make_peers():
+    import importlib.util
+
+    root = Path(__file__).resolve().parent.parent
+    spec = importlib.util.spec_from_file_location("make_peers", root / "reports" / "make_peers.py")
+    mp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mp)
+    return mp
+
+
+def test_make_peers_pipeline_runs(tmp_path, monkeypatch):
+    """reports/make_peers.py's whole pipeline (every family it names, every peer, causes, case
+    files, figure, markdown) on one grasp per family, writing under a temporary directory."""
+    mp = _make_peers()
+    monkeypatch.setattr(mp, "CASES_DIR", tmp_path / "cases")
+    monkeypatch.setattr(mp, "FIG", tmp_path / "peers.png")
+    monkeypatch.setattr(mp, "BATCH", 16)
+    out = mp.run(1, 0, 0)
+    out["wall_seconds"] = 0.0
+    out["figure"] = mp.figure(out)
+    md = mp.markdown(out, "python reports/make_peers.py --n 1")
+    assert set(out["families"]) == {f for fams in mp.GROUPS.values() for f in fams}
+    assert "two contacts (3-D)" in md and (tmp_path / "peers.png").exists()
+    for fam in mp.TWO_CONTACTS:  # the two-contact path of the antipodal tests answers
+        assert sum(out["families"][fam]["answers"]["dexnet-antipodal"].values()) >= 1
 
 
 def test_report_is_written_from_its_json():

@@ -10,16 +10,22 @@ cause where one can be established, each by a test, in this order:
 * ``rank``: called force closure although the contacts are exactly collinear or coincident, or
   the wrenches it decides from are exactly flat (their exact rank is below the wrench space's):
   the convention has no rank check.
-* ``scale``: the grasp is beyond 2^+-20 in size, and the same convention on the grasp scaled by
-  an exact power of two to unit size agrees with the truth (unscaled torques far from the forces).
+* ``scale``: the grasp's extent (its largest coordinate range) is beyond 2^+-20, and the same
+  convention on the grasp scaled by an exact power of two to unit extent agrees with the truth
+  (unscaled torques far from the forces).
 * ``rounding``: called force closure from float wrenches that are exactly force closure
   although the grasp is not: rounding (of an edge, a moment arm, a scaling) moved a wrench
   across the boundary, so the pyramid is no longer inscribed in the true cones.
-* ``equilibrium``: an equilibrium called force closure; ``how`` is the convention's rule that
-  let an origin on (or near) its hull through: ``on-hull`` (an offset of 0 counts), a
-  ``threshold`` (a min-norm distance), the ``joggle`` (qhull's QJ decides the side), a
-  ``tolerance`` (a solver's success tolerance).
-* ``tolerance``: no equilibrium at all, called force closure by the same rules (``how``).
+* ``equilibrium``: an equilibrium called force closure; ``how`` is what let it through in that
+  case, read from the convention's own answer (`_how`): ``joggle`` (graspit-qhull answers
+  otherwise with another of the seeds 2..20: the answer depends on qhull's joggle), ``on-hull``
+  (its largest facet offset is exactly 0, which its rule counts), ``float-offset`` (its float
+  offsets are all negative although the origin is not inside), ``threshold`` (a positive
+  min-norm distance below 1e-3), ``tolerance`` (FRoGGeR's l* below the metric's cut-off,
+  accepted by the success flag's 1e-5), ``float-lp`` (l* at or above the cut-off in floats),
+  ``unwritten-lp`` (an infeasible LP whose unwritten result FRoGGeR reads as l* = 0);
+  ``rule`` where the answer names none of these.
+* ``tolerance``: no equilibrium at all, called force closure (``how`` as for ``equilibrium``).
 * ``pyramid``: force closure missed, and the convention's own pyramid wrenches are exactly not
   force closure (``how``: the origin on their hull, or outside it): the pyramid misses force
   closure near the boundary, its documented behaviour.
@@ -43,9 +49,11 @@ __all__ = ["CAUSES", "HOWS", "classify", "hull_relation", "exact_rank", "peer_wr
 
 CAUSES = ("crash", "soft-finger", "rank", "scale", "rounding", "equilibrium", "tolerance", "pyramid", "rule",
           "unexplained")
-HOWS = ("on-hull", "threshold", "joggle", "tolerance")
-#: the definition-level peers of oracles/peers.py: how each lets a boundary origin through
-_PEERS = {"graspit": "on-hull", "dexnet": "threshold"}
+HOWS = ("joggle", "on-hull", "float-offset", "threshold", "tolerance", "float-lp", "unwritten-lp", "rule")
+#: the definition-level peers of oracles/peers.py
+_PEERS = ("graspit", "dexnet")
+#: graspit-qhull's joggle is tested with these seeds beside the one it ran with (1)
+JOGGLE_SEEDS = range(2, 21)
 #: a grasp this far from unit size (in powers of two) is tested for a scale cause
 SCALE_BITS = 20
 
@@ -139,14 +147,43 @@ def peer_wrenches(name, points, normals, mu):
     return conventions.wrenches(name, points, normals, mu)
 
 
-def _describe(name):
-    """(boundary rule, contact model) of a peer."""
+def _model(name, k):
+    """The contact model a peer decides `k` contacts with: "soft" or "point"."""
     if name in _PEERS:
-        return _PEERS[name], "point"
+        return "point"
     from oracles import conventions
 
-    c = conventions.convention(name)
-    return c["boundary"], c["model"]
+    # graspnet-soft's two-contact answer is the antipodal test: no torsion columns
+    return "point" if name == "graspnet-soft" and k == 2 else conventions.convention(name)["model"]
+
+
+def _how(name, P, N, M, run, k):
+    """What let a non-force-closure grasp through as force closure in this case (see CAUSES)."""
+    try:
+        d = run(P, N, M).details or {}
+    except Exception:
+        return "rule"
+    if name == "graspit-qhull":
+        from oracles.conventions import graspit
+
+        for seed in JOGGLE_SEEDS:
+            try:
+                if graspit.check(P, N, M, seed=seed).verdict.name != "FORCE_CLOSURE":
+                    return "joggle"
+            except Exception:
+                return "joggle"
+    off = d.get("max_offset", None if "min_neg_offset" not in d else -d["min_neg_offset"])
+    if off is not None:
+        return "on-hull" if off == 0 else "float-offset"
+    if d.get("min_norm") is not None and d["min_norm"] > 0:
+        return "threshold"
+    if d.get("status") == "lp-infeasible":
+        return "unwritten-lp"
+    if d.get("l_star") is not None:
+        from oracles.conventions import frogger
+
+        return "tolerance" if d["l_star"] < frogger.L_BAR_CUTOFF / (frogger.NS * k) else "float-lp"
+    return "rule"
 
 
 def _contacts_shape(P):
@@ -159,8 +196,13 @@ def _contacts_shape(P):
 
 
 def _scaled(P):
-    """(2^-e P, e) with the largest |coordinate| of the result in [1/2, 1): an exact scaling."""
-    top = float(np.max(np.abs(P)))
+    """(2^-e P, e) with the grasp's extent (its largest coordinate range) in [1/2, 1) after the
+    scaling (exact: a power of two; the range is only measured, in floats)."""
+    P = np.asarray(P, dtype=float)
+    with np.errstate(over="ignore", invalid="ignore"):
+        top = float(np.max(P.max(axis=0) - P.min(axis=0)))
+    if not math.isfinite(top):
+        top = float(np.max(np.abs(P)))
     e = math.frexp(top)[1] if top > 0 else 0
     return np.ldexp(np.asarray(P, dtype=float), -e), e
 
@@ -182,8 +224,7 @@ def classify(name, points, normals, mu, verdict, true, *, run=None, status=None)
 
         run = registry.load(name)
     P, N, M = (np.asarray(a, dtype=float) for a in (points, normals, mu))
-    boundary, model = _describe(name)
-    if peer_fc and model == "soft":
+    if peer_fc and _model(name, P.shape[0]) == "soft":
         return {"cause": "soft-finger", "how": None, "detail": "torsion columns +-tau n_i put the origin in the hull"}
     try:
         W = peer_wrenches(name, P, N, M)
@@ -211,7 +252,8 @@ def classify(name, points, normals, mu, verdict, true, *, run=None, status=None)
         if rel is None:
             return {"cause": "unexplained", "how": None, "detail": "no exact wrench set"}
         cause = "equilibrium" if true == "EQUILIBRIUM" else "tolerance"
-        return {"cause": cause, "how": boundary, "detail": f"origin {rel} the pyramid's hull"}
+        return {"cause": cause, "how": _how(name, P, N, M, run, P.shape[0]),
+                "detail": f"origin {rel} the pyramid's hull"}
     if rel in ("boundary", "outside"):
         return {"cause": "pyramid", "how": None, "detail": f"origin {'on' if rel == 'boundary' else 'outside'} "
                                                           "the pyramid's hull"}

@@ -12,7 +12,12 @@ Shared by the three conventions:
   ``align_axes``: Dex-Net searches 1000 angles and keeps the largest inner product with
   (1, 0, 0); here the exact maximiser, the unit projection of (1, 0, 0) onto the tangent plane,
   which Dex-Net's search finds to within pi / 1000; a normal along x, where every direction
-  ties, takes the projection of (0, 1, 0)); t2 = n x t1;
+  ties, takes the projection of (0, 1, 0), where Dex-Net keeps U[:, 1] of LAPACK's SVD); t2 =
+  n x t1. Dex-Net's search starts from the SVD basis of n, which depends on the LAPACK build
+  (the project takes no decision from BLAS/LAPACK), so it is not reproduced; the measured
+  effect against Dex-Net's own tangents + friction_cone + cvxopt: 2 of 20 marginal-3d grasps
+  (seed 0, #1 and #8: min-norm 5e-5 here, 1.4e-3 and 1.8e-3 there) flip across the 1e-3
+  threshold: force closure here, not in Dex-Net;
 * ``num_cone_faces`` = 8 edges n + mu (cos a t1 + sin a t2), a = 2 pi j / 8, not normalised
   (`friction_cone`), scaled by the normal-force magnitude 1;
 * torques (p_i - center of mass) x f (`torques`, `moment_arm`), unscaled: the grasp matrix
@@ -48,8 +53,10 @@ Rank(A) < p or Rank([P; A; G]) < n``), so a solve that fails here raises ToolErr
 records ERROR), in all three QP-based conventions (and ``graspnet-soft``).
 
 What they are not: cvxopt's interior-point solver (Clarabel solves the same QP: the grasps on
-which the solve fails are Clarabel's, not necessarily those where cvxopt raises); pyhull's qhull 2012.1 fed 12-digit strings (scipy's qhull on the
-floats); Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
+which the solve fails are Clarabel's, not necessarily those where cvxopt raises; Ferrari-Canny's
+count of weights above 1e-4 depends on the solver's weights: 1 of 450 grasps differs from
+cvxopt's); pyhull's qhull (Dex-Net installs pyhull unpinned: it formats points with `repr`
+since 2014 and bundles qhull 2015.2 since 2017) but scipy's qhull on the same floats; Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
 planar grasps are declined (UNKNOWN): Dex-Net is a 3-D tool.
 
 Statuses (closed): ``min-norm-below-threshold`` (force closure), ``min-norm-above-threshold``,

@@ -16,8 +16,9 @@ with torques times 0.01, and for every contact two more columns, pure torsions
 (0, +-pi r^2 mu n_i 0.01) with no force. Those columns are not wrenches a point contact with
 friction can apply, and with them the test is constant: +tau n_i and -tau n_i have the origin
 as their midpoint, so the min-norm objective is at most sqrt(1e-10 / 2) ~ 7e-6 (the solver
-returns it within its tolerance, ~1e-4 at most) < 1e-3 for every grasp (whatever its contacts, normals or mu). With three or more contacts ``graspnet-soft``
-answers force closure for every input; its only other answer is a solver failure (ToolError).
+returns it within its tolerance, ~1e-4 at most) < 1e-3 for every grasp, whatever its
+contacts, normals or mu. With three or more contacts ``graspnet-soft`` answers force closure
+for every input; its only other answer is a solver failure (ToolError).
 graspnetAPI's own evaluation never reaches that path: its grasps have two contacts, which take
 the antipodal test.
 

@@ -56,7 +56,8 @@ What they are not: cvxopt's interior-point solver (Clarabel solves the same QP: 
 which the solve fails are Clarabel's, not necessarily those where cvxopt raises; Ferrari-Canny's
 count of weights above 1e-4 depends on the solver's weights: 1 of 450 grasps differs from
 cvxopt's); pyhull's qhull (Dex-Net installs pyhull unpinned: it formats points with `repr`
-since 2014 and bundles qhull 2015.2 since 2017) but scipy's qhull on the same floats; Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
+since 2014 and bundles qhull 2015.2 since 2017) but scipy's qhull on the same floats;
+Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
 planar grasps are declined (UNKNOWN): Dex-Net is a 3-D tool.
 
 Statuses (closed): ``min-norm-below-threshold`` (force closure), ``min-norm-above-threshold``,

@@ -154,3 +154,17 @@ def test_report_is_written_from_its_json():
     for per in out["cases"].values():  # every cause's case file is committed
         for cid in per.values():
             assert (root / "reports" / "cases" / "peers" / f"{cid}.json").exists()
+
+
+def test_rank_cause_from_the_peers_own_flat_wrenches():
+    """RING without friction: three contacts on a circle (not collinear) pushing to its centre.
+    Equal weights cancel the forces and the torques are zero, so dexnet-qp calls it force closure;
+    its wrenches are three distinct rows (8 equal edges each): rank 3 < 6, flat. The cause is
+    the missing rank check, established from those wrenches' exact rank, not from the contacts."""
+    from closure.testing.causes import peer_wrenches
+
+    P, N, M = RING[0], RING[1], [0.0, 0.0, 0.0]
+    assert closure.check(P, N, M).verdict.name == "EQUILIBRIUM"
+    assert exact_rank(peer_wrenches("dexnet-qp", P, N, M)) == 3
+    got, true, v = cause("dexnet-qp", (P, N, M))
+    assert v == "FORCE_CLOSURE" and got == {"cause": "rank", "how": None, "detail": "flat wrench set"}

@@ -237,3 +237,49 @@ def test_two_contact_squeeze_through_the_methods():
     assert r.verdict.name == NO and r.details["status"] == "qhull-error"
     with pytest.raises(ToolError):
         oracles.get("frogger-ferrari-canny")(P, N, 0.5)
+
+
+# ---- rules pinned by cases whose answers are derived beside them ----
+
+class _Hull:
+    """A stand-in for scipy's ConvexHull with given facet offsets (equations' last column)."""
+
+    def __init__(self, offsets):
+        self.equations = np.c_[np.eye(len(offsets), 6), offsets]
+
+
+def test_graspit_zero_offset_counts_as_force_closure(monkeypatch):
+    """GraspIt!'s computeHyperplaneMetrics (gws.cpp): only a positive offset breaks force closure,
+    so a largest offset of exactly 0 (the origin on a facet) is force closure with epsilon 0."""
+    monkeypatch.setattr(graspit, "ConvexHull", lambda W, qhull_options: _Hull([0.0, -0.5, -1.0]))
+    r = graspit.check(*RING, 0.5)
+    assert r.verdict.name == FC and r.details["status"] == "no-positive-offset" and r.details["epsilon"] == 0.0
+    monkeypatch.setattr(graspit, "ConvexHull", lambda W, qhull_options: _Hull([2.0 ** -60, -0.5, -1.0]))
+    r = graspit.check(*RING, 0.5)
+    assert r.verdict.name == NO and r.details["epsilon"] == -1.0
+
+
+@pytest.mark.parametrize("d,want", [(0.01, NO), (0.001, FC), (0.0018, FC), (0.0022, NO)])
+def test_dexnet_threshold_on_a_derived_distance(d, want):
+    """Two frictionless contacts pushing against each other along z, offset by d along x. Their
+    16 (equal) edge wrenches about the centroid are (0, 0, +-1, 0, d/2, 0): with weights L1 + L2 = 1
+    on the two, |G l|^2 = (L1 - L2)^2 + d^2 / 4, least at L1 = L2, and the regulariser adds
+    1e-10 * 16 (1/16)^2: min_norm = sqrt(d^2 / 4 + 6.25e-12) ~ d / 2 against 1e-3."""
+    P, N = [[0.0, 0.0, 0.0], [d, 0.0, 1.0]], [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
+    assert closure.check(P, N, 0.0).verdict.name == NO  # the torque d/2 about y is never cancelled
+    r = dexnet.qp(P, N, 0.0)
+    assert r.details["min_norm"] == pytest.approx((d * d / 4 + 6.25e-12) ** 0.5, rel=1e-3)
+    assert r.verdict.name == want
+
+
+def test_frogger_ferrari_canny_answers_no_where_every_force_points_up():
+    """Three contacts on the plane z = 0 with normals tilted at most 5.7 degrees from +z and mu = 0.3
+    (cones 16.7 degrees wide): every primitive force has a positive z-component, so the plane
+    f_z = 0 separates the origin from the (full-dimensional) wrench hull: a facet has a positive
+    offset, Q = -1, not force closure."""
+    P = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    N = [[0.0, 0.0, 1.0], [0.1, 0.0, 1.0], [0.0, 0.1, 1.0]]
+    assert np.all(frogger.wrenches(P, N, 0.3)[:, 2] > 0)
+    r = frogger.ferrari_canny(P, N, 0.3)
+    assert r.verdict.name == NO and r.details["status"] == "not-contained" and r.details["quality"] == -1.0
+    assert frogger.ferrari_canny(*RING, 0.5).verdict.name == FC

@@ -73,7 +73,8 @@ def _min_norm(W):
     import clarabel
 
     k = W.shape[0]
-    Pm = sparse.csc_matrix(2.0 * W @ W.T)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge wrenches: an inf Gram, the solver fails
+        Pm = sparse.csc_matrix(2.0 * W @ W.T)
     A = sparse.csc_matrix(np.vstack([np.ones((1, k)), -np.eye(k)]))
     b = np.r_[1.0, np.zeros(k)]
     s = clarabel.DefaultSettings()

@@ -283,3 +283,19 @@ def test_frogger_ferrari_canny_answers_no_where_every_force_points_up():
     r = frogger.ferrari_canny(P, N, 0.3)
     assert r.verdict.name == NO and r.details["status"] == "not-contained" and r.details["quality"] == -1.0
     assert frogger.ferrari_canny(*RING, 0.5).verdict.name == FC
+
+
+def test_huge_inputs_warn_nothing():
+    """mu = 1e300 and points at 1e300 overflow inside the conventions (inf edges or torques, as
+    the tools get): the overflow is silenced where it happens, never process-wide."""
+    import warnings
+
+    P = RING[0] * 1e300
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name in ("graspit", "dexnet", *oracles.registry.OPT_IN):
+            for args in ((*RING, 1e300), (P, RING[1], 0.5)):
+                try:
+                    oracles.get(name)(*args)
+                except ToolError:
+                    pass

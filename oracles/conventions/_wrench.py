@@ -30,17 +30,19 @@ class ToolError(RuntimeError):
 def cross(a, b):
     """Row-wise a x b for (k, 3) arrays (or (3,) and (k, 3)), elementwise."""
     a, b = np.asarray(a, float), np.asarray(b, float)
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    with np.errstate(over="ignore", invalid="ignore"):  # 1e300-sized grasps: inf, as the tools get
+        return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                         a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                         a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def dot(a, b):
     """Row-wise a . b over the last axis, summed left to right."""
     a, b = np.asarray(a, float), np.asarray(b, float)
-    out = a[..., 0] * b[..., 0]
-    for j in range(1, a.shape[-1]):
-        out = out + a[..., j] * b[..., j]
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = a[..., 0] * b[..., 0]
+        for j in range(1, a.shape[-1]):
+            out = out + a[..., j] * b[..., j]
     return out
 
 
@@ -88,9 +90,10 @@ def edges(units, t1, t2, mu, m, *, normalise=False, turn=0.0):
     ang = turn + 2 * math.pi * np.arange(m) / m
     c, s = np.cos(ang), np.sin(ang)
     mu = np.asarray(mu, float)[:, None, None]
-    e = units[:, None, :] + mu * (c[None, :, None] * t1[:, None, :] + s[None, :, None] * t2[:, None, :])
-    if normalise:
-        e = e / np.sqrt(1.0 + mu * mu)
+    with np.errstate(over="ignore", invalid="ignore"):  # mu near 1e300: inf edges, as the tools get
+        e = units[:, None, :] + mu * (c[None, :, None] * t1[:, None, :] + s[None, :, None] * t2[:, None, :])
+        if normalise:
+            e = e / np.sqrt(1.0 + mu * mu)
     return e
 
 
@@ -99,4 +102,5 @@ def wrench_rows(points, center, forces, torque_scale=1.0):
     k, m, _ = forces.shape
     arm = np.asarray(points, float) - np.asarray(center, float)
     tau = cross(np.repeat(arm, m, axis=0), forces.reshape(k * m, 3))
-    return np.hstack([forces.reshape(k * m, 3), torque_scale * tau])
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.hstack([forces.reshape(k * m, 3), torque_scale * tau])

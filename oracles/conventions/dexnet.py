@@ -127,10 +127,11 @@ def min_norm(W, regularizer=WRENCH_REGULARIZER):
     import clarabel
 
     m = W.shape[0]
-    gram = W[:, None, 0] * W[None, :, 0]
-    for j in range(1, W.shape[1]):
-        gram = gram + W[:, None, j] * W[None, :, j]
-    P = sparse.csc_matrix(2.0 * (gram + regularizer * np.eye(m)))
+    with np.errstate(over="ignore", invalid="ignore"):  # huge wrenches: an inf Gram, the solver fails
+        gram = W[:, None, 0] * W[None, :, 0]
+        for j in range(1, W.shape[1]):
+            gram = gram + W[:, None, j] * W[None, :, j]
+        P = sparse.csc_matrix(2.0 * (gram + regularizer * np.eye(m)))
     A = sparse.csc_matrix(np.vstack([np.ones((1, m)), -np.eye(m)]))
     b = np.r_[1.0, np.zeros(m)]
     s = clarabel.DefaultSettings()

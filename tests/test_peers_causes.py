@@ -105,9 +105,10 @@ def test_report_case_files_replay_with_their_cause(path):
     true = closure.check(P, N, M).verdict.name
     for part in case["note"].removeprefix("peer causes: ").split("; "):
         name, _, rest = part.partition(": ")
-        want = rest.split(" (")[0]
         got = classify(name, P, N, M, case["results"][name]["verdict"], true)
-        assert got is not None and want.startswith(got["cause"]), (name, want, got)
+        assert got is not None, (name, rest)
+        key = got["cause"] + (f" ({got['how']})" if got["how"] else "")  # the cause and its bracket
+        assert rest.startswith(key + " ("), (name, rest, got)
 
 
 def _make_peers():

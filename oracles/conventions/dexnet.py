@@ -33,8 +33,11 @@ every method but ferrari_canny_L1), hard fingers (the function's default).
 
 ``dexnet-ferrari-canny`` (`ferrari_canny_L1` > 0): torque_scaling 1 / median of the object's
 bounding-box maximum corner (``box_max``; default the contacts' bounding-box maximum corner
-relative to ``center``); the hull of the wrenches by qhull (pyhull's ``i Qt``, with ``Qx``
-added in 6-D); a hull qhull cannot build (no facets: pyhull's output is empty) gives 0; min_norm
+relative to ``center``; Dex-Net's is the mesh's bounding-box corner in mesh coordinates: for
+contacts whose median corner coordinate is 0, this stand-in gives torque_scaling inf, NaN
+wrenches and ``qhull-error``, an artefact of the stand-in, not Dex-Net's answer); the hull of
+the wrenches by qhull (pyhull's ``i Qt``, with ``Qx`` added in 6-D); a hull qhull cannot build
+(no facets: pyhull's output is empty) gives 0; min_norm
 above the threshold gives 0; at most 5 weights above 1e-4 ("zero on the boundary") gives 0;
 otherwise the least min-norm over the facets, which is at least sqrt(1e-10 / 6) > 0, so the
 verdict never needs it (``quality=True`` computes it: one QP per facet).

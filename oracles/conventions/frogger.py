@@ -40,7 +40,9 @@ facets of -offset, -1 if negative: force closure when Q >= 0, so an origin on th
 counts as contained. A hull qhull cannot build (a flat wrench set) raises in FRoGGeR: ToolError.
 
 What they are not: FRoGGeR's numba-compiled quantecon simplex (fastmath) but HiGHS on the same
-LP; its matrix products (BLAS) but elementwise sums; its object (normals from the SDF
+LP (quantecon declares infeasibility only past FEA_TOL = 1e-6 and pivots at TOL_PIV = 1e-7,
+HiGHS at its own 1e-7 tolerances: near-infeasible LPs can be answered differently); its matrix
+products (BLAS) but elementwise sums; its object (normals from the SDF
 gradient); planar grasps are declined (UNKNOWN). FRoGGeR takes one mu; each contact's own is
 used here.
 

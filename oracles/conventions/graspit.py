@@ -24,8 +24,9 @@ What it is (``graspit-qhull``):
 * a qhull error (its setjmp exit) clears the wrench space: not force closure, epsilon -1.
 
 The joggle moves every coordinate by a random amount of about 1e-11 relative; where the origin
-is exactly on the hull (an equilibrium of the pyramid) the joggle, not the grasp, decides the
-answer. qhull's joggle draws from its own generator seeded with ``seed`` (GraspIt! passes no
+is exactly on the hull (an equilibrium of the pyramid) the joggle may decide the answer (the
+cause classifier calls it so only where another seed answers otherwise; elsewhere qhull's
+rounded offsets decide). qhull's joggle draws from its own generator seeded with ``seed`` (GraspIt! passes no
 `QR`, so qhull's default seed 1 is used); any other seed is passed as ``QR-seed``, which seeds
 the joggle without rotating the input. ``details["seed"]`` records it.
 
@@ -34,7 +35,11 @@ with the same options, whose checks are newer: a frictionless contact's eight eq
 pre-merged, stop it with a topology error (QH6227), which becomes "not force closure" here as
 any qhull error does in GraspIt!, where qhull 2012.1 may build a hull instead; the wrenches are
 computed here without BLAS, so an offset within the joggle of 0 may differ from GraspIt!'s own
-build. Planar grasps are declined (UNKNOWN): GraspIt!
+build. scipy's ConvexHull always adds ``Qt`` and ``i`` (``settings["scipy_adds"]``): with the
+C-0.0001 pre-merge, merged facets are triangulated, so ``details["facets"]`` is not GraspIt!'s
+`numHyperPlanes` (the offsets, and so the verdict, are those of the merged facets). A hull with
+no facets gives epsilon -1 here; GraspIt!'s `QualEpsilon::evaluate` returns DBL_MAX for an
+empty, non-NULL plane list (unreachable in practice). Planar grasps are declined (UNKNOWN): GraspIt!
 builds 6-D wrench spaces for 3-D bodies. No gravity, no L-infinity wrench space.
 
 Statuses (closed): ``no-positive-offset`` (force closure), ``positive-offset``,
@@ -98,8 +103,9 @@ def check(points, normals, mu, *, seed=1, center=None, max_radius=None):
         option("max_radius", max_radius, positive=True)
     opts = QHULL_OPTIONS + ("" if seed == 1 else f" QR-{seed}")
     settings = {"tool": "GraspIt!", "commit": SOURCE["commit"], "edges": EDGES, "qhull_options": opts,
-                "seed": seed, "qhull": f"scipy {scipy.__version__}'s qhull", "offset_zero_counts_as_fc": True,
-                "qhull_error_means": "not force closure", "max_radius": max_radius, "center": center}
+                "scipy_adds": "Qt i", "seed": seed, "qhull": f"scipy {scipy.__version__}'s qhull",
+                "offset_zero_counts_as_fc": True, "qhull_error_means": "not force closure",
+                "max_radius": max_radius, "center": center}
     if C.dim != 3:
         return decline("graspit-qhull", "planar", "GraspIt! builds 6-D wrench spaces of 3-D grasps", settings)
     c, r = _moment(C, center, max_radius)

@@ -299,3 +299,14 @@ def test_huge_inputs_warn_nothing():
                     oracles.get(name)(*args)
                 except ToolError:
                     pass
+
+
+def test_dexnet_no_answer_where_every_force_points_up():
+    """The tilted upward contacts above with Dex-Net's unnormalised edges n + mu t: every edge's
+    z-component is at least cos(5.7 deg) - 0.3 sin(5.7 deg) > 0.96, so |G l| >= 0.96 for weights
+    summing to 1: min_norm far above 1e-3, not force closure for both QP-based conventions."""
+    P = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    N = [[0.0, 0.0, 1.0], [0.1, 0.0, 1.0], [0.0, 0.1, 1.0]]
+    for r in (dexnet.qp(P, N, 0.3), dexnet.ferrari_canny(P, N, 0.3)):
+        assert r.verdict.name == NO and r.details["status"] == "min-norm-above-threshold"
+        assert r.details["min_norm"] > 0.96

@@ -138,6 +138,29 @@ def test_graspnet_soft_fingers_always_close_three_contacts():
 
 # ---- FRoGGeR ----
 
+def test_dexnet_solver_failure_stops_the_tool():
+    """RING 2^100 times as large: torques 2^100 beside unit forces, a Gram matrix near 2^200 and a
+    1e-10 regulariser lost in it; cvxopt raises there (Rank(A) < p or Rank([P; A; G]) < n), which
+    Dex-Net does not catch: ToolError (ERROR), not "not force closure"."""
+    P = RING[0] * 2.0 ** 100
+    for name in ("dexnet-qp", "graspnet-soft"):
+        with pytest.raises(ToolError, match="min-norm QP fails"):
+            oracles.get(name)(P, RING[1], 0.5)
+    from closure.testing import harness as H
+    assert H.run_method("dexnet-qp", P, RING[1], [0.5] * 3, H.resolve("dexnet-qp"))[0] == "ERROR"
+
+
+def test_graspnet_soft_three_contacts_is_always_force_closure():
+    """Its torsion columns +tau n_i and -tau n_i have the origin as midpoint: the weights 1/2, 1/2
+    on them give min-norm at most sqrt(reg / 2) ~ 7e-6 < 1e-3 for any grasp: three contacts on a plane all
+    pushing the same way (no equilibrium at all) are force closure to it."""
+    P, N = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]] * 3
+    assert closure.check(P, N, 0.1).verdict.name == NO
+    r = graspnet.check(P, N, 0.1)
+    # the optimum is at most sqrt(1e-10 / 2); the solver stops within its own tolerance above it
+    assert r.verdict.name == FC and r.details["min_norm"] < 1e-4
+
+
 def test_frogger_frictionless_contact_stops_the_tool():
     for name in ("frogger-min-weight", "frogger-ferrari-canny"):
         with pytest.raises(ToolError, match="mu > 0"):
@@ -159,6 +182,19 @@ def test_frogger_min_weight_has_no_rank_check_and_a_tolerance():
     loose, strict = frogger.min_weight(P, N, M), frogger.min_weight(P, N, M, strict=True)
     assert loose.details["l_star"] == 0 and loose.verdict.name == FC and strict.verdict.name == NO
     assert loose.details["accept_at"] < 0 < strict.details["accept_at"]
+
+
+def test_frogger_min_weight_infeasible_lp_is_accepted_as_frogger_does():
+    """Three contacts on the plane z = 0 all pushing up (+z): every primitive force has the same
+    z-component 1/sqrt(1 + mu^2) > 0, so with weights summing to 1 the force sum has that
+    z-component too: W a = 0 has no solution, the LP is infeasible. FRoGGeR ignores the status and
+    reads quantecon's unwritten x (zeros): l* = 0 >= 1e-6/12 - 1e-5, accepted."""
+    P, N, M = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]] * 3, 0.1
+    assert closure.check(P, N, M).verdict.name == NO
+    r = frogger.min_weight(P, N, M)
+    assert r.verdict.name == FC and r.details["status"] == "lp-infeasible" and r.details["l_star"] == 0.0
+    assert r.details["lp_status"] == 2 and "l* read as 0" in r.settings["on_infeasible"]
+    assert frogger.min_weight(P, N, M, strict=True).verdict.name == NO  # 0 < 1e-6 / 12
 
 
 def test_frogger_ferrari_canny_flat_set_raises_and_frame():
@@ -201,3 +237,76 @@ def test_two_contact_squeeze_through_the_methods():
     assert r.verdict.name == NO and r.details["status"] == "qhull-error"
     with pytest.raises(ToolError):
         oracles.get("frogger-ferrari-canny")(P, N, 0.5)
+
+
+# ---- rules pinned by cases whose answers are derived beside them ----
+
+class _Hull:
+    """A stand-in for scipy's ConvexHull with given facet offsets (equations' last column)."""
+
+    def __init__(self, offsets):
+        self.equations = np.c_[np.eye(len(offsets), 6), offsets]
+
+
+def test_graspit_zero_offset_counts_as_force_closure(monkeypatch):
+    """GraspIt!'s computeHyperplaneMetrics (gws.cpp): only a positive offset breaks force closure,
+    so a largest offset of exactly 0 (the origin on a facet) is force closure with epsilon 0."""
+    monkeypatch.setattr(graspit, "ConvexHull", lambda W, qhull_options: _Hull([0.0, -0.5, -1.0]))
+    r = graspit.check(*RING, 0.5)
+    assert r.verdict.name == FC and r.details["status"] == "no-positive-offset" and r.details["epsilon"] == 0.0
+    monkeypatch.setattr(graspit, "ConvexHull", lambda W, qhull_options: _Hull([2.0 ** -60, -0.5, -1.0]))
+    r = graspit.check(*RING, 0.5)
+    assert r.verdict.name == NO and r.details["epsilon"] == -1.0
+
+
+@pytest.mark.parametrize("d,want", [(0.01, NO), (0.001, FC), (0.0018, FC), (0.0022, NO)])
+def test_dexnet_threshold_on_a_derived_distance(d, want):
+    """Two frictionless contacts pushing against each other along z, offset by d along x. Their
+    16 (equal) edge wrenches about the centroid are (0, 0, +-1, 0, d/2, 0): with weights L1 + L2 = 1
+    on the two, |G l|^2 = (L1 - L2)^2 + d^2 / 4, least at L1 = L2, and the regulariser adds
+    1e-10 * 16 (1/16)^2: min_norm = sqrt(d^2 / 4 + 6.25e-12) ~ d / 2 against 1e-3."""
+    P, N = [[0.0, 0.0, 0.0], [d, 0.0, 1.0]], [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
+    assert closure.check(P, N, 0.0).verdict.name == NO  # the torque d/2 about y is never cancelled
+    r = dexnet.qp(P, N, 0.0)
+    assert r.details["min_norm"] == pytest.approx((d * d / 4 + 6.25e-12) ** 0.5, rel=1e-3)
+    assert r.verdict.name == want
+
+
+def test_frogger_ferrari_canny_answers_no_where_every_force_points_up():
+    """Three contacts on the plane z = 0 with normals tilted at most 5.7 degrees from +z and mu = 0.3
+    (cones 16.7 degrees wide): every primitive force has a positive z-component, so the plane
+    f_z = 0 separates the origin from the (full-dimensional) wrench hull: a facet has a positive
+    offset, Q = -1, not force closure."""
+    P = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    N = [[0.0, 0.0, 1.0], [0.1, 0.0, 1.0], [0.0, 0.1, 1.0]]
+    assert np.all(frogger.wrenches(P, N, 0.3)[:, 2] > 0)
+    r = frogger.ferrari_canny(P, N, 0.3)
+    assert r.verdict.name == NO and r.details["status"] == "not-contained" and r.details["quality"] == -1.0
+    assert frogger.ferrari_canny(*RING, 0.5).verdict.name == FC
+
+
+def test_huge_inputs_warn_nothing():
+    """mu = 1e300 and points at 1e300 overflow inside the conventions (inf edges or torques, as
+    the tools get): the overflow is silenced where it happens, never process-wide."""
+    import warnings
+
+    P = RING[0] * 1e300
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name in ("graspit", "dexnet", *oracles.registry.OPT_IN):
+            for args in ((*RING, 1e300), (P, RING[1], 0.5)):
+                try:
+                    oracles.get(name)(*args)
+                except ToolError:
+                    pass
+
+
+def test_dexnet_no_answer_where_every_force_points_up():
+    """The tilted upward contacts above with Dex-Net's unnormalised edges n + mu t: every edge's
+    z-component is at least cos(5.7 deg) - 0.3 sin(5.7 deg) > 0.96, so |G l| >= 0.96 for weights
+    summing to 1: min_norm far above 1e-3, not force closure for both QP-based conventions."""
+    P = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    N = [[0.0, 0.0, 1.0], [0.1, 0.0, 1.0], [0.0, 0.1, 1.0]]
+    for r in (dexnet.qp(P, N, 0.3), dexnet.ferrari_canny(P, N, 0.3)):
+        assert r.verdict.name == NO and r.details["status"] == "min-norm-above-threshold"
+        assert r.details["min_norm"] > 0.96

@@ -12,7 +12,12 @@ Shared by the three conventions:
   ``align_axes``: Dex-Net searches 1000 angles and keeps the largest inner product with
   (1, 0, 0); here the exact maximiser, the unit projection of (1, 0, 0) onto the tangent plane,
   which Dex-Net's search finds to within pi / 1000; a normal along x, where every direction
-  ties, takes the projection of (0, 1, 0)); t2 = n x t1;
+  ties, takes the projection of (0, 1, 0), where Dex-Net keeps U[:, 1] of LAPACK's SVD); t2 =
+  n x t1. Dex-Net's search starts from the SVD basis of n, which depends on the LAPACK build
+  (the project takes no decision from BLAS/LAPACK), so it is not reproduced; the measured
+  effect against Dex-Net's own tangents + friction_cone + cvxopt: 2 of 20 marginal-3d grasps
+  (seed 0, #1 and #8: min-norm 5e-5 here, 1.4e-3 and 1.8e-3 there) flip across the 1e-3
+  threshold: force closure here, not in Dex-Net;
 * ``num_cone_faces`` = 8 edges n + mu (cos a t1 + sin a t2), a = 2 pi j / 8, not normalised
   (`friction_cone`), scaled by the normal-force magnitude 1;
 * torques (p_i - center of mass) x f (`torques`, `moment_arm`), unscaled: the grasp matrix
@@ -28,8 +33,11 @@ every method but ferrari_canny_L1), hard fingers (the function's default).
 
 ``dexnet-ferrari-canny`` (`ferrari_canny_L1` > 0): torque_scaling 1 / median of the object's
 bounding-box maximum corner (``box_max``; default the contacts' bounding-box maximum corner
-relative to ``center``); the hull of the wrenches by qhull (pyhull's ``i Qt``, with ``Qx``
-added in 6-D); a hull qhull cannot build (no facets: pyhull's output is empty) gives 0; min_norm
+relative to ``center``; Dex-Net's is the mesh's bounding-box corner in mesh coordinates: for
+contacts whose median corner coordinate is 0, this stand-in gives torque_scaling inf, NaN
+wrenches and ``qhull-error``, an artefact of the stand-in, not Dex-Net's answer); the hull of
+the wrenches by qhull (pyhull's ``i Qt``, with ``Qx`` added in 6-D); a hull qhull cannot build
+(no facets: pyhull's output is empty) gives 0; min_norm
 above the threshold gives 0; at most 5 weights above 1e-4 ("zero on the boundary") gives 0;
 otherwise the least min-norm over the facets, which is at least sqrt(1e-10 / 6) > 0, so the
 verdict never needs it (``quality=True`` computes it: one QP per facet).
@@ -42,13 +50,21 @@ NaN, which exceeds nothing and passes). Each contact's own mu is used. Defined f
 contacts; for any other count it is declined (UNKNOWN), as Dex-Net itself falls back to
 force_closure_qp there (``dexnet-qp``).
 
-What they are not: cvxopt's interior-point solver (Clarabel solves the same QP; a failed solve
-is "not force closure"); pyhull's qhull 2012.1 fed 12-digit strings (scipy's qhull on the
-floats); Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
+A failed QP solve stops Dex-Net: `min_norm_vector_in_facet` calls `cvx.solvers.qp` with no
+try, and `grasp_quality` does not catch what it raises (on huge grasps cvxopt's ``ValueError:
+Rank(A) < p or Rank([P; A; G]) < n``), so a solve that fails here raises ToolError (the harness
+records ERROR), in all three QP-based conventions (and ``graspnet-soft``).
+
+What they are not: cvxopt's interior-point solver (Clarabel solves the same QP: the grasps on
+which the solve fails are Clarabel's, not necessarily those where cvxopt raises; Ferrari-Canny's
+count of weights above 1e-4 depends on the solver's weights: 1 of 450 grasps differs from
+cvxopt's); pyhull's qhull (Dex-Net installs pyhull unpinned: it formats points with `repr`
+since 2014 and bundles qhull 2015.2 since 2017) but scipy's qhull on the same floats;
+Dex-Net's object (its SDF normals, its mesh's centre of mass and bounding box);
 planar grasps are declined (UNKNOWN): Dex-Net is a 3-D tool.
 
 Statuses (closed): ``min-norm-below-threshold`` (force closure), ``min-norm-above-threshold``,
-``solver-failed``, ``qhull-error``, ``zero-on-boundary`` (Ferrari-Canny's weight count),
+``qhull-error``, ``zero-on-boundary`` (Ferrari-Canny's weight count),
 ``within-cones`` (antipodal force closure), ``same-point``, ``outside-cone``,
 ``not-two-contacts``, ``planar``.
 """
@@ -64,7 +80,7 @@ from scipy.spatial import ConvexHull, QhullError
 from .._common import option
 from ..method import CLARABEL_STATUSES, FAILED, SOLVED, Method
 from . import DEXNET_WRENCH_NORM_THRESH
-from ._wrench import binary, contacts, cross, decline, dot, edges, norm, wrench_rows
+from ._wrench import ToolError, binary, contacts, cross, decline, dot, edges, norm, wrench_rows
 
 __all__ = ["qp", "ferrari_canny", "antipodal", "antipodal_test", "grasp_matrix", "min_norm", "frame",
            "QP", "FERRARI_CANNY", "ANTIPODAL", "WRENCH_NORM_THRESH", "WRENCH_REGULARIZER", "NUM_CONE_FACES",
@@ -79,7 +95,7 @@ WRENCH_REGULARIZER = 1e-10
 WEIGHT_NONZERO = 1e-4
 FINGER_RADIUS = 0.005
 STATUS_MAP = {**dict.fromkeys(CLARABEL_STATUSES, FAILED), "Solved": SOLVED, "AlmostSolved": SOLVED}
-STATUSES = ("min-norm-below-threshold", "min-norm-above-threshold", "solver-failed", "qhull-error",
+STATUSES = ("min-norm-below-threshold", "min-norm-above-threshold", "qhull-error",
             "zero-on-boundary", "within-cones", "same-point", "outside-cone", "not-two-contacts", "planar")
 
 
@@ -114,10 +130,11 @@ def min_norm(W, regularizer=WRENCH_REGULARIZER):
     import clarabel
 
     m = W.shape[0]
-    gram = W[:, None, 0] * W[None, :, 0]
-    for j in range(1, W.shape[1]):
-        gram = gram + W[:, None, j] * W[None, :, j]
-    P = sparse.csc_matrix(2.0 * (gram + regularizer * np.eye(m)))
+    with np.errstate(over="ignore", invalid="ignore"):  # huge wrenches: an inf Gram, the solver fails
+        gram = W[:, None, 0] * W[None, :, 0]
+        for j in range(1, W.shape[1]):
+            gram = gram + W[:, None, j] * W[None, :, j]
+        P = sparse.csc_matrix(2.0 * (gram + regularizer * np.eye(m)))
     A = sparse.csc_matrix(np.vstack([np.ones((1, m)), -np.eye(m)]))
     b = np.r_[1.0, np.zeros(m)]
     s = clarabel.DefaultSettings()
@@ -147,11 +164,19 @@ def _settings(name, **kw):
             "solver": "clarabel (Dex-Net: cvxopt)", **kw}
 
 
-def _qp_answer(name, W, settings, method):
+def _solved_min_norm(name, W, method):
+    """min_norm(W), or ToolError where the solve fails: Dex-Net does not catch cvxopt's raise."""
     dist, lam, status = min_norm(W)
-    solved = method.outcome(status) == SOLVED
-    fc = solved and dist < WRENCH_NORM_THRESH
-    st = "solver-failed" if not solved else ("min-norm-below-threshold" if fc else "min-norm-above-threshold")
+    if method.outcome(status) != SOLVED:
+        raise ToolError(f"{name}: the min-norm QP fails ({status}); Dex-Net's min_norm_vector_in_facet "
+                        "(quality.py) does not catch cvxopt's error there")
+    return dist, lam, status
+
+
+def _qp_answer(name, W, settings, method):
+    dist, lam, status = _solved_min_norm(name, W, method)
+    fc = dist < WRENCH_NORM_THRESH
+    st = "min-norm-below-threshold" if fc else "min-norm-above-threshold"
     return binary(fc, name, {"status": st, "min_norm": dist, "solver_status": status}, settings)
 
 
@@ -189,11 +214,10 @@ def ferrari_canny(points, normals, mu, *, center=None, box_max=None, quality=Fal
     except (QhullError, ValueError) as exc:
         return binary(False, name, {"status": "qhull-error", "quality": 0.0,
                                     "qhull_error": " ".join(str(exc).split())[:200]}, settings)
-    dist, lam, status = min_norm(W)
-    if FERRARI_CANNY.outcome(status) != SOLVED or not dist <= WRENCH_NORM_THRESH:
-        st = "solver-failed" if FERRARI_CANNY.outcome(status) != SOLVED else "min-norm-above-threshold"
-        return binary(False, name, {"status": st, "quality": 0.0, "min_norm": dist, "solver_status": status},
-                      settings)
+    dist, lam, status = _solved_min_norm(name, W, FERRARI_CANNY)
+    if not dist <= WRENCH_NORM_THRESH:
+        return binary(False, name, {"status": "min-norm-above-threshold", "quality": 0.0, "min_norm": dist,
+                                    "solver_status": status}, settings)
     nonzero = int(np.sum(lam > WEIGHT_NONZERO))
     if nonzero <= W.shape[1] - 1:
         return binary(False, name, {"status": "zero-on-boundary", "quality": 0.0, "min_norm": dist,

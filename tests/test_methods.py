@@ -38,8 +38,9 @@ METHOD = Method("myplug", _run, approximation="exact")
 def _fake_entry_points(monkeypatch, table):
     eps = [importlib.metadata.EntryPoint(name=k, value=v, group=registry.GROUP) for k, v in table.items()]
 
-    def entry_points(**kw):
-        return [e for e in eps if e.group == kw.get("group", e.group)]
+    def entry_points(**kw):  # the real API's result type: others (numba's extensions) call .select
+        found = importlib.metadata.EntryPoints(eps)
+        return found.select(**kw) if kw else found
 
     monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
     registry.clear()

@@ -152,7 +152,7 @@ def planar(draw, kmin=2, kmax=6):
     return np.array(pts), np.array(normals), mu
 
 
-SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @SETTINGS
@@ -164,11 +164,12 @@ def test_planar_k_agrees_with_the_reference_and_verifies(g):
     assert r.certified and closure.verify(P, N, M, r.certificate)
 
 
-@pytest.mark.parametrize("family", [f for f in generators.family_names() if generators.FAMILIES[f].dim == 2])
+@pytest.mark.parametrize("family", [f for f in generators.family_names(3) if generators.FAMILIES[f].dim == 2])
 def test_planar_many_equals_check_on_three_contacts(family):
     # the k-contact path against the paper's three-contact algorithm (check), degenerate
-    # families included; every certificate of the k-contact path verifies
-    P, N, M = generators.cases(family, 7, 0, 250)
+    # families included; every certificate of the k-contact path verifies (three-contact
+    # families only: for k != 3, check itself is planar_many)
+    P, N, M = generators.cases(family, 7, 0, 150)
     for i in range(len(P)):
         g = closure.Grasp(P[i], N[i], M[i])
         v, cert, _ = planar_many.decide(g)

@@ -3,7 +3,7 @@
     python reports/make_contacts.py [--n N] [--n-spatial N] [--out DIR]
     python reports/make_contacts.py --markdown-only [--out DIR]     (rewrite the md from the json)
 
-N grasps per family (default 100 for planar and two-contact 3-D families, 40 for 3-D k >= 4),
+N grasps per family (default 200 for planar and two-contact 3-D families, 100 for 3-D k >= 4),
 seed 0, `closure.testing.generators.case`. Four parts (issue 14's "Done when"):
 
 1. planar grasps, k = 2..6 (every planar family of k != 3 and the paper's planar families for
@@ -222,6 +222,16 @@ def pairs(n):
     return rows
 
 
+def _why(reason):
+    """oracles.socp's UNKNOWN reason, as a short key"""
+    reason = reason or ""
+    if reason.startswith("margin"):
+        return "margin in band"
+    if reason.startswith("solver status"):
+        return reason.replace("solver status", "solver")
+    return "flat span"
+
+
 def spatial(n):
     from oracles import socp
 
@@ -240,7 +250,7 @@ def spatial(n):
                     limits.append({"index": i, "message": msg[:300]})
                 s = socp.check(P, N, M)
                 if s.verdict == Verdict.UNKNOWN:
-                    unknown[(s.reason or "").split(" ")[0]] += 1
+                    unknown[_why(s.reason)] += 1
                     continue
                 decisive += 1
                 if s.verdict.name == v:
@@ -286,10 +296,10 @@ def batches(n_planar, n_spatial):
     return out
 
 
-def main(n=100, n_spatial=40, out=ROOT / "reports"):
+def main(n=200, n_spatial=100, out=ROOT / "reports"):
     out = Path(out)
-    cmd = "python reports/make_contacts.py" + (f" --n {n}" if n != 100 else "") + (
-        f" --n-spatial {n_spatial}" if n_spatial != 40 else "")
+    cmd = "python reports/make_contacts.py" + (f" --n {n}" if n != 200 else "") + (
+        f" --n-spatial {n_spatial}" if n_spatial != 100 else "")
     w0, load0 = time.time(), os.getloadavg()
     res = {"command": cmd, "n": n, "n_spatial": n_spatial, "seed": 0,
            "machine": {"cpus": os.cpu_count(), "arch": platform.machine(), "python": platform.python_version(),
@@ -369,7 +379,10 @@ def markdown(res):
             "the pair's cones touch: every grasp is exactly EQUILIBRIUM); `marginal-plus-3d-k*` contains an exactly "
             "marginal three-contact subset, the grasp itself being anything.", "",
             f"Totals: **{tz['n']:,} grasps, SOCP decisive on {tz['socp_decisive']:,}: {tz['agree']:,} agree, "
-            f"{tz['disagree']} disagree; {tz['certified']:,} certified; {tz['limit']} ExactnessLimit**.", "",
+            f"{tz['disagree']} disagree; {tz['certified']:,} certified; {tz['limit']} ExactnessLimit**. "
+            "Families with an ExactnessLimit: "
+            + (", ".join(f"{r['family']} {r['limit']} of {r['n']}" for r in Z if r["limit"]) or
+               "none, the exactly marginal ones included") + ".", "",
             "| family | k | exactly marginal | n | FC | EQ | NO | ExactnessLimit | certified | SOCP decisive | "
             "agree | disagree | SOCP UNKNOWN (why) | check grasps / CPU s (timing) |",
             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|"]
@@ -379,8 +392,10 @@ def markdown(res):
                    f"{r['FORCE_CLOSURE']} | {r['EQUILIBRIUM']} | {r['NO_EQUILIBRIUM']} | {r['limit']} | "
                    f"{r['certified']} | {r['socp_decisive']} | {r['agree']} | {r['disagree']} | {why} | "
                    f"{_rate(r['n'], r['check_cpu_seconds'])} |")
-    out += ["", "SOCP UNKNOWN reasons: `margin` (within the band), `solver` (a status other than Solved or "
-            "PrimalInfeasible), `the` (the cones' span is numerically flat: `_common.FLAT_SPAN`)."]
+    out += ["", "SOCP UNKNOWN reasons: `margin in band` (|t| <= 1e-6: every exactly marginal grasp is here), "
+            "`solver <status>` (a Clarabel status other than Solved or PrimalInfeasible), `flat span` (t > band "
+            "but the cones' span is numerically rank deficient, `oracles._common.FLAT_SPAN`). Where the oracle is "
+            "UNKNOWN only closure.verify stands behind closure.check's answer."]
     bad = [(r["family"], d) for r in Z for d in r["disagreements"]]
     if bad:
         out += ["", "Disagreements (family, index, check, socp, margin, status): "
@@ -401,8 +416,8 @@ def markdown(res):
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=100, help="grasps per planar and two-contact 3-D family")
-    ap.add_argument("--n-spatial", type=int, default=40, help="grasps per 3-D family of k >= 4")
+    ap.add_argument("--n", type=int, default=200, help="grasps per planar and two-contact 3-D family")
+    ap.add_argument("--n-spatial", type=int, default=100, help="grasps per 3-D family of k >= 4")
     ap.add_argument("--out", default=str(ROOT / "reports"))
     ap.add_argument("--markdown-only", action="store_true", help="rewrite contacts.md from contacts.json")
     a = ap.parse_args()

@@ -38,3 +38,8 @@ def test_pipeline_small(mod, tmp_path):
     assert all(r["disagree"] == 0 for part in ("planar", "pairs", "spatial") for r in res[part])
     assert all(r["FORCE_CLOSURE"] == 0 for r in res["pairs"])
     assert all(b["differ"] == 0 for b in res["batch"])
+
+
+def test_committed_markdown_matches_json(mod):
+    saved = json.loads((ROOT / "reports" / "contacts.json").read_text())
+    assert (ROOT / "reports" / "contacts.md").read_text() == mod.markdown(saved)

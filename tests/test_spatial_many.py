@@ -519,3 +519,46 @@ def test_near_marginal_grasps_need_the_central_path(case):
     assert v is expected
     assert d["path"].startswith("refined")
     assert d["refine"]["end"] == "accepted"
+
+
+# ---- scales: nothing read or formed as a number may fail ----------------------------------------
+
+def test_mixed_scale_subset_certificates_are_read_without_the_int_string_limit():
+    # every three-contact subset is decided and certified; the subset (0, 1, 2)'s wrench has
+    # numbers of about 8,700 characters, past Python's 4300-digit int-string limit
+    import closure
+
+    P = [[7.074749280333369e-74, 2.1224247841000107e-73, 0.0],
+         [-1.9406476153758862e+230, 5.8219428461276585e+230, 7.762590461503545e+230],
+         [-2.3714219875802357e+80, 2.3714219875802357e+80, -9.485687950320943e+80],
+         [1.329227995784916e+36, 9.969209968386869e+35, -1.329227995784916e+36]]
+    N = [[-3.0, 1.0, 1.0], [-2.0, 0.0, 0.0], [0.0, -1.0, 0.0], [-3.0, 1.0, -3.0]]
+    g = kgrasp(P, N, [0.0, 1.0, 1.0, 1.0])
+    try:
+        v, cert, _ = spatial_many.decide(g)
+    except ExactnessLimit:
+        return
+    assert closure.verify(g, certificate=cert)
+    assert cert["verdict"] == v.name
+
+
+@pytest.mark.parametrize("scale", [("points", 520), ("points", 600), ("normals", 600), ("normals", -600)])
+def test_exactly_marginal_equilibria_at_huge_and_tiny_scales(scale):
+    # the face search's null-space basis grows like |c|^2: past 2^512 it is not a float
+    from closure.testing.generators import case
+
+    P, N, M = case("marginal-plus-3d-k4", 7, 1)
+    v0, _ = run(P, N, M)
+    what, e = scale
+    P2, N2 = (P * 2.0 ** e, N) if what == "points" else (P, N * 2.0 ** e)
+    v, _ = run(P2, N2, M)
+    assert v is v0 is EQ
+
+
+@pytest.mark.parametrize("e", [600, -600])
+@pytest.mark.parametrize("case", range(len(NEAR_MARGINAL)))
+def test_near_marginal_grasps_with_normals_scaled_by_powers_of_two(case, e):
+    # |n|^2 = 2^1200 (or 2^-1200) is no float: the central path's weights come from bit lengths
+    P, N, M, expected = NEAR_MARGINAL[case]
+    v, _ = run(P, np.array(N) * 2.0 ** e, M)
+    assert v is expected

@@ -413,7 +413,7 @@ def _forces(X, F, primal, screened, cert_of):
                 ext = _extend(cert, t3, X.k)["internal_force"]
                 exact = None
                 if "radicands" not in cert:
-                    exact = [[Fraction(x) for x in r] for r in ext]
+                    exact = [[_parse(x) for x in r] for r in ext]
                 S = [i for i, r in enumerate(ext) if r != ["0", "0", "0"]]
                 yield ext, cert.get("radicands"), f"subset{list(t3)}", exact, (S, _rational_wrench(cert))
 
@@ -543,7 +543,7 @@ def _face_solve(X: _Exact, F: _Float, S, lam):
     if y is None:
         return None
     for bits in BITS:
-        yr = [_round(v, bits) for v in y]
+        yr = [_round(v, bits) * Fraction(2) ** e for v, e in y]
         u = [sum(b[m] * c for b, c in zip(B, yr)) for m in range(width)]
         wf, wt = u[:3], u[3:6]
         if all(v >= 0 for v in u[6:]) and _wrench_ok(X, wf, wt, False):
@@ -557,7 +557,8 @@ def _cross_rows(c):
 
 
 def _face_search(X, F, B, lam_cols, free):
-    """Float coefficients y (len(B)) maximising the margin of `_face_wrench`'s conditions."""
+    """Coefficients y (len(B)) maximising the margin of `_face_wrench`'s conditions, as pairs
+    (float v, e) meaning y_j = v * 2^e (so that no float beyond the float range is formed)."""
     import clarabel
     from scipy import sparse
 
@@ -567,7 +568,16 @@ def _face_search(X, F, B, lam_cols, free):
         wf, wt = b[:3], b[3:6]
         return [a + c for a, c in zip(wf, cross3(wt, F.o_exact))] + [a * F.r_exact for a in wt] + list(b[6:])
 
-    Bf = np.array([[float(v) for v in solver_frame(b)] for b in B]).T  # (width, m)
+    # each basis vector scaled exactly by a power of two to a largest entry near 1 before any
+    # float is formed (entries grow like |c|^2: beyond 2^512 or so they are not floats)
+    shifts, rowsf = [], []
+    for b in B:
+        v = solver_frame(b)
+        e = max((_log2(x) for x in v if x), default=0)
+        sc = Fraction(2) ** -e
+        shifts.append(e)
+        rowsf.append([float(x * sc) for x in v])  # |x * sc| < 2: no overflow; tiny ones become 0
+    Bf = np.array(rowsf).T  # (width, m)
     if not np.all(np.isfinite(Bf)):
         return None
     scale = np.abs(Bf).max(axis=0)
@@ -638,7 +648,13 @@ def _face_search(X, F, B, lam_cols, free):
     x = np.array(sol.x)
     if not np.all(np.isfinite(x)) or x[-1] < 0:
         return None
-    return [float(v) for v in x[:m] / scale]
+    # y for the original basis: y_j = (solver's y_j / scale_j) * 2^-shift_j, exactly dyadic
+    return [(float(v), -e) for v, e in zip(x[:m] / scale, shifts)]
+
+
+def _log2(x: Fraction) -> int:
+    """floor(log2 |x|) within one, for x != 0, from bit lengths (exact, no float)."""
+    return abs(x.numerator).bit_length() - x.denominator.bit_length()
 
 
 # ---- exact constructions ----------------------------------------------------------------------
@@ -678,6 +694,8 @@ def _between(X: _Exact, i, j):
     (floats propose, rounded to 30 bits; the caller checks exactly)."""
     u = [float(a) for a in X.n[i]]
     v = [-float(a) for a in X.n[j]]
+    u = [a / max(abs(b) for b in u) for a in u]  # largest entry 1: no overflow below
+    v = [a / max(abs(b) for b in v) for a in v]
     lu, lv = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if not (lu > 0 and lv > 0 and math.isfinite(lu) and math.isfinite(lv)):
         return []
@@ -717,9 +735,10 @@ def _reduced_rows(X: _Exact, F: _Float):
     p = [[(a - o) / F.r_exact for a, o in zip(X.c[i], F.o_exact)] for i in range(X.k)]
     weights = []
     for i in range(X.k):
-        nn = float(sum(v * v for v in X.n[i]))
-        e = math.frexp(math.sqrt(nn))[1] if 0 < nn < math.inf else 0
-        weights.append([v / Fraction(2) ** e for v in X.n[i]] if nn < math.inf else [Fraction(v) for v in X.n[i]])
+        # s_i = 2^e with e = floor(log2 |n_i|^2) / 2 from bit lengths: exact for every normal
+        # (|n_i|^2 need not be a float: normals of length 2^600 or 2^-600 are valid)
+        e = _log2(sum(v * v for v in X.n[i])) // 2
+        weights.append([v / Fraction(2) ** e for v in X.n[i]])
     rows = [[] for _ in range(7)]
     for i, j in cols:
         f = X.n[i] if j is None else [Fraction(int(j == m)) for m in range(3)]
@@ -761,13 +780,16 @@ def _refined(X: _Exact, F: _Float, primal, details):
         return None
     x = [v / norm for v in x]
     margins = []
-    for i in range(X.k):
-        fi = [float(v) for v in (f[i])]
-        u = F.units[i]
-        a = (fi[0] * u[0] + fi[1] * u[1] + fi[2] * u[2]) / float(norm)
-        tang = [fi[m] / float(norm) - a * u[m] for m in range(3)]
-        margins.append(float(X.M[i]) * a - math.sqrt(tang[0] ** 2 + tang[1] ** 2 + tang[2] ** 2)
-                       if X.mu[i] else a * math.sqrt(float(sum(v * v for v in X.n[i]))))
+    try:  # floats only for the start's t; a float that cannot be formed declines the path
+        for i in range(X.k):
+            fi = [float(v / norm) for v in f[i]]
+            u = F.units[i]
+            a = fi[0] * u[0] + fi[1] * u[1] + fi[2] * u[2]
+            tang = [fi[m] - a * u[m] for m in range(3)]
+            # frictionless: the margin |n_i| lambda_i - t of spatial_refine, |n_i| lambda_i = a
+            margins.append(float(X.M[i]) * a - math.hypot(*tang) if X.mu[i] else a)
+    except (OverflowError, ZeroDivisionError):
+        return None
     t0 = min(margins)
     if not math.isfinite(t0):
         return None
@@ -821,8 +843,21 @@ def _subgrasp(X: _Exact, t):
 
 
 def _parse(s):
-    """A certificate number: a Fraction, or None for an algebraic one (a list)."""
-    return Fraction(s) if isinstance(s, str) else None
+    """A certificate number: a Fraction, or None for an algebraic one (a list).
+
+    Read with the checker's big-integer reader (pieces below Python's int-string limit):
+    the three-contact decision writes numbers of up to 16,300 digits for mixed-scale grasps,
+    which ``Fraction(str)`` refuses beyond 4300."""
+    if not isinstance(s, str):
+        return None
+    from closure.checker.arith import parse_int
+
+    pow10: dict = {}
+    neg = s.startswith("-")
+    num, _, den = s[neg:].partition("/")
+    p = parse_int(num, pow10)
+    q = parse_int(den, pow10) if den else 1
+    return Fraction(-p if neg else p, q)
 
 
 def _extend(cert, t, k):

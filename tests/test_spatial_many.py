@@ -434,16 +434,48 @@ def test_agrees_with_socp_outside_its_band(k):
     assert decided >= 20
 
 
+#: the tetrahedron's normals tilted (still force closure at mu = 1/4, from all four contacts
+#: only): the normals' lines no longer meet, so no internal force lies along them
+TILT = np.array([[0.125, 0, 0], [0, 0.125, 0], [0, 0, 0.125], [0.125, 0.125, 0]])
+
+
 def test_solver_failure_is_an_exactness_limit_never_a_guess(monkeypatch):
-    # With every solve failing, the tetrahedron with mu = 1/4 (force closure from all four
-    # contacts only, no antipodal pair) has no certificate the exact constructions reach:
+    # With every solve failing, the tilted tetrahedron with mu = 1/4 (no antipodal pair, no
+    # internal force along the normals) has no certificate the exact constructions reach:
     # ExactnessLimit naming the (unknown) margin bracket and the statuses.
     def failing(X, F, settings):
         return "NumericalError", None, None, None
 
+    assert run(FACES, INWARD + TILT, 0.25)[0] is FC
     monkeypatch.setattr(spatial_many, "_solve", failing)
     with pytest.raises(ExactnessLimit, match=r"margin t lies in \[None, None\].*NumericalError"):
-        spatial_many.decide(kgrasp(FACES, INWARD, 0.25))
+        spatial_many.decide(kgrasp(FACES, INWARD + TILT, 0.25))
+
+
+def test_normal_forces_solved_exactly_need_no_solver(monkeypatch):
+    # the regular tetrahedron's f_i = n_i is internal and on every cone's axis: found exactly
+    def failing(X, F, settings):
+        return "NumericalError", None, None, None
+
+    monkeypatch.setattr(spatial_many, "_solve", failing)
+    v, d = run(FACES, INWARD, 0.25)
+    assert v is FC and d["path"] == "normal"
+
+
+@pytest.mark.parametrize("mu", [1e-20, 1e-40, 1e-300, 5e-324])
+def test_tiny_friction_tetrahedron_is_force_closure(mu):
+    # the margin is below every solve's resolution (t is noise around 0): the rounded primal
+    # is tried whatever the sign of t, and f_i = n_i is exact
+    assert run(FACES, INWARD, mu)[0] is FC
+
+
+@pytest.mark.parametrize("mu", [1e6, 1e15, 1e300, 1.7e308])
+def test_huge_friction_keeps_a_force_closure(mu):
+    # force closure at mu = 1e6 (margin 0.22) stays one at every larger mu; the solver sees
+    # mu clamped to MU_SOLVER (Clarabel fails on every setting from about 1e15 unclamped)
+    P = [[-4.0, -1.0, -4.0], [-2.0, 0.0, 0.0], [-4.0, -3.0, -3.0], [0.0, 2.0, 0.0]]
+    N = [[3.0, -1.0, 3.0], [2.0, 3.0, 0.0], [0.0, 1.0, -3.0], [3.0, -1.0, 3.0]]
+    assert run(P, N, [mu, mu, 0.0, 0.0])[0] is FC
 
 
 def test_statuses_are_a_closed_set():

@@ -73,6 +73,11 @@ STATUSES = {"Solved": "solved", "AlmostSolved": "solved", "PrimalInfeasible": "i
 BAND = 1e-7
 #: Significant bits kept when rounding a float proposal (short certificates first, then all 53).
 BITS = (20, 53)
+#: The largest friction coefficient the float solver sees: a cone with mu >= 2^20 is within
+#: 1e-6 rad of a half-space, and Clarabel ends in NumericalError on every setting once some
+#: mu reaches about 1e15. The solver's cone with mu clamped lies inside the true one, so its
+#: forces stay proposals for FORCE_CLOSURE; every exact test uses the true mu.
+MU_SOLVER = 2.0 ** 20
 
 
 # ---- exact data -------------------------------------------------------------------------------
@@ -221,7 +226,7 @@ def _solve(X: _Exact, F: _Float, settings: dict):
         zb.append(0.0)
     norm = np.zeros(nv)
     for i in range(k):
-        u, T, mu = F.units[i], F.frames[i], float(X.M[i])
+        u, T, mu = F.units[i], F.frames[i], min(float(X.M[i]), MU_SOLVER)
         put(norm, i, u)
         if width[i] == 1:  # n.f >= t
             r = np.zeros(nv)
@@ -659,6 +664,19 @@ def _log2(x: Fraction) -> int:
 
 # ---- exact constructions ----------------------------------------------------------------------
 
+def _normal_forces(X: _Exact):
+    """Internal forces along the normals, f_i = lambda_i n_i, G f = 0 (exact): each basis vector
+    of that null space (both signs) and, for more than one, their sum (both signs)."""
+    cols = [list(X.n[i]) + cross3(X.c[i], X.n[i]) for i in range(X.k)]
+    basis = nullspace([[col[r] for col in cols] for r in range(6)], X.k)
+    cands = list(basis)
+    if len(basis) > 1:
+        cands.append([sum(v) for v in zip(*basis)])
+    for lam in cands:
+        for sign in (1, -1):
+            yield [[sign * li * a for a in X.n[i]] for i, li in enumerate(lam)]
+
+
 def _null_wrench(X: _Exact):
     """A nonzero wrench orthogonal to G(span K) (exact), when G is rank deficient there: every
     g_i is orthogonal to cone i's span, so -g_i lies in K_i* (on its boundary)."""
@@ -930,11 +948,12 @@ def _decide(grasp, subsets: bool):
             continue
         if bracket is not None and outcome == "solved":
             brackets.append(bracket)
-        t = float(x[-1]) if x is not None else None
         if outcome == "solved" and x is not None:
             primal = x
             loads = [sum(F.units[i][j] * float(x[3 * i + j]) for j in range(3)) for i in range(k)]
-            if t is not None and t > 0 and full_rank:
+            # tried whatever the sign of t: floats only propose (a margin below the solver's
+            # resolution, e.g. mu = 1e-40, still rounds to an exact certificate)
+            if full_rank:
                 for bits, forces in _primal_candidates(X, F, x):
                     if forces is not None and _forces_ok(X, forces, True) and _spans(X, forces):
                         rec["rounded"] = bits
@@ -942,12 +961,17 @@ def _decide(grasp, subsets: bool):
                                     f"primal/{si}")
         if z is not None:
             duals.append(z)
-            if outcome == "infeasible" or (t is not None and t < 0):
-                for bits, (wf, wt) in _dual_candidates(F, z):
-                    if _wrench_ok(X, wf, wt, True):
-                        rec["rounded"] = bits
-                        return done(Verdict.NO_EQUILIBRIUM,
-                                    encode(Verdict.NO_EQUILIBRIUM, 3, wrench=(wf, wt)), f"dual/{si}")
+            for bits, (wf, wt) in _dual_candidates(F, z):  # whatever the sign of t, as the primal
+                if _wrench_ok(X, wf, wt, True):
+                    rec["rounded"] = bits
+                    return done(Verdict.NO_EQUILIBRIUM,
+                                encode(Verdict.NO_EQUILIBRIUM, 3, wrench=(wf, wt)), f"dual/{si}")
+    # normal forces solved exactly: f_i = lambda_i n_i with G f = 0 (a regular tetrahedron's
+    # f_i = n_i at any mu > 0, whose margin is below every float solve's resolution)
+    if full_rank:
+        for forces in _normal_forces(X):
+            if _forces_ok(X, forces, True) and _spans(X, forces):
+                return done(Verdict.FORCE_CLOSURE, encode(Verdict.FORCE_CLOSURE, 3, forces=forces), "normal")
     # equilibrium from the constructions that need no subset
     found = _equilibrium(X, F, primal, duals, (), None)
     if found is not None:

@@ -594,3 +594,56 @@ def test_near_marginal_grasps_with_normals_scaled_by_powers_of_two(case, e):
     P, N, M, expected = NEAR_MARGINAL[case]
     v, _ = run(P, np.array(N) * 2.0 ** e, M)
     assert v is expected
+
+
+# ---- a bound on the subsets ---------------------------------------------------------------------
+
+#: a collinear marginal triple (collinear-3d, seed 3, case 22: an irrational equilibrium force)
+#: plus 13 fingers with normals -g_l of the triple's weak wrench: EQUILIBRIUM, and every other
+#: triple was screened before the collinear one (560 decide3 calls, 12-16 s) without the bound
+SIXTEEN = {
+    "P": [
+        [-0.25, 4.5, 9.75],
+        [11.75, -1.5, -8.25],
+        [9.75, -0.5, -5.25],
+        [-6.0, 8.0, -5.0],
+        [3.0, 4.0, -5.0],
+        [-4.0, -1.0, -4.0],
+        [8.0, -5.0, 7.0],
+        [5.0, 6.0, -7.0],
+        [-2.0, 2.0, 0.0],
+        [3.0, 3.0, 3.0],
+        [-7.0, 8.0, 1.0],
+        [7.0, -4.0, -2.0],
+        [6.0, -5.0, -7.0],
+        [-2.0, 3.0, -6.0],
+        [6.0, -3.0, -5.0],
+        [1.0, 7.0, 7.0],
+    ],
+    "N": [
+        [2.0, 3.0, -3.0],
+        [2.0, 1.0, 0.0],
+        [-3.0, 1.0, -1.0],
+        [-0.591796875, -1.095703125, -0.029296875],
+        [-0.310546875, -0.462890625, -0.052734375],
+        [0.064453125, -0.908203125, 0.345703125],
+        [0.603515625, 0.451171875, 0.251953125],
+        [-0.498046875, -0.416015625, -0.193359375],
+        [-0.052734375, -0.580078125, 0.158203125],
+        [-0.052734375, -0.087890625, -0.005859375],
+        [-0.451171875, -0.884765625, -0.005859375],
+        [0.322265625, -0.041015625, 0.228515625],
+        [0.275390625, -0.345703125, 0.298828125],
+        [-0.263671875, -0.861328125, 0.111328125],
+        [0.181640625, -0.251953125, 0.205078125],
+        [-0.240234375, -0.041015625, -0.146484375],
+    ],
+    "M": [1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5],
+}
+
+
+def test_sixteen_contacts_screen_a_bounded_number_of_subsets():
+    g = kgrasp(SIXTEEN["P"], SIXTEEN["N"], SIXTEEN["M"])
+    v, cert, d = spatial_many.decide(g)
+    assert v is EQ and certified(g, cert)
+    assert d["subsets"] <= 2 * spatial_many.SUBSETS

@@ -443,6 +443,12 @@ def _find_wrench(X, F, duals, screened, cert_of):
     return None
 
 
+#: How many three-contact subsets are screened, in each of the two lists (the non-collinear
+#: triples, for a force closure; the others, for wrenches and forces), the most loaded by the
+#: solver's forces first: all of them up to k = 7 (C(7, 3) = 35), and a bound on the time
+#: beyond (docs/design.md, "3-D grasps with four or more contacts": measured worst cases).
+SUBSETS = 40
+
 #: How many equilibrium forces the face search (`_face_wrench`) tries before giving up.
 FACE_TRIES = 24
 
@@ -981,7 +987,7 @@ def _decide(grasp, subsets: bool):
     from closure.core.decide import decide as decide3
 
     screened = []
-    for t3 in _triples(X, loads) if full_rank and subsets else ():
+    for t3 in _triples(X, loads)[:SUBSETS] if full_rank and subsets else ():
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:
@@ -993,8 +999,10 @@ def _decide(grasp, subsets: bool):
             return done(Verdict.FORCE_CLOSURE, _extend(cert, t3, k), f"subset{list(t3)}")
         screened.append((v, t3, sub))
     # the rest are screened for their wrenches and forces only
-    rest = ([] if full_rank else _triples(X, None)) + _triples(X, None, collinear=True)
-    for t3 in rest if subsets else ():
+    rest = ([] if full_rank else _triples(X, loads)) + _triples(X, loads, collinear=True)
+    if loads is not None:
+        rest.sort(key=lambda t: -(loads[t[0]] + loads[t[1]] + loads[t[2]]))
+    for t3 in rest[:SUBSETS] if subsets else ():
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:

@@ -55,7 +55,7 @@ from fractions import Fraction
 
 from closure.checker import arith
 from closure.checker.arith import work_budget
-from closure.checker.claims import check_forces, check_wrench, int_vector, span_rank, support
+from closure.checker.claims import check_forces, check_wrench, int_vector, row_ok, span_rank, support
 from closure.checker.shape import Reject, check_shape
 from closure.contact import as_grasp
 
@@ -88,8 +88,19 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
             return False
         A = arith.Arith(work_budget(digits))
         A.set_radicands(rads)
+        cs = [int_vector(c) for c in grasp.points]
+        ns = [int_vector(n)[0] for n in grasp.normals]
+        mus = [Fraction(float(m)) for m in grasp.mu]
         if forces is not None:
-            forces = [A.vector(r) for r in forces]
+            # rational rows one by one, each checked in its cone as it is read (with its own
+            # denominator): a row outside its cone is refused before the others are read
+            strict = verdict == "FORCE_CLOSURE"
+            read = []
+            for r, N, mu in zip(forces, ns, mus):
+                read.append(A.vector(r))
+                if not rads and not row_ok(A, read[-1], N, mu, strict):
+                    return False
+            forces = read
         if wrench is not None:
             wf = A.vector(wrench["force"])
             if d == 2:
@@ -107,19 +118,17 @@ def verify(points, normals=None, mu=None, certificate=_MISSING) -> bool:
                      [Fraction(float(m)) for m in grasp.mu])
             if not check_algebraic_force(*exact, algebraic):
                 return False
-        cs = [int_vector(c) for c in grasp.points]
-        ns = [int_vector(n)[0] for n in grasp.normals]
-        mus = [Fraction(float(m)) for m in grasp.mu]
         if verdict == "FORCE_CLOSURE":
             # the contacts with a nonzero force carry the closure; the others may be zero
             S = support(A, forces)
             if not S or span_rank(grasp, S) != (3 if d == 2 else 6):
                 return False
-            return check_forces(A, cs, ns, mus, forces, True)
+            return check_forces(A, cs, ns, mus, forces, True, rows_checked=not rads)
         if verdict == "EQUILIBRIUM":
             if algebraic is not None:
                 return check_wrench(A, cs, ns, mus, wrench, False)
-            return check_forces(A, cs, ns, mus, forces, False) and check_wrench(A, cs, ns, mus, wrench, False)
+            return (check_forces(A, cs, ns, mus, forces, False, rows_checked=not rads)
+                    and check_wrench(A, cs, ns, mus, wrench, False))
         return check_wrench(A, cs, ns, mus, wrench, True)
     except Reject:
         return False

@@ -44,3 +44,46 @@ def test_check_certificates_use_a_fraction_of_the_budget(family, spend):
         assert closure.verify(p, n, mu, r.certificate)
         worst = max(worst, spend())
     assert worst < SHARE, worst
+
+
+def _garbage(k, digits, inside, seed=1):
+    """A 16-row EQUILIBRIUM / FORCE_CLOSURE certificate of independent big rationals for k
+    contacts with normals +z, mu = 1/2: random rows (outside their cones), or (inside) rows
+    within their cones whose sum is not zero."""
+    import random
+    from fractions import Fraction
+
+    from closure.checker.format import FORMAT
+    from closure.core.certificate import rational_str
+
+    rng = random.Random(seed)
+
+    def big():
+        lo, hi = 10 ** (digits - 1), 10 ** digits
+        return Fraction(rng.randrange(lo, hi), rng.randrange(lo, hi))
+
+    rows = []
+    for _ in range(k):
+        f = [big(), big(), big()]
+        if inside:
+            f = [f[0] / 8, f[1] / 8, f[2] + 1]  # |f_t| < |f_z| / 2 (f_z > 1 > |f_t|)
+        rows.append([rational_str(x) for x in f])
+    w = [rational_str(big()) for _ in range(6)]
+    pts = [[float(i), float(i * i % 7), float(i ** 3 % 5)] for i in range(k)]
+    eq = {"format": FORMAT, "verdict": "EQUILIBRIUM", "dimension": 3, "internal_force": rows,
+          "wrench": {"force": w[:3], "torque": w[3:]}}
+    fc = {"format": FORMAT, "verdict": "FORCE_CLOSURE", "dimension": 3, "internal_force": rows}
+    return pts, [[0.0, 0.0, 1.0]] * k, 0.5, (eq, fc)
+
+
+@pytest.mark.parametrize("inside", [False, True])
+def test_garbage_k_row_certificates_are_refused_early(inside, spend):
+    # 16 rows of independent 6,000-digit rationals: the common denominator of all 48 is a
+    # product of big integers whose gcds are quadratic (a 3.9 MB certificate of this kind took
+    # 97 s of CPU within its budget). A row outside its cone is refused as it is read; rows
+    # inside their cones whose balance fails are refused by the balance modulo a prime (what
+    # remains is reading the rows: their canonical-form gcds).
+    pts, nrm, mu, certs = _garbage(16, 6000, inside)
+    for cert in certs:
+        assert closure.verify(pts, nrm, mu, cert) is False
+        assert spend() < 0.1, (cert["verdict"], spend())  # reading the rows: 0.055; 0.6 before

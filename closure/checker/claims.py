@@ -17,7 +17,7 @@ from fractions import Fraction
 
 from closure.checker.arith import Arith
 
-__all__ = ["check_forces", "check_wrench", "int_vector", "span_rank", "support"]
+__all__ = ["check_forces", "check_wrench", "int_vector", "row_ok", "span_rank", "support"]
 
 
 def int_vector(row) -> tuple[list, int]:
@@ -97,7 +97,70 @@ def _moment_int(A: Arith, C: list, X: list) -> list:
             A.add(X[1], X[0], C[0], -C[1])]
 
 
-def check_forces(A: Arith, cs, ns, mus, forces, strict: bool) -> bool:
+#: Primes for `_balance_mod` (Mersenne: 2^61 - 1, 2^89 - 1).
+_PRIMES = ((1 << 61) - 1, (1 << 89) - 1)
+
+
+def _balance_mod(A: Arith, cs, forces) -> bool:
+    """sum f = 0 and sum c x f = 0 modulo a prime dividing no denominator (a necessary
+    condition, linear in the certificate's size: no common denominator is built). Rational
+    certificates only: with radicands a zero may have nonzero coefficients. True when no
+    prime applies."""
+    if any(m for X, _ in forces for x in X for m in x):
+        return True
+    for p in _PRIMES:
+        dens = [Lc * Lf % p for (_, Lc), (_, Lf) in zip(cs, forces)]
+        if not all(dens) or not all(Lf % p for _, Lf in forces):
+            continue
+        A.spend(sum(_limbs(x.get(0, 0)) for X, _ in forces for x in X) + _limbs_all(forces))
+        d = len(forces[0][0])
+        force = [0] * d
+        moment = [0] * (1 if d == 2 else 3)
+        for (C, _), (X, Lf), q in zip(cs, forces, dens):
+            x = [v.get(0, 0) % p for v in X]
+            inv = pow(Lf % p, -1, p)
+            for j in range(d):
+                force[j] += x[j] * inv
+            c = [v % p for v in C]
+            m = [c[0] * x[1] - c[1] * x[0]] if d == 2 else [
+                c[1] * x[2] - c[2] * x[1], c[2] * x[0] - c[0] * x[2], c[0] * x[1] - c[1] * x[0]]
+            inv = pow(q, -1, p)
+            for j, v in enumerate(m):
+                moment[j] += v * inv
+        if any(v % p for v in force + moment):
+            return False
+    return True
+
+
+def _limbs_all(forces) -> int:
+    return sum((Lf.bit_length() >> 6) + 1 for _, Lf in forces)
+
+
+def _limbs(v: int) -> int:
+    return (abs(v).bit_length() >> 6) + 1
+
+
+def row_ok(A: Arith, row, N, mu: Fraction, strict: bool) -> bool:
+    """One force row's own condition, with its own denominator: in its closed cone, or (strict)
+    zero or in its cone's relative interior (FORCE_CLOSURE: a zero force is allowed, the
+    support S carries the closure and the caller checks the span over S)."""
+    X, _ = row
+    if strict and not any(A.sign(x) for x in X):
+        return True
+    return _in_cone(A, X, N, mu, strict)
+
+
+def check_forces(A: Arith, cs, ns, mus, forces, strict: bool, rows_checked: bool = False) -> bool:
+    """Forces internal, not all zero, each in its cone (strict: each nonzero one in its cone's
+    relative interior; rows_checked: `row_ok` already holds for every row, as `closure.verify`
+    checks rational rows while it reads them). The balance is checked modulo a prime first: a
+    certificate failing it is refused before the common denominator of k rows (a product of up
+    to 3k big integers, whose gcds are quadratic) is built. Rows not checked yet are checked
+    last (an algebraic row's cone test, over its radicands, costs more than the balance)."""
+    if not support(A, forces):
+        return False
+    if not _balance_mod(A, cs, forces):
+        return False
     d = len(ns[0])
     L = 1
     for _, Lf in forces:
@@ -120,14 +183,7 @@ def check_forces(A: Arith, cs, ns, mus, forces, strict: bool) -> bool:
             total = A.add(total, mom[j], 1, k)
         if A.sign(total):
             return False
-    S = support(A, forces)
-    if not S:
-        return False
-    if strict:
-        # FORCE_CLOSURE: a zero force is allowed (the support S carries the closure, the
-        # caller checks the span over S); every nonzero force is in its cone's relative interior
-        return all(_in_cone(A, forces[i][0], ns[i], mus[i], True) for i in S)
-    return all(_in_cone(A, X, N, mu, False) for (X, _), N, mu in zip(forces, ns, mus))
+    return rows_checked or all(row_ok(A, r, N, mu, strict) for r, N, mu in zip(forces, ns, mus))
 
 
 def support(A: Arith, forces) -> list:

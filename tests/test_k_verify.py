@@ -105,10 +105,39 @@ def test_a_force_outside_the_fifth_cone_fails():
     assert not closure.verify(pts, nrm, 0.5, cert("FORCE_CLOSURE", 3, good))  # a pair: rank 5
 
 
+def test_a_force_closure_whose_fourth_loaded_contact_leaves_its_cone_fails():
+    # every cone (mu = 1/2) lies in z > 0 and c_i = -n_i for the first three: no equilibrium.
+    # The forged rows are internal (sum f = 0, sum c x f = 0: c_3 lies on the line of f_3) and
+    # the first three are strictly inside their cones; f_3 . n_3 = -3 < 0. A check that reads
+    # the cones of only three loaded contacts accepts it.
+    n = [[1.0, 0, 1], [-1.0, 1, 1], [-1.0, -1, 1], [0, 0, 1.0]]
+    c = [[-1.0, 0, -1], [1.0, -1, -1], [1.0, 1, -1], [-1.0, 0, 3]]
+    forged = cert("FORCE_CLOSURE", 3, [["1", "0", "1"], ["-1", "1", "1"], ["-1", "-1", "1"], ["1", "0", "-3"]])
+    assert not closure.verify(c, n, 0.5, forged)
+    assert closure.verify(c, n, 0.5, cert("NO_EQUILIBRIUM", 3, wrench=(["0", "0", "-1"], ["0", "0", "0"])))
+    # the same rows in another order (the bad row first, last, in the middle) fail too
+    for perm in ([3, 0, 1, 2], [0, 3, 1, 2], [1, 2, 0, 3]):
+        rows = [forged["internal_force"][i] for i in perm]
+        assert not closure.verify([c[i] for i in perm], [n[i] for i in perm], 0.5, cert("FORCE_CLOSURE", 3, rows))
+
+
 def test_algebraic_forces_are_three_contact_only():
-    c = {"format": FORMAT, "verdict": "EQUILIBRIUM", "dimension": 3,
-         "algebraic_force": {"polynomial": ["-2", "0", "1"], "interval": ["1", "2"], "radicands": [],
-                             "force": [[["0"]] * 3] * 4},
-         "wrench": {"force": ["0", "0", "0"], "torque": ["1", "0", "0"]}}
-    pts = [[float(i), 0.0, 0.0] for i in range(4)]
-    assert not closure.verify(pts, [[0.0, 1.0, 0.0]] * 4, 0.5, c)
+    # a well-formed algebraic certificate (a marginal collinear equilibrium over a quadratic
+    # irrational) verifies on its three contacts; the format gives algebraic forces three rows
+    # only, so on the same grasp plus a copy of contact 0 (where the wrench condition and the
+    # force claims would still hold) it is refused, with three rows or four
+    import copy
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_collinear_exact import ALGEBRAIC
+
+    p, n, mu = ALGEBRAIC
+    c = closure.check(p, n, mu).certificate
+    assert "algebraic_force" in c and closure.verify(p, n, mu, c)
+    p4, n4 = p + [p[0]], n + [n[0]]
+    assert not closure.verify(p4, n4, mu, c)
+    c4 = copy.deepcopy(c)
+    c4["algebraic_force"]["force"].append([[["0", "0"]], [["0", "0"]], [["0", "0"]]])
+    assert not closure.verify(p4, n4, mu, c4)

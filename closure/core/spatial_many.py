@@ -18,7 +18,10 @@ then proved exactly; the verdict is the verdict of the certificate that passes:
   contacts, the rounded dual, a subset's wrench extended to the other contacts).
 
 Where nothing passes, `closure.ExactnessLimit` is raised with the solver's margin bracket;
-a float never decides. The three certificate kinds exclude one another, so the order of
+a float never decides. Time: at most 2 x SUBSETS three-contact subsets are screened (the most
+loaded first); the worst cases measured at k = 16 (grasps that reach the subsets, the face
+search and the central path) take 1.5 s (an EQUILIBRIUM) and 4.2 s (an ExactnessLimit) of CPU.
+The three certificate kinds exclude one another, so the order of
 the searches changes only the time and the certificate, never the verdict.
 
 Input: any object with ``points`` (k, 3), ``normals`` (k, 3) and ``mu`` (k,) float arrays
@@ -29,8 +32,10 @@ Input: any object with ``points`` (k, 3), ``normals`` (k, 3) and ``mu`` (k,) flo
                       mu_i (n^_i . f_i) - t >= |T_i f_i|         (mu_i > 0)
                       T_i f_i = 0,  n^_i . f_i >= t               (mu_i = 0)
 
-with unit normals n^_i, tangent frames T_i and moments about the float centroid o divided
-by a power of two r (exact maps back to the input frame).
+with unit normals n^_i, tangent frames T_i, moments about the float centroid o divided
+by a power of two r (exact maps back to the input frame) and mu_i clamped to MU_SOLVER.
+Floats are formed only from data scaled by powers of two into range; a float that cannot be
+formed declines that construction, never raises.
 """
 
 from __future__ import annotations
@@ -47,7 +52,7 @@ from closure.errors import ExactnessLimit
 from closure.exact.vector import cross3, nullspace
 from closure.verdict import Verdict
 
-__all__ = ["decide", "SOLVES", "STATUSES", "BAND"]
+__all__ = ["decide", "SOLVES", "STATUSES", "BAND", "MU_SOLVER", "SUBSETS"]
 
 #: The solves tried in turn (Clarabel settings) until a rounded answer verifies: Clarabel's
 #: defaults written out; tighter tolerances with more refinement; no equilibration and less

@@ -20,7 +20,8 @@ then proved exactly; the verdict is the verdict of the certificate that passes:
 Where nothing passes, `closure.ExactnessLimit` is raised with the solver's margin bracket;
 a float never decides. Time: at most 2 x SUBSETS three-contact subsets are screened (the most
 loaded first); the worst cases measured at k = 16 (grasps that reach the subsets, the face
-search and the central path) take 1.5 s (an EQUILIBRIUM) and 4.2 s (an ExactnessLimit) of CPU.
+search and the central path) take 1.5 s (an EQUILIBRIUM) and 4.2 s (an ExactnessLimit) of CPU;
+grasps mixing scales 2^-1000..2^1000 took up to 8.8 s at k <= 8 (docs/design.md).
 The three certificate kinds exclude one another, so the order of
 the searches changes only the time and the certificate, never the verdict.
 

@@ -179,10 +179,23 @@ class Arith:
     def vector(self, row) -> tuple[list, int]:
         """(C, L): the vector is C / L with C a list of algebraic integers."""
         nums = [self.number(x) for x in row]
-        L = 1
+        # L = lcm of the q's with each cofactor L / q kept as L grows (no division of the big L
+        # by a q: with coprime denominators every division here is by the gcd, 1)
+        L, ks = 1, []
         for _, q in nums:
-            L = self.lcm(L, q)
-        return [self.scale(c, self.idiv(L, q)) for c, q in nums], L
+            if q == L:
+                ks.append(1)
+                continue
+            if _pow2(L) and _pow2(q):
+                g = min(L, q)
+            else:
+                self.spend(GCD_FACTOR * _limbs(L) * _limbs(q) + _OVERHEAD)
+                g = math.gcd(L, q)
+            a = self.idiv(q, g)  # L grows by a; the earlier cofactors too
+            ks = [self.imul(k, a) for k in ks]
+            ks.append(self.idiv(L, g))
+            L = self.imul(L, a)
+        return [self.scale(c, k) for (c, _), k in zip(nums, ks)], L
 
     # -- algebraic numbers
     def scale(self, x: dict, k: int) -> dict:

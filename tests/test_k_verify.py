@@ -141,3 +141,17 @@ def test_algebraic_forces_are_three_contact_only():
     c4 = copy.deepcopy(c)
     c4["algebraic_force"]["force"].append([[["0", "0"]], [["0", "0"]], [["0", "0"]]])
     assert not closure.verify(p4, n4, mu, c4)
+
+
+def test_the_balance_modulo_a_prime_is_not_only_a_fixed_prime():
+    # a balance that fails by exactly the fixed prime 2^61 - 1 passes that prime; the random
+    # prime drawn per call refuses it (a certificate cannot be written for a prime it cannot know)
+    from closure.checker import claims
+    from closure.checker.arith import Arith
+
+    A = Arith(10**9)
+    p = claims._PRIME
+    cs = [([0, 0, 0], 1)] * 4
+    forces = [([{0: p}, {}, {}], 1), ([{}, {}, {}], 1), ([{}, {}, {}], 1), ([{}, {}, {}], 1)]
+    assert not claims._balance_mod(A, cs, forces)
+    assert claims._balance_mod(A, cs, [([{}, {}, {}], 1)] * 4)

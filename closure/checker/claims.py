@@ -97,18 +97,55 @@ def _moment_int(A: Arith, C: list, X: list) -> list:
             A.add(X[1], X[0], C[0], -C[1])]
 
 
-#: Primes for `_balance_mod` (Mersenne: 2^61 - 1, 2^89 - 1).
-_PRIMES = ((1 << 61) - 1, (1 << 89) - 1)
+#: A fixed prime for `_balance_mod` (Mersenne, 2^61 - 1); a random one is drawn per call too.
+_PRIME = (1 << 61) - 1
+
+
+def _is_prime(n: int) -> bool:
+    """Miller-Rabin with the first twelve primes as bases: exact for n < 3.3e24."""
+    bases = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37)
+    if n < 2:
+        return False
+    for b in bases:
+        if n % b == 0:
+            return n == b
+    d, r = n - 1, 0
+    while not d & 1:
+        d, r = d >> 1, r + 1
+    for b in bases:
+        x = pow(b, d, n)
+        if x in (1, n - 1):
+            continue
+        for _ in range(r - 1):
+            x = x * x % n
+            if x == n - 1:
+                break
+        else:
+            return False
+    return True
+
+
+def _random_prime() -> int:
+    """A random 61-bit prime (the system's random source): a certificate cannot be written to
+    pass `_balance_mod` for a prime it cannot know."""
+    import random
+
+    rng = random.SystemRandom()
+    while True:
+        n = rng.getrandbits(61) | (1 << 60) | 1
+        if _is_prime(n):
+            return n
 
 
 def _balance_mod(A: Arith, cs, forces) -> bool:
-    """sum f = 0 and sum c x f = 0 modulo a prime dividing no denominator (a necessary
-    condition, linear in the certificate's size: no common denominator is built). Rational
+    """sum f = 0 and sum c x f = 0 modulo primes dividing no denominator (a necessary
+    condition, linear in the certificate's size: no common denominator is built), a fixed one
+    and a random one: only the time can depend on the draw, never the answer. Rational
     certificates only: with radicands a zero may have nonzero coefficients. True when no
     prime applies."""
     if any(m for X, _ in forces for x in X for m in x):
         return True
-    for p in _PRIMES:
+    for p in (_PRIME, _random_prime()):
         dens = [Lc * Lf % p for (_, Lc), (_, Lf) in zip(cs, forces)]
         if not all(dens) or not all(Lf % p for _, Lf in forces):
             continue

@@ -38,7 +38,9 @@ int-string limit.
 
 The first pass is `closure.checker.shape`; the second `closure.checker.arith`
 (the numbers, their signs, the budget) and `closure.checker.claims` (the
-claims about the grasp). This module only runs them in order.
+claims about the grasp). This module only runs them in order, cheap
+conditions first: each rational force row is checked in its cone as it is
+read, and the balance modulo primes before the rows' common denominator.
 
 Signs of algebraic numbers are exact for any radicands D_j > 0 (squares and
 products of other radicands included, every root the positive one): write

@@ -5,7 +5,9 @@ certificate's numbers come from `closure.checker.arith.Arith`, which does every 
 `check_forces`: forces internal (sum f = 0, sum c x f = 0), not all zero, each in its cone
 (if strict: each nonzero one in its cone's relative interior); `support`: the contacts with a
 nonzero force; `check_wrench`: a nonzero wrench w with ``-g_i`` in each dual cone (its interior
-if strict), ``g_i = w_f + w_t x c_i``, at every contact; `span_rank`: the rank of the wrenches of
+if strict), ``g_i = w_f + w_t x c_i``, at every contact; `row_ok`: one force row's cone condition
+with its own denominator (checked as rows are read, before anything spans rows); `span_rank`:
+the rank of the wrenches of
 a basis of each cone's span, over all contacts or a support set (a force closure needs all of
 them). One row per contact, k rows (2 <= k <= 16; docs/design.md, section "Certificates").
 """

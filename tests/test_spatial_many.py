@@ -434,16 +434,48 @@ def test_agrees_with_socp_outside_its_band(k):
     assert decided >= 20
 
 
+#: the tetrahedron's normals tilted (still force closure at mu = 1/4, from all four contacts
+#: only): the normals' lines no longer meet, so no internal force lies along them
+TILT = np.array([[0.125, 0, 0], [0, 0.125, 0], [0, 0, 0.125], [0.125, 0.125, 0]])
+
+
 def test_solver_failure_is_an_exactness_limit_never_a_guess(monkeypatch):
-    # With every solve failing, the tetrahedron with mu = 1/4 (force closure from all four
-    # contacts only, no antipodal pair) has no certificate the exact constructions reach:
+    # With every solve failing, the tilted tetrahedron with mu = 1/4 (no antipodal pair, no
+    # internal force along the normals) has no certificate the exact constructions reach:
     # ExactnessLimit naming the (unknown) margin bracket and the statuses.
     def failing(X, F, settings):
         return "NumericalError", None, None, None
 
+    assert run(FACES, INWARD + TILT, 0.25)[0] is FC
     monkeypatch.setattr(spatial_many, "_solve", failing)
     with pytest.raises(ExactnessLimit, match=r"margin t lies in \[None, None\].*NumericalError"):
-        spatial_many.decide(kgrasp(FACES, INWARD, 0.25))
+        spatial_many.decide(kgrasp(FACES, INWARD + TILT, 0.25))
+
+
+def test_normal_forces_solved_exactly_need_no_solver(monkeypatch):
+    # the regular tetrahedron's f_i = n_i is internal and on every cone's axis: found exactly
+    def failing(X, F, settings):
+        return "NumericalError", None, None, None
+
+    monkeypatch.setattr(spatial_many, "_solve", failing)
+    v, d = run(FACES, INWARD, 0.25)
+    assert v is FC and d["path"] == "normal"
+
+
+@pytest.mark.parametrize("mu", [1e-20, 1e-40, 1e-300, 5e-324])
+def test_tiny_friction_tetrahedron_is_force_closure(mu):
+    # the margin is below every solve's resolution (t is noise around 0): the rounded primal
+    # is tried whatever the sign of t, and f_i = n_i is exact
+    assert run(FACES, INWARD, mu)[0] is FC
+
+
+@pytest.mark.parametrize("mu", [1e6, 1e15, 1e300, 1.7e308])
+def test_huge_friction_keeps_a_force_closure(mu):
+    # force closure at mu = 1e6 (margin 0.22) stays one at every larger mu; the solver sees
+    # mu clamped to MU_SOLVER (Clarabel fails on every setting from about 1e15 unclamped)
+    P = [[-4.0, -1.0, -4.0], [-2.0, 0.0, 0.0], [-4.0, -3.0, -3.0], [0.0, 2.0, 0.0]]
+    N = [[3.0, -1.0, 3.0], [2.0, 3.0, 0.0], [0.0, 1.0, -3.0], [3.0, -1.0, 3.0]]
+    assert run(P, N, [mu, mu, 0.0, 0.0])[0] is FC
 
 
 def test_statuses_are_a_closed_set():
@@ -519,3 +551,99 @@ def test_near_marginal_grasps_need_the_central_path(case):
     assert v is expected
     assert d["path"].startswith("refined")
     assert d["refine"]["end"] == "accepted"
+
+
+# ---- scales: nothing read or formed as a number may fail ----------------------------------------
+
+def test_mixed_scale_subset_certificates_are_read_without_the_int_string_limit():
+    # every three-contact subset is decided and certified; the subset (0, 1, 2)'s wrench has
+    # numbers of about 8,700 characters, past Python's 4300-digit int-string limit
+    import closure
+
+    P = [[7.074749280333369e-74, 2.1224247841000107e-73, 0.0],
+         [-1.9406476153758862e+230, 5.8219428461276585e+230, 7.762590461503545e+230],
+         [-2.3714219875802357e+80, 2.3714219875802357e+80, -9.485687950320943e+80],
+         [1.329227995784916e+36, 9.969209968386869e+35, -1.329227995784916e+36]]
+    N = [[-3.0, 1.0, 1.0], [-2.0, 0.0, 0.0], [0.0, -1.0, 0.0], [-3.0, 1.0, -3.0]]
+    g = kgrasp(P, N, [0.0, 1.0, 1.0, 1.0])
+    try:
+        v, cert, _ = spatial_many.decide(g)
+    except ExactnessLimit:
+        return
+    assert closure.verify(g, certificate=cert)
+    assert cert["verdict"] == v.name
+
+
+@pytest.mark.parametrize("scale", [("points", 520), ("points", 600), ("normals", 600), ("normals", -600)])
+def test_exactly_marginal_equilibria_at_huge_and_tiny_scales(scale):
+    # the face search's null-space basis grows like |c|^2: past 2^512 it is not a float
+    from closure.testing.generators import case
+
+    P, N, M = case("marginal-plus-3d-k4", 7, 1)
+    v0, _ = run(P, N, M)
+    what, e = scale
+    P2, N2 = (P * 2.0 ** e, N) if what == "points" else (P, N * 2.0 ** e)
+    v, _ = run(P2, N2, M)
+    assert v is v0 is EQ
+
+
+@pytest.mark.parametrize("e", [600, -600])
+@pytest.mark.parametrize("case", range(len(NEAR_MARGINAL)))
+def test_near_marginal_grasps_with_normals_scaled_by_powers_of_two(case, e):
+    # |n|^2 = 2^1200 (or 2^-1200) is no float: the central path's weights come from bit lengths
+    P, N, M, expected = NEAR_MARGINAL[case]
+    v, _ = run(P, np.array(N) * 2.0 ** e, M)
+    assert v is expected
+
+
+# ---- a bound on the subsets ---------------------------------------------------------------------
+
+#: a collinear marginal triple (collinear-3d, seed 3, case 22: an irrational equilibrium force)
+#: plus 13 fingers with normals -g_l of the triple's weak wrench: EQUILIBRIUM, and every other
+#: triple was screened before the collinear one (560 decide3 calls, 12-16 s) without the bound
+SIXTEEN = {
+    "P": [
+        [-0.25, 4.5, 9.75],
+        [11.75, -1.5, -8.25],
+        [9.75, -0.5, -5.25],
+        [-6.0, 8.0, -5.0],
+        [3.0, 4.0, -5.0],
+        [-4.0, -1.0, -4.0],
+        [8.0, -5.0, 7.0],
+        [5.0, 6.0, -7.0],
+        [-2.0, 2.0, 0.0],
+        [3.0, 3.0, 3.0],
+        [-7.0, 8.0, 1.0],
+        [7.0, -4.0, -2.0],
+        [6.0, -5.0, -7.0],
+        [-2.0, 3.0, -6.0],
+        [6.0, -3.0, -5.0],
+        [1.0, 7.0, 7.0],
+    ],
+    "N": [
+        [2.0, 3.0, -3.0],
+        [2.0, 1.0, 0.0],
+        [-3.0, 1.0, -1.0],
+        [-0.591796875, -1.095703125, -0.029296875],
+        [-0.310546875, -0.462890625, -0.052734375],
+        [0.064453125, -0.908203125, 0.345703125],
+        [0.603515625, 0.451171875, 0.251953125],
+        [-0.498046875, -0.416015625, -0.193359375],
+        [-0.052734375, -0.580078125, 0.158203125],
+        [-0.052734375, -0.087890625, -0.005859375],
+        [-0.451171875, -0.884765625, -0.005859375],
+        [0.322265625, -0.041015625, 0.228515625],
+        [0.275390625, -0.345703125, 0.298828125],
+        [-0.263671875, -0.861328125, 0.111328125],
+        [0.181640625, -0.251953125, 0.205078125],
+        [-0.240234375, -0.041015625, -0.146484375],
+    ],
+    "M": [1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5],
+}
+
+
+def test_sixteen_contacts_screen_a_bounded_number_of_subsets():
+    g = kgrasp(SIXTEEN["P"], SIXTEEN["N"], SIXTEEN["M"])
+    v, cert, d = spatial_many.decide(g)
+    assert v is EQ and certified(g, cert)
+    assert d["subsets"] <= 2 * spatial_many.SUBSETS

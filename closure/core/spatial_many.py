@@ -18,7 +18,11 @@ then proved exactly; the verdict is the verdict of the certificate that passes:
   contacts, the rounded dual, a subset's wrench extended to the other contacts).
 
 Where nothing passes, `closure.ExactnessLimit` is raised with the solver's margin bracket;
-a float never decides. The three certificate kinds exclude one another, so the order of
+a float never decides. Time: at most 2 x SUBSETS three-contact subsets are screened (the most
+loaded first); the worst cases measured at k = 16 (grasps that reach the subsets, the face
+search and the central path) take 1.5 s (an EQUILIBRIUM) and 4.2 s (an ExactnessLimit) of CPU;
+grasps mixing scales 2^-1000..2^1000 took up to 8.8 s at k <= 8 (docs/design.md).
+The three certificate kinds exclude one another, so the order of
 the searches changes only the time and the certificate, never the verdict.
 
 Input: any object with ``points`` (k, 3), ``normals`` (k, 3) and ``mu`` (k,) float arrays
@@ -29,8 +33,10 @@ Input: any object with ``points`` (k, 3), ``normals`` (k, 3) and ``mu`` (k,) flo
                       mu_i (n^_i . f_i) - t >= |T_i f_i|         (mu_i > 0)
                       T_i f_i = 0,  n^_i . f_i >= t               (mu_i = 0)
 
-with unit normals n^_i, tangent frames T_i and moments about the float centroid o divided
-by a power of two r (exact maps back to the input frame).
+with unit normals n^_i, tangent frames T_i, moments about the float centroid o divided
+by a power of two r (exact maps back to the input frame) and mu_i clamped to MU_SOLVER.
+Floats are formed only from data scaled by powers of two into range; a float that cannot be
+formed declines that construction, never raises.
 """
 
 from __future__ import annotations
@@ -47,7 +53,7 @@ from closure.errors import ExactnessLimit
 from closure.exact.vector import cross3, nullspace
 from closure.verdict import Verdict
 
-__all__ = ["decide", "SOLVES", "STATUSES", "BAND"]
+__all__ = ["decide", "SOLVES", "STATUSES", "BAND", "MU_SOLVER", "SUBSETS"]
 
 #: The solves tried in turn (Clarabel settings) until a rounded answer verifies: Clarabel's
 #: defaults written out; tighter tolerances with more refinement; no equilibration and less
@@ -73,6 +79,11 @@ STATUSES = {"Solved": "solved", "AlmostSolved": "solved", "PrimalInfeasible": "i
 BAND = 1e-7
 #: Significant bits kept when rounding a float proposal (short certificates first, then all 53).
 BITS = (20, 53)
+#: The largest friction coefficient the float solver sees: a cone with mu >= 2^20 is within
+#: 1e-6 rad of a half-space, and Clarabel ends in NumericalError on every setting once some
+#: mu reaches about 1e15. The solver's cone with mu clamped lies inside the true one, so its
+#: forces stay proposals for FORCE_CLOSURE; every exact test uses the true mu.
+MU_SOLVER = 2.0 ** 20
 
 
 # ---- exact data -------------------------------------------------------------------------------
@@ -221,7 +232,7 @@ def _solve(X: _Exact, F: _Float, settings: dict):
         zb.append(0.0)
     norm = np.zeros(nv)
     for i in range(k):
-        u, T, mu = F.units[i], F.frames[i], float(X.M[i])
+        u, T, mu = F.units[i], F.frames[i], min(float(X.M[i]), MU_SOLVER)
         put(norm, i, u)
         if width[i] == 1:  # n.f >= t
             r = np.zeros(nv)
@@ -413,7 +424,7 @@ def _forces(X, F, primal, screened, cert_of):
                 ext = _extend(cert, t3, X.k)["internal_force"]
                 exact = None
                 if "radicands" not in cert:
-                    exact = [[Fraction(x) for x in r] for r in ext]
+                    exact = [[_parse(x) for x in r] for r in ext]
                 S = [i for i, r in enumerate(ext) if r != ["0", "0", "0"]]
                 yield ext, cert.get("radicands"), f"subset{list(t3)}", exact, (S, _rational_wrench(cert))
 
@@ -437,6 +448,12 @@ def _find_wrench(X, F, duals, screened, cert_of):
             return w, f"subset{list(t3)}"
     return None
 
+
+#: How many three-contact subsets are screened, in each of the two lists (the non-collinear
+#: triples, for a force closure; the others, for wrenches and forces), the most loaded by the
+#: solver's forces first: all of them up to k = 7 (C(7, 3) = 35), and a bound on the time
+#: beyond (docs/design.md, "3-D grasps with four or more contacts": measured worst cases).
+SUBSETS = 40
 
 #: How many equilibrium forces the face search (`_face_wrench`) tries before giving up.
 FACE_TRIES = 24
@@ -543,7 +560,7 @@ def _face_solve(X: _Exact, F: _Float, S, lam):
     if y is None:
         return None
     for bits in BITS:
-        yr = [_round(v, bits) for v in y]
+        yr = [_round(v, bits) * Fraction(2) ** e for v, e in y]
         u = [sum(b[m] * c for b, c in zip(B, yr)) for m in range(width)]
         wf, wt = u[:3], u[3:6]
         if all(v >= 0 for v in u[6:]) and _wrench_ok(X, wf, wt, False):
@@ -557,7 +574,8 @@ def _cross_rows(c):
 
 
 def _face_search(X, F, B, lam_cols, free):
-    """Float coefficients y (len(B)) maximising the margin of `_face_wrench`'s conditions."""
+    """Coefficients y (len(B)) maximising the margin of `_face_wrench`'s conditions, as pairs
+    (float v, e) meaning y_j = v * 2^e (so that no float beyond the float range is formed)."""
     import clarabel
     from scipy import sparse
 
@@ -567,7 +585,16 @@ def _face_search(X, F, B, lam_cols, free):
         wf, wt = b[:3], b[3:6]
         return [a + c for a, c in zip(wf, cross3(wt, F.o_exact))] + [a * F.r_exact for a in wt] + list(b[6:])
 
-    Bf = np.array([[float(v) for v in solver_frame(b)] for b in B]).T  # (width, m)
+    # each basis vector scaled exactly by a power of two to a largest entry near 1 before any
+    # float is formed (entries grow like |c|^2: beyond 2^512 or so they are not floats)
+    shifts, rowsf = [], []
+    for b in B:
+        v = solver_frame(b)
+        e = max((_log2(x) for x in v if x), default=0)
+        sc = Fraction(2) ** -e
+        shifts.append(e)
+        rowsf.append([float(x * sc) for x in v])  # |x * sc| < 2: no overflow; tiny ones become 0
+    Bf = np.array(rowsf).T  # (width, m)
     if not np.all(np.isfinite(Bf)):
         return None
     scale = np.abs(Bf).max(axis=0)
@@ -638,10 +665,29 @@ def _face_search(X, F, B, lam_cols, free):
     x = np.array(sol.x)
     if not np.all(np.isfinite(x)) or x[-1] < 0:
         return None
-    return [float(v) for v in x[:m] / scale]
+    # y for the original basis: y_j = (solver's y_j / scale_j) * 2^-shift_j, exactly dyadic
+    return [(float(v), -e) for v, e in zip(x[:m] / scale, shifts)]
+
+
+def _log2(x: Fraction) -> int:
+    """floor(log2 |x|) within one, for x != 0, from bit lengths (exact, no float)."""
+    return abs(x.numerator).bit_length() - x.denominator.bit_length()
 
 
 # ---- exact constructions ----------------------------------------------------------------------
+
+def _normal_forces(X: _Exact):
+    """Internal forces along the normals, f_i = lambda_i n_i, G f = 0 (exact): each basis vector
+    of that null space (both signs) and, for more than one, their sum (both signs)."""
+    cols = [list(X.n[i]) + cross3(X.c[i], X.n[i]) for i in range(X.k)]
+    basis = nullspace([[col[r] for col in cols] for r in range(6)], X.k)
+    cands = list(basis)
+    if len(basis) > 1:
+        cands.append([sum(v) for v in zip(*basis)])
+    for lam in cands:
+        for sign in (1, -1):
+            yield [[sign * li * a for a in X.n[i]] for i, li in enumerate(lam)]
+
 
 def _null_wrench(X: _Exact):
     """A nonzero wrench orthogonal to G(span K) (exact), when G is rank deficient there: every
@@ -678,6 +724,8 @@ def _between(X: _Exact, i, j):
     (floats propose, rounded to 30 bits; the caller checks exactly)."""
     u = [float(a) for a in X.n[i]]
     v = [-float(a) for a in X.n[j]]
+    u = [a / max(abs(b) for b in u) for a in u]  # largest entry 1: no overflow below
+    v = [a / max(abs(b) for b in v) for a in v]
     lu, lv = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if not (lu > 0 and lv > 0 and math.isfinite(lu) and math.isfinite(lv)):
         return []
@@ -717,9 +765,10 @@ def _reduced_rows(X: _Exact, F: _Float):
     p = [[(a - o) / F.r_exact for a, o in zip(X.c[i], F.o_exact)] for i in range(X.k)]
     weights = []
     for i in range(X.k):
-        nn = float(sum(v * v for v in X.n[i]))
-        e = math.frexp(math.sqrt(nn))[1] if 0 < nn < math.inf else 0
-        weights.append([v / Fraction(2) ** e for v in X.n[i]] if nn < math.inf else [Fraction(v) for v in X.n[i]])
+        # s_i = 2^e with e = floor(log2 |n_i|^2) / 2 from bit lengths: exact for every normal
+        # (|n_i|^2 need not be a float: normals of length 2^600 or 2^-600 are valid)
+        e = _log2(sum(v * v for v in X.n[i])) // 2
+        weights.append([v / Fraction(2) ** e for v in X.n[i]])
     rows = [[] for _ in range(7)]
     for i, j in cols:
         f = X.n[i] if j is None else [Fraction(int(j == m)) for m in range(3)]
@@ -761,13 +810,16 @@ def _refined(X: _Exact, F: _Float, primal, details):
         return None
     x = [v / norm for v in x]
     margins = []
-    for i in range(X.k):
-        fi = [float(v) for v in (f[i])]
-        u = F.units[i]
-        a = (fi[0] * u[0] + fi[1] * u[1] + fi[2] * u[2]) / float(norm)
-        tang = [fi[m] / float(norm) - a * u[m] for m in range(3)]
-        margins.append(float(X.M[i]) * a - math.sqrt(tang[0] ** 2 + tang[1] ** 2 + tang[2] ** 2)
-                       if X.mu[i] else a * math.sqrt(float(sum(v * v for v in X.n[i]))))
+    try:  # floats only for the start's t; a float that cannot be formed declines the path
+        for i in range(X.k):
+            fi = [float(v / norm) for v in f[i]]
+            u = F.units[i]
+            a = fi[0] * u[0] + fi[1] * u[1] + fi[2] * u[2]
+            tang = [fi[m] - a * u[m] for m in range(3)]
+            # frictionless: the margin |n_i| lambda_i - t of spatial_refine, |n_i| lambda_i = a
+            margins.append(float(X.M[i]) * a - math.hypot(*tang) if X.mu[i] else a)
+    except (OverflowError, ZeroDivisionError):
+        return None
     t0 = min(margins)
     if not math.isfinite(t0):
         return None
@@ -821,8 +873,21 @@ def _subgrasp(X: _Exact, t):
 
 
 def _parse(s):
-    """A certificate number: a Fraction, or None for an algebraic one (a list)."""
-    return Fraction(s) if isinstance(s, str) else None
+    """A certificate number: a Fraction, or None for an algebraic one (a list).
+
+    Read with the checker's big-integer reader (pieces below Python's int-string limit):
+    the three-contact decision writes numbers of up to 16,300 digits for mixed-scale grasps,
+    which ``Fraction(str)`` refuses beyond 4300."""
+    if not isinstance(s, str):
+        return None
+    from closure.checker.arith import parse_int
+
+    pow10: dict = {}
+    neg = s.startswith("-")
+    num, _, den = s[neg:].partition("/")
+    p = parse_int(num, pow10)
+    q = parse_int(den, pow10) if den else 1
+    return Fraction(-p if neg else p, q)
 
 
 def _extend(cert, t, k):
@@ -895,11 +960,12 @@ def _decide(grasp, subsets: bool):
             continue
         if bracket is not None and outcome == "solved":
             brackets.append(bracket)
-        t = float(x[-1]) if x is not None else None
         if outcome == "solved" and x is not None:
             primal = x
             loads = [sum(F.units[i][j] * float(x[3 * i + j]) for j in range(3)) for i in range(k)]
-            if t is not None and t > 0 and full_rank:
+            # tried whatever the sign of t: floats only propose (a margin below the solver's
+            # resolution, e.g. mu = 1e-40, still rounds to an exact certificate)
+            if full_rank:
                 for bits, forces in _primal_candidates(X, F, x):
                     if forces is not None and _forces_ok(X, forces, True) and _spans(X, forces):
                         rec["rounded"] = bits
@@ -907,12 +973,17 @@ def _decide(grasp, subsets: bool):
                                     f"primal/{si}")
         if z is not None:
             duals.append(z)
-            if outcome == "infeasible" or (t is not None and t < 0):
-                for bits, (wf, wt) in _dual_candidates(F, z):
-                    if _wrench_ok(X, wf, wt, True):
-                        rec["rounded"] = bits
-                        return done(Verdict.NO_EQUILIBRIUM,
-                                    encode(Verdict.NO_EQUILIBRIUM, 3, wrench=(wf, wt)), f"dual/{si}")
+            for bits, (wf, wt) in _dual_candidates(F, z):  # whatever the sign of t, as the primal
+                if _wrench_ok(X, wf, wt, True):
+                    rec["rounded"] = bits
+                    return done(Verdict.NO_EQUILIBRIUM,
+                                encode(Verdict.NO_EQUILIBRIUM, 3, wrench=(wf, wt)), f"dual/{si}")
+    # normal forces solved exactly: f_i = lambda_i n_i with G f = 0 (a regular tetrahedron's
+    # f_i = n_i at any mu > 0, whose margin is below every float solve's resolution)
+    if full_rank:
+        for forces in _normal_forces(X):
+            if _forces_ok(X, forces, True) and _spans(X, forces):
+                return done(Verdict.FORCE_CLOSURE, encode(Verdict.FORCE_CLOSURE, 3, forces=forces), "normal")
     # equilibrium from the constructions that need no subset
     found = _equilibrium(X, F, primal, duals, (), None)
     if found is not None:
@@ -922,7 +993,7 @@ def _decide(grasp, subsets: bool):
     from closure.core.decide import decide as decide3
 
     screened = []
-    for t3 in _triples(X, loads) if full_rank and subsets else ():
+    for t3 in _triples(X, loads)[:SUBSETS] if full_rank and subsets else ():
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:
@@ -934,8 +1005,10 @@ def _decide(grasp, subsets: bool):
             return done(Verdict.FORCE_CLOSURE, _extend(cert, t3, k), f"subset{list(t3)}")
         screened.append((v, t3, sub))
     # the rest are screened for their wrenches and forces only
-    rest = ([] if full_rank else _triples(X, None)) + _triples(X, None, collinear=True)
-    for t3 in rest if subsets else ():
+    rest = ([] if full_rank else _triples(X, loads)) + _triples(X, loads, collinear=True)
+    if loads is not None:
+        rest.sort(key=lambda t: -(loads[t[0]] + loads[t[1]] + loads[t[2]]))
+    for t3 in rest[:SUBSETS] if subsets else ():
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:

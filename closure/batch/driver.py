@@ -556,7 +556,13 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
         codes[sl] = np.where(bad, np.int8(INVALID), kc)
         decided[sl] = ok
         pending.append(np.flatnonzero(~ok & ~bad) + s)
-    # the exact path, after every chunk has been checked for bad rows
+    exact_rows(pending, P, Nn, M, codes, on_invalid, lambda g: int(decide(g, certify=False)[0]))
+    return (codes, decided) if return_filter else codes
+
+
+def exact_rows(pending, P, Nn, M, codes, on_invalid, code_of) -> None:
+    """codes[k] = code_of(grasp) for every row k in the index arrays `pending` (the rows a kernel left
+    undecided), after every chunk has been checked for bad rows; shared with closure/batch/many.py."""
     for rows in pending:
         for k in rows:
             try:
@@ -566,8 +572,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
                     raise InvalidGrasp(f"row {k}: {exc}") from None
                 codes[k] = INVALID
                 continue
-            codes[k] = int(decide(grasp, certify=False)[0])
-    return (codes, decided) if return_filter else codes
+            codes[k] = code_of(grasp)
 
 
 def _row_error(k, p, n, m) -> InvalidGrasp:

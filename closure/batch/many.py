@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from closure.contact import as_grasp
-from closure.errors import InvalidGrasp
 from closure.exact.filtered import AA, UNDECIDED
 from closure.verdict import Verdict
 
@@ -114,7 +112,7 @@ def _exact_code(grasp) -> int:
 
 def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144):
     """codes (and the filter mask) of grasps (N, k, d), k != 3; arguments as `check_batch` (checked there)."""
-    from closure.batch.driver import INVALID, _bad_rows, _chunk, _rescale, _row_error
+    from closure.batch.driver import INVALID, _bad_rows, _chunk, _rescale, _row_error, exact_rows
 
     N, k, d = P.shape
     codes = np.empty(N, dtype=np.int8)
@@ -154,14 +152,5 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
         codes[sl] = np.where(bad, np.int8(INVALID), kc)
         decided[sl] = ok
         pending.append(np.flatnonzero(~ok & ~bad) + s)
-    for rows in pending:
-        for r in rows:
-            try:
-                grasp = as_grasp(P[r], Nn[r], M[r])
-            except InvalidGrasp as exc:  # pragma: no cover (the chunk checks catch these first)
-                if on_invalid == "raise":
-                    raise InvalidGrasp(f"row {r}: {exc}") from None
-                codes[r] = INVALID
-                continue
-            codes[r] = _exact_code(grasp)
+    exact_rows(pending, P, Nn, M, codes, on_invalid, _exact_code)
     return (codes, decided) if return_filter else codes

@@ -65,20 +65,13 @@ def _fractions(W):
 
 
 def exact_rank(rows) -> int:
-    """Rank of a Fraction (or float) matrix, exactly."""
-    A = [list(r) if isinstance(r[0], Fraction) else [Fraction(float(x)) for x in r] for r in rows]
-    rank, ncols = 0, len(A[0]) if A else 0
-    for col in range(ncols):
-        piv = next((i for i in range(rank, len(A)) if A[i][col] != 0), None)
-        if piv is None:
-            continue
-        A[rank], A[piv] = A[piv], A[rank]
-        for i in range(rank + 1, len(A)):
-            if A[i][col] != 0:
-                f = A[i][col] / A[rank][col]
-                A[i] = [a - f * b for a, b in zip(A[i], A[rank])]
-        rank += 1
-    return rank
+    """Rank of a Fraction (or float) matrix, exactly (python-flint's rational matrices)."""
+    import flint
+
+    A = [[x if isinstance(x, Fraction) else Fraction(float(x)) for x in r] for r in rows]
+    if not A or not A[0]:
+        return 0
+    return flint.fmpq_mat(len(A), len(A[0]), [flint.fmpq(x.numerator, x.denominator) for r in A for x in r]).rank()
 
 
 def _feasible(A, b) -> bool:

@@ -265,7 +265,7 @@ def shrink_cause(name, points, normals, mu, true, verdict, cause, *, budget=20, 
     candidates, at most `budget` tries: deterministic)."""
     from closure.api import check
     from closure.testing import harness as H
-    from closure.testing.fuzz.shrinking import SMALL, _candidates, complexity
+    from closure.testing.fuzz.shrinking import greedy
 
     run = run or H.resolve(name)
 
@@ -282,18 +282,4 @@ def shrink_cause(name, points, normals, mu, true, verdict, cause, *, budget=20, 
         return c is not None and c["cause"] == cause
 
     P, N, M = (np.array(a, dtype=float) for a in (points, normals, mu))
-    best = complexity(P, N, M)
-    improved = True
-    while improved and budget > 0 and best > SMALL:
-        improved = False
-        for cand in _candidates(P, N, M):
-            c = complexity(*cand)
-            if c >= best:
-                continue
-            budget -= 1
-            if same(*cand):
-                (P, N, M), best, improved = (np.array(a, dtype=float) for a in cand), c, True
-                break
-            if budget <= 0:
-                break
-    return P, N, M
+    return greedy(P, N, M, same, budget, until_small=True)

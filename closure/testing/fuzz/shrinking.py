@@ -89,11 +89,18 @@ def shrink(method, P, N, M, true, verdict, *, budget=40, fn=None, plugins=None):
         return v == verdict and H.relation(method, v, t, dim) == "real"
 
     P, N, M = (np.array(a, dtype=float) for a in (P, N, M))
-    best = complexity(P, N, M)
-    if best <= SMALL:
+    if complexity(P, N, M) <= SMALL:
         return P, N, M
+    return greedy(P, N, M, same, budget)
+
+
+def greedy(P, N, M, same, budget, *, until_small=False):
+    """The greedy walk of `shrink`: the first simpler candidate for which same(p, q, m) holds is kept,
+    at most `budget` tries; with until_small, the walk also stops once the case is at most SMALL bits
+    (closure.testing.causes.shrink_cause)."""
+    best = complexity(P, N, M)
     improved = True
-    while improved and budget > 0:
+    while improved and budget > 0 and not (until_small and best <= SMALL):
         improved = False
         for cand in _candidates(P, N, M):
             c = complexity(*cand)

@@ -42,7 +42,9 @@ def same(p, n, mu):
         assert set(r.details) == KEYS
         assert [r.details[k] for k in ("contacts", "cones", "certificate_path")] == \
                [e.details[k] for k in ("contacts", "cones", "certificate_path")]
-        assert r.details["filter"] == {"sign_tests": 0, "exact_fallbacks": 0, "fallback_rate": 0.0}
+        assert r.details["filter"] == {"sign_tests": 0, "exact_fallbacks": 0, "fallback_rate": 0.0,
+                                       "expansion_decided": 0, "exact_decided": 0}
+        assert set(r.details["filter"]) == set(e.details["filter"])  # the same keys on both paths
     else:
         assert r.details == e.details
     return r
@@ -147,3 +149,23 @@ def test_prepare_makes_the_fast_path_ready_at_once(monkeypatch):
     assert single._READY == {2}
     P, N, M = workload("2d-random", 50, 3)
     assert [closure.check(P[i], N[i], M[i]).details["path"] for i in range(50)].count("batch") >= 45
+
+
+def test_numba_with_its_jit_disabled_is_numba_absent():
+    # NUMBA_DISABLE_JIT=1 (numba's debugging switch) turns njit into the plain function: there is no
+    # compiled kernel, so check runs the exact path and check_batch the numpy kernel, same verdicts
+    import os
+    import subprocess
+    import sys
+
+    code = ("import closure, numpy as np; from closure.studies.bench import workload; "
+            "P, N, M = workload('3d-random', 30, 2); c = closure.check_batch(P, N, M); "
+            "r = [closure.check(P[i], N[i], M[i]) for i in range(30)]; "
+            "assert all(x.details['path'] == 'exact' for x in r); "
+            "print(''.join(str(int(x.verdict)) for x in r), ''.join(map(str, c.tolist())))")
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    P, N, M = workload("3d-random", 30, 2)
+    want = "".join(str(int(v)) for v in closure.check_batch(P, N, M))
+    assert out.stdout.split() == [want, want]

@@ -36,7 +36,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import config, njit
+
+if config.DISABLE_JIT:  # NUMBA_DISABLE_JIT: nothing here would be compiled, so there is no compiled
+    # kernel; the loaders treat this like numba being absent (the numpy kernel and the exact path serve)
+    raise ImportError("numba's JIT is disabled (NUMBA_DISABLE_JIT=1)")
 
 # numba freezes these module globals as compile-time constants (`closure.exact.roundoff`
 # holds their derivations); SAFETY here is the batch kernels' factor, not the scalar one

@@ -158,5 +158,6 @@ def check_one(grasp):
     z = int(zk[0]) if d == 3 else 0
     cones = ["zero" if z >> i & 1 else "wedge" for i in range(3)] if z else list(WEDGES)
     details = {"contacts": "triangle", "cones": cones, "certificate_path": "float",
-               "filter": {"sign_tests": 0, "exact_fallbacks": 0, "fallback_rate": 0.0}, "path": "batch"}
+               "filter": {"sign_tests": 0, "exact_fallbacks": 0, "fallback_rate": 0.0, "expansion_decided": 0,
+                          "exact_decided": 0}, "path": "batch"}
     return code, cert, details

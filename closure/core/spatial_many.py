@@ -992,14 +992,21 @@ def _decide(grasp, subsets: bool):
     # separates the other contacts
     from closure.core.decide import decide as decide3
 
-    screened = []
-    for t3 in _triples(X, loads)[:SUBSETS] if full_rank and subsets else ():
+    def screen(t3):
+        """(verdict, sub-grasp) of one triple by the exact three-contact decision, or None at its limit."""
         details["subsets"] += 1
         sub = _subgrasp(X, t3)
         try:
-            v, _, _ = decide3(sub, certify=False)
+            return decide3(sub, certify=False)[0], sub
         except ExactnessLimit:
+            return None
+
+    screened = []
+    for t3 in _triples(X, loads)[:SUBSETS] if full_rank and subsets else ():
+        found = screen(t3)
+        if found is None:
             continue
+        v, sub = found
         if v is Verdict.FORCE_CLOSURE:
             _, cert, _ = decide3(sub)
             return done(Verdict.FORCE_CLOSURE, _extend(cert, t3, k), f"subset{list(t3)}")
@@ -1009,13 +1016,9 @@ def _decide(grasp, subsets: bool):
     if loads is not None:
         rest.sort(key=lambda t: -(loads[t[0]] + loads[t[1]] + loads[t[2]]))
     for t3 in rest[:SUBSETS] if subsets else ():
-        details["subsets"] += 1
-        sub = _subgrasp(X, t3)
-        try:
-            v, _, _ = decide3(sub, certify=False)
-        except ExactnessLimit:
-            continue
-        screened.append((v, t3, sub))
+        found = screen(t3)
+        if found is not None:
+            screened.append((found[0], t3, found[1]))
     certs = {}
 
     def cert_of(t3, sub):

@@ -313,7 +313,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     n2, n2e = _sub(c1, c1e, c2, c2e)
     s0, s1, s2 = _sign(n0, n0e), _sign(n1, n1e), _sign(n2, n2e)
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-        return NO, False, 0
+        return _dd_3d(c, n, mu, de)  # the double-double stage decides what the float bounds cannot
     # Classify the planar cones first, from the plane normal nu (cheap):
     # Z = (1+mu^2)(n.nu)^2 - mu^2 |n|^2 |nu|^2 is > 0 when the plane misses the
     # cone (sin beta > sin alpha), < 0 when it cuts it, 0 when it touches.
@@ -349,7 +349,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         z, ze = _sub(a, ae, b, be)
         sz = _sign(z, ze)
         if sz == UNDECIDED:
-            return NO, False, 0
+            return _dd_3d(c, n, mu, de)
         if sz > 0:
             nzero += 1
             zi = i
@@ -360,6 +360,8 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         code, good = _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
     else:
         code, good = _squeeze(c, n, zi, W, We, d, de, nz)
+    if not good:
+        return _dd_3d(c, n, mu, de)
     return code, good, zmask
 
 
@@ -1336,3 +1338,434 @@ def certify_2d(P, N, M, codes, found, vals):
             H[:, :] = 0.0
             _fc_rows_2d(P[k], N[k], M[k], H)
             found[k] = 1 if _fc_proof(P[k], N[k], M[k], H, vals[k]) else 0
+
+
+# ---- the double-double stage of the 3-D rows (`_dd_3d`) -------------------------------------------
+#
+# Where the float bounds of `_one_3d` leave a sign undecided (an exactly marginal squeeze, a contact
+# plane tangent to a cone, a planar edge along a triangle side, such inputs moved by a few ulps), the
+# row is decided again from its inputs in double-double, with the rules of the scalar exact path
+# (`closure.core.decide`, `friction_cone.plane_cone`, `point_test.run_point_test`): rays and zero
+# cones, the A / C / axes forms, exact zeros. A value is a tuple (h, l, e) as `closure.exact.expansion.XF`
+# holds it (h + l a double-double, the real value within e of it), with the same operations and bounds
+# (derived in `closure.exact.roundoff`); e == 0 means h + l is the value, which decides the exact zeros
+# of the polynomial values of float inputs wherever no rounding fell below the double-double. What
+# this stage cannot decide (collinear contacts, exact zeros behind an irrational square root, values
+# out of range) goes to the exact path as before. These functions are called, not inlined: their
+# code is compiled once, and a row the float bounds decide never reaches them.
+
+from closure.exact.roundoff import BIG as XF_BIG  # noqa: E402
+from closure.exact.roundoff import SAFETY as XF_SAFETY  # noqa: E402  (the scalar factor, as XF.sign)
+from closure.exact.roundoff import SPLIT as XF_SPLIT  # noqa: E402
+from closure.exact.roundoff import SQRT_PROP as XF_SQRT_PROP  # noqa: E402
+from closure.exact.roundoff import TINY as XF_TINY  # noqa: E402
+from closure.exact.roundoff import XF_ADD, XF_LOWER, XF_MUL, XF_ROUND  # noqa: E402
+from closure.exact.roundoff import U as XF_U  # noqa: E402
+
+#: the constants of this section as Python holds them now (compared with `compiled_xf_constants`,
+#: as CONSTANTS is with `compiled_constants`)
+XF_CONSTANTS = (XF_BIG, XF_SAFETY, XF_SPLIT, XF_SQRT_PROP, XF_TINY, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, XF_U)
+
+
+@njit(cache=True)
+def compiled_xf_constants():
+    """The double-double stage's constants as this module's compiled code holds them."""
+    return (XF_BIG, XF_SAFETY, XF_SPLIT, XF_SQRT_PROP, XF_TINY, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, XF_U)
+
+
+@njit(cache=True)
+def _x(v):
+    """A float as an exact double-double."""
+    return (v, 0.0, 0.0)
+
+
+@njit(cache=True)
+def _xadd(a, b):
+    """a + b (`XF.__add__`): TwoSum of the high parts and of the small parts; only the two
+    remainders that fall below the double-double are charged, exactly known."""
+    ah, al, ae = a
+    bh, bl, be = b
+    s = ah + bh
+    bb = s - ah
+    se = (ah - (s - bb)) + (bh - bb)
+    e = ae + be
+    if se == 0.0 and al == 0.0 and bl == 0.0:
+        return (s, 0.0, e)
+    t = al + bl
+    bb = t - al
+    te = (al - (t - bb)) + (bl - bb)
+    v = se + t
+    bb = v - se
+    ve = (se - (v - bb)) + (t - bb)
+    h = s + v
+    bb = h - s
+    lo = (s - (h - bb)) + (v - bb)
+    if te != 0.0 or ve != 0.0:
+        e = e + abs(te) + abs(ve)
+    return (h, lo, e)
+
+
+@njit(cache=True)
+def _xneg(a):
+    return (-a[0], -a[1], a[2])
+
+
+@njit(cache=True)
+def _xsub(a, b):
+    return _xadd(a, _xneg(b))
+
+
+@njit(cache=True)
+def _xmul(a, b):
+    """a * b (`XF.__mul__`): Dekker's TwoProduct of the high parts (Veltkamp splitting, no FMA), the
+    cross terms rounded and charged XF_MUL, the propagated bounds; outside TwoProduct's range the
+    product's rounding is charged as U |p| + eta."""
+    ah, al, ae = a
+    bh, bl, be = b
+    if (ah == 0.0 and ae == 0.0) or (bh == 0.0 and be == 0.0):
+        return (0.0, 0.0, 0.0)
+    p = ah * bh
+    if abs(ah) < XF_BIG and abs(bh) < XF_BIG and abs(p) >= XF_TINY:
+        t = XF_SPLIT * ah
+        x1 = t - (t - ah)
+        x2 = ah - x1
+        t = XF_SPLIT * bh
+        y1 = t - (t - bh)
+        y2 = bh - y1
+        pe = ((x1 * y1 - p) + x1 * y2 + x2 * y1) + x2 * y2
+        rnd = 0.0
+    else:
+        pe, rnd = 0.0, XF_U * abs(p) + ETA
+    if al == 0.0 and bl == 0.0:
+        if ae == 0.0 and be == 0.0:  # p + pe is the product: no error
+            return (p, pe, rnd)
+        s = pe
+    else:
+        t1, t2, t3 = ah * bl, al * bh, al * bl
+        s = ((pe + t1) + t2) + t3
+        rnd += XF_MUL * (abs(pe) + abs(t1) + abs(t2) + abs(t3)) + 4 * ETA
+    h = p + s
+    bb = h - p
+    lo = (p - (h - bb)) + (s - bb)
+    if ae != 0.0 or be != 0.0:
+        rnd += (abs(ah) + abs(al)) * be + (abs(bh) + abs(bl)) * ae + ae * be + ETA
+    return (h, lo, rnd)
+
+
+@njit(cache=True)
+def _xsqrt(x):
+    """sqrt of a value whose sign is known to be >= 0 (`XF.sqrt`): one Newton step from sqrt(h)
+    with its a-posteriori bound, and the propagated min(sqrt(e), e / sqrt(x))."""
+    xh, xl, e = x
+    if not (math.isfinite(xh) and math.isfinite(e)):
+        return (math.nan, 0.0, math.inf)
+    if xh <= 0.0:
+        return (0.0, 0.0, math.sqrt(e) * XF_SQRT_PROP + ETA if e != 0.0 else 0.0)
+    r = math.sqrt(xh)
+    p = r * r
+    if not (r < XF_BIG) or p < XF_TINY:  # TwoProduct of r r cannot be trusted
+        return (r, 0.0, math.inf)
+    t = XF_SPLIT * r
+    x1 = t - (t - r)
+    x2 = r - x1
+    pe = ((x1 * x1 - p) + x1 * x2 + x2 * x1) + x2 * x2
+    q = xh - p  # exact (Sterbenz)
+    res = (q - pe) + xl
+    res_err = XF_ADD * (abs(q) + abs(pe) + abs(xl))
+    d = 0.0
+    if res == 0.0 and res_err == 0.0:
+        h, lo, err = r, 0.0, 0.0
+    else:
+        corr = res / (2.0 * r)
+        h = r + corr
+        bb = h - r
+        lo = (r - (h - bb)) + (corr - bb)
+        d = (abs(res) + res_err) / r
+        err = d * d / (2.0 * r) + res_err / (2.0 * r) + XF_ROUND * abs(corr)
+    if e != 0.0:
+        lo_root = (r - d) * XF_LOWER if (res != 0.0 or res_err != 0.0) else r * XF_LOWER
+        prop = math.sqrt(e) if lo_root <= 0.0 else min(math.sqrt(e), e / lo_root)
+        err += prop * XF_SQRT_PROP + ETA
+    return (h, lo, err)
+
+
+@njit(cache=True)
+def _xsign(a):
+    """-1, 0 or 1 where the bound decides (`XF.sign`: e == 0 is the exact value), else UNDECIDED."""
+    h, lo, e = a
+    if not (math.isfinite(h) and math.isfinite(e) and math.isfinite(lo)):
+        return UNDECIDED
+    if e == 0.0:
+        return (h > 0.0) - (h < 0.0)
+    if abs(h) * XF_LOWER > e * XF_SAFETY:
+        return 1 if h > 0.0 else -1
+    return UNDECIDED
+
+
+@njit(cache=True)
+def _xdot3(a0, a1, a2, b0, b1, b2):
+    return _xadd(_xadd(_xmul(a0, b0), _xmul(a1, b1)), _xmul(a2, b2))
+
+
+@njit(cache=True)
+def _xdiff(c, j, i, t):
+    """c[j, t] - c[i, t], exact as a double-double (TwoSum)."""
+    return _xsub(_x(c[j, t]), _x(c[i, t]))
+
+
+@njit(cache=True)
+def _xform(nn, aa, an, bn, w):
+    """`_cone_form` in double-double: |n|^2 (a . b) - w (a . n)(b . n)."""
+    return _xsub(_xmul(nn, aa), _xmul(w, _xmul(an, bn)))
+
+
+@njit(cache=True)
+def _xsq_dot(c, n, q, j, k, w):
+    """(sign of d . n_q, sign of the cone form at d) for d = c_k - c_j, contact q (the squeeze)."""
+    d0, d1, d2 = _xdiff(c, k, j, 0), _xdiff(c, k, j, 1), _xdiff(c, k, j, 2)
+    n0, n1, n2 = _x(n[q, 0]), _x(n[q, 1]), _x(n[q, 2])
+    fn = _xdot3(d0, d1, d2, n0, n1, n2)
+    nn = _xdot3(n0, n1, n2, n0, n1, n2)
+    ff = _xdot3(d0, d1, d2, d0, d1, d2)
+    return _xsign(fn), _xsign(_xform(nn, ff, fn, fn, w))
+
+
+@njit(cache=True)
+def _dd_squeeze(c, n, zi, Wx):
+    """Contact zi holds only zero force: the squeeze d = c_k - c_j between the other two, in the
+    closed cones (a cone form <= 0 with f . n of the right sign; the form is 0 only on the cone's
+    boundary, where f . n != 0 since d != 0). (code, good)."""
+    j = 1 if zi == 0 else 0
+    k = 1 if zi == 2 else 2
+    sa0, sq0 = _xsq_dot(c, n, j, j, k, (Wx[j, 0], Wx[j, 1], Wx[j, 2]))
+    sa1, sq1 = _xsq_dot(c, n, k, j, k, (Wx[k, 0], Wx[k, 1], Wx[k, 2]))
+    if sq0 == UNDECIDED or sq1 == UNDECIDED:
+        return NO, False
+    if sq0 > 0 or sq1 > 0:
+        return NO, True
+    if sa0 == UNDECIDED or sa1 == UNDECIDED:
+        return NO, False
+    return (EQ, True) if sa0 * sa1 < 0 else (NO, True)
+
+
+@njit(cache=True)
+def _dd_rows(c, n, Wx, i, kind, Hh, Hl, He, base, gen, R):
+    """Append contact i's point-test rows (in squeeze coordinates x, double-double) at row R: a wedge
+    (kind -1) its two oriented edge rows, a ray (kind 0) L, -L and n . f as
+    `friction_cone.plane_cone` does, from the A form where A != 0, else the C form, else the axes.
+    Returns the new row count, or -1 where a sign stays undecided."""
+    j = 1 if i == 0 else 0
+    k = 1 if i == 2 else 2
+    u0, u1, u2 = _xdiff(c, j, i, 0), _xdiff(c, j, i, 1), _xdiff(c, j, i, 2)
+    v0, v1, v2 = _xdiff(c, k, i, 0), _xdiff(c, k, i, 1), _xdiff(c, k, i, 2)
+    n0, n1, n2 = _x(n[i, 0]), _x(n[i, 1]), _x(n[i, 2])
+    nn = _xdot3(n0, n1, n2, n0, n1, n2)
+    un = _xdot3(u0, u1, u2, n0, n1, n2)
+    vn = _xdot3(v0, v1, v2, n0, n1, n2)
+    uu = _xdot3(u0, u1, u2, u0, u1, u2)
+    vv = _xdot3(v0, v1, v2, v0, v1, v2)
+    uv = _xdot3(u0, u1, u2, v0, v1, v2)
+    w = (Wx[i, 0], Wx[i, 1], Wx[i, 2])
+    A = _xform(nn, uu, un, un, w)
+    B = _xform(nn, uv, un, vn, w)
+    C = _xform(nn, vv, vn, vn, w)
+    sA = _xsign(A)
+    if sA == UNDECIDED:
+        return -1
+    which = 0  # 0: A form, 1: C form, 2: the axes y1, y2
+    if sA == 0:
+        sC = _xsign(C)
+        if sC == UNDECIDED:
+            return -1
+        which = 1 if sC != 0 else 2
+    t0, t1 = COORD[i, 0], COORD[i, 1]
+    if kind == 0:  # a ray: D = 0
+        if which == 2:
+            return -1  # A = C = 0 with D = 0 makes Q vanish: not a cone (never reached)
+        L0, L1 = (A, B) if which == 0 else (B, C)
+        for h in range(3):
+            r = R + h
+            for t in range(3):
+                Hh[r, t], Hl[r, t], He[r, t] = 0.0, 0.0, 0.0
+            if h == 2:
+                a0, a1 = un, vn
+            elif h == 0:
+                a0, a1 = L0, L1
+            else:
+                a0, a1 = _xneg(L0), _xneg(L1)
+            Hh[r, t0], Hl[r, t0], He[r, t0] = a0
+            Hh[r, t1], Hl[r, t1], He[r, t1] = a1
+            base[r] = R if h < 2 else R + 2  # L and -L: one plane, zero together
+            gen[r] = h != 1
+        return R + 3
+    D = _xsub(_xmul(B, B), _xmul(A, C))
+    if _xsign(D) != 1:
+        return -1  # D > 0 for a cut cone; a bound that cannot see it leaves the row
+    rt = _xsqrt(D)
+    yn0 = _xsub(_xmul(vv, un), _xmul(uv, vn))
+    yn1 = _xsub(_xmul(uu, vn), _xmul(uv, un))
+    for h in range(2):
+        if which == 0:
+            a0, a1 = A, (_xsub(B, rt) if h == 0 else _xadd(B, rt))
+        elif which == 1:
+            a0, a1 = (_xsub(B, rt) if h == 0 else _xadd(B, rt)), C
+        else:
+            a0, a1 = (_x(1.0), _x(0.0)) if h == 0 else (_x(0.0), _x(1.0))
+        orient = _xsign(_xadd(_xmul(a0, yn0), _xmul(a1, yn1)))
+        if orient != 1 and orient != -1:
+            return -1
+        if orient < 0:
+            a0, a1 = _xneg(a0), _xneg(a1)
+        r = R + h
+        for t in range(3):
+            Hh[r, t], Hl[r, t], He[r, t] = 0.0, 0.0, 0.0
+        Hh[r, t0], Hl[r, t0], He[r, t0] = a0
+        Hh[r, t1], Hl[r, t1], He[r, t1] = a1
+        base[r] = r
+        gen[r] = True
+    return R + 2
+
+
+@njit(cache=True)
+def _xrow(Hh, Hl, He, r, t):
+    return (Hh[r, t], Hl[r, t], He[r, t])
+
+
+@njit(cache=True)
+def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
+    """`point_test.run_point_test` on R rows in double-double: every pair of generating rows gives
+    a candidate (their cross product; one whose coordinates are all exactly zero is none), each row
+    is signed on it (a row of the same plane as a generating one is zero there), a candidate with a
+    row certainly of each sign fails; FORCE_CLOSURE where every row is strict on some passing
+    candidate. (code, good): good is False where a sign that matters stays undecided."""
+    passing = False
+    for r in range(R):
+        strict[r] = False
+    for a in range(R):
+        if not gen[a]:
+            continue
+        for b in range(a + 1, R):
+            if not gen[b]:
+                continue
+            a0, a1, a2 = _xrow(Hh, Hl, He, a, 0), _xrow(Hh, Hl, He, a, 1), _xrow(Hh, Hl, He, a, 2)
+            b0, b1, b2 = _xrow(Hh, Hl, He, b, 0), _xrow(Hh, Hl, He, b, 1), _xrow(Hh, Hl, He, b, 2)
+            X0 = _xsub(_xmul(a1, b2), _xmul(a2, b1))
+            X1 = _xsub(_xmul(a2, b0), _xmul(a0, b2))
+            X2 = _xsub(_xmul(a0, b1), _xmul(a1, b0))
+            s0, s1, s2 = _xsign(X0), _xsign(X1), _xsign(X2)
+            if s0 == 0 and s1 == 0 and s2 == 0:
+                continue  # the zero vector: no candidate
+            if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
+                return NO, False
+            npos = nneg = 0
+            unsure = False
+            for r in range(R):
+                sg[r] = 0
+                if r == a or r == b or base[r] == base[a] or base[r] == base[b]:
+                    continue
+                s = _xsign(_xdot3(_xrow(Hh, Hl, He, r, 0), _xrow(Hh, Hl, He, r, 1), _xrow(Hh, Hl, He, r, 2),
+                                  X0, X1, X2))
+                if s == UNDECIDED:
+                    unsure = True
+                    continue
+                sg[r] = s
+                npos += s > 0
+                nneg += s < 0
+            if npos and nneg:
+                continue
+            if unsure:
+                return NO, False
+            if nneg == 0:
+                passing = True
+                for r in range(R):
+                    if sg[r] > 0:
+                        strict[r] = True
+            if npos == 0:
+                passing = True
+                for r in range(R):
+                    if sg[r] < 0:
+                        strict[r] = True
+    if not passing:
+        return NO, True
+    for r in range(R):
+        if not strict[r]:
+            return EQ, True
+    return FC, True
+
+
+@njit(cache=True)
+def _dd_3d(c, n, mu, mark):
+    """Decide a 3-D row in double-double as the exact path does: (code, good, zero-cone mask).
+    Where it decides, mark[0] = -1.0 (a value no error bound takes: `stages_3d` reads it)."""
+    u0, u1, u2 = _xdiff(c, 1, 0, 0), _xdiff(c, 1, 0, 1), _xdiff(c, 1, 0, 2)
+    v0, v1, v2 = _xdiff(c, 2, 0, 0), _xdiff(c, 2, 0, 1), _xdiff(c, 2, 0, 2)
+    nu0 = _xsub(_xmul(u1, v2), _xmul(u2, v1))
+    nu1 = _xsub(_xmul(u2, v0), _xmul(u0, v2))
+    nu2 = _xsub(_xmul(u0, v1), _xmul(u1, v0))
+    s0, s1, s2 = _xsign(nu0), _xsign(nu1), _xsign(nu2)
+    if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
+        return NO, False, 0  # collinear or coincident contacts (or unsure): the exact path
+    nn2 = _xdot3(nu0, nu1, nu2, nu0, nu1, nu2)
+    Wx = np.zeros((3, 3))  # 1 + mu_i^2 as (h, l, e)
+    kinds = np.zeros(3, dtype=np.int64)  # -1 a wedge, 0 a ray (the plane touches the cone), 1 zero
+    nzero = 0
+    zi = np.int64(-1)
+    zmask = 0
+    for i in range(3):
+        m2 = _xmul(_x(mu[i]), _x(mu[i]))
+        w = _xadd(_x(1.0), m2)
+        Wx[i, 0], Wx[i, 1], Wx[i, 2] = w
+        n0, n1, n2 = _x(n[i, 0]), _x(n[i, 1]), _x(n[i, 2])
+        nd = _xdot3(n0, n1, n2, nu0, nu1, nu2)
+        nn = _xdot3(n0, n1, n2, n0, n1, n2)
+        z = _xsub(_xmul(w, _xmul(nd, nd)), _xmul(_xmul(m2, nn), nn2))
+        sz = _xsign(z)
+        if sz == UNDECIDED:
+            return NO, False, 0
+        kinds[i] = sz
+        if sz > 0:
+            nzero += 1
+            zi = i
+            zmask |= 1 << i
+    if nzero >= 2:
+        mark[0] = -1.0
+        return NO, True, zmask
+    if nzero == 1:
+        code, good = _dd_squeeze(c, n, zi, Wx)
+        if good:
+            mark[0] = -1.0
+        return code, good, zmask
+    Hh, Hl, He = np.zeros((9, 3)), np.zeros((9, 3)), np.zeros((9, 3))
+    base = np.zeros(9, dtype=np.int64)
+    gen = np.zeros(9, dtype=np.bool_)
+    R = 0
+    for i in range(3):
+        R = _dd_rows(c, n, Wx, i, kinds[i], Hh, Hl, He, base, gen, R)
+        if R < 0:
+            return NO, False, 0
+    code, good = _dd_point_test(Hh, Hl, He, base, gen, R, np.zeros(9, dtype=np.int64), np.zeros(9, dtype=np.bool_))
+    if good:
+        mark[0] = -1.0
+    return code, good, zmask
+
+
+@njit(cache=True, nogil=True)
+def stages_3d(P, N, M, stage):
+    """Which stage of `kernel_3d` decides each 3-D row: stage[k] = 1 the float bounds, 2 the
+    double-double stage (`_dd_3d`), 0 neither (an invalid row, or the exact path's). The same loop as
+    `kernel_3d` (bench and scaling reports call it beside the timed kernel; check_batch never does)."""
+    H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+    cs, ns = np.empty((3, 3)), np.empty((3, 3))
+    for k in range(P.shape[0]):
+        stage[k] = 0
+        if _invalid(P[k], N[k], M[k]):
+            continue
+        c, nk = P[k], N[k]
+        for attempt in range(2):
+            de[0] = 0.0
+            code, good, z = _one_3d(c, nk, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+            if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
+                break
+            c, nk = cs, ns
+        if good:
+            stage[k] = 2 if de[0] == -1.0 else 1

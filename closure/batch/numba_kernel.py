@@ -1693,6 +1693,11 @@ def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
     return FC, True
 
 
+#: zk bits beyond the zero cones' (bits 0-2), set only by `_dd_3d`: contact i's planar cone is a ray
+#: (the contact plane touches the cone) at bit 3 + i; the contacts are collinear (no contact plane) at bit 6
+ZK_RAY, ZK_COLLINEAR = 8, 64
+
+
 @njit(cache=True)
 def _dd_3d(c, n, mu, mark):
     """Decide a 3-D row in double-double as the exact path does: (code, good, zero-cone mask).
@@ -1704,7 +1709,12 @@ def _dd_3d(c, n, mu, mark):
     nu2 = _xsub(_xmul(u0, v1), _xmul(u1, v0))
     s0, s1, s2 = _xsign(nu0), _xsign(nu1), _xsign(nu2)
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-        return NO, False, 0  # collinear or coincident contacts (or unsure): the exact path
+        if s0 == 0 and s1 == 0 and s2 == 0:  # collinear or coincident contacts, exactly
+            code, good = _dd_collinear(c, n, mu)
+            if good:
+                mark[0] = -1.0
+            return code, good, ZK_COLLINEAR
+        return NO, False, 0  # unsure: the exact path
     nn2 = _xdot3(nu0, nu1, nu2, nu0, nu1, nu2)
     Wx = np.zeros((3, 3))  # 1 + mu_i^2 as (h, l, e)
     kinds = np.zeros(3, dtype=np.int64)  # -1 a wedge, 0 a ray (the plane touches the cone), 1 zero
@@ -1723,6 +1733,8 @@ def _dd_3d(c, n, mu, mark):
         if sz == UNDECIDED:
             return NO, False, 0
         kinds[i] = sz
+        if sz == 0:
+            zmask |= ZK_RAY << i
         if sz > 0:
             nzero += 1
             zi = i
@@ -1769,3 +1781,143 @@ def stages_3d(P, N, M, stage):
             c, nk = cs, ns
         if good:
             stage[k] = 2 if de[0] == -1.0 else 1
+
+
+@njit(cache=True)
+def _xin_cone(f0, f1, f2, n, mu, i):
+    """Is the double-double force f in contact i's closed friction cone (`cone.in_cone`): 1 yes,
+    0 no, -1 unsure."""
+    n0, n1, n2 = _x(n[i, 0]), _x(n[i, 1]), _x(n[i, 2])
+    fn = _xdot3(f0, f1, f2, n0, n1, n2)
+    s = _xsign(fn)
+    if s == UNDECIDED:
+        return -1
+    if s < 0:
+        return 0
+    w = _xadd(_x(1.0), _xmul(_x(mu[i]), _x(mu[i])))
+    q = _xsign(_xform(_xdot3(n0, n1, n2, n0, n1, n2), _xdot3(f0, f1, f2, f0, f1, f2), fn, fn, w))
+    if q == UNDECIDED:
+        return -1
+    return 1 if q <= 0 else 0
+
+
+@njit(cache=True)
+def _fit_wrench(c, n, l, s, wgt, wf, wt):
+    """A candidate separating wrench for contacts on a line c_i = c_0 + s_i l: h_i = a + s_i b
+    (b orthogonal to l, from a moment w_t = b x l / |l|^2) fitted to the unit normals by weighted
+    least squares; False where the weights leave the fit undetermined. A float heuristic: the
+    wrench is proved on its own (`_try_wrench`)."""
+    ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+    sw = wgt[0] + wgt[1] + wgt[2]
+    sbar = (wgt[0] * s[0] + wgt[1] * s[1] + wgt[2] * s[2]) / sw
+    var = 0.0
+    for i in range(3):
+        var += wgt[i] * (s[i] - sbar) ** 2
+    if not var > 0.0:
+        return False
+    U = np.empty((3, 3))
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+    a, b = np.zeros(3), np.zeros(3)
+    for t in range(3):
+        ybar = (wgt[0] * U[0, t] + wgt[1] * U[1, t] + wgt[2] * U[2, t]) / sw
+        cov = 0.0
+        for i in range(3):
+            cov += wgt[i] * (s[i] - sbar) * (U[i, t] - ybar)
+        b[t] = cov / var
+        a[t] = ybar - sbar * b[t]
+    bl = (b[0] * l[0] + b[1] * l[1] + b[2] * l[2]) / ll  # b's part along l has no moment: into a
+    for t in range(3):
+        b[t] -= bl * l[t]
+    for t in range(3):
+        a[t] += bl * l[t] * sbar
+    _fcross(b, l, wt)
+    for t in range(3):
+        wt[t] /= ll
+    m = np.empty(3)
+    _fcross(wt, c[0], m)
+    for t in range(3):
+        wf[t] = -a[t] - m[t]
+    return True
+
+
+@njit(cache=True)
+def _dd_collinear(c, n, mu):
+    """Collinear (or coincident) contacts, never force closure (`closure.core.collinear`): EQUILIBRIUM
+    from the exact evidence of its first two steps where double-double decides it (forces along the
+    line; parallel force systems along a cone axis; two fingers at one point pressing along an
+    axis), NO_EQUILIBRIUM from a proved strictly separating wrench (the pure forces of
+    `_pure_wrench`, then moments fitted to the normals, `_fit_wrench`). (code, good)."""
+    coincident = True
+    j = 0
+    for q in (1, 2):
+        if c[q, 0] != c[0, 0] or c[q, 1] != c[0, 1] or c[q, 2] != c[0, 2]:
+            coincident = False
+            if j == 0:
+                j = q
+    gam = np.zeros(3, dtype=np.int64)  # signs of gamma_i (parallel force systems)
+    if not coincident:
+        l0, l1, l2 = _xdiff(c, j, 0, 0), _xdiff(c, j, 0, 1), _xdiff(c, j, 0, 2)
+        for i in range(3):
+            p = _xin_cone(l0, l1, l2, n, mu, i)
+            if p != 1:
+                continue
+            for k in range(3):
+                if k != i and _xin_cone(_xneg(l0), _xneg(l1), _xneg(l2), n, mu, k) == 1:
+                    return EQ, True
+        tt = np.zeros((3, 3))
+        for i in range(3):
+            tt[i, 0], tt[i, 1], tt[i, 2] = _xdot3(_xdiff(c, i, 0, 0), _xdiff(c, i, 0, 1), _xdiff(c, i, 0, 2),
+                                                 l0, l1, l2)
+        known = True
+        for i in range(3):
+            a, b = (i + 1) % 3, (i + 2) % 3
+            g = _xsign(_xsub((tt[a, 0], tt[a, 1], tt[a, 2]), (tt[b, 0], tt[b, 1], tt[b, 2])))
+            if g == UNDECIDED:
+                known = False
+            gam[i] = g
+    else:
+        known = True
+    if known:
+        for i in range(3):
+            for k in range(i + 1, 3):
+                if coincident:
+                    for t in range(3):
+                        gam[t] = 1 if t == i else (-1 if t == k else 0)
+                elif gam[i] == 0 or gam[k] == 0:
+                    continue
+                for h in range(2):
+                    q = i if h == 0 else k
+                    sq = gam[q]
+                    all_in = True
+                    for jj in range(3):
+                        if gam[jj] == 0:
+                            continue
+                        sgn = float(gam[jj] * sq)
+                        if _xin_cone(_x(sgn * n[q, 0]), _x(sgn * n[q, 1]), _x(sgn * n[q, 2]), n, mu, jj) != 1:
+                            all_in = False
+                            break
+                    if all_in:
+                        return EQ, True
+    out = np.zeros(6)
+    if _pure_wrench(c, n, mu, out) != 0:
+        return NO, True
+    if coincident:
+        return NO, False
+    l, s = np.empty(3), np.zeros(3)
+    for t in range(3):
+        l[t] = c[j, t] - c[0, t]
+    ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+    if not (ll > 0.0 and ll < math.inf):
+        return NO, False
+    for i in range(3):
+        s[i] = ((c[i, 0] - c[0, 0]) * l[0] + (c[i, 1] - c[0, 1]) * l[1] + (c[i, 2] - c[0, 2]) * l[2]) / ll
+    wgt, wf, wt = np.empty(3), np.empty(3), np.empty(3)
+    for q in range(4):
+        for i in range(3):
+            wgt[i] = 1.0 if (q == 0 or i != q - 1) else 0.0
+        if _fit_wrench(c, n, l, s, wgt, wf, wt) and _try_wrench(c, n, mu, wf, wt, out):
+            return NO, True
+    return NO, False

@@ -1844,6 +1844,63 @@ def _fit_wrench(c, n, l, s, wgt, wf, wt):
 
 
 @njit(cache=True)
+def _touches(n, mu, i, si, k, sk):
+    """Do the cones of axes a = si n_i and b = sk n_k touch along one ray, the angle between
+    the axes equal to the sum of the half-angles? cos(alpha_a + alpha_b) = (1 - mu_a mu_b) /
+    sqrt((1 + mu_a^2)(1 + mu_b^2)), so exactly where (a . b)^2 (1 + mu_a^2)(1 + mu_b^2) =
+    (1 - mu_a mu_b)^2 |a|^2 |b|^2 and a . b has the sign of 1 - mu_a mu_b (cos is one-to-one on
+    [0, pi]): a polynomial identity, decided only where double-double holds it exactly."""
+    a0, a1, a2 = _x(si * n[i, 0]), _x(si * n[i, 1]), _x(si * n[i, 2])
+    b0, b1, b2 = _x(sk * n[k, 0]), _x(sk * n[k, 1]), _x(sk * n[k, 2])
+    ab = _xdot3(a0, a1, a2, b0, b1, b2)
+    wa = _xadd(_x(1.0), _xmul(_x(mu[i]), _x(mu[i])))
+    wb = _xadd(_x(1.0), _xmul(_x(mu[k]), _x(mu[k])))
+    cm = _xsub(_x(1.0), _xmul(_x(mu[i]), _x(mu[k])))
+    lhs = _xmul(_xmul(ab, ab), _xmul(wa, wb))
+    rhs = _xmul(_xmul(cm, cm), _xmul(_xdot3(a0, a1, a2, a0, a1, a2), _xdot3(b0, b1, b2, b0, b1, b2)))
+    if _xsign(_xsub(lhs, rhs)) != 0:
+        return False
+    s1, s2 = _xsign(ab), _xsign(cm)
+    return s1 != UNDECIDED and s1 == s2
+
+
+@njit(cache=True)
+def _touching_system(n, mu, gam, i, k):
+    """The parallel force system f_j = gamma_j d along the ray d = mu_k r1 a + mu_i r2 b where the
+    cones of a = s_i n_i and b = s_k n_k touch (`collinear._touching`: r1 = sqrt((1 + mu_i^2)|b|^2),
+    r2 = sqrt((1 + mu_k^2)|a|^2)): is every gamma_j d in its cone, certainly? d lies on both
+    boundaries when the cones touch (`_touches`), which no approximation of d can see."""
+    si, sk = float(gam[i]), float(gam[k])
+    a0, a1, a2 = _x(si * n[i, 0]), _x(si * n[i, 1]), _x(si * n[i, 2])
+    b0, b1, b2 = _x(sk * n[k, 0]), _x(sk * n[k, 1]), _x(sk * n[k, 2])
+    r1 = _xsqrt(_xmul(_xadd(_x(1.0), _xmul(_x(mu[i]), _x(mu[i]))), _xdot3(b0, b1, b2, b0, b1, b2)))
+    r2 = _xsqrt(_xmul(_xadd(_x(1.0), _xmul(_x(mu[k]), _x(mu[k]))), _xdot3(a0, a1, a2, a0, a1, a2)))
+    p, q = _xmul(_x(mu[k]), r1), _xmul(_x(mu[i]), r2)
+    d0 = _xadd(_xmul(p, a0), _xmul(q, b0))
+    d1 = _xadd(_xmul(p, a1), _xmul(q, b1))
+    d2 = _xadd(_xmul(p, a2), _xmul(q, b2))
+    nz = False
+    for t in range(3):
+        st = _xsign(d0 if t == 0 else (d1 if t == 1 else d2))
+        nz = nz or st == 1 or st == -1
+    if not nz:
+        return False
+    touch = -1  # not yet known
+    for jj in range(3):
+        if gam[jj] == 0:
+            continue
+        sg = _x(float(gam[jj]))
+        got = _xin_cone(_xmul(sg, d0), _xmul(sg, d1), _xmul(sg, d2), n, mu, jj)
+        if got == -1 and (jj == i or jj == k):
+            if touch == -1:
+                touch = 1 if _touches(n, mu, i, si, k, sk) else 0
+            got = touch
+        if got != 1:
+            return False
+    return True
+
+
+@njit(cache=True)
 def _dd_collinear(c, n, mu):
     """Collinear (or coincident) contacts, never force closure (`closure.core.collinear`): EQUILIBRIUM
     from the exact evidence of its first two steps where double-double decides it (forces along the
@@ -1901,6 +1958,8 @@ def _dd_collinear(c, n, mu):
                             break
                     if all_in:
                         return EQ, True
+                if _touching_system(n, mu, gam, i, k):
+                    return EQ, True
     out = np.zeros(6)
     if _pure_wrench(c, n, mu, out) != 0:
         return NO, True

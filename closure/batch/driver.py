@@ -387,9 +387,26 @@ def _numba_kernel(dim):
         args = (P, N, M, codes, ok, bad) if dim == 2 else (P, N, M, codes, ok, bad, np.empty(n, dtype=np.int8))
         _say_if_compiling(fn, args, dim)
         _on_threads(fn, args, n)
+        if dim == 3:
+            _double_double_3d(nb, P, N, M, codes, ok, bad, args[6])
         return codes, ok, bad
 
     return run
+
+
+#: rows each stage of the compiled 3-D kernel decided in this process: the float bounds (`kernel_3d`)
+#: and the double-double stage (`numba_kernel.kernel_dd_3d`); the bench and scaling reports read it
+KERNEL_STAGES = {"float": 0, "double_double": 0}
+
+
+def _double_double_3d(nb, P, N, M, codes, ok, bad, zk) -> None:
+    """The rows `kernel_3d` left undecided through the double-double stage (`numba_kernel.kernel_dd_3d`,
+    compiled on the first batch that has such rows), serially on this thread."""
+    rows = np.flatnonzero(~(ok | bad))
+    KERNEL_STAGES["float"] += len(ok) - len(rows) - int(np.count_nonzero(bad))
+    if len(rows):
+        nb.kernel_dd_3d(P, N, M, rows, codes, ok, zk)
+        KERNEL_STAGES["double_double"] += int(np.count_nonzero(ok[rows]))
 
 
 #: rows per part at least (below twice this a chunk runs on the calling thread)

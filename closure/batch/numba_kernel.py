@@ -313,7 +313,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     n2, n2e = _sub(c1, c1e, c2, c2e)
     s0, s1, s2 = _sign(n0, n0e), _sign(n1, n1e), _sign(n2, n2e)
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-        return _dd_3d(c, n, mu, de)  # the double-double stage decides what the float bounds cannot
+        return NO, False, 0
     # Classify the planar cones first, from the plane normal nu (cheap):
     # Z = (1+mu^2)(n.nu)^2 - mu^2 |n|^2 |nu|^2 is > 0 when the plane misses the
     # cone (sin beta > sin alpha), < 0 when it cuts it, 0 when it touches.
@@ -349,7 +349,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         z, ze = _sub(a, ae, b, be)
         sz = _sign(z, ze)
         if sz == UNDECIDED:
-            return _dd_3d(c, n, mu, de)
+            return NO, False, 0
         if sz > 0:
             nzero += 1
             zi = i
@@ -360,8 +360,6 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
         code, good = _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We)
     else:
         code, good = _squeeze(c, n, zi, W, We, d, de, nz)
-    if not good:
-        return _dd_3d(c, n, mu, de)
     return code, good, zmask
 
 
@@ -1699,9 +1697,9 @@ ZK_RAY, ZK_COLLINEAR = 8, 64
 
 
 @njit(cache=True)
-def _dd_3d(c, n, mu, mark):
-    """Decide a 3-D row in double-double as the exact path does: (code, good, zero-cone mask).
-    Where it decides, mark[0] = -1.0 (a value no error bound takes: `stages_3d` reads it)."""
+def _dd_3d(c, n, mu):
+    """Decide a 3-D row in double-double as the exact path does: (code, good, zk bits: the zero
+    cones, and `ZK_RAY`, `ZK_COLLINEAR`)."""
     u0, u1, u2 = _xdiff(c, 1, 0, 0), _xdiff(c, 1, 0, 1), _xdiff(c, 1, 0, 2)
     v0, v1, v2 = _xdiff(c, 2, 0, 0), _xdiff(c, 2, 0, 1), _xdiff(c, 2, 0, 2)
     nu0 = _xsub(_xmul(u1, v2), _xmul(u2, v1))
@@ -1711,8 +1709,6 @@ def _dd_3d(c, n, mu, mark):
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
         if s0 == 0 and s1 == 0 and s2 == 0:  # collinear or coincident contacts, exactly
             code, good = _dd_collinear(c, n, mu)
-            if good:
-                mark[0] = -1.0
             return code, good, ZK_COLLINEAR
         return NO, False, 0  # unsure: the exact path
     nn2 = _xdot3(nu0, nu1, nu2, nu0, nu1, nu2)
@@ -1740,12 +1736,9 @@ def _dd_3d(c, n, mu, mark):
             zi = i
             zmask |= 1 << i
     if nzero >= 2:
-        mark[0] = -1.0
         return NO, True, zmask
     if nzero == 1:
         code, good = _dd_squeeze(c, n, zi, Wx)
-        if good:
-            mark[0] = -1.0
         return code, good, zmask
     Hh, Hl, He = np.zeros((9, 3)), np.zeros((9, 3)), np.zeros((9, 3))
     base = np.zeros(9, dtype=np.int64)
@@ -1756,31 +1749,26 @@ def _dd_3d(c, n, mu, mark):
         if R < 0:
             return NO, False, 0
     code, good = _dd_point_test(Hh, Hl, He, base, gen, R, np.zeros(9, dtype=np.int64), np.zeros(9, dtype=np.bool_))
-    if good:
-        mark[0] = -1.0
     return code, good, zmask
 
 
 @njit(cache=True, nogil=True)
-def stages_3d(P, N, M, stage):
-    """Which stage of `kernel_3d` decides each 3-D row: stage[k] = 1 the float bounds, 2 the
-    double-double stage (`_dd_3d`), 0 neither (an invalid row, or the exact path's). The same loop as
-    `kernel_3d` (bench and scaling reports call it beside the timed kernel; check_batch never does)."""
-    H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
+    """The double-double stage over the rows `kernel_3d` left undecided (indices `rows` into the
+    same arrays): codes[k], ok[k], zk[k] where `_dd_3d` decides row k; the others are left as they
+    are (ok[k] False: the exact path). Compiled on its first call, so a batch the float bounds
+    decide never compiles it. Serial, without the GIL."""
     cs, ns = np.empty((3, 3)), np.empty((3, 3))
-    for k in range(P.shape[0]):
-        stage[k] = 0
-        if _invalid(P[k], N[k], M[k]):
-            continue
+    for q in range(rows.shape[0]):
+        k = rows[q]
         c, nk = P[k], N[k]
         for attempt in range(2):
-            de[0] = 0.0
-            code, good, z = _one_3d(c, nk, M[k], H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de)
+            code, good, z = _dd_3d(c, nk, M[k])
             if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
                 break
-            c, nk = cs, ns
+            c, nk = cs, ns  # far from 1: again, exactly rescaled, as `kernel_3d` does
         if good:
-            stage[k] = 2 if de[0] == -1.0 else 1
+            codes[k], ok[k], zk[k] = code, True, z
 
 
 @njit(cache=True)
@@ -1802,9 +1790,9 @@ def _xin_cone(f0, f1, f2, n, mu, i):
 
 
 @njit(cache=True)
-def _fit_wrench(c, n, l, s, wgt, wf, wt):
+def _fit_wrench(c, T, l, s, wgt, wf, wt):
     """A candidate separating wrench for contacts on a line c_i = c_0 + s_i l: h_i = a + s_i b
-    (b orthogonal to l, from a moment w_t = b x l / |l|^2) fitted to the unit normals by weighted
+    (b orthogonal to l, from a moment w_t = b x l / |l|^2) fitted to the targets T_i by weighted
     least squares; False where the weights leave the fit undetermined. A float heuristic: the
     wrench is proved on its own (`_try_wrench`)."""
     ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
@@ -1815,23 +1803,17 @@ def _fit_wrench(c, n, l, s, wgt, wf, wt):
         var += wgt[i] * (s[i] - sbar) ** 2
     if not var > 0.0:
         return False
-    U = np.empty((3, 3))
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
     a, b = np.zeros(3), np.zeros(3)
     for t in range(3):
-        ybar = (wgt[0] * U[0, t] + wgt[1] * U[1, t] + wgt[2] * U[2, t]) / sw
+        ybar = (wgt[0] * T[0, t] + wgt[1] * T[1, t] + wgt[2] * T[2, t]) / sw
         cov = 0.0
         for i in range(3):
-            cov += wgt[i] * (s[i] - sbar) * (U[i, t] - ybar)
+            cov += wgt[i] * (s[i] - sbar) * (T[i, t] - ybar)
         b[t] = cov / var
         a[t] = ybar - sbar * b[t]
     bl = (b[0] * l[0] + b[1] * l[1] + b[2] * l[2]) / ll  # b's part along l has no moment: into a
     for t in range(3):
         b[t] -= bl * l[t]
-    for t in range(3):
         a[t] += bl * l[t] * sbar
     _fcross(b, l, wt)
     for t in range(3):
@@ -1841,6 +1823,41 @@ def _fit_wrench(c, n, l, s, wgt, wf, wt):
     for t in range(3):
         wf[t] = -a[t] - m[t]
     return True
+
+@njit(cache=True)
+def _separating_fits(c, n, mu, l, s, out):
+    """Try the fitted wrenches of `_fit_wrench`: targets the unit normals, the unit normals
+    without their part along l, and the unit normals scaled to one part along l (where those
+    parts have one strict sign); each fitted to all three contacts and to each pair. True if one
+    is proved (`_try_wrench`)."""
+    ll = math.sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2])
+    U, T = np.empty((3, 3)), np.empty((3, 3))
+    along = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        along[i] = (U[i, 0] * l[0] + U[i, 1] * l[1] + U[i, 2] * l[2]) / ll
+    same = (along[0] > 0.0 and along[1] > 0.0 and along[2] > 0.0) or (
+        along[0] < 0.0 and along[1] < 0.0 and along[2] < 0.0)
+    wgt, wf, wt = np.empty(3), np.empty(3), np.empty(3)
+    for mode in range(3):
+        if mode == 2 and not same:
+            continue
+        for i in range(3):
+            for t in range(3):
+                if mode == 0:
+                    T[i, t] = U[i, t]
+                elif mode == 1:
+                    T[i, t] = U[i, t] - along[i] * l[t] / ll
+                else:
+                    T[i, t] = U[i, t] / abs(along[i])
+        for q in range(4):
+            for i in range(3):
+                wgt[i] = 1.0 if (q == 0 or i != q - 1) else 0.0
+            if _fit_wrench(c, T, l, s, wgt, wf, wt) and _try_wrench(c, n, mu, wf, wt, out):
+                return True
+    return False
 
 
 @njit(cache=True)
@@ -1973,10 +1990,6 @@ def _dd_collinear(c, n, mu):
         return NO, False
     for i in range(3):
         s[i] = ((c[i, 0] - c[0, 0]) * l[0] + (c[i, 1] - c[0, 1]) * l[1] + (c[i, 2] - c[0, 2]) * l[2]) / ll
-    wgt, wf, wt = np.empty(3), np.empty(3), np.empty(3)
-    for q in range(4):
-        for i in range(3):
-            wgt[i] = 1.0 if (q == 0 or i != q - 1) else 0.0
-        if _fit_wrench(c, n, l, s, wgt, wf, wt) and _try_wrench(c, n, mu, wf, wt, out):
-            return NO, True
+    if _separating_fits(c, n, mu, l, s, out):
+        return NO, True
     return NO, False

@@ -156,8 +156,6 @@ def check_one(grasp):
         if cert is None:
             return None
     z = int(zk[0]) if d == 3 else 0
-    if z >> 3:  # a ray cone or collinear contacts (`numba_kernel.ZK_RAY`): the exact path's details say so
-        return None
     cones = ["zero" if z >> i & 1 else "wedge" for i in range(3)] if z else list(WEDGES)
     details = {"contacts": "triangle", "cones": cones, "certificate_path": "float",
                "filter": {"sign_tests": 0, "exact_fallbacks": 0, "fallback_rate": 0.0, "expansion_decided": 0,

@@ -401,11 +401,15 @@ KERNEL_STAGES = {"float": 0, "double_double": 0}
 
 def _double_double_3d(nb, P, N, M, codes, ok, bad, zk) -> None:
     """The rows `kernel_3d` left undecided through the double-double stage (`numba_kernel.kernel_dd_3d`,
-    compiled on the first batch that has such rows), serially on this thread."""
+    then `kernel_dd_collinear_3d` for collinear contacts, each compiled on the first batch that has
+    such rows), serially on this thread."""
     rows = np.flatnonzero(~(ok | bad))
     KERNEL_STAGES["float"] += len(ok) - len(rows) - int(np.count_nonzero(bad))
     if len(rows):
         nb.kernel_dd_3d(P, N, M, rows, codes, ok, zk)
+        left = rows[~ok[rows] & (zk[rows] & nb.ZK_COLLINEAR != 0)]
+        if len(left):  # collinear contacts: their own kernel, compiled only when such rows come
+            nb.kernel_dd_collinear_3d(P, N, M, left, codes, ok)
         KERNEL_STAGES["double_double"] += int(np.count_nonzero(ok[rows]))
 
 

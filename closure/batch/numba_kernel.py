@@ -1707,9 +1707,8 @@ def _dd_3d(c, n, mu):
     nu2 = _xsub(_xmul(u0, v1), _xmul(u1, v0))
     s0, s1, s2 = _xsign(nu0), _xsign(nu1), _xsign(nu2)
     if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-        if s0 == 0 and s1 == 0 and s2 == 0:  # collinear or coincident contacts, exactly
-            code, good = _dd_collinear(c, n, mu)
-            return code, good, ZK_COLLINEAR
+        if s0 == 0 and s1 == 0 and s2 == 0:  # collinear or coincident contacts, exactly:
+            return NO, False, ZK_COLLINEAR  # `kernel_dd_collinear_3d`'s
         return NO, False, 0  # unsure: the exact path
     nn2 = _xdot3(nu0, nu1, nu2, nu0, nu1, nu2)
     Wx = np.zeros((3, 3))  # 1 + mu_i^2 as (h, l, e)
@@ -1755,8 +1754,8 @@ def _dd_3d(c, n, mu):
 @njit(cache=True, nogil=True)
 def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
     """The double-double stage over the rows `kernel_3d` left undecided (indices `rows` into the
-    same arrays): codes[k], ok[k], zk[k] where `_dd_3d` decides row k; the others are left as they
-    are (ok[k] False: the exact path). Compiled on its first call, so a batch the float bounds
+    same arrays): codes[k], ok[k] where `_dd_3d` decides row k (the others are left as they are, ok[k]
+    False: the exact path), and zk[k] for every row given. Compiled on its first call, so a batch the float bounds
     decide never compiles it. Serial, without the GIL."""
     cs, ns = np.empty((3, 3)), np.empty((3, 3))
     for q in range(rows.shape[0]):
@@ -1767,8 +1766,20 @@ def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
             if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
                 break
             c, nk = cs, ns  # far from 1: again, exactly rescaled, as `kernel_3d` does
+        zk[k] = z  # ZK_COLLINEAR on an undecided row: `kernel_dd_collinear_3d` takes it
         if good:
-            codes[k], ok[k], zk[k] = code, True, z
+            codes[k], ok[k] = code, True
+
+
+@njit(cache=True, nogil=True)
+def kernel_dd_collinear_3d(P, N, M, rows, codes, ok):
+    """`_dd_collinear` over the rows `kernel_dd_3d` found collinear (zk bit `ZK_COLLINEAR`): codes[k],
+    ok[k] where it decides. A kernel of its own, compiled on the first batch with such rows."""
+    for q in range(rows.shape[0]):
+        k = rows[q]
+        code, good = _dd_collinear(P[k], N[k], M[k])
+        if good:
+            codes[k], ok[k] = code, True
 
 
 @njit(cache=True)

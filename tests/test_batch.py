@@ -113,12 +113,14 @@ def test_numba_and_numpy_kernels_agree(d):
     b, db = closure.check_batch(P, N, mu, kernel="numpy", return_filter=True)
     assert np.array_equal(a, b)
     assert da.mean() > 0.3 and db.mean() > 0.3  # frictionless 2-D rows go to the exact path
-    # near-degenerate rows: the filter hands them to the exact path, verdicts still equal
+    # near-degenerate rows: the numpy filter hands them to the exact path; the compiled kernel's
+    # double-double stage decides most 3-D ones (collinear contacts); verdicts still equal
     Q = np.round(P * 4) / 4
     Q[:, 2] = (Q[:, 0] + Q[:, 1]) / 2  # collinear contacts
     a, da = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numba", return_filter=True)
-    b = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numpy")
-    assert np.array_equal(a, b) and not da.any()
+    b, db = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numpy", return_filter=True)
+    assert np.array_equal(a, b) and not db.any()
+    assert da.mean() > (0.5 if d == 3 else -1)
 
 
 def test_unknown_kernel():

@@ -1872,6 +1872,70 @@ def _separating_fits(c, n, mu, l, s, out):
 
 
 @njit(cache=True)
+def _walked_wrench(c, n, mu, l, s, coincident, out):
+    """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
+    s_i b (b orthogonal to l; b = 0 for contacts at one point) moved towards the contact's dual
+    cone axis where its margin h_i . U_i / |h_i| - sin(alpha_i) is the least, until every margin is
+    positive; then rounded and proved (`_try_wrench`). A float heuristic: what it finds is proved
+    on its own, and True only then."""
+    U = np.empty((3, 3))
+    sa = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
+    a, b, h = np.zeros(3), np.zeros(3), np.zeros(3)
+    for t in range(3):
+        a[t] = U[0, t] + U[1, t] + U[2, t]
+    ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+    wf, wt = np.empty(3), np.empty(3)
+    for it in range(400):
+        worst, wi = math.inf, 0
+        for i in range(3):
+            for t in range(3):
+                h[t] = a[t] + s[i] * b[t]
+            hh = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+            m = (h[0] * U[i, 0] + h[1] * U[i, 1] + h[2] * U[i, 2]) / hh - sa[i] if hh > 0.0 else -1.0
+            if m < worst:
+                worst, wi = m, i
+        if worst > 1e-6 or it == 399:
+            if worst <= 0.0:
+                return False
+            break
+        for t in range(3):
+            h[t] = a[t] + s[wi] * b[t]
+        hh = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+        eta = 0.25 * hh if hh > 0.0 else 1.0
+        for t in range(3):
+            g = U[wi, t] - (sa[wi] * h[t] / hh if hh > 0.0 else 0.0)
+            a[t] += eta * g / (1.0 + s[wi] * s[wi])
+            if not coincident:
+                b[t] += eta * g * s[wi] / (1.0 + s[wi] * s[wi])
+        if not coincident:
+            bl = (b[0] * l[0] + b[1] * l[1] + b[2] * l[2]) / ll
+            for t in range(3):
+                b[t] -= bl * l[t]
+        m = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + b[0] * b[0] + b[1] * b[1] + b[2] * b[2])
+        for t in range(3):
+            a[t] /= m
+            b[t] /= m
+    if coincident:
+        for t in range(3):
+            wt[t] = 0.0
+            wf[t] = -a[t]
+    else:
+        _fcross(b, l, wt)
+        for t in range(3):
+            wt[t] /= ll
+        m3 = np.empty(3)
+        _fcross(wt, c[0], m3)
+        for t in range(3):
+            wf[t] = -a[t] - m3[t]
+    return _try_wrench(c, n, mu, wf, wt, out)
+
+
+@njit(cache=True)
 def _touches(n, mu, i, si, k, sk):
     """Do the cones of axes a = si n_i and b = sk n_k touch along one ray, the angle between
     the axes equal to the sum of the half-angles? cos(alpha_a + alpha_b) = (1 - mu_a mu_b) /
@@ -1992,7 +2056,7 @@ def _dd_collinear(c, n, mu):
     if _pure_wrench(c, n, mu, out) != 0:
         return NO, True
     if coincident:
-        return NO, False
+        return (NO, True) if _walked_wrench(c, n, mu, np.ones(3), np.zeros(3), True, out) else (NO, False)
     l, s = np.empty(3), np.zeros(3)
     for t in range(3):
         l[t] = c[j, t] - c[0, t]
@@ -2001,6 +2065,6 @@ def _dd_collinear(c, n, mu):
         return NO, False
     for i in range(3):
         s[i] = ((c[i, 0] - c[0, 0]) * l[0] + (c[i, 1] - c[0, 1]) * l[1] + (c[i, 2] - c[0, 2]) * l[2]) / ll
-    if _separating_fits(c, n, mu, l, s, out):
+    if _separating_fits(c, n, mu, l, s, out) or _walked_wrench(c, n, mu, l, s, False, out):
         return NO, True
     return NO, False

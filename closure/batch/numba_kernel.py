@@ -1635,8 +1635,13 @@ def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
     a candidate (their cross product; one whose coordinates are all exactly zero is none), each row
     is signed on it (a row of the same plane as a generating one is zero there), a candidate with a
     row certainly of each sign fails; FORCE_CLOSURE where every row is strict on some passing
-    candidate. (code, good): good is False where a sign that matters stays undecided."""
+    candidate. Where a candidate stays unsure (an exact zero behind a square root), the candidates
+    that may pass are summed into a probe point as `_point_test` does: every row certainly strict
+    there is force closure whatever the unsure candidates are. (code, good): good is False where a
+    sign that matters stays undecided."""
     passing = False
+    unsure_seen = False
+    probe = np.zeros(3)
     for r in range(R):
         strict[r] = False
     for a in range(R):
@@ -1653,10 +1658,8 @@ def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
             s0, s1, s2 = _xsign(X0), _xsign(X1), _xsign(X2)
             if s0 == 0 and s1 == 0 and s2 == 0:
                 continue  # the zero vector: no candidate
-            if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
-                return NO, False
+            unsure = not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1)
             npos = nneg = 0
-            unsure = False
             for r in range(R):
                 sg[r] = 0
                 if r == a or r == b or base[r] == base[a] or base[r] == base[b]:
@@ -1671,8 +1674,10 @@ def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
                 nneg += s < 0
             if npos and nneg:
                 continue
+            _add_probe(probe, X0[0], X1[0], X2[0], -1.0 if nneg else 1.0)
             if unsure:
-                return NO, False
+                unsure_seen = True
+                continue
             if nneg == 0:
                 passing = True
                 for r in range(R):
@@ -1683,12 +1688,30 @@ def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
                 for r in range(R):
                     if sg[r] < 0:
                         strict[r] = True
+    if unsure_seen:
+        return (FC, True) if _dd_probe_is_interior(Hh, Hl, He, R, probe) else (NO, False)
     if not passing:
         return NO, True
     for r in range(R):
         if not strict[r]:
             return EQ, True
     return FC, True
+
+
+@njit(cache=True)
+def _dd_probe_is_interior(Hh, Hl, He, R, probe):
+    """Is every row certainly of one strict sign at the float point probe (exact, as it is)? Then
+    probe or -probe is a point strict on every row: force closure (`_probe_is_interior`; a ray's rows
+    L and -L are never both strict, so a row set with a ray never passes)."""
+    npos = nneg = 0
+    p0, p1, p2 = _x(probe[0]), _x(probe[1]), _x(probe[2])
+    for r in range(R):
+        s = _xsign(_xdot3(_xrow(Hh, Hl, He, r, 0), _xrow(Hh, Hl, He, r, 1), _xrow(Hh, Hl, He, r, 2), p0, p1, p2))
+        if s != 1 and s != -1:
+            return False
+        npos += s > 0
+        nneg += s < 0
+    return npos == R or nneg == R
 
 
 #: zk bits beyond the zero cones' (bits 0-2), set only by `_dd_3d`: contact i's planar cone is a ray

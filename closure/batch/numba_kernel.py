@@ -1897,10 +1897,10 @@ def _separating_fits(c, n, mu, l, s, out):
 @njit(cache=True)
 def _walked_wrench(c, n, mu, l, s, coincident, out):
     """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
-    s_i b (b orthogonal to l; b = 0 for contacts at one point) moved towards the contact's dual
-    cone axis where its margin h_i . U_i / |h_i| - sin(alpha_i) is the least, until every margin is
-    positive; then rounded and proved (`_try_wrench`). A float heuristic: what it finds is proved
-    on its own, and True only then."""
+    s_i b (b orthogonal to l; b = 0 for contacts at one point) moved, in shrinking steps, towards
+    the dual cone axis of the contact whose margin h_i . U_i / |h_i| - sin(alpha_i) is the least;
+    the point of largest least margin is rounded and proved (`_try_wrench`). A float heuristic:
+    what it finds is proved on its own, and True only then."""
     U = np.empty((3, 3))
     sa = np.empty(3)
     for i in range(3):
@@ -1909,11 +1909,12 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
         _funit(U[i])
         sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
     a, b, h = np.zeros(3), np.zeros(3), np.zeros(3)
+    ba, bb = np.zeros(3), np.zeros(3)
     for t in range(3):
         a[t] = U[0, t] + U[1, t] + U[2, t]
     ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
-    wf, wt = np.empty(3), np.empty(3)
-    for it in range(400):
+    best = -math.inf
+    for it in range(WALK_STEPS):
         worst, wi = math.inf, 0
         for i in range(3):
             for t in range(3):
@@ -1922,14 +1923,14 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
             m = (h[0] * U[i, 0] + h[1] * U[i, 1] + h[2] * U[i, 2]) / hh - sa[i] if hh > 0.0 else -1.0
             if m < worst:
                 worst, wi = m, i
-        if worst > 1e-6 or it == 399:
-            if worst <= 0.0:
-                return False
-            break
+        if worst > best:
+            best = worst
+            for t in range(3):
+                ba[t], bb[t] = a[t], b[t]
         for t in range(3):
             h[t] = a[t] + s[wi] * b[t]
         hh = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
-        eta = 0.25 * hh if hh > 0.0 else 1.0
+        eta = (0.5 * hh if hh > 0.0 else 1.0) / math.sqrt(it + 1.0)
         for t in range(3):
             g = U[wi, t] - (sa[wi] * h[t] / hh if hh > 0.0 else 0.0)
             a[t] += eta * g / (1.0 + s[wi] * s[wi])
@@ -1943,19 +1944,25 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
         for t in range(3):
             a[t] /= m
             b[t] /= m
+    if not best > 0.0:
+        return False
+    wf, wt = np.empty(3), np.zeros(3)
     if coincident:
         for t in range(3):
-            wt[t] = 0.0
-            wf[t] = -a[t]
+            wf[t] = -ba[t]
     else:
-        _fcross(b, l, wt)
+        _fcross(bb, l, wt)
         for t in range(3):
             wt[t] /= ll
         m3 = np.empty(3)
         _fcross(wt, c[0], m3)
         for t in range(3):
-            wf[t] = -a[t] - m3[t]
+            wf[t] = -ba[t] - m3[t]
     return _try_wrench(c, n, mu, wf, wt, out)
+
+
+#: steps of `_walked_wrench` (a heuristic's budget: only rows no other evidence settles take it)
+WALK_STEPS = 2000
 
 
 @njit(cache=True)

@@ -1365,19 +1365,19 @@ from closure.exact.roundoff import U as XF_U  # noqa: E402
 XF_CONSTANTS = (XF_BIG, XF_SAFETY, XF_SPLIT, XF_SQRT_PROP, XF_TINY, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, XF_U)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def compiled_xf_constants():
     """The double-double stage's constants as this module's compiled code holds them."""
     return (XF_BIG, XF_SAFETY, XF_SPLIT, XF_SQRT_PROP, XF_TINY, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, XF_U)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _x(v):
     """A float as an exact double-double."""
     return (v, 0.0, 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xadd(a, b):
     """a + b (`XF.__add__`): TwoSum of the high parts and of the small parts; only the two
     remainders that fall below the double-double are charged, exactly known."""
@@ -1403,17 +1403,17 @@ def _xadd(a, b):
     return (h, lo, e)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xneg(a):
     return (-a[0], -a[1], a[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xsub(a, b):
     return _xadd(a, _xneg(b))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xmul(a, b):
     """a * b (`XF.__mul__`): Dekker's TwoProduct of the high parts (Veltkamp splitting, no FMA), the
     cross terms rounded and charged XF_MUL, the propagated bounds; outside TwoProduct's range the
@@ -1450,7 +1450,7 @@ def _xmul(a, b):
     return (h, lo, rnd)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xsqrt(x):
     """sqrt of a value whose sign is known to be >= 0 (`XF.sqrt`): one Newton step from sqrt(h)
     with its a-posteriori bound, and the propagated min(sqrt(e), e / sqrt(x))."""
@@ -1487,7 +1487,7 @@ def _xsqrt(x):
     return (h, lo, err)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xsign(a):
     """-1, 0 or 1 where the bound decides (`XF.sign`: e == 0 is the exact value), else UNDECIDED."""
     h, lo, e = a
@@ -1500,24 +1500,24 @@ def _xsign(a):
     return UNDECIDED
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xdot3(a0, a1, a2, b0, b1, b2):
     return _xadd(_xadd(_xmul(a0, b0), _xmul(a1, b1)), _xmul(a2, b2))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xdiff(c, j, i, t):
     """c[j, t] - c[i, t], exact as a double-double (TwoSum)."""
     return _xsub(_x(c[j, t]), _x(c[i, t]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xform(nn, aa, an, bn, w):
     """`_cone_form` in double-double: |n|^2 (a . b) - w (a . n)(b . n)."""
     return _xsub(_xmul(nn, aa), _xmul(w, _xmul(an, bn)))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xsq_dot(c, n, q, j, k, w):
     """(sign of d . n_q, sign of the cone form at d) for d = c_k - c_j, contact q (the squeeze)."""
     d0, d1, d2 = _xdiff(c, k, j, 0), _xdiff(c, k, j, 1), _xdiff(c, k, j, 2)
@@ -1528,7 +1528,7 @@ def _xsq_dot(c, n, q, j, k, w):
     return _xsign(fn), _xsign(_xform(nn, ff, fn, fn, w))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dd_squeeze(c, n, zi, Wx):
     """Contact zi holds only zero force: the squeeze d = c_k - c_j between the other two, in the
     closed cones (a cone form <= 0 with f . n of the right sign; the form is 0 only on the cone's
@@ -1546,7 +1546,7 @@ def _dd_squeeze(c, n, zi, Wx):
     return (EQ, True) if sa0 * sa1 < 0 else (NO, True)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dd_rows(c, n, Wx, i, kind, Hh, Hl, He, base, gen, R):
     """Append contact i's point-test rows (in squeeze coordinates x, double-double) at row R: a wedge
     (kind -1) its two oriented edge rows, a ray (kind 0) L, -L and n . f as
@@ -1624,12 +1624,12 @@ def _dd_rows(c, n, Wx, i, kind, Hh, Hl, He, base, gen, R):
     return R + 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xrow(Hh, Hl, He, r, t):
     return (Hh[r, t], Hl[r, t], He[r, t])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
     """`point_test.run_point_test` on R rows in double-double: every pair of generating rows gives
     a candidate (their cross product; one whose coordinates are all exactly zero is none), each row
@@ -1698,7 +1698,7 @@ def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
     return FC, True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dd_probe_is_interior(Hh, Hl, He, R, probe):
     """Is every row certainly of one strict sign at the float point probe (exact, as it is)? Then
     probe or -probe is a point strict on every row: force closure (`_probe_is_interior`; a ray's rows
@@ -1719,7 +1719,7 @@ def _dd_probe_is_interior(Hh, Hl, He, R, probe):
 ZK_RAY, ZK_COLLINEAR = 8, 64
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dd_3d(c, n, mu):
     """Decide a 3-D row in double-double as the exact path does: (code, good, zk bits: the zero
     cones, and `ZK_RAY`, `ZK_COLLINEAR`)."""
@@ -1774,7 +1774,7 @@ def _dd_3d(c, n, mu):
     return code, good, zmask
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
     """The double-double stage over the rows `kernel_3d` left undecided (indices `rows` into the
     same arrays): codes[k], ok[k] where `_dd_3d` decides row k (the others are left as they are, ok[k]
@@ -1794,7 +1794,7 @@ def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
             codes[k], ok[k] = code, True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def kernel_dd_collinear_3d(P, N, M, rows, codes, ok):
     """`_dd_collinear` over the rows `kernel_dd_3d` found collinear (zk bit `ZK_COLLINEAR`): codes[k],
     ok[k] where it decides. A kernel of its own, compiled on the first batch with such rows."""
@@ -1805,7 +1805,7 @@ def kernel_dd_collinear_3d(P, N, M, rows, codes, ok):
             codes[k], ok[k] = code, True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _xin_cone(f0, f1, f2, n, mu, i):
     """Is the double-double force f in contact i's closed friction cone (`cone.in_cone`): 1 yes,
     0 no, -1 unsure."""
@@ -1823,7 +1823,7 @@ def _xin_cone(f0, f1, f2, n, mu, i):
     return 1 if q <= 0 else 0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fit_wrench(c, T, l, s, wgt, wf, wt):
     """A candidate separating wrench for contacts on a line c_i = c_0 + s_i l: h_i = a + s_i b
     (b orthogonal to l, from a moment w_t = b x l / |l|^2) fitted to the targets T_i by weighted
@@ -1858,7 +1858,7 @@ def _fit_wrench(c, T, l, s, wgt, wf, wt):
         wf[t] = -a[t] - m[t]
     return True
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _separating_fits(c, n, mu, l, s, out):
     """Try the fitted wrenches of `_fit_wrench`: targets the unit normals, the unit normals
     without their part along l, and the unit normals scaled to one part along l (where those
@@ -1894,7 +1894,7 @@ def _separating_fits(c, n, mu, l, s, out):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _walked_wrench(c, n, mu, l, s, coincident, out):
     """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
     s_i b (b orthogonal to l; b = 0 for contacts at one point) moved, in shrinking steps, towards
@@ -1965,7 +1965,7 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
 WALK_STEPS = 2000
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _touches(n, mu, i, si, k, sk):
     """Do the cones of axes a = si n_i and b = sk n_k touch along one ray, the angle between
     the axes equal to the sum of the half-angles? cos(alpha_a + alpha_b) = (1 - mu_a mu_b) /
@@ -1986,7 +1986,7 @@ def _touches(n, mu, i, si, k, sk):
     return s1 != UNDECIDED and s1 == s2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _touching_system(n, mu, gam, i, k):
     """The parallel force system f_j = gamma_j d along the ray d = mu_k r1 a + mu_i r2 b where the
     cones of a = s_i n_i and b = s_k n_k touch (`collinear._touching`: r1 = sqrt((1 + mu_i^2)|b|^2),
@@ -2022,7 +2022,7 @@ def _touching_system(n, mu, gam, i, k):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dd_collinear(c, n, mu):
     """Collinear (or coincident) contacts, never force closure (`closure.core.collinear`): EQUILIBRIUM
     from the exact evidence of its first two steps where double-double decides it (forces along the

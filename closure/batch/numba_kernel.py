@@ -1824,12 +1824,12 @@ def _xin_cone(f0, f1, f2, n, mu, i):
 
 
 @njit(cache=True, error_model="numpy")
-def _fit_wrench(c, T, l, s, wgt, wf, wt):
-    """A candidate separating wrench for contacts on a line c_i = c_0 + s_i l: h_i = a + s_i b
-    (b orthogonal to l, from a moment w_t = b x l / |l|^2) fitted to the targets T_i by weighted
+def _fit_wrench(c, T, ell, s, wgt, wf, wt):
+    """A candidate separating wrench for contacts on a line c_i = c_0 + s_i ell: h_i = a + s_i b
+    (b orthogonal to ell, from a moment w_t = b x ell / |ell|^2) fitted to the targets T_i by weighted
     least squares; False where the weights leave the fit undetermined. A float heuristic: the
     wrench is proved on its own (`_try_wrench`)."""
-    ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
     sw = wgt[0] + wgt[1] + wgt[2]
     sbar = (wgt[0] * s[0] + wgt[1] * s[1] + wgt[2] * s[2]) / sw
     var = 0.0
@@ -1845,11 +1845,11 @@ def _fit_wrench(c, T, l, s, wgt, wf, wt):
             cov += wgt[i] * (s[i] - sbar) * (T[i, t] - ybar)
         b[t] = cov / var
         a[t] = ybar - sbar * b[t]
-    bl = (b[0] * l[0] + b[1] * l[1] + b[2] * l[2]) / ll  # b's part along l has no moment: into a
+    bl = (b[0] * ell[0] + b[1] * ell[1] + b[2] * ell[2]) / ll  # b's part along ell has no moment: into a
     for t in range(3):
-        b[t] -= bl * l[t]
-        a[t] += bl * l[t] * sbar
-    _fcross(b, l, wt)
+        b[t] -= bl * ell[t]
+        a[t] += bl * ell[t] * sbar
+    _fcross(b, ell, wt)
     for t in range(3):
         wt[t] /= ll
     m = np.empty(3)
@@ -1859,19 +1859,19 @@ def _fit_wrench(c, T, l, s, wgt, wf, wt):
     return True
 
 @njit(cache=True, error_model="numpy")
-def _separating_fits(c, n, mu, l, s, out):
+def _separating_fits(c, n, mu, ell, s, out):
     """Try the fitted wrenches of `_fit_wrench`: targets the unit normals, the unit normals
-    without their part along l, and the unit normals scaled to one part along l (where those
+    without their part along ell, and the unit normals scaled to one part along ell (where those
     parts have one strict sign); each fitted to all three contacts and to each pair. True if one
     is proved (`_try_wrench`)."""
-    ll = math.sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2])
+    ll = math.sqrt(ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2])
     U, T = np.empty((3, 3)), np.empty((3, 3))
     along = np.empty(3)
     for i in range(3):
         for t in range(3):
             U[i, t] = n[i, t]
         _funit(U[i])
-        along[i] = (U[i, 0] * l[0] + U[i, 1] * l[1] + U[i, 2] * l[2]) / ll
+        along[i] = (U[i, 0] * ell[0] + U[i, 1] * ell[1] + U[i, 2] * ell[2]) / ll
     same = (along[0] > 0.0 and along[1] > 0.0 and along[2] > 0.0) or (
         along[0] < 0.0 and along[1] < 0.0 and along[2] < 0.0)
     wgt, wf, wt = np.empty(3), np.empty(3), np.empty(3)
@@ -1883,21 +1883,21 @@ def _separating_fits(c, n, mu, l, s, out):
                 if mode == 0:
                     T[i, t] = U[i, t]
                 elif mode == 1:
-                    T[i, t] = U[i, t] - along[i] * l[t] / ll
+                    T[i, t] = U[i, t] - along[i] * ell[t] / ll
                 else:
                     T[i, t] = U[i, t] / abs(along[i])
         for q in range(4):
             for i in range(3):
                 wgt[i] = 1.0 if (q == 0 or i != q - 1) else 0.0
-            if _fit_wrench(c, T, l, s, wgt, wf, wt) and _try_wrench(c, n, mu, wf, wt, out):
+            if _fit_wrench(c, T, ell, s, wgt, wf, wt) and _try_wrench(c, n, mu, wf, wt, out):
                 return True
     return False
 
 
 @njit(cache=True, error_model="numpy")
-def _walked_wrench(c, n, mu, l, s, coincident, out):
+def _walked_wrench(c, n, mu, ell, s, coincident, out):
     """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
-    s_i b (b orthogonal to l; b = 0 for contacts at one point) moved, in shrinking steps, towards
+    s_i b (b orthogonal to ell; b = 0 for contacts at one point) moved, in shrinking steps, towards
     the dual cone axis of the contact whose margin h_i . U_i / |h_i| - sin(alpha_i) is the least;
     the point of largest least margin is rounded and proved (`_try_wrench`). A float heuristic:
     what it finds is proved on its own, and True only then."""
@@ -1912,7 +1912,7 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
     ba, bb = np.zeros(3), np.zeros(3)
     for t in range(3):
         a[t] = U[0, t] + U[1, t] + U[2, t]
-    ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
     best = -math.inf
     for it in range(WALK_STEPS):
         worst, wi = math.inf, 0
@@ -1937,9 +1937,9 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
             if not coincident:
                 b[t] += eta * g * s[wi] / (1.0 + s[wi] * s[wi])
         if not coincident:
-            bl = (b[0] * l[0] + b[1] * l[1] + b[2] * l[2]) / ll
+            bl = (b[0] * ell[0] + b[1] * ell[1] + b[2] * ell[2]) / ll
             for t in range(3):
-                b[t] -= bl * l[t]
+                b[t] -= bl * ell[t]
         m = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + b[0] * b[0] + b[1] * b[1] + b[2] * b[2])
         for t in range(3):
             a[t] /= m
@@ -1951,7 +1951,7 @@ def _walked_wrench(c, n, mu, l, s, coincident, out):
         for t in range(3):
             wf[t] = -ba[t]
     else:
-        _fcross(bb, l, wt)
+        _fcross(bb, ell, wt)
         for t in range(3):
             wt[t] /= ll
         m3 = np.empty(3)
@@ -2087,14 +2087,14 @@ def _dd_collinear(c, n, mu):
         return NO, True
     if coincident:
         return (NO, True) if _walked_wrench(c, n, mu, np.ones(3), np.zeros(3), True, out) else (NO, False)
-    l, s = np.empty(3), np.zeros(3)
+    ell, s = np.empty(3), np.zeros(3)
     for t in range(3):
-        l[t] = c[j, t] - c[0, t]
-    ll = l[0] * l[0] + l[1] * l[1] + l[2] * l[2]
+        ell[t] = c[j, t] - c[0, t]
+    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
     if not (ll > 0.0 and ll < math.inf):
         return NO, False
     for i in range(3):
-        s[i] = ((c[i, 0] - c[0, 0]) * l[0] + (c[i, 1] - c[0, 1]) * l[1] + (c[i, 2] - c[0, 2]) * l[2]) / ll
-    if _separating_fits(c, n, mu, l, s, out) or _walked_wrench(c, n, mu, l, s, False, out):
+        s[i] = ((c[i, 0] - c[0, 0]) * ell[0] + (c[i, 1] - c[0, 1]) * ell[1] + (c[i, 2] - c[0, 2]) * ell[2]) / ll
+    if _separating_fits(c, n, mu, ell, s, out) or _walked_wrench(c, n, mu, ell, s, False, out):
         return NO, True
     return NO, False

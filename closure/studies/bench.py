@@ -29,7 +29,7 @@ import time
 import numpy as np
 
 from closure.api import check
-from closure.batch.driver import check_batch, plain_float
+from closure.batch.driver import KERNEL_STAGES, check_batch, plain_float
 from closure.core.context import STATS
 from closure.verdict import Verdict
 
@@ -116,6 +116,13 @@ def _stage_counts(before, after) -> dict:
             "expansion": d["expansion_decided"], "exact": d["exact_decided"]}
 
 
+def _kernel_rows(before, after, rows) -> dict:
+    """Rows of one check_batch call by the stage that decided them: the compiled kernel's float bounds,
+    its double-double stage (`closure.batch.driver.KERNEL_STAGES`, 3-D), the exact path (`decide`)."""
+    d = {k: after[k] - before[k] for k in ("float", "double_double")}
+    return {**d, "exact": rows - d["float"] - d["double_double"]}
+
+
 def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
     import oracles as O
     from closure.testing.harness import relation
@@ -130,9 +137,10 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
         rows_n = min(n, FIXED_ROWS.get(wl, n))
         P, N, M = workload(wl, rows_n, seed)
         dim = P.shape[2]
-        before = STATS.to_dict()
+        before, kbefore = STATS.to_dict(), dict(KERNEL_STAGES)
         (codes, decided), dt = _timed(lambda P=P, N=N, M=M: check_batch(P, N, M, return_filter=True))
         stages = _stage_counts(before, STATS.to_dict())
+        krows = _kernel_rows(kbefore, KERNEL_STAGES, rows_n) if dim == 3 else None
         times = [dt]
         while sum(times) < REPEAT_BELOW and len(times) < 3:  # fast runs: the median of three, less noise
             times.append(_timed(lambda P=P, N=N, M=M: check_batch(P, N, M))[1])
@@ -164,7 +172,7 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
                     r = relation(oname, v.name, Verdict(int(t)).name, dim)
                     rel["wrong" if r == "real" else r] += 1
             rows[name] = {"grasps_per_second": k / dts, "ratio": (k / dts) / base, "sample": k, **rel}
-        res["workloads"][wl] = {"filter_decided": float(decided.mean()), "scalar_signs": stages,
+        res["workloads"][wl] = {"filter_decided": float(decided.mean()), "scalar_signs": stages, "kernel_rows": krows,
                                 "verdicts": {Verdict(v).name: int(c) for v, c in
                                              zip(*np.unique(codes, return_counts=True))},
                                 "methods": rows}
@@ -177,6 +185,10 @@ def table(res) -> str:
     for wl, w in res["workloads"].items():
         out.append(f"\n{wl}: float filter decided {100 * w['filter_decided']:.2f}% of rows; verdicts "
                    + ", ".join(f"{k} {v}" for k, v in w["verdicts"].items()))
+        kr = w.get("kernel_rows")
+        if kr:
+            out.append(f"rows decided by the kernel's float bounds {kr['float']}, by its double-double stage "
+                       f"{kr['double_double']}, by the exact path {kr['exact']}")
         st = w.get("scalar_signs")
         if st and st["sign_tests"]:
             out.append(f"the other rows' sign tests: {st['sign_tests']}, decided by the scalar filter "

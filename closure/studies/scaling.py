@@ -44,9 +44,9 @@ from pathlib import Path
 
 import numpy as np
 
-from closure.batch.driver import check_batch
+from closure.batch.driver import KERNEL_STAGES, check_batch
 from closure.core.context import STATS
-from closure.studies.bench import _stage_counts
+from closure.studies.bench import _kernel_rows, _stage_counts
 from closure.verdict import Verdict
 
 __all__ = ["MIX_FAMILIES", "sizes", "chunks", "mix", "run", "table"]
@@ -204,15 +204,24 @@ def mix(count=200, seed=0, families=MIX_FAMILIES):
 
 
 def _staged(P, N, M):
-    """check_batch once with the stage counts; returns (codes, decided, seconds, stages, shares)."""
-    before = STATS.to_dict()
+    """check_batch once with the stage counts; returns (codes, decided, seconds, stages, shares): stages
+    also holds "kernel_rows", the rows each stage decided (`bench._kernel_rows`)."""
+    before, kbefore = STATS.to_dict(), dict(KERNEL_STAGES)
     t = time.perf_counter()
     codes, decided = check_batch(P, N, M, return_filter=True)
     dt = time.perf_counter() - t
     st = _stage_counts(before, STATS.to_dict())
+    st["kernel_rows"] = _kernel_rows(kbefore, KERNEL_STAGES, len(codes))
     tests = st["sign_tests"]
     shares = {k: (st[k] / tests if tests else 0.0) for k in ("filter", "expansion", "exact")}
     return codes, decided, dt, st, shares
+
+
+def _rows_sentence(kr) -> str:
+    if not kr:
+        return ""
+    return (f" Rows by stage: the kernel's float bounds {kr['float']}, its double-double stage "
+            f"{kr['double_double']}, the exact path {kr['exact']}.")
 
 
 def mix_run(count=100, seed=0, families=MIX_FAMILIES):
@@ -346,12 +355,16 @@ def table(res) -> str:
             f"{x['rows']} rows at {_fmt(x['grasps_per_second'])} grasps/s; the kernel's filter decides "
             f"{100 * x['kernel_share']:.1f}% of the rows. The other rows' {st['sign_tests']} sign tests: scalar "
             f"float filter {100 * sh['filter']:.1f}%, double-double {100 * sh['expansion']:.1f}%, exact "
-            f"{100 * sh['exact']:.1f}%. Verdicts " + ", ".join(f"{k} {v}" for k, v in x["verdicts"].items()) + ".",
-            "", "| family | rows | grasps/s | kernel | scalar filter | double-double | exact | sign tests |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|"]
+            f"{100 * sh['exact']:.1f}%. Verdicts " + ", ".join(f"{k} {v}" for k, v in x["verdicts"].items()) + "."
+            + _rows_sentence(st.get("kernel_rows")),
+            "", "| family | rows | grasps/s | kernel | kernel float | kernel double-double | scalar filter | "
+            "double-double | exact | sign tests |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for f, r in x["per_family"].items():
         s = r["sign_shares"]
+        kr = r["scalar_signs"].get("kernel_rows") or {"float": "", "double_double": ""}
         out.append(f"| {f} | {r['count']} | {_fmt(r['grasps_per_second'])} | {100 * r['kernel_share']:.1f}% | "
+                   f"{kr['float']} | {kr['double_double']} | "
                    f"{100 * s['filter']:.1f}% | {100 * s['expansion']:.1f}% | {100 * s['exact']:.1f}% | "
                    f"{r['scalar_signs']['sign_tests']} |")
     c = res.get("campaigns")

@@ -465,14 +465,16 @@ def _refresh_stale_cache(nb) -> None:
     if _checked:
         return
     _checked.append(True)
-    if tuple(nb.compiled_constants()) == tuple(nb.CONSTANTS):
+    if tuple(nb.compiled_constants()) == tuple(nb.CONSTANTS) and \
+            tuple(nb.compiled_xf_constants()) == tuple(nb.XF_CONSTANTS):  # the double-double stage's too
         return
     sys.stderr.write(STALE_NOTE)
     for fn in vars(nb).values():
         cache = getattr(fn, "_cache", None)
-        if fn is not nb.compiled_constants and cache is not None and hasattr(cache, "flush"):
+        if fn not in (nb.compiled_constants, nb.compiled_xf_constants) and cache is not None and hasattr(cache, "flush"):
             cache.flush()
     nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
+    nb.compiled_xf_constants.recompile()
 
 
 COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 15 seconds...\n"

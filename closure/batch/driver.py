@@ -471,7 +471,8 @@ def _refresh_stale_cache(nb) -> None:
     sys.stderr.write(STALE_NOTE)
     for fn in vars(nb).values():
         cache = getattr(fn, "_cache", None)
-        if fn not in (nb.compiled_constants, nb.compiled_xf_constants) and cache is not None and hasattr(cache, "flush"):
+        guard = fn is nb.compiled_constants or fn is nb.compiled_xf_constants
+        if not guard and cache is not None and hasattr(cache, "flush"):
             cache.flush()
     nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
     nb.compiled_xf_constants.recompile()

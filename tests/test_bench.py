@@ -25,10 +25,12 @@ def test_cube_contacts_are_on_the_surface_with_inward_normals():
     assert np.allclose(M, np.tan(np.radians(10)))
 
 
-def test_near_degenerate_rows_need_the_exact_path():
+def test_near_degenerate_rows_need_more_than_the_float_bounds():
     P, N, M = bench.workload("near-degenerate", 12, 2)
-    codes, decided = closure.check_batch(P, N, M, return_filter=True)
-    assert decided.mean() < 0.5
+    codes, decided = closure.check_batch(P, N, M, return_filter=True, kernel="numpy")
+    assert decided.mean() < 0.5  # the float bounds leave them (the compiled kernel's double-double stage
+    # takes them: tests/test_kernel_degenerate.py)
+    assert np.array_equal(closure.check_batch(P, N, M), codes)
     for k in range(12):
         r = closure.check(P[k], N[k], M[k])
         assert codes[k] == r.verdict and closure.verify(P[k], N[k], M[k], r.certificate)

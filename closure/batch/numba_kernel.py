@@ -1966,6 +1966,101 @@ WALK_STEPS = 2000
 
 
 @njit(cache=True, error_model="numpy")
+def _line_forces(c, j, r, g0, g1, g2, lam):
+    """The internal forces of contacts on a line with c_j - c_0 = ell, from g (3 floats) and lam:
+    F_r = |ell|^2 g, F_j = lam |ell|^2 ell - t g, F_0 = (t - |ell|^2) g - lam |ell|^2 ell, t = (c_r - c_0) . ell,
+    in double-double: sum F = 0 and sum (c_i - c_0) x F_i = ell x (F_j + (t / |ell|^2) F_r) = 0
+    hold exactly for the exact values the bounds hold (a (9,) array of (h, l, e) triples, out)."""
+    e0, e1, e2 = _xdiff(c, j, 0, 0), _xdiff(c, j, 0, 1), _xdiff(c, j, 0, 2)
+    ll = _xdot3(e0, e1, e2, e0, e1, e2)
+    t = _xdot3(_xdiff(c, r, 0, 0), _xdiff(c, r, 0, 1), _xdiff(c, r, 0, 2), e0, e1, e2)
+    G = (_x(g0), _x(g1), _x(g2))
+    E = (e0, e1, e2)
+    lm = _xmul(_x(lam), ll)
+    out = np.empty((9, 3))
+    for q in range(3):
+        fr = _xmul(ll, G[q])
+        fj = _xsub(_xmul(lm, E[q]), _xmul(t, G[q]))
+        f0 = _xsub(_xmul(_xsub(t, ll), G[q]), _xmul(lm, E[q]))
+        out[r * 3 + q, 0], out[r * 3 + q, 1], out[r * 3 + q, 2] = fr
+        out[j * 3 + q, 0], out[j * 3 + q, 1], out[j * 3 + q, 2] = fj
+        out[q, 0], out[q, 1], out[q, 2] = f0
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _walked_forces(c, n, mu, j, r, s_r):
+    """Equilibrium forces for contacts on a line by a perceptron walk over (g, lam) of `_line_forces`
+    (scaled by 1 / |ell|^2: F_r = g, F_j = lam ell - s_r g, F_0 = (s_r - 1) g - lam ell), towards the
+    cone axis of the contact whose margin F_i . n_i / |F_i| - cos(alpha_i) is the least; the point of
+    largest least margin is checked in double-double (`_xin_cone`): True where every force is certainly
+    in its cone. A float heuristic whose find is proved on its own."""
+    ell = np.empty(3)
+    for t in range(3):
+        ell[t] = c[j, t] - c[0, t]
+    U = np.empty((3, 3))
+    ca = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    x = np.zeros(4)
+    for t in range(3):
+        x[t] = U[r, t]
+    bx = x.copy()
+    F = np.empty((3, 3))
+    best = -math.inf
+    # F_i = A_i x with A_r = [I | 0], A_j = [-s_r I | ell], A_0 = [(s_r - 1) I | -ell]
+    kg = np.empty(3)
+    kl = np.empty(3)
+    kg[r], kl[r] = 1.0, 0.0
+    kg[j], kl[j] = -s_r, 1.0
+    kg[0], kl[0] = s_r - 1.0, -1.0
+    ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+    for it in range(WALK_STEPS):
+        worst, wi = math.inf, 0
+        for i in range(3):
+            for t in range(3):
+                F[i, t] = kg[i] * x[t] + kl[i] * x[3] * ell[t]
+            ff = math.sqrt(F[i, 0] * F[i, 0] + F[i, 1] * F[i, 1] + F[i, 2] * F[i, 2])
+            m = (F[i, 0] * U[i, 0] + F[i, 1] * U[i, 1] + F[i, 2] * U[i, 2]) / ff - ca[i] if ff > 0.0 else -1.0
+            if m < worst:
+                worst, wi = m, i
+        if worst > best:
+            best = worst
+            bx[:] = x
+        ff = math.sqrt(F[wi, 0] * F[wi, 0] + F[wi, 1] * F[wi, 1] + F[wi, 2] * F[wi, 2])
+        eta = (0.5 * ff if ff > 0.0 else 1.0) / math.sqrt(it + 1.0)
+        norm2 = kg[wi] * kg[wi] + kl[wi] * kl[wi] * ee
+        if not norm2 > 0.0:
+            break
+        gl = 0.0
+        for t in range(3):
+            gt = U[wi, t] - (ca[wi] * F[wi, t] / ff if ff > 0.0 else 0.0)
+            x[t] += eta * kg[wi] * gt / norm2
+            gl += gt * ell[t]
+        x[3] += eta * kl[wi] * gl / norm2
+        m = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3] * ee)
+        for t in range(4):
+            x[t] /= m
+    if not best > 0.0:
+        return False
+    Fx = _line_forces(c, j, r, _fround(bx[0]), _fround(bx[1]), _fround(bx[2]), _fround(bx[3]))
+    nonzero = False
+    for i in range(3):
+        f0 = (Fx[3 * i, 0], Fx[3 * i, 1], Fx[3 * i, 2])
+        f1 = (Fx[3 * i + 1, 0], Fx[3 * i + 1, 1], Fx[3 * i + 1, 2])
+        f2 = (Fx[3 * i + 2, 0], Fx[3 * i + 2, 1], Fx[3 * i + 2, 2])
+        if _xin_cone(f0, f1, f2, n, mu, i) != 1:
+            return False
+        for f in (f0, f1, f2):
+            sf = _xsign(f)
+            nonzero = nonzero or sf == 1 or sf == -1
+    return nonzero
+
+
+@njit(cache=True, error_model="numpy")
 def _touches(n, mu, i, si, k, sk):
     """Do the cones of axes a = si n_i and b = sk n_k touch along one ray, the angle between
     the axes equal to the sum of the half-angles? cos(alpha_a + alpha_b) = (1 - mu_a mu_b) /
@@ -2082,6 +2177,15 @@ def _dd_collinear(c, n, mu):
                         return EQ, True
                 if _touching_system(n, mu, gam, i, k):
                     return EQ, True
+    if not coincident:
+        r = 3 - j if j == 1 else 1  # the third contact (j = 2: c_1 = c_0)
+        ell = np.empty(3)
+        for t in range(3):
+            ell[t] = c[j, t] - c[0, t]
+        ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+        s_r = ((c[r, 0] - c[0, 0]) * ell[0] + (c[r, 1] - c[0, 1]) * ell[1] + (c[r, 2] - c[0, 2]) * ell[2]) / ee
+        if ee > 0.0 and math.isfinite(s_r) and _walked_forces(c, n, mu, j, r, s_r):
+            return EQ, True
     out = np.zeros(6)
     if _pure_wrench(c, n, mu, out) != 0:
         return NO, True

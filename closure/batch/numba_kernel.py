@@ -2061,6 +2061,67 @@ def _walked_forces(c, n, mu, j, r, s_r):
 
 
 @njit(cache=True, error_model="numpy")
+def _walked_point_forces(n, mu):
+    """`_walked_forces` for three contacts at one point: F_0 = g, F_1 = h, F_2 = -(g + h) (every
+    such triple is an internal force), the best point checked in double-double."""
+    U = np.empty((3, 3))
+    ca = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    x, bx = np.zeros(6), np.zeros(6)
+    for t in range(3):
+        x[t], x[3 + t] = U[0, t], U[1, t]
+    F = np.empty((3, 3))
+    best = -math.inf
+    for it in range(WALK_STEPS):
+        worst, wi = math.inf, 0
+        for i in range(3):
+            for t in range(3):
+                F[i, t] = x[t] if i == 0 else (x[3 + t] if i == 1 else -(x[t] + x[3 + t]))
+            ff = math.sqrt(F[i, 0] * F[i, 0] + F[i, 1] * F[i, 1] + F[i, 2] * F[i, 2])
+            m = (F[i, 0] * U[i, 0] + F[i, 1] * U[i, 1] + F[i, 2] * U[i, 2]) / ff - ca[i] if ff > 0.0 else -1.0
+            if m < worst:
+                worst, wi = m, i
+        if worst > best:
+            best = worst
+            bx[:] = x
+        ff = math.sqrt(F[wi, 0] * F[wi, 0] + F[wi, 1] * F[wi, 1] + F[wi, 2] * F[wi, 2])
+        eta = (0.5 * ff if ff > 0.0 else 1.0) / math.sqrt(it + 1.0)
+        for t in range(3):
+            gt = U[wi, t] - (ca[wi] * F[wi, t] / ff if ff > 0.0 else 0.0)
+            if wi == 0:
+                x[t] += eta * gt
+            elif wi == 1:
+                x[3 + t] += eta * gt
+            else:
+                x[t] -= 0.5 * eta * gt
+                x[3 + t] -= 0.5 * eta * gt
+        m = 0.0
+        for t in range(6):
+            m += x[t] * x[t]
+        m = math.sqrt(m)
+        for t in range(6):
+            x[t] /= m
+    if not best > 0.0:
+        return False
+    g = (_x(_fround(bx[0])), _x(_fround(bx[1])), _x(_fround(bx[2])))
+    h = (_x(_fround(bx[3])), _x(_fround(bx[4])), _x(_fround(bx[5])))
+    k = (_xneg(_xadd(g[0], h[0])), _xneg(_xadd(g[1], h[1])), _xneg(_xadd(g[2], h[2])))
+    nonzero = False
+    for i in range(3):
+        f = g if i == 0 else (h if i == 1 else k)
+        if _xin_cone(f[0], f[1], f[2], n, mu, i) != 1:
+            return False
+        for q in range(3):
+            sf = _xsign(f[q])
+            nonzero = nonzero or sf == 1 or sf == -1
+    return nonzero
+
+
+@njit(cache=True, error_model="numpy")
 def _touches(n, mu, i, si, k, sk):
     """Do the cones of axes a = si n_i and b = sk n_k touch along one ray, the angle between
     the axes equal to the sum of the half-angles? cos(alpha_a + alpha_b) = (1 - mu_a mu_b) /
@@ -2186,6 +2247,8 @@ def _dd_collinear(c, n, mu):
         s_r = ((c[r, 0] - c[0, 0]) * ell[0] + (c[r, 1] - c[0, 1]) * ell[1] + (c[r, 2] - c[0, 2]) * ell[2]) / ee
         if ee > 0.0 and math.isfinite(s_r) and _walked_forces(c, n, mu, j, r, s_r):
             return EQ, True
+    elif _walked_point_forces(n, mu):
+        return EQ, True
     out = np.zeros(6)
     if _pure_wrench(c, n, mu, out) != 0:
         return NO, True

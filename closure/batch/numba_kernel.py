@@ -1824,77 +1824,6 @@ def _xin_cone(f0, f1, f2, n, mu, i):
 
 
 @njit(cache=True, error_model="numpy")
-def _fit_wrench(c, T, ell, s, wgt, wf, wt):
-    """A candidate separating wrench for contacts on a line c_i = c_0 + s_i ell: h_i = a + s_i b
-    (b orthogonal to ell, from a moment w_t = b x ell / |ell|^2) fitted to the targets T_i by weighted
-    least squares; False where the weights leave the fit undetermined. A float heuristic: the
-    wrench is proved on its own (`_try_wrench`)."""
-    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
-    sw = wgt[0] + wgt[1] + wgt[2]
-    sbar = (wgt[0] * s[0] + wgt[1] * s[1] + wgt[2] * s[2]) / sw
-    var = 0.0
-    for i in range(3):
-        var += wgt[i] * (s[i] - sbar) ** 2
-    if not var > 0.0:
-        return False
-    a, b = np.zeros(3), np.zeros(3)
-    for t in range(3):
-        ybar = (wgt[0] * T[0, t] + wgt[1] * T[1, t] + wgt[2] * T[2, t]) / sw
-        cov = 0.0
-        for i in range(3):
-            cov += wgt[i] * (s[i] - sbar) * (T[i, t] - ybar)
-        b[t] = cov / var
-        a[t] = ybar - sbar * b[t]
-    bl = (b[0] * ell[0] + b[1] * ell[1] + b[2] * ell[2]) / ll  # b's part along ell has no moment: into a
-    for t in range(3):
-        b[t] -= bl * ell[t]
-        a[t] += bl * ell[t] * sbar
-    _fcross(b, ell, wt)
-    for t in range(3):
-        wt[t] /= ll
-    m = np.empty(3)
-    _fcross(wt, c[0], m)
-    for t in range(3):
-        wf[t] = -a[t] - m[t]
-    return True
-
-@njit(cache=True, error_model="numpy")
-def _separating_fits(c, n, mu, ell, s, out):
-    """Try the fitted wrenches of `_fit_wrench`: targets the unit normals, the unit normals
-    without their part along ell, and the unit normals scaled to one part along ell (where those
-    parts have one strict sign); each fitted to all three contacts and to each pair. True if one
-    is proved (`_try_wrench`)."""
-    ll = math.sqrt(ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2])
-    U, T = np.empty((3, 3)), np.empty((3, 3))
-    along = np.empty(3)
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
-        along[i] = (U[i, 0] * ell[0] + U[i, 1] * ell[1] + U[i, 2] * ell[2]) / ll
-    same = (along[0] > 0.0 and along[1] > 0.0 and along[2] > 0.0) or (
-        along[0] < 0.0 and along[1] < 0.0 and along[2] < 0.0)
-    wgt, wf, wt = np.empty(3), np.empty(3), np.empty(3)
-    for mode in range(3):
-        if mode == 2 and not same:
-            continue
-        for i in range(3):
-            for t in range(3):
-                if mode == 0:
-                    T[i, t] = U[i, t]
-                elif mode == 1:
-                    T[i, t] = U[i, t] - along[i] * ell[t] / ll
-                else:
-                    T[i, t] = U[i, t] / abs(along[i])
-        for q in range(4):
-            for i in range(3):
-                wgt[i] = 1.0 if (q == 0 or i != q - 1) else 0.0
-            if _fit_wrench(c, T, ell, s, wgt, wf, wt) and _try_wrench(c, n, mu, wf, wt, out):
-                return True
-    return False
-
-
-@njit(cache=True, error_model="numpy")
 def _walked_wrench(c, n, mu, ell, s, coincident, out):
     """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
     s_i b (b orthogonal to ell; b = 0 for contacts at one point) moved, in shrinking steps, towards
@@ -2184,7 +2113,7 @@ def _dd_collinear(c, n, mu):
     from the exact evidence of its first two steps where double-double decides it (forces along the
     line; parallel force systems along a cone axis; two fingers at one point pressing along an
     axis), NO_EQUILIBRIUM from a proved strictly separating wrench (the pure forces of
-    `_pure_wrench`, then moments fitted to the normals, `_fit_wrench`). (code, good)."""
+    `_pure_wrench`, then `_walked_wrench`). (code, good)."""
     coincident = True
     j = 0
     for q in (1, 2):
@@ -2262,6 +2191,6 @@ def _dd_collinear(c, n, mu):
         return NO, False
     for i in range(3):
         s[i] = ((c[i, 0] - c[0, 0]) * ell[0] + (c[i, 1] - c[0, 1]) * ell[1] + (c[i, 2] - c[0, 2]) * ell[2]) / ll
-    if _separating_fits(c, n, mu, ell, s, out) or _walked_wrench(c, n, mu, ell, s, False, out):
+    if _walked_wrench(c, n, mu, ell, s, False, out):
         return NO, True
     return NO, False

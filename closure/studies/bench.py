@@ -129,6 +129,7 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
 
     check_batch(*[a[:4] for a in workload("3d-random", 4, 0)])  # compile / load the kernel
     check_batch(*[a[:4] for a in workload("2d-random", 4, 0)])
+    check_batch(*[a[:4] for a in workload("near-degenerate", 4, 1)])  # the 3-D double-double stage too
     res = {"n": n, "sample": sample, "seed": seed,
            "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                        "processor": platform.processor() or platform.machine()},

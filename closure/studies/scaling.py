@@ -226,6 +226,7 @@ def _rows_sentence(kr) -> str:
 
 def mix_run(count=100, seed=0, families=MIX_FAMILIES):
     P, N, M, labels = mix(count, seed, families)
+    check_batch(P[::count], N[::count], M[::count])  # one row of each family: every kernel stage compiled first
     codes, decided, dt, st, shares = _staged(P, N, M)
     fams = {}
     for f in families:

@@ -430,20 +430,20 @@ def _on_threads(fn, args, n) -> None:
         f.result()
 
 
-_checked: list = []  # [True] once this process compared the constants
+_checked: set = set()  # the kernel modules whose constants this process compared
 STALE_NOTE = ("closure: numba's cache holds batch kernels compiled with other error-bound constants than "
               "closure.exact.roundoff has now: they are recompiled\n")
 
 
 def _refresh_stale_cache(nb) -> None:
-    """Make sure the kernels this process runs hold the error-bound constants of
-    `closure.exact.roundoff`. numba's cache is keyed by the kernel module's own source, so an edit
+    """Make sure the kernels of module nb (`numba_kernel`, `numba_many`) that this process runs hold
+    the error-bound constants of `closure.exact.roundoff`. numba's cache is keyed by the kernel module's own source, so an edit
     of roundoff alone would leave the old constants in cached kernels: if the cached
     `compiled_constants` differ from the module's, clear every kernel's cache entry before any
     kernel is loaded, so that the first call compiles them from the current constants."""
-    if _checked:
+    if nb.__name__ in _checked:
         return
-    _checked.append(True)
+    _checked.add(nb.__name__)
     if tuple(nb.compiled_constants()) == tuple(nb.CONSTANTS):
         return
     sys.stderr.write(STALE_NOTE)
@@ -454,19 +454,21 @@ def _refresh_stale_cache(nb) -> None:
     nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
 
 
-COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 15 seconds...\n"
-_noted: set = set()  # the dimensions whose note this process has written
+COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps{what}, once, about 15 seconds...\n"
+_noted: set = set()  # the dimensions (or (dimension, what)) whose note this process has written
 
 
-def _say_if_compiling(fn, args, d) -> None:
+def _say_if_compiling(fn, args, d, what="") -> None:
     """Write COMPILE_NOTE to stderr before a call that will compile `fn` (numba's on-disk cache has
     no entry for these argument types): once per process and kernel, and only then (a warm
-    cache loads in about a second and says nothing)."""
-    if d in _noted or fn.signatures:
+    cache loads in about a second and says nothing). what: words after the dimension, for the
+    kernels of k != 3 contacts (closure/batch/many.py)."""
+    key = (d, what) if what else d
+    if key in _noted or fn.signatures:
         return
     if _cache_is_cold(fn, args):
-        _noted.add(d)
-        sys.stderr.write(COMPILE_NOTE.format(d=d))
+        _noted.add(key)
+        sys.stderr.write(COMPILE_NOTE.format(d=d, what=what))
         sys.stderr.flush()
 
 
@@ -518,7 +520,8 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     if P.shape[1] != 3:  # k contacts: closure/batch/many.py
         from closure.batch.many import check_batch_k
 
-        return check_batch_k(P, Nn, M, on_invalid=on_invalid, return_filter=return_filter, chunk=chunk)
+        return check_batch_k(P, Nn, M, on_invalid=on_invalid, return_filter=return_filter, chunk=chunk,
+                             kernel=kernel)
     N, d = P.shape[0], P.shape[2]
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)

@@ -1,7 +1,9 @@
 """check_batch for grasps of k != 3 contacts: (N, k, d) arrays, codes equal to closure.check's.
 
-docs/design.md, section "The decision procedure", "2-D, k contacts". Planar rows go through a
-numpy kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
+docs/design.md, section "The decision procedure", "2-D, k contacts". Planar rows go through
+`closure.batch.numba_many.kernel_planar` where numba is installed (kernel "auto" or "numba": the
+same test compiled, one row at a time, on the driver's threads), else (or with kernel="numpy")
+through a numpy kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
 wrenches, every candidate ``w_a x w_b`` and every sign ``(w_a x w_b) . w_j`` as error-bounded
 arrays, `closure.exact.filtered.AA`), with a frictionless contact's ray written as two equal
 edges so that every row has m = 2k wrenches (a repeated wrench changes neither the cone nor the
@@ -110,14 +112,42 @@ def _exact_code(grasp) -> int:
     return int(decide(grasp)[0])
 
 
-def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144):
+def _compiled_planar():
+    """run(P, N, M) -> (codes, ok, bad) of one chunk by `numba_many.kernel_planar`, or None without
+    numba (or with NUMBA_DISABLE_JIT=1)."""
+    try:
+        from closure.batch import numba_many as nm
+    except ImportError:
+        return None
+    from closure.batch.driver import _on_threads, _refresh_stale_cache, _say_if_compiling
+
+    _refresh_stale_cache(nm)
+    fn = nm.kernel_planar
+
+    def run(P, N, M):
+        n = len(P)
+        codes, ok, bad = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        args = (P, N, M, codes, ok, bad)
+        _say_if_compiling(fn, args, 2, " of k != 3 contacts")
+        _on_threads(fn, args, n)
+        return codes, ok, bad
+
+    return run
+
+
+def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144, kernel="auto"):
     """codes (and the filter mask) of grasps (N, k, d), k != 3; arguments as `check_batch` (checked there)."""
     from closure.batch.driver import INVALID, _bad_rows, _chunk, _rescale, _row_error, exact_rows
+    from closure.errors import InvalidArgument
 
     N, k, d = P.shape
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)
-    if d == 2:
+    run = _compiled_planar() if d == 2 and kernel != "numpy" else None
+    if run is None and d == 2 and kernel == "numba":
+        raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
+                              "or use kernel='numpy'")
+    if d == 2 and run is None:
         pairs = k * (2 * k - 1)
         chunk = max(1, min(chunk, _CELLS // (pairs * 2 * k)))
     m = min(N, chunk) if N else 1
@@ -128,14 +158,19 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
         Pc, ip = _chunk(P[sl], pbuf)
         Nc, inn = _chunk(Nn[sl], nbuf)
         Mc, im = _chunk(M[sl], mbuf)
-        bad = _bad_rows(Pc, Nc, Mc)
+        if run is not None:
+            kc, ok, bad = run(Pc, Nc, Mc)
+        else:
+            bad = _bad_rows(Pc, Nc, Mc)
         for inexact in (ip, inn, im):
             if inexact is not None:
                 bad = bad | inexact
         if bad.any() and on_invalid == "raise":
             r = int(np.flatnonzero(bad)[0]) + s
             raise _row_error(r, P[r], Nn[r], M[r])
-        if d == 2:
+        if run is not None:
+            ok = ok & ~bad
+        elif d == 2:
             with np.errstate(all="ignore"):
                 kc, ok = planar_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
                                                  np.where(bad[:, None, None], 1.0, Nc)),

@@ -18,7 +18,7 @@ from __future__ import annotations
 __all__ = [
     "U", "U2", "ETA", "SAFETY", "SQRT_PROP", "SPLIT", "BIG", "TINY",
     "BATCH_SAFETY", "BATCH_SQRT_PROP", "RANGE_LO", "RANGE_HI", "RHO_MAX",
-    "C1_REL", "C1_ABS", "C2_REL", "C2_ABS", "C3_REL", "C3_ABS",
+    "C1_REL", "C1_ABS", "C2_REL", "C2_ABS", "C3_REL", "C3_ABS", "DOT3_REL", "DOT3_ETA",
     "XF_ADD", "XF_MUL", "XF_ROUND", "XF_LOWER",
 ]
 
@@ -114,3 +114,17 @@ C2_REL, C2_ABS = 2.02, 3.0
 #: roundings (its product and the sum): rho + 3U to first order, as derived there;
 #: 0.01 rho and 4 U2 = 8U absorb the second-order terms.
 C1_REL, C1_ABS = 1.01, 4.0
+
+#: DOT3, a sign of the planar k-contact kernel (`closure.batch.numba_many`): S = fl(fl(fl(x0 y0) +
+#: fl(x1 y1)) + fl(x2 y2)) for floats x_t, y_t within xe_t, ye_t of exact x*_t, y*_t. Then
+#: |x* . y* - sum x_t y_t| <= sum (|x_t| ye_t + xe_t |y_t| + xe_t ye_t) exactly (the product
+#: rule), and each term x_t y_t passes at most three roundings (its product, two sums), so
+#: |S - sum x_t y_t| <= gamma_3 sum |x_t y_t| + 3 ETA / 2 (1 + U)^2, gamma_3 = 3U / (1 - 3U) <
+#: 3.0001 U, where a product that underflows is off by at most ETA / 2 and sums round only in the
+#: normal range. The kernels' convention charges U2 per rounding: DOT3_REL = 3 U2 = 6U covers
+#: gamma_3 twice over, and DOT3_ETA = 3 ETA (one per product, as the kernels' products charge)
+#: covers the underflow part. The bound ``sum |x_t| (ye_t + DOT3_REL |y_t|) + xe_t (|y_t| + ye_t)
+#: + DOT3_ETA`` is computed in floats from nonnegative terms in a chain far shorter than 2^11
+#: operations: ``|S| > bound * BATCH_SAFETY`` is a sign.
+DOT3_REL = 3 * U2
+DOT3_ETA = 3 * ETA

@@ -436,11 +436,12 @@ STALE_NOTE = ("closure: numba's cache holds batch kernels compiled with other er
 
 
 def _refresh_stale_cache(nb) -> None:
-    """Make sure the kernels of module nb (`numba_kernel`, `numba_many`) that this process runs hold
-    the error-bound constants of `closure.exact.roundoff`. numba's cache is keyed by the kernel module's own source, so an edit
-    of roundoff alone would leave the old constants in cached kernels: if the cached
-    `compiled_constants` differ from the module's, clear every kernel's cache entry before any
-    kernel is loaded, so that the first call compiles them from the current constants."""
+    """Make sure the kernels of module nb (`numba_kernel`, `numba_many`) that this process runs
+    hold the error-bound constants of `closure.exact.roundoff`. numba's cache is keyed by the
+    kernel module's own source, so an edit of roundoff alone would leave the old constants in
+    cached kernels: if the cached `compiled_constants` differ from the module's, clear every
+    kernel's cache entry of nb before any kernel is loaded, so that the first call compiles them
+    from the current constants. Once per process and module."""
     if nb.__name__ in _checked:
         return
     _checked.add(nb.__name__)

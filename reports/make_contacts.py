@@ -310,7 +310,7 @@ def main(n=200, n_spatial=100, out=ROOT / "reports"):
     res["wall_seconds"] = time.time() - w0
     out.mkdir(parents=True, exist_ok=True)
     (out / "contacts.json").write_text(json.dumps(res, indent=1) + "\n", encoding="utf-8")
-    (out / "contacts.md").write_text(markdown(res), encoding="utf-8")
+    (out / "contacts.md").write_text(markdown(res, out), encoding="utf-8")
     return res
 
 
@@ -318,7 +318,7 @@ def _rate(n, cpu):
     return f"{n / cpu:,.0f}" if cpu > 0 else "-"
 
 
-def markdown(res):
+def markdown(res, out_dir=ROOT / "reports"):
     cmd, m = res["command"], res["machine"]
     P, S, Z = res["planar"], res["pairs"], res["spatial"]
     out = ["# Any number of contacts: agreement, certificates and exactness limits", "",
@@ -411,7 +411,14 @@ def markdown(res):
             "| d | k | rows | differ | CPU s | rows / CPU s |", "|---:|---:|---:|---:|---:|---:|"]
     out += [f"| {b['d']} | {b['k']} | {b['rows']} | {b['differ']} | {b['cpu_seconds']:.2f} | "
             f"{_rate(b['rows'], b['cpu_seconds'])} |" for b in res["batch"]]
-    return "\n".join(out) + "\n"
+    text = "\n".join(out) + "\n"
+    rates = Path(out_dir) / "k_rates.json"
+    if rates.exists():  # 5. check_batch rates, measured by reports/make_k_rates.py
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from make_k_rates import section
+
+        text += "\n" + section(json.loads(rates.read_text()))
+    return text
 
 
 if __name__ == "__main__":
@@ -423,6 +430,6 @@ if __name__ == "__main__":
     a = ap.parse_args()
     if a.markdown_only:
         o = Path(a.out)
-        (o / "contacts.md").write_text(markdown(json.loads((o / "contacts.json").read_text())), encoding="utf-8")
+        (o / "contacts.md").write_text(markdown(json.loads((o / "contacts.json").read_text()), o), encoding="utf-8")
     else:
         main(a.n, a.n_spatial, a.out)

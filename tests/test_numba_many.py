@@ -188,3 +188,26 @@ def test_without_the_jit_the_numpy_kernel_serves():
     rng = np.random.default_rng(1)
     P, N = rng.standard_normal((50, 4, 2)), rng.standard_normal((50, 4, 2))
     assert lines[0] == str(closure.check_batch(P, N, 0.3, kernel="numba").tolist()) and lines[1] == "refused"
+
+
+def test_a_cache_compiled_with_other_error_bounds_is_recompiled(tmp_path):
+    # as for numba_kernel (tests/test_crash_batch.py): numba keys this module's cache by its own
+    # source, so kernels compiled before an edit of closure.exact.roundoff must not keep the old values
+    from closure.batch import driver
+
+    probe = ("from closure.batch import driver, numba_many as nm\ndriver._refresh_stale_cache(nm)\n"
+             "print(tuple(nm.compiled_constants()) == tuple(nm.CONSTANTS))")
+    edited = ("import closure.exact.roundoff as r\nr.U2 = 2 * r.U2\n"
+              "from closure.batch import numba_many as nm\nprint(nm.compiled_constants()[-1] == r.U2)")
+
+    def run(code):
+        return subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600,
+                              env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)})
+
+    first = run(edited)
+    assert first.stdout.strip() == "True", first.stderr
+    later = run(probe)
+    assert later.returncode == 0 and later.stdout.strip() == "True", later.stderr
+    assert later.stderr == driver.STALE_NOTE
+    again = run(probe)
+    assert again.stdout.strip() == "True" and again.stderr == "", again.stderr

@@ -85,13 +85,15 @@ def rates(n, n16, reps):
         P, N, M = rows(k, n)
         m = n16 if k == 16 else n
         times = {"numba": [], "numpy": []}
+        cpu = {"numba": [], "numpy": []}
         same = True
         decided = {}
         for _ in range(reps):
             for kernel, r in (("numba", n), ("numpy", m)):
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.process_time()
                 codes, dec = closure.check_batch(P[:r], N[:r], M[:r], kernel=kernel, return_filter=True)
                 times[kernel].append(r / (time.perf_counter() - t))
+                cpu[kernel].append(r / (time.process_time() - c))
                 decided[kernel] = float(dec.mean())
                 if kernel == "numba":
                     ref = codes
@@ -100,8 +102,10 @@ def rates(n, n16, reps):
         rec = {"k": k, "rows_numba": n, "rows_numpy": m, "same_codes": same,
                "rate_numba": statistics.median(times["numba"]), "rate_numpy": statistics.median(times["numpy"]),
                "rates_numba": times["numba"], "rates_numpy": times["numpy"],
+               "cpu_rate_numba": statistics.median(cpu["numba"]), "cpu_rate_numpy": statistics.median(cpu["numpy"]),
                "decided_numba": decided["numba"], "decided_numpy": decided["numpy"], "load": os.getloadavg()}
         rec["ratio"] = rec["rate_numba"] / rec["rate_numpy"]
+        rec["cpu_ratio"] = rec["cpu_rate_numba"] / rec["cpu_rate_numpy"]
         print(f"k {k}: {rec['rate_numba']:,.0f} vs {rec['rate_numpy']:,.0f} rows/s, x{rec['ratio']:.0f}",
               file=sys.stderr, flush=True)
         out.append(rec)
@@ -118,15 +122,19 @@ def section(res):
            f"`check_batch(..., kernel=...)` in one process, the two kernels alternating, median of {res['reps']} "
            f"each; {res['threads']} threads (numba {numba.__version__}, the kernel's threads as "
            f"`numba.get_num_threads()`), on a {res['cpus']}-core machine shared with other work, load average "
-           f"{res['load_start'][0]:.1f} at the start and {res['load_end'][0]:.1f} at the end. *decided*: the share "
+           f"{res['load_start'][0]:.1f} at the start and {res['load_end'][0]:.1f} at the end; *per CPU s*: rows "
+           f"per CPU second of the process (time.process_time, all threads), the rate without the second thread. "
+           f"*decided*: the share "
            f"of rows the kernel decided (return_filter), the rest went to `planar_many.verdict_only`; the codes of "
            f"the two kernels were equal on every row.", "",
-           "| k | rows | compiled rows/s | decided | numpy rows | numpy rows/s | decided | ratio |",
-           "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "| k | rows | compiled rows/s | per CPU s | decided | numpy rows | numpy rows/s | per CPU s | decided "
+           "| ratio | ratio per CPU s |",
+           "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in res["rates"]:
-        out.append(f"| {r['k']} | {r['rows_numba']:,} | {r['rate_numba']:,.0f} | {r['decided_numba']:.4f} | "
-                   f"{r['rows_numpy']:,} | {r['rate_numpy']:,.0f} | {r['decided_numpy']:.4f} | "
-                   f"{r['ratio']:,.0f} |")
+        out.append(f"| {r['k']} | {r['rows_numba']:,} | {r['rate_numba']:,.0f} | {r['cpu_rate_numba']:,.0f} | "
+                   f"{r['decided_numba']:.4f} | {r['rows_numpy']:,} | {r['rate_numpy']:,.0f} | "
+                   f"{r['cpu_rate_numpy']:,.0f} | {r['decided_numpy']:.4f} | {r['ratio']:,.0f} | "
+                   f"{r['cpu_ratio']:,.0f} |")
     out += ["", f"Compiling the kernel (closure/batch/numba_many.py) from an empty cache: "
             f"{c['first_call_cpu_seconds']:.1f} CPU s for the first check_batch call of a fresh process "
             f"({c['first_call_wall_seconds']:.1f} s wall; getrusage user + sys, NUMBA_CACHE_DIR a new directory)."]

@@ -48,6 +48,7 @@ PLANAR = [n for k in (2, 4, 5, 6) for n in family_names(contacts=k) if FAMILIES[
 def test_every_planar_family_equals_the_numpy_kernel_and_the_exact_path(family):
     P, N, M = cases(family, 0, 0, 150)
     d1, d2 = _agree(P, N, M)
+    assert (d1 >= d2).all()  # the rows the compiled kernel leaves go through the numpy kernel first
     if family.startswith("random"):
         assert d1.all() and d2.all()
 
@@ -134,6 +135,13 @@ def test_frictionless_rows_are_decided_by_the_kernels():
     codes = closure.check_batch(P, N, M)
     assert {0, 2} <= set(codes[:200].tolist())  # both verdicts among the frictionless rows
     assert d1.all() and d2.all()
+    # the compiled kernel on its own (check_batch passes the rows it leaves to the numpy kernel)
+    from closure.batch.numba_many import kernel_planar
+
+    n = len(P)
+    own, ok, bad = np.empty(n, dtype=np.int8), np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+    kernel_planar(P, N, M, own, ok, bad)
+    assert ok.all() and not bad.any() and own.tolist() == codes.tolist()
 
 
 def test_dtypes_and_memory_layouts():

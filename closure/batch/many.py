@@ -2,8 +2,9 @@
 
 docs/design.md, section "The decision procedure", "2-D, k contacts". Planar rows go through
 `closure.batch.numba_many.kernel_planar` where numba is installed (kernel "auto" or "numba": the
-same test compiled, one row at a time, on the driver's threads), else (or with kernel="numpy")
-through a numpy kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
+same test compiled, one row at a time, on the driver's threads; the rows it leaves go through the
+numpy kernel next, whose bound proves exact zeros), else (or with kernel="numpy") through a numpy
+kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
 wrenches, every candidate ``w_a x w_b`` and every sign ``(w_a x w_b) . w_j`` as error-bounded
 arrays, `closure.exact.filtered.AA`), with a frictionless contact's ray written as two equal
 edges so that every row has m = 2k wrenches (a repeated wrench changes neither the cone nor the
@@ -98,6 +99,23 @@ def pair_kernel(P, Nn, M):
     return np.where(eq, np.int8(Verdict.EQUILIBRIUM), np.int8(Verdict.NO_EQUILIBRIUM)).astype(np.int8), ok
 
 
+def _planar_numpy(P, Nn, M, bad):
+    """planar_kernel on rows (n, k, 2) that are not bad, rescaled, in parts that bound its memory."""
+    from closure.batch.driver import _rescale
+
+    n, k, _ = P.shape
+    step = max(1, _CELLS // (k * (2 * k - 1) * 2 * k))
+    codes, ok = np.zeros(n, dtype=np.int8), np.zeros(n, dtype=bool)
+    for s in range(0, n, step):
+        sl = slice(s, s + step)
+        b = bad[sl]
+        with np.errstate(all="ignore"):
+            codes[sl], ok[sl] = planar_kernel(*_rescale(np.where(b[:, None, None], 1.0, P[sl]),
+                                                        np.where(b[:, None, None], 1.0, Nn[sl])),
+                                              np.where(b[:, None], 0.0, M[sl]))
+    return codes, ok & ~bad
+
+
 def _exact_code(grasp) -> int:
     if grasp.dim == 2:
         from closure.core.planar_many import verdict_only
@@ -147,9 +165,6 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
     if run is None and d == 2 and kernel == "numba":
         raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
                               "or use kernel='numpy'")
-    if d == 2 and run is None:
-        pairs = k * (2 * k - 1)
-        chunk = max(1, min(chunk, _CELLS // (pairs * 2 * k)))
     m = min(N, chunk) if N else 1
     pbuf, nbuf, mbuf = np.empty((m, k, d)), np.empty((m, k, d)), np.empty((m, k))
     pending = []
@@ -170,12 +185,15 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
             raise _row_error(r, P[r], Nn[r], M[r])
         if run is not None:
             ok = ok & ~bad
+            left = np.flatnonzero(~ok & ~bad)
+            if len(left):
+                # the numpy kernel's bound (`AA`) proves exact zeros, as in dyadic marginal rows,
+                # which the compiled kernel's never takes: it sees the rows this one left first
+                kl, okl = _planar_numpy(Pc[left], Nc[left], Mc[left], np.zeros(len(left), dtype=bool))
+                kc[left[okl]] = kl[okl]
+                ok[left[okl]] = True
         elif d == 2:
-            with np.errstate(all="ignore"):
-                kc, ok = planar_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
-                                                 np.where(bad[:, None, None], 1.0, Nc)),
-                                       np.where(bad[:, None], 0.0, Mc))
-            ok &= ~bad
+            kc, ok = _planar_numpy(Pc, Nc, Mc, bad)
         elif k == 2:
             with np.errstate(all="ignore"):
                 kc, ok = pair_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),

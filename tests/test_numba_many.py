@@ -219,3 +219,67 @@ def test_a_cache_compiled_with_other_error_bounds_is_recompiled(tmp_path):
     assert later.stderr == driver.STALE_NOTE
     again = run(probe)
     assert again.stdout.strip() == "True" and again.stderr == "", again.stderr
+
+
+# ---- 3-D pairs (numba_many.kernel_pair) -----------------------------------------------------------
+
+def _pair_exact(P, N, M):
+    from closure.core.pair import decide
+
+    M = np.broadcast_to(np.asarray(M, dtype=np.float64), P.shape[:2])
+    return [int(decide(as_grasp(np.asarray(P[i], dtype=np.float64), np.asarray(N[i], dtype=np.float64), M[i]),
+                       certify=False)[0]) for i in range(len(P))]
+
+
+def _pair_agree(P, N, M):
+    c1, d1, c2, d2 = _both(P, N, M)
+    ref = _pair_exact(P, N, M)
+    assert c1.tolist() == ref and c2.tolist() == ref
+    assert (d1 >= d2).all()
+    from closure.batch.numba_many import kernel_pair
+
+    P, N = np.ascontiguousarray(P, dtype=np.float64), np.ascontiguousarray(N, dtype=np.float64)
+    M = np.ascontiguousarray(np.broadcast_to(np.asarray(M, dtype=np.float64), P.shape[:2]))
+    own, ok, bad = np.empty(len(P), dtype=np.int8), np.empty(len(P), dtype=bool), np.empty(len(P), dtype=bool)
+    kernel_pair(P, N, M, own, ok, bad)
+    assert own[ok].tolist() == np.array(ref)[ok].tolist()  # the compiled kernel alone, where it decided
+    return ok
+
+
+PAIRS3 = [n for n in family_names(contacts=2) if FAMILIES[n].dim == 3]
+
+
+@pytest.mark.parametrize("family", PAIRS3)
+def test_every_3d_pair_family(family):
+    ok = _pair_agree(*cases(family, 0, 0, 200))
+    if family.startswith("random"):
+        assert ok.all()
+
+
+def test_3d_pairs_hostile():
+    rng = np.random.default_rng(21)
+    P, N, M = cases("antipodal-3d-k2", 2, 0, 100)
+    P2, N2, M2 = cases("marginal-3d-k2", 2, 0, 100)
+    P, N, M = np.concatenate([P, P2]), np.concatenate([N, N2]), np.concatenate([M, M2])
+    rows = [(P, N, M)]
+    for what in range(3):  # 1-ulp changes of exactly marginal and antipodal rows
+        p, n, m = P.copy(), N.copy(), M.copy()
+        j, t = rng.integers(2, size=len(P)), rng.integers(3, size=len(P))
+        idx = np.arange(len(P))
+        if what == 0:
+            p[idx, j, t] = np.nextafter(p[idx, j, t], rng.choice([-np.inf, np.inf], size=len(P)))
+        elif what == 1:
+            n[idx, j, t] = np.nextafter(n[idx, j, t], rng.choice([-np.inf, np.inf], size=len(P)))
+        else:
+            m[idx, j] = np.nextafter(m[idx, j], np.inf)
+        rows.append((p, n, m))
+    R, S = rng.standard_normal((100, 2, 3)), rng.standard_normal((100, 2, 3))
+    for s in (2.0 ** 500, 2.0 ** -500, 2.0 ** -1040):
+        rows += [(R * s, S, 0.5), (R, S * s, 0.5)]
+    for mu in (0.0, 5e-324, 1e300):
+        rows.append((R, S, mu))
+    C = R.copy()
+    C[::2, 1] = C[::2, 0]  # coincident points: the exact path
+    rows.append((C, S, 0.5))
+    for args in rows:
+        _pair_agree(*args)

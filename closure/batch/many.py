@@ -9,9 +9,10 @@ wrenches, every candidate ``w_a x w_b`` and every sign ``(w_a x w_b) . w_j`` as 
 arrays, `closure.exact.filtered.AA`), with a frictionless contact's ray written as two equal
 edges so that every row has m = 2k wrenches (a repeated wrench changes neither the cone nor the
 candidates' verdict). A row whose signs the bound leaves undecided, or whose wrenches do not
-have rank 3, goes to `planar_many.verdict_only` (exact). 3-D pairs go through `pair_kernel`
-(the four cone tests of `closure.core.pair` on error-bounded arrays; coincident points and
-undecided signs to `pair.decide`), 3-D rows of k >= 4 contacts through `closure.core.spatial_many`
+have rank 3, goes to `planar_many.verdict_only` (exact). 3-D pairs go through
+`numba_many.kernel_pair` where numba is installed, then (or with kernel="numpy" only) through
+`pair_kernel` (the four cone tests of `closure.core.pair` on error-bounded arrays; coincident
+points and undecided signs to `pair.decide`), 3-D rows of k >= 4 contacts through `closure.core.spatial_many`
 one by one.
 """
 
@@ -130,9 +131,9 @@ def _exact_code(grasp) -> int:
     return int(decide(grasp)[0])
 
 
-def _compiled_planar():
-    """run(P, N, M) -> (codes, ok, bad) of one chunk by `numba_many.kernel_planar`, or None without
-    numba (or with NUMBA_DISABLE_JIT=1)."""
+def _compiled(d):
+    """run(P, N, M) -> (codes, ok, bad) of one chunk by `numba_many.kernel_planar` (d = 2) or
+    `kernel_pair` (3-D pairs), or None without numba (or with NUMBA_DISABLE_JIT=1)."""
     try:
         from closure.batch import numba_many as nm
     except ImportError:
@@ -140,29 +141,41 @@ def _compiled_planar():
     from closure.batch.driver import _on_threads, _refresh_stale_cache, _say_if_compiling
 
     _refresh_stale_cache(nm)
-    fn = nm.kernel_planar
+    fn, what = (nm.kernel_planar, " of k != 3 contacts") if d == 2 else (nm.kernel_pair, " of two contacts")
 
     def run(P, N, M):
         n = len(P)
         codes, ok, bad = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
         args = (P, N, M, codes, ok, bad)
-        _say_if_compiling(fn, args, 2, " of k != 3 contacts")
+        _say_if_compiling(fn, args, d, what)
         _on_threads(fn, args, n)
         return codes, ok, bad
 
     return run
 
 
+def _pair_numpy(P, Nn, M, bad):
+    """pair_kernel on rows (n, 2, 3) that are not bad, rescaled."""
+    from closure.batch.driver import _rescale
+
+    with np.errstate(all="ignore"):
+        codes, ok = pair_kernel(*_rescale(np.where(bad[:, None, None], 1.0, P), np.where(bad[:, None, None], 1.0, Nn)),
+                                np.where(bad[:, None], 0.0, M))
+    return codes, ok & ~bad
+
+
 def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144, kernel="auto"):
     """codes (and the filter mask) of grasps (N, k, d), k != 3; arguments as `check_batch` (checked there)."""
-    from closure.batch.driver import INVALID, _bad_rows, _chunk, _rescale, _row_error, exact_rows
+    from closure.batch.driver import INVALID, _bad_rows, _chunk, _row_error, exact_rows
     from closure.errors import InvalidArgument
 
     N, k, d = P.shape
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)
-    run = _compiled_planar() if d == 2 and kernel != "numpy" else None
-    if run is None and d == 2 and kernel == "numba":
+    fast = d == 2 or k == 2  # the kinds with kernels; 3-D rows of k >= 4 go one by one
+    run = _compiled(d) if fast and kernel != "numpy" else None
+    numpy_kernel = _planar_numpy if d == 2 else _pair_numpy
+    if run is None and fast and kernel == "numba":
         raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
                               "or use kernel='numpy'")
     m = min(N, chunk) if N else 1
@@ -189,17 +202,11 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
             if len(left):
                 # the numpy kernel's bound (`AA`) proves exact zeros, as in dyadic marginal rows,
                 # which the compiled kernel's never takes: it sees the rows this one left first
-                kl, okl = _planar_numpy(Pc[left], Nc[left], Mc[left], np.zeros(len(left), dtype=bool))
+                kl, okl = numpy_kernel(Pc[left], Nc[left], Mc[left], np.zeros(len(left), dtype=bool))
                 kc[left[okl]] = kl[okl]
                 ok[left[okl]] = True
-        elif d == 2:
-            kc, ok = _planar_numpy(Pc, Nc, Mc, bad)
-        elif k == 2:
-            with np.errstate(all="ignore"):
-                kc, ok = pair_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
-                                               np.where(bad[:, None, None], 1.0, Nc)),
-                                     np.where(bad[:, None], 0.0, Mc))
-            ok &= ~bad
+        elif fast:
+            kc, ok = numpy_kernel(Pc, Nc, Mc, bad)
         else:
             kc, ok = np.zeros(len(Pc), dtype=np.int8), np.zeros(len(Pc), dtype=bool)
         codes[sl] = np.where(bad, np.int8(INVALID), kc)

@@ -273,3 +273,83 @@ def kernel_planar(P, N, M, codes, ok, bad):
             c, nk = cs, ns
         m = _wrenches(c, nk, M[r], W, We)
         codes[r], ok[r] = _row(W, We, A, B, m, sg, strict)
+
+
+# ---- 3-D pairs: many.py's `pair_kernel`, compiled -------------------------------------------------
+
+UNSURE = 2
+
+
+@njit(cache=True)
+def _sign(v, e):
+    """-1 or 1 where |v| > e * SAFETY (a zero is never certain here), else UNSURE."""
+    if not (math.isfinite(v) and math.isfinite(e)):
+        return UNSURE
+    if abs(v) > e * SAFETY:
+        return 1 if v > 0 else -1
+    return UNSURE
+
+
+@njit(cache=True)
+def _side(d, de, dd, dde, n, mu):
+    """Where d = c_1 - c_0 lies against the cone of normal n (3,) and friction mu: 1 (d in K),
+    -1 (-d in K), 0 (neither: d outside the double cone), or UNSURE. The double cone is
+    ``q = |n|^2 |d|^2 - (1+mu^2)(d . n)^2 <= 0``; where q < 0, d . n != 0 picks the side (d != 0)."""
+    p, pe = _mul(d[0], de[0], n[0], 0.0)
+    t, te = _mul(d[1], de[1], n[1], 0.0)
+    fn, fne = _add(p, pe, t, te)
+    t, te = _mul(d[2], de[2], n[2], 0.0)
+    fn, fne = _add(fn, fne, t, te)
+    p, pe = _mul(n[0], 0.0, n[0], 0.0)
+    t, te = _mul(n[1], 0.0, n[1], 0.0)
+    nn, nne = _add(p, pe, t, te)
+    t, te = _mul(n[2], 0.0, n[2], 0.0)
+    nn, nne = _add(nn, nne, t, te)
+    m2, m2e = _mul(mu, 0.0, mu, 0.0)
+    w, we = _add(1.0, 0.0, m2, m2e)
+    a, ae = _mul(nn, nne, dd, dde)
+    f2, f2e = _mul(fn, fne, fn, fne)
+    b, be = _mul(w, we, f2, f2e)
+    q, qe = _sub(a, ae, b, be)
+    sq = _sign(q, qe)
+    if sq == 1:
+        return 0  # whatever d . n is (it may be exactly zero)
+    if sq == UNSURE:
+        return UNSURE
+    return _sign(fn, fne)
+
+
+@njit(cache=True, nogil=True)
+def kernel_pair(P, N, M, codes, ok, bad):
+    """Decide 3-D pairs P, N (n, 2, 3), M (n, 2) in place, as kernel_planar: EQUILIBRIUM iff d lies in
+    K_0 and -d in K_1, or the reverse (`closure.core.pair`); a cone that holds neither settles
+    NO_EQUILIBRIUM whatever the other's signs are. Coincident points go to the exact path."""
+    d, de = np.empty(3), np.empty(3)
+    cs, ns = np.empty((2, 3)), np.empty((2, 3))
+    for r in range(P.shape[0]):
+        bad[r] = _invalid(P[r], N[r], M[r])
+        codes[r], ok[r] = NO, False
+        if bad[r]:
+            codes[r] = INVALID
+            continue
+        if P[r, 0, 0] == P[r, 1, 0] and P[r, 0, 1] == P[r, 1, 1] and P[r, 0, 2] == P[r, 1, 2]:
+            continue  # coincident points: `pair.decide`
+        c, nk = P[r], N[r]
+        if _rescaled_row(P[r], N[r], cs, ns):
+            c, nk = cs, ns
+        for t in range(3):
+            d[t], de[t] = _sub(c[1, t], 0.0, c[0, t], 0.0)
+        p, pe = _mul(d[0], de[0], d[0], de[0])
+        t2, t2e = _mul(d[1], de[1], d[1], de[1])
+        dd, dde = _add(p, pe, t2, t2e)
+        t2, t2e = _mul(d[2], de[2], d[2], de[2])
+        dd, dde = _add(dd, dde, t2, t2e)
+        s0 = _side(d, de, dd, dde, nk[0], M[r, 0])
+        if s0 == 0:
+            ok[r] = True
+            continue
+        s1 = _side(d, de, dd, dde, nk[1], M[r, 1])
+        if s1 == 0:
+            ok[r] = True
+        elif s0 != UNSURE and s1 != UNSURE:
+            codes[r], ok[r] = (EQ if s0 == -s1 else NO), True

@@ -1,4 +1,5 @@
-"""check_batch's compiled kernel for planar grasps of k != 3 contacts (closure/batch/many.py).
+"""check_batch's compiled kernels for k != 3 contacts (closure/batch/many.py): planar grasps of any
+k (`kernel_planar`) and 3-D pairs (`kernel_pair`, many.py's `pair_kernel` one row at a time).
 
 docs/design.md, section "The decision procedure", "2-D, k contacts". The decision of
 `closure.core.planar_many` and of many.py's numpy `planar_kernel`, one row per loop iteration:

@@ -1,5 +1,6 @@
 """reports/make_contacts.py: its pipeline runs end to end on a few grasps a family, the markdown
-is a function of the json, and its exact planar reference gives the known answers."""
+is a function of the json (and of reports/k_rates.json, section 5, where it exists), and its exact
+planar reference gives the known answers."""
 
 import importlib.util
 import json
@@ -34,7 +35,7 @@ def test_reference_known_answers(mod):
 def test_pipeline_small(mod, tmp_path):
     res = mod.main(n=1, n_spatial=1, out=tmp_path)
     saved = json.loads((tmp_path / "contacts.json").read_text())
-    assert (tmp_path / "contacts.md").read_text() == mod.markdown(saved)
+    assert (tmp_path / "contacts.md").read_text() == mod.markdown(saved, tmp_path)  # no k_rates.json there
     assert all(r["disagree"] == 0 for part in ("planar", "pairs", "spatial") for r in res[part])
     assert all(r["FORCE_CLOSURE"] == 0 for r in res["pairs"])
     assert all(b["differ"] == 0 for b in res["batch"])

@@ -178,6 +178,7 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
     if run is None and fast and kernel == "numba":
         raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
                               "or use kernel='numpy'")
+    chunk = max(1, min(chunk, 3 * 262144 // k))  # buffers no larger than the three-contact driver's
     m = min(N, chunk) if N else 1
     pbuf, nbuf, mbuf = np.empty((m, k, d)), np.empty((m, k, d)), np.empty((m, k))
     pending = []
@@ -200,8 +201,8 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
             ok = ok & ~bad
             left = np.flatnonzero(~ok & ~bad)
             if len(left):
-                # the numpy kernel's bound (`AA`) proves exact zeros, as in dyadic marginal rows,
-                # which the compiled kernel's never takes: it sees the rows this one left first
+                # the numpy kernel's bound (`AA`) proves exact zeros (dyadic marginal rows), which
+                # the compiled kernel's bound never does: it takes these rows before the exact path
                 kl, okl = numpy_kernel(Pc[left], Nc[left], Mc[left], np.zeros(len(left), dtype=bool))
                 kc[left[okl]] = kl[okl]
                 ok[left[okl]] = True

@@ -117,6 +117,9 @@ def test_numba_and_numpy_kernels_agree(d):
     # double-double stage decides most 3-D ones (collinear contacts); verdicts still equal
     Q = np.round(P * 4) / 4
     Q[:, 2] = (Q[:, 0] + Q[:, 1]) / 2  # collinear contacts
+    from closure.batch.driver import prepare_stages
+
+    prepare_stages()  # else the stages wait until the exact path has paid for their compile
     a, da = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numba", return_filter=True)
     b, db = closure.check_batch(Q[:200], N[:200], 0.5, kernel="numpy", return_filter=True)
     assert np.array_equal(a, b) and not db.any()

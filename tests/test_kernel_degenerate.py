@@ -141,6 +141,26 @@ def test_sign_is_undecided_when_unsure_and_exact_zero_is_zero():
 
 # ---- the verdicts ---------------------------------------------------------------------------------
 
+@pytest.fixture(autouse=True, scope="module")
+def _stages_ready():
+    driver.prepare_stages()  # else each stage waits until the exact path has paid for its compile
+
+
+def test_a_stage_that_would_compile_waits_until_the_exact_path_paid_for_it(monkeypatch):
+    # the ski-rental rule (driver.DD_COMPILE_COST): while the double-double stage would compile, its
+    # rows take the exact path and their CPU time is charged; once that reaches the compile's cost
+    # the stage runs. Verdicts are the same either way.
+    P, N, M = workload("near-degenerate", 30, 4)
+    monkeypatch.setattr(driver, "_DD_READY", set())
+    monkeypatch.setattr(driver, "_DD_SPENT", {"dd": 0.0, "collinear": 0.0})
+    monkeypatch.setattr(driver, "_would_compile", lambda fn, args: True)
+    deferred, d0 = driver.check_batch(P, N, M, return_filter=True)
+    assert not d0.any() and driver._DD_SPENT["dd"] > 0 and not driver._DD_READY
+    driver._DD_SPENT["dd"] = driver.DD_COMPILE_COST["dd"]  # paid
+    codes, d1 = driver.check_batch(P, N, M, return_filter=True)
+    assert "dd" in driver._DD_READY and d1.mean() >= 0.9
+    assert np.array_equal(codes, deferred)
+
 def _stages(P, N, M):
     """(codes, ok after kernel_3d, ok after the double-double stage, zk) of the compiled kernels."""
     P, N, M = (np.ascontiguousarray(a, dtype=np.float64) for a in (P, N, M))

@@ -40,6 +40,7 @@ import math
 import os
 import sys
 import threading
+import time
 from fractions import Fraction
 from itertools import combinations
 
@@ -399,17 +400,66 @@ def _numba_kernel(dim):
 KERNEL_STAGES = {"float": 0, "double_double": 0}
 
 
+#: CPU seconds the exact path may spend, in this process, on rows a double-double stage would take
+#: before that stage compiles: about what each costs to compile from an empty cache (docs/design.md,
+#: section "The filter and its error model", "The kernel's double-double stage"). The ski-rental rule
+#: of `closure.batch.single`: a batch with a few degenerate rows never waits for a compile (they cost
+#: milliseconds each on the exact path); a process that keeps meeting them compiles once it has paid
+#: about as much. `prepare_stages` compiles at once.
+DD_COMPILE_COST = {"dd": 15.0, "collinear": 27.0}
+_DD_SPENT = {"dd": 0.0, "collinear": 0.0}
+_DD_READY: set = set()  # the stages loaded, cached, or judged worth compiling
+_CALL = threading.local()  # .deferred: the stages the current check_batch call deferred (per thread)
+
+
+def _stage_runs(name, fn, args) -> bool:
+    """Run the double-double stage `name` now? Yes once it is compiled, cached or paid for; else it is
+    deferred (its rows go to the exact path, whose CPU time check_batch charges to it)."""
+    if name not in _DD_READY:
+        if _DD_SPENT[name] < DD_COMPILE_COST[name] and _would_compile(fn, args):
+            deferred = getattr(_CALL, "deferred", None)
+            if deferred is not None:
+                deferred.add(name)
+            return False
+        _DD_READY.add(name)
+    _say_if_compiling(fn, args, 3, what=" (the double-double stage)" if name == "dd" else " (collinear contacts)")
+    return True
+
+
+def _would_compile(fn, args) -> bool:
+    """Would fn(*args) compile (not loaded in this process, not in numba's on-disk cache)?"""
+    return not fn.signatures and _cache_is_cold(fn, args)
+
+
+def prepare_stages() -> None:
+    """Compile (or load) the 3-D kernel's double-double stages now, for a caller that knows it will
+    meet many degenerate rows (the bench, the tests)."""
+    _DD_READY.update(DD_COMPILE_COST)
+    fn = _numba_kernel(3)
+    if fn is None:
+        return
+    P = np.array([[[0.0, 0, 0], [1, 0, 0], [2, 0, 0]], [[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]])
+    N = np.array([[[1.0, 0, 0], [-1, 0, 0], [0, 1, 0]], [[1.0, -0.75, 1], [-1, 0.75, 1], [0, -1, 0]]])
+    M = np.array([[0.5, 0.5, 0.5], [1.25, 1.25, 0.5]])
+    rows = np.arange(2)
+    from closure.batch import numba_kernel as nb
+
+    codes, ok, zk = np.empty(2, dtype=np.int8), np.zeros(2, dtype=np.bool_), np.zeros(2, dtype=np.int8)
+    nb.kernel_dd_3d(P, N, M, rows, codes, ok, zk)
+    nb.kernel_dd_collinear_3d(P, N, M, rows[:1], codes, ok)  # row 0 has collinear contacts
+
+
 def _double_double_3d(nb, P, N, M, codes, ok, bad, zk) -> None:
     """The rows `kernel_3d` left undecided through the double-double stage (`numba_kernel.kernel_dd_3d`,
-    then `kernel_dd_collinear_3d` for collinear contacts, each compiled on the first batch that has
-    such rows), serially on this thread."""
+    then `kernel_dd_collinear_3d` for collinear contacts; each compiled once it has paid, `_stage_runs`),
+    serially on this thread."""
     rows = np.flatnonzero(~(ok | bad))
     KERNEL_STAGES["float"] += len(ok) - len(rows) - int(np.count_nonzero(bad))
-    if len(rows):
+    if len(rows) and _stage_runs("dd", nb.kernel_dd_3d, (P, N, M, rows, codes, ok, zk)):
         nb.kernel_dd_3d(P, N, M, rows, codes, ok, zk)
         left = rows[~ok[rows] & (zk[rows] & nb.ZK_COLLINEAR != 0)]
-        if len(left):  # collinear contacts: their own kernel, compiled only when such rows come
-            nb.kernel_dd_collinear_3d(P, N, M, left, codes, ok)
+        if len(left) and _stage_runs("collinear", nb.kernel_dd_collinear_3d, (P, N, M, left, codes, ok)):
+            nb.kernel_dd_collinear_3d(P, N, M, left, codes, ok)  # collinear contacts: a kernel of their own
         KERNEL_STAGES["double_double"] += int(np.count_nonzero(ok[rows]))
 
 
@@ -451,46 +501,52 @@ def _on_threads(fn, args, n) -> None:
         f.result()
 
 
-_checked: list = []  # [True] once this process compared the constants
+_checked: set = set()  # the kernel modules whose constants this process compared
 STALE_NOTE = ("closure: numba's cache holds batch kernels compiled with other error-bound constants than "
               "closure.exact.roundoff has now: they are recompiled\n")
 
 
 def _refresh_stale_cache(nb) -> None:
-    """Make sure the kernels this process runs hold the error-bound constants of
-    `closure.exact.roundoff`. numba's cache is keyed by the kernel module's own source, so an edit
-    of roundoff alone would leave the old constants in cached kernels: if the cached
-    `compiled_constants` differ from the module's, clear every kernel's cache entry before any
-    kernel is loaded, so that the first call compiles them from the current constants."""
-    if _checked:
+    """Make sure the kernels of module nb (`numba_kernel`, `numba_many`) that this process runs
+    hold the error-bound constants of `closure.exact.roundoff`. numba's cache is keyed by the
+    kernel module's own source, so an edit of roundoff alone would leave the old constants in
+    cached kernels: if the cached `compiled_constants` differ from the module's, clear every
+    kernel's cache entry of nb before any kernel is loaded, so that the first call compiles them
+    from the current constants. Once per process and module."""
+    if nb.__name__ in _checked:
         return
-    _checked.append(True)
-    if tuple(nb.compiled_constants()) == tuple(nb.CONSTANTS) and \
-            tuple(nb.compiled_xf_constants()) == tuple(nb.XF_CONSTANTS):  # the double-double stage's too
+    _checked.add(nb.__name__)
+    # (guard, constants): every module has `compiled_constants`; numba_kernel also guards its
+    # double-double stage's constants (`compiled_xf_constants`)
+    guards = [(nb.compiled_constants, nb.CONSTANTS)]
+    if hasattr(nb, "compiled_xf_constants"):
+        guards.append((nb.compiled_xf_constants, nb.XF_CONSTANTS))
+    if all(tuple(g()) == tuple(c) for g, c in guards):
         return
     sys.stderr.write(STALE_NOTE)
     for fn in vars(nb).values():
         cache = getattr(fn, "_cache", None)
-        guard = fn is nb.compiled_constants or fn is nb.compiled_xf_constants
-        if not guard and cache is not None and hasattr(cache, "flush"):
+        if all(fn is not g for g, _ in guards) and cache is not None and hasattr(cache, "flush"):
             cache.flush()
-    nb.compiled_constants.recompile()  # from the current constants, saved: the next process agrees
-    nb.compiled_xf_constants.recompile()
+    for g, _ in guards:
+        g.recompile()  # from the current constants, saved: the next process agrees
 
 
-COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps, once, about 15 seconds...\n"
-_noted: set = set()  # the dimensions whose note this process has written
+COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps{what}, once, about 15 seconds...\n"
+_noted: set = set()  # the dimensions (or (dimension, what)) whose note this process has written
 
 
-def _say_if_compiling(fn, args, d) -> None:
+def _say_if_compiling(fn, args, d, what="") -> None:
     """Write COMPILE_NOTE to stderr before a call that will compile `fn` (numba's on-disk cache has
     no entry for these argument types): once per process and kernel, and only then (a warm
-    cache loads in about a second and says nothing)."""
-    if d in _noted or fn.signatures:
+    cache loads in about a second and says nothing). what: words after the dimension, for the
+    kernels of k != 3 contacts (closure/batch/many.py)."""
+    key = (d, what) if what else d
+    if key in _noted or fn.signatures:
         return
     if _cache_is_cold(fn, args):
-        _noted.add(d)
-        sys.stderr.write(COMPILE_NOTE.format(d=d))
+        _noted.add(key)
+        sys.stderr.write(COMPILE_NOTE.format(d=d, what=what))
         sys.stderr.flush()
 
 
@@ -542,7 +598,8 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     if P.shape[1] != 3:  # k contacts: closure/batch/many.py
         from closure.batch.many import check_batch_k
 
-        return check_batch_k(P, Nn, M, on_invalid=on_invalid, return_filter=return_filter, chunk=chunk)
+        return check_batch_k(P, Nn, M, on_invalid=on_invalid, return_filter=return_filter, chunk=chunk,
+                             kernel=kernel)
     N, d = P.shape[0], P.shape[2]
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)
@@ -564,6 +621,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     # need theirs only when they are not float64 C-contiguous writable already
     pbuf, nbuf, mbuf = np.empty((m, 3, d)), np.empty((m, 3, d)), np.empty((m, 3))
     pending = []
+    deferred = _CALL.deferred = set()
     for s in range(0, N, chunk):
         sl = slice(s, min(N, s + chunk))
         Pc, ip = _chunk(P[sl], pbuf)
@@ -580,7 +638,13 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
         codes[sl] = np.where(bad, np.int8(INVALID), kc)
         decided[sl] = ok
         pending.append(np.flatnonzero(~ok & ~bad) + s)
+    if deferred:  # the exact path's CPU time is charged to the stages that would have taken its rows
+        t = time.process_time()
     exact_rows(pending, P, Nn, M, codes, on_invalid, lambda g: int(decide(g, certify=False)[0]))
+    if deferred:
+        spent = time.process_time() - t
+        for name in deferred:
+            _DD_SPENT[name] += spent
     return (codes, decided) if return_filter else codes
 
 

@@ -1,14 +1,18 @@
 """check_batch for grasps of k != 3 contacts: (N, k, d) arrays, codes equal to closure.check's.
 
-docs/design.md, section "The decision procedure", "2-D, k contacts". Planar rows go through a
-numpy kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
+docs/design.md, section "The decision procedure", "2-D, k contacts". Planar rows go through
+`closure.batch.numba_many.kernel_planar` where numba is installed (kernel "auto" or "numba": the
+same test compiled, one row at a time, on the driver's threads; the rows it leaves go through the
+numpy kernel next, whose bound proves exact zeros), else (or with kernel="numpy") through a numpy
+kernel: the test of `closure.core.planar_many` on whole chunks at once (the primitive
 wrenches, every candidate ``w_a x w_b`` and every sign ``(w_a x w_b) . w_j`` as error-bounded
 arrays, `closure.exact.filtered.AA`), with a frictionless contact's ray written as two equal
 edges so that every row has m = 2k wrenches (a repeated wrench changes neither the cone nor the
 candidates' verdict). A row whose signs the bound leaves undecided, or whose wrenches do not
-have rank 3, goes to `planar_many.verdict_only` (exact). 3-D pairs go through `pair_kernel`
-(the four cone tests of `closure.core.pair` on error-bounded arrays; coincident points and
-undecided signs to `pair.decide`), 3-D rows of k >= 4 contacts through `closure.core.spatial_many`
+have rank 3, goes to `planar_many.verdict_only` (exact). 3-D pairs go through
+`numba_many.kernel_pair` where numba is installed, then (or with kernel="numpy" only) through
+`pair_kernel` (the four cone tests of `closure.core.pair` on error-bounded arrays; coincident
+points and undecided signs to `pair.decide`), 3-D rows of k >= 4 contacts through `closure.core.spatial_many`
 one by one.
 """
 
@@ -96,6 +100,23 @@ def pair_kernel(P, Nn, M):
     return np.where(eq, np.int8(Verdict.EQUILIBRIUM), np.int8(Verdict.NO_EQUILIBRIUM)).astype(np.int8), ok
 
 
+def _planar_numpy(P, Nn, M, bad):
+    """planar_kernel on rows (n, k, 2) that are not bad, rescaled, in parts that bound its memory."""
+    from closure.batch.driver import _rescale
+
+    n, k, _ = P.shape
+    step = max(1, _CELLS // (k * (2 * k - 1) * 2 * k))
+    codes, ok = np.zeros(n, dtype=np.int8), np.zeros(n, dtype=bool)
+    for s in range(0, n, step):
+        sl = slice(s, s + step)
+        b = bad[sl]
+        with np.errstate(all="ignore"):
+            codes[sl], ok[sl] = planar_kernel(*_rescale(np.where(b[:, None, None], 1.0, P[sl]),
+                                                        np.where(b[:, None, None], 1.0, Nn[sl])),
+                                              np.where(b[:, None], 0.0, M[sl]))
+    return codes, ok & ~bad
+
+
 def _exact_code(grasp) -> int:
     if grasp.dim == 2:
         from closure.core.planar_many import verdict_only
@@ -110,16 +131,54 @@ def _exact_code(grasp) -> int:
     return int(decide(grasp)[0])
 
 
-def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144):
+def _compiled(d):
+    """run(P, N, M) -> (codes, ok, bad) of one chunk by `numba_many.kernel_planar` (d = 2) or
+    `kernel_pair` (3-D pairs), or None without numba (or with NUMBA_DISABLE_JIT=1)."""
+    try:
+        from closure.batch import numba_many as nm
+    except ImportError:
+        return None
+    from closure.batch.driver import _on_threads, _refresh_stale_cache, _say_if_compiling
+
+    _refresh_stale_cache(nm)
+    fn, what = (nm.kernel_planar, " of k != 3 contacts") if d == 2 else (nm.kernel_pair, " of two contacts")
+
+    def run(P, N, M):
+        n = len(P)
+        codes, ok, bad = np.empty(n, dtype=np.int8), np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        args = (P, N, M, codes, ok, bad)
+        _say_if_compiling(fn, args, d, what)
+        _on_threads(fn, args, n)
+        return codes, ok, bad
+
+    return run
+
+
+def _pair_numpy(P, Nn, M, bad):
+    """pair_kernel on rows (n, 2, 3) that are not bad, rescaled."""
+    from closure.batch.driver import _rescale
+
+    with np.errstate(all="ignore"):
+        codes, ok = pair_kernel(*_rescale(np.where(bad[:, None, None], 1.0, P), np.where(bad[:, None, None], 1.0, Nn)),
+                                np.where(bad[:, None], 0.0, M))
+    return codes, ok & ~bad
+
+
+def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=262144, kernel="auto"):
     """codes (and the filter mask) of grasps (N, k, d), k != 3; arguments as `check_batch` (checked there)."""
-    from closure.batch.driver import INVALID, _bad_rows, _chunk, _rescale, _row_error, exact_rows
+    from closure.batch.driver import INVALID, _bad_rows, _chunk, _row_error, exact_rows
+    from closure.errors import InvalidArgument
 
     N, k, d = P.shape
     codes = np.empty(N, dtype=np.int8)
     decided = np.zeros(N, dtype=bool)
-    if d == 2:
-        pairs = k * (2 * k - 1)
-        chunk = max(1, min(chunk, _CELLS // (pairs * 2 * k)))
+    fast = d == 2 or k == 2  # the kinds with kernels; 3-D rows of k >= 4 go one by one
+    run = _compiled(d) if fast and kernel != "numpy" else None
+    numpy_kernel = _planar_numpy if d == 2 else _pair_numpy
+    if run is None and fast and kernel == "numba":
+        raise InvalidArgument("kernel is 'numba' but numba is not installed: pip install numba, "
+                              "or use kernel='numpy'")
+    chunk = max(1, min(chunk, 3 * 262144 // k))  # buffers no larger than the three-contact driver's
     m = min(N, chunk) if N else 1
     pbuf, nbuf, mbuf = np.empty((m, k, d)), np.empty((m, k, d)), np.empty((m, k))
     pending = []
@@ -128,25 +187,27 @@ def check_batch_k(P, Nn, M, *, on_invalid="raise", return_filter=False, chunk=26
         Pc, ip = _chunk(P[sl], pbuf)
         Nc, inn = _chunk(Nn[sl], nbuf)
         Mc, im = _chunk(M[sl], mbuf)
-        bad = _bad_rows(Pc, Nc, Mc)
+        if run is not None:
+            kc, ok, bad = run(Pc, Nc, Mc)
+        else:
+            bad = _bad_rows(Pc, Nc, Mc)
         for inexact in (ip, inn, im):
             if inexact is not None:
                 bad = bad | inexact
         if bad.any() and on_invalid == "raise":
             r = int(np.flatnonzero(bad)[0]) + s
             raise _row_error(r, P[r], Nn[r], M[r])
-        if d == 2:
-            with np.errstate(all="ignore"):
-                kc, ok = planar_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
-                                                 np.where(bad[:, None, None], 1.0, Nc)),
-                                       np.where(bad[:, None], 0.0, Mc))
-            ok &= ~bad
-        elif k == 2:
-            with np.errstate(all="ignore"):
-                kc, ok = pair_kernel(*_rescale(np.where(bad[:, None, None], 1.0, Pc),
-                                               np.where(bad[:, None, None], 1.0, Nc)),
-                                     np.where(bad[:, None], 0.0, Mc))
-            ok &= ~bad
+        if run is not None:
+            ok = ok & ~bad
+            left = np.flatnonzero(~ok & ~bad)
+            if len(left):
+                # the numpy kernel's bound (`AA`) proves exact zeros (dyadic marginal rows), which
+                # the compiled kernel's bound never does: it takes these rows before the exact path
+                kl, okl = numpy_kernel(Pc[left], Nc[left], Mc[left], np.zeros(len(left), dtype=bool))
+                kc[left[okl]] = kl[okl]
+                ok[left[okl]] = True
+        elif fast:
+            kc, ok = numpy_kernel(Pc, Nc, Mc, bad)
         else:
             kc, ok = np.zeros(len(Pc), dtype=np.int8), np.zeros(len(Pc), dtype=bool)
         codes[sl] = np.where(bad, np.int8(INVALID), kc)

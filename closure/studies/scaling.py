@@ -226,7 +226,9 @@ def _rows_sentence(kr) -> str:
 
 def mix_run(count=100, seed=0, families=MIX_FAMILIES):
     P, N, M, labels = mix(count, seed, families)
-    check_batch(P[::count], N[::count], M[::count])  # one row of each family: every kernel stage compiled first
+    from closure.batch.driver import prepare_stages
+
+    prepare_stages()  # every kernel stage compiled (or loaded) first, not when the exact path has paid
     codes, decided, dt, st, shares = _staged(P, N, M)
     fams = {}
     for f in families:

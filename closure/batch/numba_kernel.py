@@ -1336,3 +1336,861 @@ def certify_2d(P, N, M, codes, found, vals):
             H[:, :] = 0.0
             _fc_rows_2d(P[k], N[k], M[k], H)
             found[k] = 1 if _fc_proof(P[k], N[k], M[k], H, vals[k]) else 0
+
+
+# ---- the double-double stage of the 3-D rows (`_dd_3d`) -------------------------------------------
+#
+# Where the float bounds of `_one_3d` leave a sign undecided (an exactly marginal squeeze, a contact
+# plane tangent to a cone, a planar edge along a triangle side, such inputs moved by a few ulps), the
+# row is decided again from its inputs in double-double, with the rules of the scalar exact path
+# (`closure.core.decide`, `friction_cone.plane_cone`, `point_test.run_point_test`): rays and zero
+# cones, the A / C / axes forms, exact zeros. A value is a tuple (h, l, e) as `closure.exact.expansion.XF`
+# holds it (h + l a double-double, the real value within e of it), with the same operations and bounds
+# (derived in `closure.exact.roundoff`); e == 0 means h + l is the value, which decides the exact zeros
+# of the polynomial values of float inputs wherever no rounding fell below the double-double. What
+# this stage cannot decide (collinear contacts, exact zeros behind an irrational square root, values
+# out of range) goes to the exact path as before. These functions are called, not inlined: their
+# code is compiled once, and a row the float bounds decide never reaches them.
+
+from closure.exact.roundoff import BIG as XF_BIG  # noqa: E402
+from closure.exact.roundoff import SAFETY as XF_SAFETY  # noqa: E402  (the scalar factor, as XF.sign)
+from closure.exact.roundoff import SPLIT as XF_SPLIT  # noqa: E402
+from closure.exact.roundoff import SQRT_PROP as XF_SQRT_PROP  # noqa: E402
+from closure.exact.roundoff import TINY as XF_TINY  # noqa: E402
+from closure.exact.roundoff import XF_ADD, XF_LOWER, XF_MUL, XF_ROUND  # noqa: E402
+from closure.exact.roundoff import U as XF_U  # noqa: E402
+
+#: the constants of this section as Python holds them now (compared with `compiled_xf_constants`,
+#: as CONSTANTS is with `compiled_constants`)
+XF_CONSTANTS = (XF_BIG, XF_SAFETY, XF_SPLIT, XF_SQRT_PROP, XF_TINY, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, XF_U)
+
+
+@njit(cache=True, error_model="numpy")
+def compiled_xf_constants():
+    """The double-double stage's constants as this module's compiled code holds them."""
+    return (XF_BIG, XF_SAFETY, XF_SPLIT, XF_SQRT_PROP, XF_TINY, XF_ADD, XF_LOWER, XF_MUL, XF_ROUND, XF_U)
+
+
+@njit(cache=True, error_model="numpy")
+def _x(v):
+    """A float as an exact double-double."""
+    return (v, 0.0, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _xadd(a, b):
+    """a + b (`XF.__add__`): TwoSum of the high parts and of the small parts; only the two
+    remainders that fall below the double-double are charged, exactly known."""
+    ah, al, ae = a
+    bh, bl, be = b
+    s = ah + bh
+    bb = s - ah
+    se = (ah - (s - bb)) + (bh - bb)
+    e = ae + be
+    if se == 0.0 and al == 0.0 and bl == 0.0:
+        return (s, 0.0, e)
+    t = al + bl
+    bb = t - al
+    te = (al - (t - bb)) + (bl - bb)
+    v = se + t
+    bb = v - se
+    ve = (se - (v - bb)) + (t - bb)
+    h = s + v
+    bb = h - s
+    lo = (s - (h - bb)) + (v - bb)
+    if te != 0.0 or ve != 0.0:
+        e = e + abs(te) + abs(ve)
+    return (h, lo, e)
+
+
+@njit(cache=True, error_model="numpy")
+def _xneg(a):
+    return (-a[0], -a[1], a[2])
+
+
+@njit(cache=True, error_model="numpy")
+def _xsub(a, b):
+    return _xadd(a, _xneg(b))
+
+
+@njit(cache=True, error_model="numpy")
+def _xmul(a, b):
+    """a * b (`XF.__mul__`): Dekker's TwoProduct of the high parts (Veltkamp splitting, no FMA), the
+    cross terms rounded and charged XF_MUL, the propagated bounds; outside TwoProduct's range the
+    product's rounding is charged as U |p| + eta."""
+    ah, al, ae = a
+    bh, bl, be = b
+    if (ah == 0.0 and ae == 0.0) or (bh == 0.0 and be == 0.0):
+        return (0.0, 0.0, 0.0)
+    p = ah * bh
+    if abs(ah) < XF_BIG and abs(bh) < XF_BIG and abs(p) >= XF_TINY:
+        t = XF_SPLIT * ah
+        x1 = t - (t - ah)
+        x2 = ah - x1
+        t = XF_SPLIT * bh
+        y1 = t - (t - bh)
+        y2 = bh - y1
+        pe = ((x1 * y1 - p) + x1 * y2 + x2 * y1) + x2 * y2
+        rnd = 0.0
+    else:
+        pe, rnd = 0.0, XF_U * abs(p) + ETA
+    if al == 0.0 and bl == 0.0:
+        if ae == 0.0 and be == 0.0:  # p + pe is the product: no error
+            return (p, pe, rnd)
+        s = pe
+    else:
+        t1, t2, t3 = ah * bl, al * bh, al * bl
+        s = ((pe + t1) + t2) + t3
+        rnd += XF_MUL * (abs(pe) + abs(t1) + abs(t2) + abs(t3)) + 4 * ETA
+    h = p + s
+    bb = h - p
+    lo = (p - (h - bb)) + (s - bb)
+    if ae != 0.0 or be != 0.0:
+        rnd += (abs(ah) + abs(al)) * be + (abs(bh) + abs(bl)) * ae + ae * be + ETA
+    return (h, lo, rnd)
+
+
+@njit(cache=True, error_model="numpy")
+def _xsqrt(x):
+    """sqrt of a value whose sign is known to be >= 0 (`XF.sqrt`): one Newton step from sqrt(h)
+    with its a-posteriori bound, and the propagated min(sqrt(e), e / sqrt(x))."""
+    xh, xl, e = x
+    if not (math.isfinite(xh) and math.isfinite(e)):
+        return (math.nan, 0.0, math.inf)
+    if xh <= 0.0:
+        return (0.0, 0.0, math.sqrt(e) * XF_SQRT_PROP + ETA if e != 0.0 else 0.0)
+    r = math.sqrt(xh)
+    p = r * r
+    if not (r < XF_BIG) or p < XF_TINY:  # TwoProduct of r r cannot be trusted
+        return (r, 0.0, math.inf)
+    t = XF_SPLIT * r
+    x1 = t - (t - r)
+    x2 = r - x1
+    pe = ((x1 * x1 - p) + x1 * x2 + x2 * x1) + x2 * x2
+    q = xh - p  # exact (Sterbenz)
+    res = (q - pe) + xl
+    res_err = XF_ADD * (abs(q) + abs(pe) + abs(xl))
+    d = 0.0
+    if res == 0.0 and res_err == 0.0:
+        h, lo, err = r, 0.0, 0.0
+    else:
+        corr = res / (2.0 * r)
+        h = r + corr
+        bb = h - r
+        lo = (r - (h - bb)) + (corr - bb)
+        d = (abs(res) + res_err) / r
+        err = d * d / (2.0 * r) + res_err / (2.0 * r) + XF_ROUND * abs(corr)
+    if e != 0.0:
+        lo_root = (r - d) * XF_LOWER if (res != 0.0 or res_err != 0.0) else r * XF_LOWER
+        prop = math.sqrt(e) if lo_root <= 0.0 else min(math.sqrt(e), e / lo_root)
+        err += prop * XF_SQRT_PROP + ETA
+    return (h, lo, err)
+
+
+@njit(cache=True, error_model="numpy")
+def _xsign(a):
+    """-1, 0 or 1 where the bound decides (`XF.sign`: e == 0 is the exact value), else UNDECIDED."""
+    h, lo, e = a
+    if not (math.isfinite(h) and math.isfinite(e) and math.isfinite(lo)):
+        return UNDECIDED
+    if e == 0.0:
+        return (h > 0.0) - (h < 0.0)
+    if abs(h) * XF_LOWER > e * XF_SAFETY:
+        return 1 if h > 0.0 else -1
+    return UNDECIDED
+
+
+@njit(cache=True, error_model="numpy")
+def _xdot3(a0, a1, a2, b0, b1, b2):
+    return _xadd(_xadd(_xmul(a0, b0), _xmul(a1, b1)), _xmul(a2, b2))
+
+
+@njit(cache=True, error_model="numpy")
+def _xdiff(c, j, i, t):
+    """c[j, t] - c[i, t], exact as a double-double (TwoSum)."""
+    return _xsub(_x(c[j, t]), _x(c[i, t]))
+
+
+@njit(cache=True, error_model="numpy")
+def _xform(nn, aa, an, bn, w):
+    """`_cone_form` in double-double: |n|^2 (a . b) - w (a . n)(b . n)."""
+    return _xsub(_xmul(nn, aa), _xmul(w, _xmul(an, bn)))
+
+
+@njit(cache=True, error_model="numpy")
+def _xsq_dot(c, n, q, j, k, w):
+    """(sign of d . n_q, sign of the cone form at d) for d = c_k - c_j, contact q (the squeeze)."""
+    d0, d1, d2 = _xdiff(c, k, j, 0), _xdiff(c, k, j, 1), _xdiff(c, k, j, 2)
+    n0, n1, n2 = _x(n[q, 0]), _x(n[q, 1]), _x(n[q, 2])
+    fn = _xdot3(d0, d1, d2, n0, n1, n2)
+    nn = _xdot3(n0, n1, n2, n0, n1, n2)
+    ff = _xdot3(d0, d1, d2, d0, d1, d2)
+    return _xsign(fn), _xsign(_xform(nn, ff, fn, fn, w))
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_squeeze(c, n, zi, Wx):
+    """Contact zi holds only zero force: the squeeze d = c_k - c_j between the other two, in the
+    closed cones (a cone form <= 0 with f . n of the right sign; the form is 0 only on the cone's
+    boundary, where f . n != 0 since d != 0). (code, good)."""
+    j = 1 if zi == 0 else 0
+    k = 1 if zi == 2 else 2
+    sa0, sq0 = _xsq_dot(c, n, j, j, k, (Wx[j, 0], Wx[j, 1], Wx[j, 2]))
+    sa1, sq1 = _xsq_dot(c, n, k, j, k, (Wx[k, 0], Wx[k, 1], Wx[k, 2]))
+    if sq0 == UNDECIDED or sq1 == UNDECIDED:
+        return NO, False
+    if sq0 > 0 or sq1 > 0:
+        return NO, True
+    if sa0 == UNDECIDED or sa1 == UNDECIDED:
+        return NO, False
+    return (EQ, True) if sa0 * sa1 < 0 else (NO, True)
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_rows(c, n, Wx, i, kind, Hh, Hl, He, base, gen, R):
+    """Append contact i's point-test rows (in squeeze coordinates x, double-double) at row R: a wedge
+    (kind -1) its two oriented edge rows, a ray (kind 0) L, -L and n . f as
+    `friction_cone.plane_cone` does, from the A form where A != 0, else the C form, else the axes.
+    Returns the new row count, or -1 where a sign stays undecided."""
+    j = 1 if i == 0 else 0
+    k = 1 if i == 2 else 2
+    u0, u1, u2 = _xdiff(c, j, i, 0), _xdiff(c, j, i, 1), _xdiff(c, j, i, 2)
+    v0, v1, v2 = _xdiff(c, k, i, 0), _xdiff(c, k, i, 1), _xdiff(c, k, i, 2)
+    n0, n1, n2 = _x(n[i, 0]), _x(n[i, 1]), _x(n[i, 2])
+    nn = _xdot3(n0, n1, n2, n0, n1, n2)
+    un = _xdot3(u0, u1, u2, n0, n1, n2)
+    vn = _xdot3(v0, v1, v2, n0, n1, n2)
+    uu = _xdot3(u0, u1, u2, u0, u1, u2)
+    vv = _xdot3(v0, v1, v2, v0, v1, v2)
+    uv = _xdot3(u0, u1, u2, v0, v1, v2)
+    w = (Wx[i, 0], Wx[i, 1], Wx[i, 2])
+    A = _xform(nn, uu, un, un, w)
+    B = _xform(nn, uv, un, vn, w)
+    C = _xform(nn, vv, vn, vn, w)
+    sA = _xsign(A)
+    if sA == UNDECIDED:
+        return -1
+    which = 0  # 0: A form, 1: C form, 2: the axes y1, y2
+    if sA == 0:
+        sC = _xsign(C)
+        if sC == UNDECIDED:
+            return -1
+        which = 1 if sC != 0 else 2
+    t0, t1 = COORD[i, 0], COORD[i, 1]
+    if kind == 0:  # a ray: D = 0
+        if which == 2:
+            return -1  # A = C = 0 with D = 0 makes Q vanish: not a cone (never reached)
+        L0, L1 = (A, B) if which == 0 else (B, C)
+        for h in range(3):
+            r = R + h
+            for t in range(3):
+                Hh[r, t], Hl[r, t], He[r, t] = 0.0, 0.0, 0.0
+            if h == 2:
+                a0, a1 = un, vn
+            elif h == 0:
+                a0, a1 = L0, L1
+            else:
+                a0, a1 = _xneg(L0), _xneg(L1)
+            Hh[r, t0], Hl[r, t0], He[r, t0] = a0
+            Hh[r, t1], Hl[r, t1], He[r, t1] = a1
+            base[r] = R if h < 2 else R + 2  # L and -L: one plane, zero together
+            gen[r] = h != 1
+        return R + 3
+    D = _xsub(_xmul(B, B), _xmul(A, C))
+    if _xsign(D) != 1:
+        return -1  # D > 0 for a cut cone; a bound that cannot see it leaves the row
+    rt = _xsqrt(D)
+    yn0 = _xsub(_xmul(vv, un), _xmul(uv, vn))
+    yn1 = _xsub(_xmul(uu, vn), _xmul(uv, un))
+    for h in range(2):
+        if which == 0:
+            a0, a1 = A, (_xsub(B, rt) if h == 0 else _xadd(B, rt))
+        elif which == 1:
+            a0, a1 = (_xsub(B, rt) if h == 0 else _xadd(B, rt)), C
+        else:
+            a0, a1 = (_x(1.0), _x(0.0)) if h == 0 else (_x(0.0), _x(1.0))
+        orient = _xsign(_xadd(_xmul(a0, yn0), _xmul(a1, yn1)))
+        if orient != 1 and orient != -1:
+            return -1
+        if orient < 0:
+            a0, a1 = _xneg(a0), _xneg(a1)
+        r = R + h
+        for t in range(3):
+            Hh[r, t], Hl[r, t], He[r, t] = 0.0, 0.0, 0.0
+        Hh[r, t0], Hl[r, t0], He[r, t0] = a0
+        Hh[r, t1], Hl[r, t1], He[r, t1] = a1
+        base[r] = r
+        gen[r] = True
+    return R + 2
+
+
+@njit(cache=True, error_model="numpy")
+def _xrow(Hh, Hl, He, r, t):
+    return (Hh[r, t], Hl[r, t], He[r, t])
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_point_test(Hh, Hl, He, base, gen, R, sg, strict):
+    """`point_test.run_point_test` on R rows in double-double: every pair of generating rows gives
+    a candidate (their cross product; one whose coordinates are all exactly zero is none), each row
+    is signed on it (a row of the same plane as a generating one is zero there), a candidate with a
+    row certainly of each sign fails; FORCE_CLOSURE where every row is strict on some passing
+    candidate. Where a candidate stays unsure (an exact zero behind a square root), the candidates
+    that may pass are summed into a probe point as `_point_test` does: every row certainly strict
+    there is force closure whatever the unsure candidates are. (code, good): good is False where a
+    sign that matters stays undecided."""
+    passing = False
+    unsure_seen = False
+    probe = np.zeros(3)
+    for r in range(R):
+        strict[r] = False
+    for a in range(R):
+        if not gen[a]:
+            continue
+        for b in range(a + 1, R):
+            if not gen[b]:
+                continue
+            a0, a1, a2 = _xrow(Hh, Hl, He, a, 0), _xrow(Hh, Hl, He, a, 1), _xrow(Hh, Hl, He, a, 2)
+            b0, b1, b2 = _xrow(Hh, Hl, He, b, 0), _xrow(Hh, Hl, He, b, 1), _xrow(Hh, Hl, He, b, 2)
+            X0 = _xsub(_xmul(a1, b2), _xmul(a2, b1))
+            X1 = _xsub(_xmul(a2, b0), _xmul(a0, b2))
+            X2 = _xsub(_xmul(a0, b1), _xmul(a1, b0))
+            s0, s1, s2 = _xsign(X0), _xsign(X1), _xsign(X2)
+            if s0 == 0 and s1 == 0 and s2 == 0:
+                continue  # the zero vector: no candidate
+            unsure = not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1)
+            npos = nneg = 0
+            for r in range(R):
+                sg[r] = 0
+                if r == a or r == b or base[r] == base[a] or base[r] == base[b]:
+                    continue
+                s = _xsign(_xdot3(_xrow(Hh, Hl, He, r, 0), _xrow(Hh, Hl, He, r, 1), _xrow(Hh, Hl, He, r, 2),
+                                  X0, X1, X2))
+                if s == UNDECIDED:
+                    unsure = True
+                    continue
+                sg[r] = s
+                npos += s > 0
+                nneg += s < 0
+            if npos and nneg:
+                continue
+            _add_probe(probe, X0[0], X1[0], X2[0], -1.0 if nneg else 1.0)
+            if unsure:
+                unsure_seen = True
+                continue
+            if nneg == 0:
+                passing = True
+                for r in range(R):
+                    if sg[r] > 0:
+                        strict[r] = True
+            if npos == 0:
+                passing = True
+                for r in range(R):
+                    if sg[r] < 0:
+                        strict[r] = True
+    if unsure_seen:
+        return (FC, True) if _dd_probe_is_interior(Hh, Hl, He, R, probe) else (NO, False)
+    if not passing:
+        return NO, True
+    for r in range(R):
+        if not strict[r]:
+            return EQ, True
+    return FC, True
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_probe_is_interior(Hh, Hl, He, R, probe):
+    """Is every row certainly of one strict sign at the float point probe (exact, as it is)? Then
+    probe or -probe is a point strict on every row: force closure (`_probe_is_interior`; a ray's rows
+    L and -L are never both strict, so a row set with a ray never passes)."""
+    npos = nneg = 0
+    p0, p1, p2 = _x(probe[0]), _x(probe[1]), _x(probe[2])
+    for r in range(R):
+        s = _xsign(_xdot3(_xrow(Hh, Hl, He, r, 0), _xrow(Hh, Hl, He, r, 1), _xrow(Hh, Hl, He, r, 2), p0, p1, p2))
+        if s != 1 and s != -1:
+            return False
+        npos += s > 0
+        nneg += s < 0
+    return npos == R or nneg == R
+
+
+#: zk bits beyond the zero cones' (bits 0-2), set only by `_dd_3d`: contact i's planar cone is a ray
+#: (the contact plane touches the cone) at bit 3 + i; the contacts are collinear (no contact plane) at bit 6
+ZK_RAY, ZK_COLLINEAR = 8, 64
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_3d(c, n, mu):
+    """Decide a 3-D row in double-double as the exact path does: (code, good, zk bits: the zero
+    cones, and `ZK_RAY`, `ZK_COLLINEAR`)."""
+    u0, u1, u2 = _xdiff(c, 1, 0, 0), _xdiff(c, 1, 0, 1), _xdiff(c, 1, 0, 2)
+    v0, v1, v2 = _xdiff(c, 2, 0, 0), _xdiff(c, 2, 0, 1), _xdiff(c, 2, 0, 2)
+    nu0 = _xsub(_xmul(u1, v2), _xmul(u2, v1))
+    nu1 = _xsub(_xmul(u2, v0), _xmul(u0, v2))
+    nu2 = _xsub(_xmul(u0, v1), _xmul(u1, v0))
+    s0, s1, s2 = _xsign(nu0), _xsign(nu1), _xsign(nu2)
+    if not (s0 == 1 or s0 == -1 or s1 == 1 or s1 == -1 or s2 == 1 or s2 == -1):
+        if s0 == 0 and s1 == 0 and s2 == 0:  # collinear or coincident contacts, exactly:
+            return NO, False, ZK_COLLINEAR  # `kernel_dd_collinear_3d`'s
+        return NO, False, 0  # unsure: the exact path
+    nn2 = _xdot3(nu0, nu1, nu2, nu0, nu1, nu2)
+    Wx = np.zeros((3, 3))  # 1 + mu_i^2 as (h, l, e)
+    kinds = np.zeros(3, dtype=np.int64)  # -1 a wedge, 0 a ray (the plane touches the cone), 1 zero
+    nzero = 0
+    zi = np.int64(-1)
+    zmask = 0
+    for i in range(3):
+        m2 = _xmul(_x(mu[i]), _x(mu[i]))
+        w = _xadd(_x(1.0), m2)
+        Wx[i, 0], Wx[i, 1], Wx[i, 2] = w
+        n0, n1, n2 = _x(n[i, 0]), _x(n[i, 1]), _x(n[i, 2])
+        nd = _xdot3(n0, n1, n2, nu0, nu1, nu2)
+        nn = _xdot3(n0, n1, n2, n0, n1, n2)
+        z = _xsub(_xmul(w, _xmul(nd, nd)), _xmul(_xmul(m2, nn), nn2))
+        sz = _xsign(z)
+        if sz == UNDECIDED:
+            return NO, False, 0
+        kinds[i] = sz
+        if sz == 0:
+            zmask |= ZK_RAY << i
+        if sz > 0:
+            nzero += 1
+            zi = i
+            zmask |= 1 << i
+    if nzero >= 2:
+        return NO, True, zmask
+    if nzero == 1:
+        code, good = _dd_squeeze(c, n, zi, Wx)
+        return code, good, zmask
+    Hh, Hl, He = np.zeros((9, 3)), np.zeros((9, 3)), np.zeros((9, 3))
+    base = np.zeros(9, dtype=np.int64)
+    gen = np.zeros(9, dtype=np.bool_)
+    R = 0
+    for i in range(3):
+        R = _dd_rows(c, n, Wx, i, kinds[i], Hh, Hl, He, base, gen, R)
+        if R < 0:
+            return NO, False, 0
+    code, good = _dd_point_test(Hh, Hl, He, base, gen, R, np.zeros(9, dtype=np.int64), np.zeros(9, dtype=np.bool_))
+    return code, good, zmask
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
+    """The double-double stage over the rows `kernel_3d` left undecided (indices `rows` into the
+    same arrays): codes[k], ok[k] where `_dd_3d` decides row k (the others are left as they are, ok[k]
+    False: the exact path), and zk[k] for every row given. Compiled on its first call, so a batch the float bounds
+    decide never compiles it. Serial, without the GIL."""
+    cs, ns = np.empty((3, 3)), np.empty((3, 3))
+    for q in range(rows.shape[0]):
+        k = rows[q]
+        c, nk = P[k], N[k]
+        for attempt in range(2):
+            code, good, z = _dd_3d(c, nk, M[k])
+            if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
+                break
+            c, nk = cs, ns  # far from 1: again, exactly rescaled, as `kernel_3d` does
+        zk[k] = z  # ZK_COLLINEAR on an undecided row: `kernel_dd_collinear_3d` takes it
+        if good:
+            codes[k], ok[k] = code, True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def kernel_dd_collinear_3d(P, N, M, rows, codes, ok):
+    """`_dd_collinear` over the rows `kernel_dd_3d` found collinear (zk bit `ZK_COLLINEAR`): codes[k],
+    ok[k] where it decides. A kernel of its own, compiled on the first batch with such rows."""
+    for q in range(rows.shape[0]):
+        k = rows[q]
+        code, good = _dd_collinear(P[k], N[k], M[k])
+        if good:
+            codes[k], ok[k] = code, True
+
+
+@njit(cache=True, error_model="numpy")
+def _xin_cone(f0, f1, f2, n, mu, i):
+    """Is the double-double force f in contact i's closed friction cone (`cone.in_cone`): 1 yes,
+    0 no, -1 unsure."""
+    n0, n1, n2 = _x(n[i, 0]), _x(n[i, 1]), _x(n[i, 2])
+    fn = _xdot3(f0, f1, f2, n0, n1, n2)
+    s = _xsign(fn)
+    if s == UNDECIDED:
+        return -1
+    if s < 0:
+        return 0
+    w = _xadd(_x(1.0), _xmul(_x(mu[i]), _x(mu[i])))
+    q = _xsign(_xform(_xdot3(n0, n1, n2, n0, n1, n2), _xdot3(f0, f1, f2, f0, f1, f2), fn, fn, w))
+    if q == UNDECIDED:
+        return -1
+    return 1 if q <= 0 else 0
+
+
+@njit(cache=True, error_model="numpy")
+def _walked_wrench(c, n, mu, ell, s, coincident, out):
+    """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
+    s_i b (b orthogonal to ell; b = 0 for contacts at one point) moved, in shrinking steps, towards
+    the dual cone axis of the contact whose margin h_i . U_i / |h_i| - sin(alpha_i) is the least;
+    the point of largest least margin is rounded and proved (`_try_wrench`). A float heuristic:
+    what it finds is proved on its own, and True only then."""
+    U = np.empty((3, 3))
+    sa = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
+    a, b, h = np.zeros(3), np.zeros(3), np.zeros(3)
+    ba, bb = np.zeros(3), np.zeros(3)
+    for t in range(3):
+        a[t] = U[0, t] + U[1, t] + U[2, t]
+    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+    best = -math.inf
+    for it in range(WALK_STEPS):
+        worst, wi = math.inf, 0
+        for i in range(3):
+            for t in range(3):
+                h[t] = a[t] + s[i] * b[t]
+            hh = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+            m = (h[0] * U[i, 0] + h[1] * U[i, 1] + h[2] * U[i, 2]) / hh - sa[i] if hh > 0.0 else -1.0
+            if m < worst:
+                worst, wi = m, i
+        if worst > best:
+            best = worst
+            for t in range(3):
+                ba[t], bb[t] = a[t], b[t]
+        for t in range(3):
+            h[t] = a[t] + s[wi] * b[t]
+        hh = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+        eta = (0.5 * hh if hh > 0.0 else 1.0) / math.sqrt(it + 1.0)
+        for t in range(3):
+            g = U[wi, t] - (sa[wi] * h[t] / hh if hh > 0.0 else 0.0)
+            a[t] += eta * g / (1.0 + s[wi] * s[wi])
+            if not coincident:
+                b[t] += eta * g * s[wi] / (1.0 + s[wi] * s[wi])
+        if not coincident:
+            bl = (b[0] * ell[0] + b[1] * ell[1] + b[2] * ell[2]) / ll
+            for t in range(3):
+                b[t] -= bl * ell[t]
+        m = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + b[0] * b[0] + b[1] * b[1] + b[2] * b[2])
+        for t in range(3):
+            a[t] /= m
+            b[t] /= m
+    if not best > 0.0:
+        return False
+    wf, wt = np.empty(3), np.zeros(3)
+    if coincident:
+        for t in range(3):
+            wf[t] = -ba[t]
+    else:
+        _fcross(bb, ell, wt)
+        for t in range(3):
+            wt[t] /= ll
+        m3 = np.empty(3)
+        _fcross(wt, c[0], m3)
+        for t in range(3):
+            wf[t] = -ba[t] - m3[t]
+    return _try_wrench(c, n, mu, wf, wt, out)
+
+
+#: steps of `_walked_wrench` (a heuristic's budget: only rows no other evidence settles take it)
+WALK_STEPS = 2000
+
+
+@njit(cache=True, error_model="numpy")
+def _line_forces(c, j, r, g0, g1, g2, lam):
+    """The internal forces of contacts on a line with c_j - c_0 = ell, from g (3 floats) and lam:
+    F_r = |ell|^2 g, F_j = lam |ell|^2 ell - t g, F_0 = (t - |ell|^2) g - lam |ell|^2 ell, t = (c_r - c_0) . ell,
+    in double-double: sum F = 0 and sum (c_i - c_0) x F_i = ell x (F_j + (t / |ell|^2) F_r) = 0
+    hold exactly for the exact values the bounds hold (a (9,) array of (h, l, e) triples, out)."""
+    e0, e1, e2 = _xdiff(c, j, 0, 0), _xdiff(c, j, 0, 1), _xdiff(c, j, 0, 2)
+    ll = _xdot3(e0, e1, e2, e0, e1, e2)
+    t = _xdot3(_xdiff(c, r, 0, 0), _xdiff(c, r, 0, 1), _xdiff(c, r, 0, 2), e0, e1, e2)
+    G = (_x(g0), _x(g1), _x(g2))
+    E = (e0, e1, e2)
+    lm = _xmul(_x(lam), ll)
+    out = np.empty((9, 3))
+    for q in range(3):
+        fr = _xmul(ll, G[q])
+        fj = _xsub(_xmul(lm, E[q]), _xmul(t, G[q]))
+        f0 = _xsub(_xmul(_xsub(t, ll), G[q]), _xmul(lm, E[q]))
+        out[r * 3 + q, 0], out[r * 3 + q, 1], out[r * 3 + q, 2] = fr
+        out[j * 3 + q, 0], out[j * 3 + q, 1], out[j * 3 + q, 2] = fj
+        out[q, 0], out[q, 1], out[q, 2] = f0
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _walked_forces(c, n, mu, j, r, s_r):
+    """Equilibrium forces for contacts on a line by a perceptron walk over (g, lam) of `_line_forces`
+    (scaled by 1 / |ell|^2: F_r = g, F_j = lam ell - s_r g, F_0 = (s_r - 1) g - lam ell), towards the
+    cone axis of the contact whose margin F_i . n_i / |F_i| - cos(alpha_i) is the least; the point of
+    largest least margin is checked in double-double (`_xin_cone`): True where every force is certainly
+    in its cone. A float heuristic whose find is proved on its own."""
+    ell = np.empty(3)
+    for t in range(3):
+        ell[t] = c[j, t] - c[0, t]
+    U = np.empty((3, 3))
+    ca = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    x = np.zeros(4)
+    for t in range(3):
+        x[t] = U[r, t]
+    bx = x.copy()
+    F = np.empty((3, 3))
+    best = -math.inf
+    # F_i = A_i x with A_r = [I | 0], A_j = [-s_r I | ell], A_0 = [(s_r - 1) I | -ell]
+    kg = np.empty(3)
+    kl = np.empty(3)
+    kg[r], kl[r] = 1.0, 0.0
+    kg[j], kl[j] = -s_r, 1.0
+    kg[0], kl[0] = s_r - 1.0, -1.0
+    ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+    for it in range(WALK_STEPS):
+        worst, wi = math.inf, 0
+        for i in range(3):
+            for t in range(3):
+                F[i, t] = kg[i] * x[t] + kl[i] * x[3] * ell[t]
+            ff = math.sqrt(F[i, 0] * F[i, 0] + F[i, 1] * F[i, 1] + F[i, 2] * F[i, 2])
+            m = (F[i, 0] * U[i, 0] + F[i, 1] * U[i, 1] + F[i, 2] * U[i, 2]) / ff - ca[i] if ff > 0.0 else -1.0
+            if m < worst:
+                worst, wi = m, i
+        if worst > best:
+            best = worst
+            bx[:] = x
+        ff = math.sqrt(F[wi, 0] * F[wi, 0] + F[wi, 1] * F[wi, 1] + F[wi, 2] * F[wi, 2])
+        eta = (0.5 * ff if ff > 0.0 else 1.0) / math.sqrt(it + 1.0)
+        norm2 = kg[wi] * kg[wi] + kl[wi] * kl[wi] * ee
+        if not norm2 > 0.0:
+            break
+        gl = 0.0
+        for t in range(3):
+            gt = U[wi, t] - (ca[wi] * F[wi, t] / ff if ff > 0.0 else 0.0)
+            x[t] += eta * kg[wi] * gt / norm2
+            gl += gt * ell[t]
+        x[3] += eta * kl[wi] * gl / norm2
+        m = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3] * ee)
+        for t in range(4):
+            x[t] /= m
+    if not best > 0.0:
+        return False
+    Fx = _line_forces(c, j, r, _fround(bx[0]), _fround(bx[1]), _fround(bx[2]), _fround(bx[3]))
+    nonzero = False
+    for i in range(3):
+        f0 = (Fx[3 * i, 0], Fx[3 * i, 1], Fx[3 * i, 2])
+        f1 = (Fx[3 * i + 1, 0], Fx[3 * i + 1, 1], Fx[3 * i + 1, 2])
+        f2 = (Fx[3 * i + 2, 0], Fx[3 * i + 2, 1], Fx[3 * i + 2, 2])
+        if _xin_cone(f0, f1, f2, n, mu, i) != 1:
+            return False
+        for f in (f0, f1, f2):
+            sf = _xsign(f)
+            nonzero = nonzero or sf == 1 or sf == -1
+    return nonzero
+
+
+@njit(cache=True, error_model="numpy")
+def _walked_point_forces(n, mu):
+    """`_walked_forces` for three contacts at one point: F_0 = g, F_1 = h, F_2 = -(g + h) (every
+    such triple is an internal force), the best point checked in double-double."""
+    U = np.empty((3, 3))
+    ca = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    x, bx = np.zeros(6), np.zeros(6)
+    for t in range(3):
+        x[t], x[3 + t] = U[0, t], U[1, t]
+    F = np.empty((3, 3))
+    best = -math.inf
+    for it in range(WALK_STEPS):
+        worst, wi = math.inf, 0
+        for i in range(3):
+            for t in range(3):
+                F[i, t] = x[t] if i == 0 else (x[3 + t] if i == 1 else -(x[t] + x[3 + t]))
+            ff = math.sqrt(F[i, 0] * F[i, 0] + F[i, 1] * F[i, 1] + F[i, 2] * F[i, 2])
+            m = (F[i, 0] * U[i, 0] + F[i, 1] * U[i, 1] + F[i, 2] * U[i, 2]) / ff - ca[i] if ff > 0.0 else -1.0
+            if m < worst:
+                worst, wi = m, i
+        if worst > best:
+            best = worst
+            bx[:] = x
+        ff = math.sqrt(F[wi, 0] * F[wi, 0] + F[wi, 1] * F[wi, 1] + F[wi, 2] * F[wi, 2])
+        eta = (0.5 * ff if ff > 0.0 else 1.0) / math.sqrt(it + 1.0)
+        for t in range(3):
+            gt = U[wi, t] - (ca[wi] * F[wi, t] / ff if ff > 0.0 else 0.0)
+            if wi == 0:
+                x[t] += eta * gt
+            elif wi == 1:
+                x[3 + t] += eta * gt
+            else:
+                x[t] -= 0.5 * eta * gt
+                x[3 + t] -= 0.5 * eta * gt
+        m = 0.0
+        for t in range(6):
+            m += x[t] * x[t]
+        m = math.sqrt(m)
+        for t in range(6):
+            x[t] /= m
+    if not best > 0.0:
+        return False
+    g = (_x(_fround(bx[0])), _x(_fround(bx[1])), _x(_fround(bx[2])))
+    h = (_x(_fround(bx[3])), _x(_fround(bx[4])), _x(_fround(bx[5])))
+    k = (_xneg(_xadd(g[0], h[0])), _xneg(_xadd(g[1], h[1])), _xneg(_xadd(g[2], h[2])))
+    nonzero = False
+    for i in range(3):
+        f = g if i == 0 else (h if i == 1 else k)
+        if _xin_cone(f[0], f[1], f[2], n, mu, i) != 1:
+            return False
+        for q in range(3):
+            sf = _xsign(f[q])
+            nonzero = nonzero or sf == 1 or sf == -1
+    return nonzero
+
+
+@njit(cache=True, error_model="numpy")
+def _touches(n, mu, i, si, k, sk):
+    """Do the cones of axes a = si n_i and b = sk n_k touch along one ray, the angle between
+    the axes equal to the sum of the half-angles? cos(alpha_a + alpha_b) = (1 - mu_a mu_b) /
+    sqrt((1 + mu_a^2)(1 + mu_b^2)), so exactly where (a . b)^2 (1 + mu_a^2)(1 + mu_b^2) =
+    (1 - mu_a mu_b)^2 |a|^2 |b|^2 and a . b has the sign of 1 - mu_a mu_b (cos is one-to-one on
+    [0, pi]): a polynomial identity, decided only where double-double holds it exactly."""
+    a0, a1, a2 = _x(si * n[i, 0]), _x(si * n[i, 1]), _x(si * n[i, 2])
+    b0, b1, b2 = _x(sk * n[k, 0]), _x(sk * n[k, 1]), _x(sk * n[k, 2])
+    ab = _xdot3(a0, a1, a2, b0, b1, b2)
+    wa = _xadd(_x(1.0), _xmul(_x(mu[i]), _x(mu[i])))
+    wb = _xadd(_x(1.0), _xmul(_x(mu[k]), _x(mu[k])))
+    cm = _xsub(_x(1.0), _xmul(_x(mu[i]), _x(mu[k])))
+    lhs = _xmul(_xmul(ab, ab), _xmul(wa, wb))
+    rhs = _xmul(_xmul(cm, cm), _xmul(_xdot3(a0, a1, a2, a0, a1, a2), _xdot3(b0, b1, b2, b0, b1, b2)))
+    if _xsign(_xsub(lhs, rhs)) != 0:
+        return False
+    s1, s2 = _xsign(ab), _xsign(cm)
+    return s1 != UNDECIDED and s1 == s2
+
+
+@njit(cache=True, error_model="numpy")
+def _touching_system(n, mu, gam, i, k):
+    """The parallel force system f_j = gamma_j d along the ray d = mu_k r1 a + mu_i r2 b where the
+    cones of a = s_i n_i and b = s_k n_k touch (`collinear._touching`: r1 = sqrt((1 + mu_i^2)|b|^2),
+    r2 = sqrt((1 + mu_k^2)|a|^2)): is every gamma_j d in its cone, certainly? d lies on both
+    boundaries when the cones touch (`_touches`), which no approximation of d can see."""
+    si, sk = float(gam[i]), float(gam[k])
+    a0, a1, a2 = _x(si * n[i, 0]), _x(si * n[i, 1]), _x(si * n[i, 2])
+    b0, b1, b2 = _x(sk * n[k, 0]), _x(sk * n[k, 1]), _x(sk * n[k, 2])
+    r1 = _xsqrt(_xmul(_xadd(_x(1.0), _xmul(_x(mu[i]), _x(mu[i]))), _xdot3(b0, b1, b2, b0, b1, b2)))
+    r2 = _xsqrt(_xmul(_xadd(_x(1.0), _xmul(_x(mu[k]), _x(mu[k]))), _xdot3(a0, a1, a2, a0, a1, a2)))
+    p, q = _xmul(_x(mu[k]), r1), _xmul(_x(mu[i]), r2)
+    d0 = _xadd(_xmul(p, a0), _xmul(q, b0))
+    d1 = _xadd(_xmul(p, a1), _xmul(q, b1))
+    d2 = _xadd(_xmul(p, a2), _xmul(q, b2))
+    nz = False
+    for t in range(3):
+        st = _xsign(d0 if t == 0 else (d1 if t == 1 else d2))
+        nz = nz or st == 1 or st == -1
+    if not nz:
+        return False
+    touch = -1  # not yet known
+    for jj in range(3):
+        if gam[jj] == 0:
+            continue
+        sg = _x(float(gam[jj]))
+        got = _xin_cone(_xmul(sg, d0), _xmul(sg, d1), _xmul(sg, d2), n, mu, jj)
+        if got == -1 and (jj == i or jj == k):
+            if touch == -1:
+                touch = 1 if _touches(n, mu, i, si, k, sk) else 0
+            got = touch
+        if got != 1:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _dd_collinear(c, n, mu):
+    """Collinear (or coincident) contacts, never force closure (`closure.core.collinear`): EQUILIBRIUM
+    from the exact evidence of its first two steps where double-double decides it (forces along the
+    line; parallel force systems along a cone axis; two fingers at one point pressing along an
+    axis), NO_EQUILIBRIUM from a proved strictly separating wrench (the pure forces of
+    `_pure_wrench`, then `_walked_wrench`). (code, good)."""
+    coincident = True
+    j = 0
+    for q in (1, 2):
+        if c[q, 0] != c[0, 0] or c[q, 1] != c[0, 1] or c[q, 2] != c[0, 2]:
+            coincident = False
+            if j == 0:
+                j = q
+    gam = np.zeros(3, dtype=np.int64)  # signs of gamma_i (parallel force systems)
+    if not coincident:
+        l0, l1, l2 = _xdiff(c, j, 0, 0), _xdiff(c, j, 0, 1), _xdiff(c, j, 0, 2)
+        for i in range(3):
+            p = _xin_cone(l0, l1, l2, n, mu, i)
+            if p != 1:
+                continue
+            for k in range(3):
+                if k != i and _xin_cone(_xneg(l0), _xneg(l1), _xneg(l2), n, mu, k) == 1:
+                    return EQ, True
+        tt = np.zeros((3, 3))
+        for i in range(3):
+            tt[i, 0], tt[i, 1], tt[i, 2] = _xdot3(_xdiff(c, i, 0, 0), _xdiff(c, i, 0, 1), _xdiff(c, i, 0, 2),
+                                                 l0, l1, l2)
+        known = True
+        for i in range(3):
+            a, b = (i + 1) % 3, (i + 2) % 3
+            g = _xsign(_xsub((tt[a, 0], tt[a, 1], tt[a, 2]), (tt[b, 0], tt[b, 1], tt[b, 2])))
+            if g == UNDECIDED:
+                known = False
+            gam[i] = g
+    else:
+        known = True
+    if known:
+        for i in range(3):
+            for k in range(i + 1, 3):
+                if coincident:
+                    for t in range(3):
+                        gam[t] = 1 if t == i else (-1 if t == k else 0)
+                elif gam[i] == 0 or gam[k] == 0:
+                    continue
+                for h in range(2):
+                    q = i if h == 0 else k
+                    sq = gam[q]
+                    all_in = True
+                    for jj in range(3):
+                        if gam[jj] == 0:
+                            continue
+                        sgn = float(gam[jj] * sq)
+                        if _xin_cone(_x(sgn * n[q, 0]), _x(sgn * n[q, 1]), _x(sgn * n[q, 2]), n, mu, jj) != 1:
+                            all_in = False
+                            break
+                    if all_in:
+                        return EQ, True
+                if _touching_system(n, mu, gam, i, k):
+                    return EQ, True
+    if not coincident:
+        r = 3 - j if j == 1 else 1  # the third contact (j = 2: c_1 = c_0)
+        ell = np.empty(3)
+        for t in range(3):
+            ell[t] = c[j, t] - c[0, t]
+        ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+        s_r = ((c[r, 0] - c[0, 0]) * ell[0] + (c[r, 1] - c[0, 1]) * ell[1] + (c[r, 2] - c[0, 2]) * ell[2]) / ee
+        if ee > 0.0 and math.isfinite(s_r) and _walked_forces(c, n, mu, j, r, s_r):
+            return EQ, True
+    elif _walked_point_forces(n, mu):
+        return EQ, True
+    out = np.zeros(6)
+    if _pure_wrench(c, n, mu, out) != 0:
+        return NO, True
+    if coincident:
+        return (NO, True) if _walked_wrench(c, n, mu, np.ones(3), np.zeros(3), True, out) else (NO, False)
+    ell, s = np.empty(3), np.zeros(3)
+    for t in range(3):
+        ell[t] = c[j, t] - c[0, t]
+    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+    if not (ll > 0.0 and ll < math.inf):
+        return NO, False
+    for i in range(3):
+        s[i] = ((c[i, 0] - c[0, 0]) * ell[0] + (c[i, 1] - c[0, 1]) * ell[1] + (c[i, 2] - c[0, 2]) * ell[2]) / ll
+    if _walked_wrench(c, n, mu, ell, s, False, out):
+        return NO, True
+    return NO, False

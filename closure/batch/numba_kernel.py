@@ -594,10 +594,16 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
     """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path), bad[k] (an
     invalid row), zk[k] (bit i set where contact i's planar cone holds only the zero force; known
     where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads,
-    and `closure.check` one row."""
+    and `closure.check` one row.
+
+    The generic rows go through the lanes (`_lanes_3d`); the rows they leave (invalid, collinear or
+    unsure, a cone touched or unsure, huge or tiny, ...) run here one at a time, as before."""
+    todo = _lanes_3d(P, N, M, codes, ok, bad, zk)
     H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
     cs, ns = np.empty((3, 3)), np.empty((3, 3))
     for k in range(P.shape[0]):
+        if not todo[k]:
+            continue
         bad[k] = _invalid(P[k], N[k], M[k])
         zk[k] = 0
         if bad[k]:
@@ -612,6 +618,520 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
             # for the rows the first attempt decides)
             c, nk = cs, ns
         codes[k], ok[k], zk[k] = code, good, z
+
+
+# ---- 3-D rows in lanes (`_lanes_3d`) ------------------------------------------------------------------
+# The same float operations as `_one_3d` and its helpers, in the same order, on LANES grasps at a time,
+# in branch-free loops the compiler vectorises. Same operations, same values and bounds: a sign is
+# certain in a lane exactly where it is certain in `_one_3d`, so a lane decides a row only where
+# `_one_3d`'s first attempt decides it, with its code and zero-cone mask. Every other row is left to
+# the row loop of `kernel_3d` (`_one_3d`, then the rescaled attempt), which reaches the exact path
+# exactly as before.
+#
+# Structure of arrays, flat: number q of every lane lies in A[q * LANES : (q + 1) * LANES] of a 1-D
+# work array A. The compiler vectorises a loop only after checking at run time that the arrays it
+# writes do not overlap those it reads, one check per pair of accesses it cannot relate; rows of one
+# flat array lie a constant distance apart and count as one (rows of 2-D arrays or views do not, and
+# their checks exceeded its limit).
+
+#: lane classes (`_lane_class_3d`)
+LANE_ROW, LANE_WEDGES, LANE_SQUEEZE, LANE_ZERO = -1.0, 0.0, 1.0, 2.0
+
+
+@njit(cache=True)
+def _ix(i):
+    """i (>= 0) as an unsigned index: numba then emits no negative-index fix-up, whose selects hide a
+    lane loop's access pattern from the compiler's vectoriser (it gave up on the larger loops)."""
+    return np.uint64(i)
+
+
+@njit(cache=True)
+def _certain(v, e):
+    """`_sign(v, e)` is not UNDECIDED (v and e finite, |v| > e SAFETY), without a branch."""
+    return (abs(v) > e * SAFETY) & (abs(v) < math.inf)
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_class_3d(IN, m, CM):
+    """`_one_3d`'s first part for m grasps, lane g = grasp g: CM row 0 the class, LANE_ZERO (two or
+    three zero cones: NO_EQUILIBRIUM, decided), LANE_SQUEEZE (one), LANE_WEDGES (none) or LANE_ROW
+    (invalid input, collinear or unsure, a cone class unsure: `kernel_3d`'s row loop takes it); CM
+    row 1 the zero-cone mask. IN rows 7 i + t, t = 0..6: x, y, z, n_x, n_y, n_z, mu of contact i.
+    One loop, the three contacts written out (the compiler vectorises innermost loops only)."""
+    L = LANES
+    for g in range(m):
+        ux, uxe = _sub(IN[_ix(7 * L + g)], 0.0, IN[_ix(g)], 0.0)
+        uy, uye = _sub(IN[_ix(8 * L + g)], 0.0, IN[_ix(L + g)], 0.0)
+        uz, uze = _sub(IN[_ix(9 * L + g)], 0.0, IN[_ix(2 * L + g)], 0.0)
+        vx, vxe = _sub(IN[_ix(14 * L + g)], 0.0, IN[_ix(g)], 0.0)
+        vy, vye = _sub(IN[_ix(15 * L + g)], 0.0, IN[_ix(L + g)], 0.0)
+        vz, vze = _sub(IN[_ix(16 * L + g)], 0.0, IN[_ix(2 * L + g)], 0.0)
+        a1, a1e = _mul(uy, uye, vz, vze)
+        a2, a2e = _mul(uz, uze, vy, vye)
+        b1, b1e = _mul(uz, uze, vx, vxe)
+        b2, b2e = _mul(ux, uxe, vz, vze)
+        c1, c1e = _mul(ux, uxe, vy, vye)
+        c2, c2e = _mul(uy, uye, vx, vxe)
+        n0, n0e = _sub(a1, a1e, a2, a2e)
+        n1, n1e = _sub(b1, b1e, b2, b2e)
+        n2, n2e = _sub(c1, c1e, c2, c2e)
+        fine = _certain(n0, n0e) | _certain(n1, n1e) | _certain(n2, n2e)  # not collinear, certainly
+        a, ae = _mul(n0, n0e, n0, n0e)
+        b, be = _mul(n1, n1e, n1, n1e)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(n2, n2e, n2, n2e)
+        nn2, nn2e = _add(a, ae, b, be)  # |nu|^2
+        # contact 0: `_invalid`'s conditions (finite input, mu >= 0, a non-zero normal), then Z's sign
+        px, py, pz = IN[_ix(0 * L + g)], IN[_ix(1 * L + g)], IN[_ix(2 * L + g)]
+        nx, ny, nz, mu = IN[_ix(3 * L + g)], IN[_ix(4 * L + g)], IN[_ix(5 * L + g)], IN[_ix(6 * L + g)]
+        valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
+                 & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
+                 & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
+        m2, m2e = _mul(mu, 0.0, mu, 0.0)
+        w, we = _add(1.0, 0.0, m2, m2e)
+        a, ae = _mul(nx, 0.0, n0, n0e)
+        b, be = _mul(ny, 0.0, n1, n1e)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(nz, 0.0, n2, n2e)
+        nd, nde = _add(a, ae, b, be)  # n . nu
+        a, ae = _mul(nx, 0.0, nx, 0.0)
+        b, be = _mul(ny, 0.0, ny, 0.0)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(nz, 0.0, nz, 0.0)
+        nn, nne = _add(a, ae, b, be)  # |n|^2
+        a, ae = _mul(nd, nde, nd, nde)
+        a, ae = _mul(w, we, a, ae)
+        b, be = _mul(m2, m2e, nn, nne)
+        b, be = _mul(b, be, nn2, nn2e)
+        z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
+        sure = _certain(z, ze)
+        fine = fine & valid & sure
+        zero0 = sure & (z > 0)
+        # contact 1: `_invalid`'s conditions (finite input, mu >= 0, a non-zero normal), then Z's sign
+        px, py, pz = IN[_ix(7 * L + g)], IN[_ix(8 * L + g)], IN[_ix(9 * L + g)]
+        nx, ny, nz, mu = IN[_ix(10 * L + g)], IN[_ix(11 * L + g)], IN[_ix(12 * L + g)], IN[_ix(13 * L + g)]
+        valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
+                 & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
+                 & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
+        m2, m2e = _mul(mu, 0.0, mu, 0.0)
+        w, we = _add(1.0, 0.0, m2, m2e)
+        a, ae = _mul(nx, 0.0, n0, n0e)
+        b, be = _mul(ny, 0.0, n1, n1e)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(nz, 0.0, n2, n2e)
+        nd, nde = _add(a, ae, b, be)  # n . nu
+        a, ae = _mul(nx, 0.0, nx, 0.0)
+        b, be = _mul(ny, 0.0, ny, 0.0)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(nz, 0.0, nz, 0.0)
+        nn, nne = _add(a, ae, b, be)  # |n|^2
+        a, ae = _mul(nd, nde, nd, nde)
+        a, ae = _mul(w, we, a, ae)
+        b, be = _mul(m2, m2e, nn, nne)
+        b, be = _mul(b, be, nn2, nn2e)
+        z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
+        sure = _certain(z, ze)
+        fine = fine & valid & sure
+        zero1 = sure & (z > 0)
+        # contact 2: `_invalid`'s conditions (finite input, mu >= 0, a non-zero normal), then Z's sign
+        px, py, pz = IN[_ix(14 * L + g)], IN[_ix(15 * L + g)], IN[_ix(16 * L + g)]
+        nx, ny, nz, mu = IN[_ix(17 * L + g)], IN[_ix(18 * L + g)], IN[_ix(19 * L + g)], IN[_ix(20 * L + g)]
+        valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
+                 & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
+                 & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
+        m2, m2e = _mul(mu, 0.0, mu, 0.0)
+        w, we = _add(1.0, 0.0, m2, m2e)
+        a, ae = _mul(nx, 0.0, n0, n0e)
+        b, be = _mul(ny, 0.0, n1, n1e)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(nz, 0.0, n2, n2e)
+        nd, nde = _add(a, ae, b, be)  # n . nu
+        a, ae = _mul(nx, 0.0, nx, 0.0)
+        b, be = _mul(ny, 0.0, ny, 0.0)
+        a, ae = _add(a, ae, b, be)
+        b, be = _mul(nz, 0.0, nz, 0.0)
+        nn, nne = _add(a, ae, b, be)  # |n|^2
+        a, ae = _mul(nd, nde, nd, nde)
+        a, ae = _mul(w, we, a, ae)
+        b, be = _mul(m2, m2e, nn, nne)
+        b, be = _mul(b, be, nn2, nn2e)
+        z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
+        sure = _certain(z, ze)
+        fine = fine & valid & sure
+        zero2 = sure & (z > 0)
+        cnt = (1.0 if zero0 else 0.0) + (1.0 if zero1 else 0.0) + (1.0 if zero2 else 0.0)
+        cls = LANE_ZERO if cnt >= 2.0 else (LANE_SQUEEZE if cnt == 1.0 else LANE_WEDGES)
+        CM[_ix(g)] = cls if fine else LANE_ROW
+        CM[_ix(L + g)] = (1.0 if zero0 else 0.0) + (2.0 if zero1 else 0.0) + (4.0 if zero2 else 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_squeeze_3d(IS, m, SQ):
+    """`_squeeze` for m grasps: SQ row 8 the code (EQ or NO), row 9 good (1.0, or 0.0: the row loop
+    takes it); rows 0-7 are work. IS rows: c_j (0-2), c_k (3-5), n_j (6-8), n_k (9-11), mu_j (12),
+    mu_k (13) of the two contacts j < k other than the zero cone's."""
+    L = LANES
+    for h in range(2):
+        o, w0 = (6 + 3 * h) * L, 4 * h * L
+        for g in range(m):
+            d0, d0e = _sub(IS[_ix(3 * L + g)], 0.0, IS[_ix(g)], 0.0)
+            d1, d1e = _sub(IS[_ix(4 * L + g)], 0.0, IS[_ix(L + g)], 0.0)
+            d2, d2e = _sub(IS[_ix(5 * L + g)], 0.0, IS[_ix(2 * L + g)], 0.0)
+            nx, ny, nz, mu = IS[_ix(o + g)], IS[_ix(o + L + g)], IS[_ix(o + 2 * L + g)], IS[_ix((12 + h) * L + g)]
+            m2, m2e = _mul(mu, 0.0, mu, 0.0)
+            w, we = _add(1.0, 0.0, m2, m2e)
+            s, se = _mul(d0, d0e, nx, 0.0)  # `_dot3(d, de, nq, nz)`
+            t, te = _mul(d1, d1e, ny, 0.0)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(d2, d2e, nz, 0.0)
+            fn, fne = _add(s, se, t, te)
+            s, se = _mul(nx, 0.0, nx, 0.0)
+            t, te = _mul(ny, 0.0, ny, 0.0)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(nz, 0.0, nz, 0.0)
+            nn, nne = _add(s, se, t, te)
+            s, se = _mul(d0, d0e, d0, d0e)
+            t, te = _mul(d1, d1e, d1, d1e)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(d2, d2e, d2, d2e)
+            ff, ffe = _add(s, se, t, te)
+            qq, qqe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, w, we)
+            SQ[_ix(w0 + g)] = 1.0 if _certain(qq, qqe) else 0.0
+            SQ[_ix(w0 + L + g)] = 1.0 if qq > 0 else 0.0
+            SQ[_ix(w0 + 2 * L + g)] = 1.0 if _certain(fn, fne) else 0.0
+            SQ[_ix(w0 + 3 * L + g)] = 1.0 if fn > 0 else 0.0
+    for g in range(m):
+        qs0, qp0, fs0, fp0 = SQ[_ix(g)] > 0.0, SQ[_ix(L + g)] > 0.0, SQ[_ix(2 * L + g)] > 0.0, SQ[_ix(3 * L + g)]
+        qs1, qp1, fs1 = SQ[_ix(4 * L + g)] > 0.0, SQ[_ix(5 * L + g)] > 0.0, SQ[_ix(6 * L + g)] > 0.0
+        fp1 = SQ[_ix(7 * L + g)]
+        # f . n matters only inside the double cone (q < 0): there it must be certain
+        SQ[_ix(9 * L + g)] = 1.0 if (qs0 & qs1 & (qp0 | fs0) & (qp1 | fs1)) else 0.0
+        SQ[_ix(8 * L + g)] = float(EQ) if ((not qp0) & (not qp1) & (fp0 != fp1)) else float(NO)
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_wedges_3d(IW, m, SW):
+    """`_wedges`' six edge rows for m grasps (three wedges known), lane g = grasp g: SW rows 3 r + t
+    hold H[r, t] as `_wedges` fills H (the structural zeros stay zero), row 18 the largest relative
+    error of an entry (`_relative_bounds`' rho), row 19 good (0.0 where an axis or edge sign is
+    unsure or an entry out of range or too inexact: the row loop takes it). IW as IN of
+    `_lane_class_3d`."""
+    L = LANES
+    for g in range(m):
+        SW[_ix(18 * L + g)] = 0.0
+        SW[_ix(19 * L + g)] = 1.0
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        oi, oj, ok_ = 7 * i * L, 7 * j * L, 7 * k * L
+        a0, l0 = (6 * i + COORD[i, 0]) * L, (6 * i + COORD[i, 1]) * L  # rows 2i, 2i + 1 of H
+        a1, l1 = a0 + 3 * L, l0 + 3 * L
+        for g in range(m):
+            ix, iy, iz = IW[_ix(oi + g)], IW[_ix(oi + L + g)], IW[_ix(oi + 2 * L + g)]
+            nx, ny, nz = IW[_ix(oi + 3 * L + g)], IW[_ix(oi + 4 * L + g)], IW[_ix(oi + 5 * L + g)]
+            mu = IW[_ix(oi + 6 * L + g)]
+            u0, u0e = _sub(IW[_ix(oj + g)], 0.0, ix, 0.0)
+            u1, u1e = _sub(IW[_ix(oj + L + g)], 0.0, iy, 0.0)
+            u2, u2e = _sub(IW[_ix(oj + 2 * L + g)], 0.0, iz, 0.0)
+            v0, v0e = _sub(IW[_ix(ok_ + g)], 0.0, ix, 0.0)
+            v1, v1e = _sub(IW[_ix(ok_ + L + g)], 0.0, iy, 0.0)
+            v2, v2e = _sub(IW[_ix(ok_ + 2 * L + g)], 0.0, iz, 0.0)
+            m2, m2e = _mul(mu, 0.0, mu, 0.0)
+            w, we = _add(1.0, 0.0, m2, m2e)
+            # the six `_dot3`s of `_wedges`, written out
+            s, se = _mul(nx, 0.0, nx, 0.0)
+            t, te = _mul(ny, 0.0, ny, 0.0)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(nz, 0.0, nz, 0.0)
+            nn, nne = _add(s, se, t, te)
+            s, se = _mul(u0, u0e, nx, 0.0)
+            t, te = _mul(u1, u1e, ny, 0.0)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(u2, u2e, nz, 0.0)
+            un, une = _add(s, se, t, te)
+            s, se = _mul(v0, v0e, nx, 0.0)
+            t, te = _mul(v1, v1e, ny, 0.0)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(v2, v2e, nz, 0.0)
+            vn, vne = _add(s, se, t, te)
+            s, se = _mul(u0, u0e, u0, u0e)
+            t, te = _mul(u1, u1e, u1, u1e)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(u2, u2e, u2, u2e)
+            uu, uue = _add(s, se, t, te)
+            s, se = _mul(v0, v0e, v0, v0e)
+            t, te = _mul(v1, v1e, v1, v1e)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(v2, v2e, v2, v2e)
+            vv, vve = _add(s, se, t, te)
+            s, se = _mul(u0, u0e, v0, v0e)
+            t, te = _mul(u1, u1e, v1, v1e)
+            s, se = _add(s, se, t, te)
+            t, te = _mul(u2, u2e, v2, v2e)
+            uv, uve = _add(s, se, t, te)
+            A, Ae = _cone_form(nn, nne, uu, uue, un, une, un, une, w, we)
+            B, Be = _cone_form(nn, nne, uv, uve, un, une, vn, vne, w, we)
+            C, Ce = _cone_form(nn, nne, vv, vve, vn, vne, vn, vne, w, we)
+            x, xe = _mul(B, Be, B, Be)
+            y, ye = _mul(A, Ae, C, Ce)
+            D, De = _sub(x, xe, y, ye)
+            fine = _certain(A, Ae)
+            r = math.sqrt(max(D, 0.0))
+            prop = math.sqrt(De)
+            q = De / r
+            prop = min(prop, q) if r > 0.0 else prop
+            re = prop * BATCH_SQRT_PROP + U2 * r + ETA
+            x, xe = _mul(vv, vve, un, une)
+            y, ye = _mul(uv, uve, vn, vne)
+            yn0, yn0e = _sub(x, xe, y, ye)
+            x, xe = _mul(uu, uue, vn, vne)
+            y, ye = _mul(uv, uve, un, une)
+            yn1, yn1e = _sub(x, xe, y, ye)
+            # the two edges, h = 0 (B - r) and h = 1 (B + r), written out
+            x, xe = _mul(A, Ae, yn0, yn0e)
+            e0, e0e = _sub(B, Be, r, re)
+            y, ye = _mul(e0, e0e, yn1, yn1e)
+            s0, s0e = _add(x, xe, y, ye)
+            e1, e1e = _add(B, Be, r, re)
+            y, ye = _mul(e1, e1e, yn1, yn1e)
+            s1, s1e = _add(x, xe, y, ye)
+            fine = fine & _certain(s0, s0e) & _certain(s1, s1e)
+            o0 = 1.0 if s0 > 0 else -1.0
+            o1 = 1.0 if s1 > 0 else -1.0
+            ha0, hl0, ha1, hl1 = A * o0, e0 * o0, A * o1, e1 * o1
+            SW[_ix(a0 + g)], SW[_ix(l0 + g)], SW[_ix(a1 + g)], SW[_ix(l1 + g)] = ha0, hl0, ha1, hl1
+            # `_relative_bounds` on the four entries
+            fa0, fl0, fa1, fl1 = abs(ha0), abs(hl0), abs(ha1), abs(hl1)
+            qa0, ql0, qa1, ql1 = Ae / fa0, e0e / fl0, Ae / fa1, e1e / fl1
+            fine = fine & (fa0 >= RANGE_LO) & (fa0 <= RANGE_HI) & (qa0 <= RHO_MAX)
+            fine = fine & (fl0 >= RANGE_LO) & (fl0 <= RANGE_HI) & (ql0 <= RHO_MAX)
+            fine = fine & (fa1 >= RANGE_LO) & (fa1 <= RANGE_HI) & (qa1 <= RHO_MAX)
+            fine = fine & (fl1 >= RANGE_LO) & (fl1 <= RANGE_HI) & (ql1 <= RHO_MAX)
+            rho = max(SW[_ix(18 * L + g)], qa0)
+            rho = max(rho, ql0)
+            rho = max(rho, qa1)
+            SW[_ix(18 * L + g)] = max(rho, ql1)
+            SW[_ix(19 * L + g)] = SW[_ix(19 * L + g)] if fine else 0.0
+
+
+def _cross_rows_table():
+    """One row per candidate of two rows a < b of different contacts: (index in PAIRS, a, b, then the
+    other four rows r, each with the two columns t1 < t2 other than its structural zero 2 - r // 2)."""
+    out = []
+    for p, (a, b) in enumerate(PAIRS):
+        if a // 2 == b // 2:
+            continue
+        row = [p, a, b]
+        for r in range(6):
+            if r not in (a, b):
+                z = 2 - r // 2
+                row += [r, *[t for t in range(3) if t != z]]
+        out.append(row)
+    return np.array(out, dtype=np.int64)
+
+
+CROSS3 = _cross_rows_table()
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_point_test_3d(SW, m, PW):
+    """`_point_test` for m grasps at once, lane g = grasp g, on the rows and rho of `_lane_wedges_3d`:
+    PW row 23 the code, row 24 ok (1.0, or 0.0: the scalar `_point_test` takes the lane, for its
+    probe); rows 0-22 are work.
+
+    The same candidates, values and bounds as `_point_test` (a 3-D grasp's rows have no identities
+    like the planar ones of `_lane_point_test`, so all 60 signs are bounded): the candidate of a
+    contact's own rows passes where its minor is certain and the other four rows' entries at its
+    column agree in sign; a candidate of two contacts' rows passes where the other four rows' values
+    T1 + T2 are certain and of one sign, and is unsure where one is unsure and no two certain ones
+    differ. `_point_test` returns force closure as soon as the certain passing candidates make every
+    row strict (a passing candidate makes every row but its own two strict), so wherever they do at
+    the end; otherwise, where a candidate was unsure, it tries the probe (here: ok 0.0); otherwise
+    equilibrium if a candidate passed, else no equilibrium."""
+    L = LANES
+    UNS, TOT, ST, K3, K2, X0, X1, X2 = 15 * L, 16 * L, 17 * L, 18 * L, 19 * L, 20 * L, 21 * L, 22 * L
+    for g in range(m):
+        rho = SW[_ix(18 * L + g)]
+        PW[_ix(K3 + g)] = C3_REL * rho + C3_ABS * U2  # `roundoff.C3_REL`, `C2_REL`
+        PW[_ix(K2 + g)] = C2_REL * rho + C2_ABS * U2
+        PW[_ix(UNS + g)] = 0.0
+    for i in range(3):  # rows 2i, 2i+1: the candidate is x e_z, z = 2 - i, x their minor
+        z = 2 - i
+        t1, t2 = (z + 1) % 3, (z + 2) % 3
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        at1, bt2, at2, bt1 = (6 * i + t1) * L, (6 * i + 3 + t2) * L, (6 * i + t2) * L, (6 * i + 3 + t1) * L
+        r0, r1, r2, r3 = (6 * j + z) * L, (6 * j + 3 + z) * L, (6 * k + z) * L, (6 * k + 3 + z) * L
+        pi = OWN[i] * L
+        for g in range(m):
+            p1 = SW[_ix(at1 + g)] * SW[_ix(bt2 + g)]
+            p2 = SW[_ix(at2 + g)] * SW[_ix(bt1 + g)]
+            x = p1 - p2
+            sure = abs(x) > PW[_ix(K2 + g)] * (abs(p1) + abs(p2)) * SAFETY
+            h0, h1, h2, h3 = SW[_ix(r0 + g)], SW[_ix(r1 + g)], SW[_ix(r2 + g)], SW[_ix(r3 + g)]
+            same = ((h0 > 0) & (h1 > 0) & (h2 > 0) & (h3 > 0)) | ((h0 < 0) & (h1 < 0) & (h2 < 0) & (h3 < 0))
+            PW[_ix(pi + g)] = 1.0 if (sure & same) else 0.0  # the other rows' values x H[r, z] share a sign
+            PW[_ix(UNS + g)] = max(PW[_ix(UNS + g)], 1.0 if (same & (not sure)) else 0.0)
+    for q in range(CROSS3.shape[0]):
+        pp, a, b = CROSS3[q, 0] * L, 3 * CROSS3[q, 1] * L, 3 * CROSS3[q, 2] * L
+        for g in range(m):  # X = H[a] x H[b], as `_point_test` computes it
+            A0, A1, A2 = SW[_ix(a + g)], SW[_ix(a + L + g)], SW[_ix(a + 2 * L + g)]
+            B0, B1, B2 = SW[_ix(b + g)], SW[_ix(b + L + g)], SW[_ix(b + 2 * L + g)]
+            PW[_ix(X0 + g)] = A1 * B2 - A2 * B1
+            PW[_ix(X1 + g)] = A2 * B0 - A0 * B2
+            PW[_ix(X2 + g)] = A0 * B1 - A1 * B0
+        # row e of the other four: T1 + T2 = H[r, t1] X[t1] + H[r, t2] X[t2], t1 < t2 not its zero column
+        ra1, ra2 = (3 * CROSS3[q, 3] + CROSS3[q, 4]) * L, (3 * CROSS3[q, 3] + CROSS3[q, 5]) * L
+        rb1, rb2 = (3 * CROSS3[q, 6] + CROSS3[q, 7]) * L, (3 * CROSS3[q, 6] + CROSS3[q, 8]) * L
+        rc1, rc2 = (3 * CROSS3[q, 9] + CROSS3[q, 10]) * L, (3 * CROSS3[q, 9] + CROSS3[q, 11]) * L
+        rd1, rd2 = (3 * CROSS3[q, 12] + CROSS3[q, 13]) * L, (3 * CROSS3[q, 12] + CROSS3[q, 14]) * L
+        xa1, xa2 = X0 + CROSS3[q, 4] * L, X0 + CROSS3[q, 5] * L
+        xb1, xb2 = X0 + CROSS3[q, 7] * L, X0 + CROSS3[q, 8] * L
+        xc1, xc2 = X0 + CROSS3[q, 10] * L, X0 + CROSS3[q, 11] * L
+        xd1, xd2 = X0 + CROSS3[q, 13] * L, X0 + CROSS3[q, 14] * L
+        for g in range(m):
+            c = PW[_ix(K3 + g)]
+            T1, T2 = SW[_ix(ra1 + g)] * PW[_ix(xa1 + g)], SW[_ix(ra2 + g)] * PW[_ix(xa2 + g)]
+            va = T1 + T2
+            sa = abs(va) > c * (abs(T1) + abs(T2)) * SAFETY
+            T1, T2 = SW[_ix(rb1 + g)] * PW[_ix(xb1 + g)], SW[_ix(rb2 + g)] * PW[_ix(xb2 + g)]
+            vb = T1 + T2
+            sb = abs(vb) > c * (abs(T1) + abs(T2)) * SAFETY
+            T1, T2 = SW[_ix(rc1 + g)] * PW[_ix(xc1 + g)], SW[_ix(rc2 + g)] * PW[_ix(xc2 + g)]
+            vc = T1 + T2
+            sc = abs(vc) > c * (abs(T1) + abs(T2)) * SAFETY
+            T1, T2 = SW[_ix(rd1 + g)] * PW[_ix(xd1 + g)], SW[_ix(rd2 + g)] * PW[_ix(xd2 + g)]
+            vd = T1 + T2
+            sd = abs(vd) > c * (abs(T1) + abs(T2)) * SAFETY
+            allsure = sa & sb & sc & sd
+            pos = allsure & (va > 0) & (vb > 0) & (vc > 0) & (vd > 0)
+            neg = allsure & (va < 0) & (vb < 0) & (vc < 0) & (vd < 0)
+            # a certain value on each side fails the candidate whatever the unsure ones are
+            anypos = (sa & (va > 0)) | (sb & (vb > 0)) | (sc & (vc > 0)) | (sd & (vd > 0))
+            anyneg = (sa & (va < 0)) | (sb & (vb < 0)) | (sc & (vc < 0)) | (sd & (vd < 0))
+            unsure = (not allsure) & (not (anypos & anyneg))
+            PW[_ix(UNS + g)] = max(PW[_ix(UNS + g)], 1.0 if unsure else 0.0)
+            PW[_ix(pp + g)] = 1.0 if (pos | neg) else 0.0
+    for g in range(m):
+        t = 0.0
+        for p in range(15):
+            t += PW[_ix(p * L + g)]
+        PW[_ix(TOT + g)] = t
+        PW[_ix(ST + g)] = t
+    for r in range(6):
+        q0, q1, q2, q3, q4 = INVOLVES[r, 0] * L, INVOLVES[r, 1] * L, INVOLVES[r, 2] * L, INVOLVES[r, 3] * L, \
+            INVOLVES[r, 4] * L
+        for g in range(m):
+            strict = PW[_ix(TOT + g)] - (PW[_ix(q0 + g)] + PW[_ix(q1 + g)] + PW[_ix(q2 + g)] + PW[_ix(q3 + g)]
+                                         + PW[_ix(q4 + g)])  # > 0: a passing candidate not of row r's five
+            PW[_ix(ST + g)] = min(PW[_ix(ST + g)], strict)
+    for g in range(m):
+        fc = PW[_ix(ST + g)] > 0  # every row strict by certain candidates: `_point_test` returns at once
+        PW[_ix(23 * L + g)] = float(FC) if fc else (float(EQ) if PW[_ix(TOT + g)] > 0 else float(NO))
+        PW[_ix(24 * L + g)] = 1.0 if (fc | (PW[_ix(UNS + g)] == 0.0)) else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _flush_squeeze(QS, nq, IS, SQ, codes, ok, bad, todo):
+    """Decide the queued squeeze rows QS[:nq] (`_lane_squeeze_3d`; IS filled by `_lanes_3d`)."""
+    L = LANES
+    _lane_squeeze_3d(IS, nq, SQ)
+    for g in range(nq):
+        k = QS[g]
+        if SQ[9 * L + g] > 0.0:
+            codes[k], ok[k], bad[k] = np.int8(SQ[8 * L + g]), True, False
+        else:
+            todo[k] = True
+
+
+@njit(cache=True, error_model="numpy")
+def _flush_wedges(QW, nq, IW, SW, PW, H, sg, strict, probe, codes, ok, bad, zk, todo):
+    """Decide the queued three-wedge rows QW[:nq] (`_lane_wedges_3d`, `_lane_point_test_3d`; IW filled
+    by `_lanes_3d`); a lane the lane test leaves unsure gets the scalar `_point_test` on its rows."""
+    L = LANES
+    _lane_wedges_3d(IW, nq, SW)
+    _lane_point_test_3d(SW, nq, PW)
+    for g in range(nq):
+        k = QW[g]
+        if not SW[19 * L + g] > 0.0:
+            todo[k] = True
+            continue
+        code, fine = np.int64(PW[23 * L + g]), PW[24 * L + g] > 0.0
+        if not fine:
+            for r in range(6):
+                for t in range(3):
+                    H[r, t] = SW[(3 * r + t) * L + g]
+            code, fine = _point_test(H, SW[18 * L + g], sg, strict, probe)
+        if fine:
+            codes[k], ok[k], bad[k], zk[k] = code, True, False, 0
+        else:
+            todo[k] = True
+
+
+@njit(cache=True, error_model="numpy")
+def _lanes_3d(P, N, M, codes, ok, bad, zk):
+    """The lanes of `kernel_3d`: decide what they can of P, N (n, 3, 3), M (n, 3), writing codes, ok,
+    bad, zk of those rows; True in the returned (n,) array for each row left to the row loop.
+
+    LANES rows at a time are classified (`_lane_class_3d`); rows with two or three zero cones are
+    decided there, and the squeeze and three-wedge rows are queued, each kind until LANES of them
+    fill a block (so that their loops run full width), then decided together (`_flush_squeeze`,
+    `_flush_wedges`)."""
+    L = LANES
+    n = P.shape[0]
+    todo = np.zeros(n, dtype=np.bool_)
+    IN, CM = np.zeros(21 * L), np.zeros(2 * L)
+    QS, QW = np.zeros(L, dtype=np.int64), np.zeros(L, dtype=np.int64)
+    IS, SQ = np.zeros(14 * L), np.zeros(10 * L)
+    IW, SW, PW = np.zeros(21 * L), np.zeros(20 * L), np.zeros(25 * L)
+    H, sg, strict, probe = np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
+    nqs = nqw = 0
+    for start in range(0, n, L):
+        m = min(L, n - start)
+        for g in range(m):
+            k = start + g
+            for i in range(3):
+                for t in range(3):
+                    IN[(7 * i + t) * L + g] = P[k, i, t]
+                    IN[(7 * i + 3 + t) * L + g] = N[k, i, t]
+                IN[(7 * i + 6) * L + g] = M[k, i]
+        _lane_class_3d(IN, m, CM)
+        for g in range(m):
+            k = start + g
+            c, mask = CM[g], CM[L + g]
+            if c == LANE_ZERO:
+                codes[k], ok[k], bad[k], zk[k] = NO, True, False, np.int8(mask)
+            elif c == LANE_SQUEEZE:
+                zk[k] = np.int8(mask)
+                zi = 0 if mask == 1.0 else (1 if mask == 2.0 else 2)
+                j = 1 if zi == 0 else 0
+                kk = 1 if zi == 2 else 2
+                for t in range(3):
+                    IS[t * L + nqs] = IN[(7 * j + t) * L + g]
+                    IS[(3 + t) * L + nqs] = IN[(7 * kk + t) * L + g]
+                    IS[(6 + t) * L + nqs] = IN[(7 * j + 3 + t) * L + g]
+                    IS[(9 + t) * L + nqs] = IN[(7 * kk + 3 + t) * L + g]
+                IS[12 * L + nqs], IS[13 * L + nqs] = IN[(7 * j + 6) * L + g], IN[(7 * kk + 6) * L + g]
+                QS[nqs] = k
+                nqs += 1
+                if nqs == L:
+                    _flush_squeeze(QS, nqs, IS, SQ, codes, ok, bad, todo)
+                    nqs = 0
+            elif c == LANE_WEDGES:
+                for q in range(21):
+                    IW[q * L + nqw] = IN[q * L + g]
+                QW[nqw] = k
+                nqw += 1
+                if nqw == L:
+                    _flush_wedges(QW, nqw, IW, SW, PW, H, sg, strict, probe, codes, ok, bad, zk, todo)
+                    nqw = 0
+            else:
+                todo[k] = True
+    if nqs:
+        _flush_squeeze(QS, nqs, IS, SQ, codes, ok, bad, todo)
+    if nqw:
+        _flush_wedges(QW, nqw, IW, SW, PW, H, sg, strict, probe, codes, ok, bad, zk, todo)
+    return todo
 
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)

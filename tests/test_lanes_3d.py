@@ -163,3 +163,8 @@ def test_one_row_and_empty():
     for k in range(3):
         assert_same(P[k:k + 1], N[k:k + 1], M[k:k + 1])
     assert_same(P[:0], N[:0], M[:0])
+
+
+def test_queues_hold_a_block_more_than_they_keep():
+    # kernel_3d classifies a block of LANES rows only while each queue holds fewer than LANES
+    assert nb.QUEUE >= 2 * nb.LANES

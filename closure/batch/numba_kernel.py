@@ -596,12 +596,89 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
     where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads,
     and `closure.check` one row.
 
-    The generic rows go through the lanes (`_lanes_3d`); the rows they leave (invalid, collinear or
-    unsure, a cone touched or unsure, huge or tiny, ...) run here one at a time, as before."""
-    todo = _lanes_3d(P, N, M, codes, ok, bad, zk)
+    The generic rows go through the lanes (see "3-D rows in lanes" below): LANES rows at a time are
+    classified (`_lane_class_3d`); rows with two or three zero cones are decided there, the squeeze
+    and three-wedge rows queue until LANES of a kind are waiting (so that their loops run full
+    width), then they are decided together (`_lane_squeeze_3d`; `_lane_wedges_3d` and
+    `_lane_point_test_3d`, and the scalar `_point_test` where that is unsure). The rows the lanes
+    leave (invalid, collinear or unsure, a cone touched or unsure, huge or tiny, ...) then run one
+    at a time, as before. Each lane function has one call site (the compile repeats a function's
+    optimisation in every caller it is linked into)."""
+    L, Q = LANES, QUEUE
+    n = P.shape[0]
+    todo = np.zeros(n, dtype=np.bool_)  # rows left to the row loop
+    IN, CM, CW = np.zeros(21 * L), np.zeros(2 * L), np.zeros(11 * L)
+    QS, QW = np.zeros(Q, dtype=np.int64), np.zeros(Q, dtype=np.int64)  # the queued rows
+    IS, SQ = np.zeros(14 * Q), np.zeros(10 * Q)
+    IW, SW, PW = np.zeros(21 * Q), np.zeros(20 * Q), np.zeros(25 * Q)
     H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+    nqs = nqw = start = np.int64(0)  # not literals: see `_rescaled_row`
+    while start < n or nqs or nqw:
+        if nqs >= L or (start >= n and nqs):  # the squeeze queue: full, or the last rows
+            _lane_squeeze_3d(IS, nqs, SQ)
+            for g in range(nqs):
+                k = QS[g]
+                if SQ[9 * Q + g] > 0.0:
+                    codes[k], ok[k], bad[k] = np.int8(SQ[8 * Q + g]), True, False
+                else:
+                    todo[k] = True
+            nqs = 0
+        elif nqw >= L or (start >= n and nqw):  # the three-wedge queue
+            _lane_wedges_3d(IW, nqw, SW)
+            _lane_point_test_3d(SW, nqw, PW)
+            for g in range(nqw):
+                k = QW[g]
+                if not SW[19 * Q + g] > 0.0:
+                    todo[k] = True
+                    continue
+                code, fine = np.int64(PW[23 * Q + g]), PW[24 * Q + g] > 0.0
+                if not fine:  # unsure: the scalar test on the same rows, which tries the probe
+                    for r in range(6):
+                        for t in range(3):
+                            H[r, t] = SW[(3 * r + t) * Q + g]
+                    code, fine = _point_test(H, SW[18 * Q + g], sg, strict, u)
+                if fine:
+                    codes[k], ok[k], bad[k], zk[k] = code, True, False, 0
+                else:
+                    todo[k] = True
+            nqw = 0
+        else:  # the next LANES rows (each queue holds fewer than LANES: room for all of them)
+            m = min(L, n - start)
+            for g in range(m):
+                k = start + g
+                for i in range(3):
+                    for t in range(3):
+                        IN[(7 * i + t) * L + g] = P[k, i, t]
+                        IN[(7 * i + 3 + t) * L + g] = N[k, i, t]
+                    IN[(7 * i + 6) * L + g] = M[k, i]
+            _lane_class_3d(IN, m, CM, CW)
+            for g in range(m):
+                k = start + g
+                c, mask = CM[g], CM[L + g]
+                if c == LANE_ZERO:
+                    codes[k], ok[k], bad[k], zk[k] = NO, True, False, np.int8(mask)
+                elif c == LANE_SQUEEZE:
+                    zk[k] = np.int8(mask)
+                    j = 0 if mask != 1.0 else 1  # the two contacts j < kk other than the zero cone's
+                    kk = 2 if mask != 4.0 else 1
+                    for t in range(3):
+                        IS[t * Q + nqs] = IN[(7 * j + t) * L + g]
+                        IS[(3 + t) * Q + nqs] = IN[(7 * kk + t) * L + g]
+                        IS[(6 + t) * Q + nqs] = IN[(7 * j + 3 + t) * L + g]
+                        IS[(9 + t) * Q + nqs] = IN[(7 * kk + 3 + t) * L + g]
+                    IS[12 * Q + nqs], IS[13 * Q + nqs] = IN[(7 * j + 6) * L + g], IN[(7 * kk + 6) * L + g]
+                    QS[nqs] = k
+                    nqs += 1
+                elif c == LANE_WEDGES:
+                    for q in range(21):
+                        IW[q * Q + nqw] = IN[q * L + g]
+                    QW[nqw] = k
+                    nqw += 1
+                else:
+                    todo[k] = True
+            start += m
     cs, ns = np.empty((3, 3)), np.empty((3, 3))
-    for k in range(P.shape[0]):
+    for k in range(n):
         if not todo[k]:
             continue
         bad[k] = _invalid(P[k], N[k], M[k])
@@ -620,7 +697,7 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
         codes[k], ok[k], zk[k] = code, good, z
 
 
-# ---- 3-D rows in lanes (`_lanes_3d`) ------------------------------------------------------------------
+# ---- 3-D rows in lanes (`kernel_3d`) -----------------------------------------------------------------
 # The same float operations as `_one_3d` and its helpers, in the same order, on LANES grasps at a time,
 # in branch-free loops the compiler vectorises. Same operations, same values and bounds: a sign is
 # certain in a lane exactly where it is certain in `_one_3d`, so a lane decides a row only where
@@ -628,14 +705,17 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
 # the row loop of `kernel_3d` (`_one_3d`, then the rescaled attempt), which reaches the exact path
 # exactly as before.
 #
-# Structure of arrays, flat: number q of every lane lies in A[q * LANES : (q + 1) * LANES] of a 1-D
-# work array A. The compiler vectorises a loop only after checking at run time that the arrays it
-# writes do not overlap those it reads, one check per pair of accesses it cannot relate; rows of one
-# flat array lie a constant distance apart and count as one (rows of 2-D arrays or views do not, and
-# their checks exceeded its limit).
+# Structure of arrays, flat: number q of every lane lies in A[q * S : (q + 1) * S] of a 1-D work array
+# A, S = LANES or QUEUE (compile-time constants). The compiler vectorises a loop only after checking at
+# run time that the arrays it writes do not overlap those it reads, one check per pair of accesses it
+# cannot relate; rows of one flat array lie a constant distance apart and count as one (rows of 2-D
+# arrays or views do not, and their checks exceeded its limit), and unsigned indices (`_ix`) keep
+# the addresses plain.
 
 #: lane classes (`_lane_class_3d`)
 LANE_ROW, LANE_WEDGES, LANE_SQUEEZE, LANE_ZERO = -1.0, 0.0, 1.0, 2.0
+#: lanes of `kernel_3d`'s queues: fewer than LANES rows waiting, plus one block (2 LANES)
+QUEUE = 256
 
 
 @njit(cache=True)
@@ -651,15 +731,25 @@ def _certain(v, e):
     return (abs(v) > e * SAFETY) & (abs(v) < math.inf)
 
 
+@njit(cache=True)
+def _ldot(x0, x0e, x1, x1e, x2, x2e, y0, y0e, y1, y1e, y2, y2e):
+    """`_dot3` of two bounded 3-vectors given as numbers: the same operations in the same order."""
+    s, se = _mul(x0, x0e, y0, y0e)
+    t, te = _mul(x1, x1e, y1, y1e)
+    s, se = _add(s, se, t, te)
+    t, te = _mul(x2, x2e, y2, y2e)
+    return _add(s, se, t, te)
+
+
 @njit(cache=True, error_model="numpy")
-def _lane_class_3d(IN, m, CM):
+def _lane_class_3d(IN, m, CM, WK):
     """`_one_3d`'s first part for m grasps, lane g = grasp g: CM row 0 the class, LANE_ZERO (two or
     three zero cones: NO_EQUILIBRIUM, decided), LANE_SQUEEZE (one), LANE_WEDGES (none) or LANE_ROW
     (invalid input, collinear or unsure, a cone class unsure: `kernel_3d`'s row loop takes it); CM
-    row 1 the zero-cone mask. IN rows 7 i + t, t = 0..6: x, y, z, n_x, n_y, n_z, mu of contact i.
-    One loop, the three contacts written out (the compiler vectorises innermost loops only)."""
+    row 1 the zero-cone mask. IN rows 7 i + t, t = 0..6: x, y, z, n_x, n_y, n_z, mu of contact i;
+    WK (11 LANES) is work."""
     L = LANES
-    for g in range(m):
+    for g in range(m):  # the plane normal nu = (c1 - c0) x (c2 - c0) and |nu|^2
         ux, uxe = _sub(IN[_ix(7 * L + g)], 0.0, IN[_ix(g)], 0.0)
         uy, uye = _sub(IN[_ix(8 * L + g)], 0.0, IN[_ix(L + g)], 0.0)
         uz, uze = _sub(IN[_ix(9 * L + g)], 0.0, IN[_ix(2 * L + g)], 0.0)
@@ -675,94 +765,44 @@ def _lane_class_3d(IN, m, CM):
         n0, n0e = _sub(a1, a1e, a2, a2e)
         n1, n1e = _sub(b1, b1e, b2, b2e)
         n2, n2e = _sub(c1, c1e, c2, c2e)
+        nn2, nn2e = _ldot(n0, n0e, n1, n1e, n2, n2e, n0, n0e, n1, n1e, n2, n2e)
+        WK[_ix(g)], WK[_ix(L + g)], WK[_ix(2 * L + g)], WK[_ix(3 * L + g)] = n0, n0e, n1, n1e
+        WK[_ix(4 * L + g)], WK[_ix(5 * L + g)], WK[_ix(6 * L + g)], WK[_ix(7 * L + g)] = n2, n2e, nn2, nn2e
         fine = _certain(n0, n0e) | _certain(n1, n1e) | _certain(n2, n2e)  # not collinear, certainly
-        a, ae = _mul(n0, n0e, n0, n0e)
-        b, be = _mul(n1, n1e, n1, n1e)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(n2, n2e, n2, n2e)
-        nn2, nn2e = _add(a, ae, b, be)  # |nu|^2
-        # contact 0: `_invalid`'s conditions (finite input, mu >= 0, a non-zero normal), then Z's sign
-        px, py, pz = IN[_ix(0 * L + g)], IN[_ix(1 * L + g)], IN[_ix(2 * L + g)]
-        nx, ny, nz, mu = IN[_ix(3 * L + g)], IN[_ix(4 * L + g)], IN[_ix(5 * L + g)], IN[_ix(6 * L + g)]
-        valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
-                 & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
-                 & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
-        m2, m2e = _mul(mu, 0.0, mu, 0.0)
-        w, we = _add(1.0, 0.0, m2, m2e)
-        a, ae = _mul(nx, 0.0, n0, n0e)
-        b, be = _mul(ny, 0.0, n1, n1e)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(nz, 0.0, n2, n2e)
-        nd, nde = _add(a, ae, b, be)  # n . nu
-        a, ae = _mul(nx, 0.0, nx, 0.0)
-        b, be = _mul(ny, 0.0, ny, 0.0)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(nz, 0.0, nz, 0.0)
-        nn, nne = _add(a, ae, b, be)  # |n|^2
-        a, ae = _mul(nd, nde, nd, nde)
-        a, ae = _mul(w, we, a, ae)
-        b, be = _mul(m2, m2e, nn, nne)
-        b, be = _mul(b, be, nn2, nn2e)
-        z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
-        sure = _certain(z, ze)
-        fine = fine & valid & sure
-        zero0 = sure & (z > 0)
-        # contact 1: `_invalid`'s conditions (finite input, mu >= 0, a non-zero normal), then Z's sign
-        px, py, pz = IN[_ix(7 * L + g)], IN[_ix(8 * L + g)], IN[_ix(9 * L + g)]
-        nx, ny, nz, mu = IN[_ix(10 * L + g)], IN[_ix(11 * L + g)], IN[_ix(12 * L + g)], IN[_ix(13 * L + g)]
-        valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
-                 & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
-                 & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
-        m2, m2e = _mul(mu, 0.0, mu, 0.0)
-        w, we = _add(1.0, 0.0, m2, m2e)
-        a, ae = _mul(nx, 0.0, n0, n0e)
-        b, be = _mul(ny, 0.0, n1, n1e)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(nz, 0.0, n2, n2e)
-        nd, nde = _add(a, ae, b, be)  # n . nu
-        a, ae = _mul(nx, 0.0, nx, 0.0)
-        b, be = _mul(ny, 0.0, ny, 0.0)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(nz, 0.0, nz, 0.0)
-        nn, nne = _add(a, ae, b, be)  # |n|^2
-        a, ae = _mul(nd, nde, nd, nde)
-        a, ae = _mul(w, we, a, ae)
-        b, be = _mul(m2, m2e, nn, nne)
-        b, be = _mul(b, be, nn2, nn2e)
-        z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
-        sure = _certain(z, ze)
-        fine = fine & valid & sure
-        zero1 = sure & (z > 0)
-        # contact 2: `_invalid`'s conditions (finite input, mu >= 0, a non-zero normal), then Z's sign
-        px, py, pz = IN[_ix(14 * L + g)], IN[_ix(15 * L + g)], IN[_ix(16 * L + g)]
-        nx, ny, nz, mu = IN[_ix(17 * L + g)], IN[_ix(18 * L + g)], IN[_ix(19 * L + g)], IN[_ix(20 * L + g)]
-        valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
-                 & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
-                 & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
-        m2, m2e = _mul(mu, 0.0, mu, 0.0)
-        w, we = _add(1.0, 0.0, m2, m2e)
-        a, ae = _mul(nx, 0.0, n0, n0e)
-        b, be = _mul(ny, 0.0, n1, n1e)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(nz, 0.0, n2, n2e)
-        nd, nde = _add(a, ae, b, be)  # n . nu
-        a, ae = _mul(nx, 0.0, nx, 0.0)
-        b, be = _mul(ny, 0.0, ny, 0.0)
-        a, ae = _add(a, ae, b, be)
-        b, be = _mul(nz, 0.0, nz, 0.0)
-        nn, nne = _add(a, ae, b, be)  # |n|^2
-        a, ae = _mul(nd, nde, nd, nde)
-        a, ae = _mul(w, we, a, ae)
-        b, be = _mul(m2, m2e, nn, nne)
-        b, be = _mul(b, be, nn2, nn2e)
-        z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
-        sure = _certain(z, ze)
-        fine = fine & valid & sure
-        zero2 = sure & (z > 0)
-        cnt = (1.0 if zero0 else 0.0) + (1.0 if zero1 else 0.0) + (1.0 if zero2 else 0.0)
+        WK[_ix(8 * L + g)] = 1.0 if fine else 0.0
+        WK[_ix(9 * L + g)] = 0.0  # zero cones
+        WK[_ix(10 * L + g)] = 0.0  # their mask
+    for i in range(3):
+        o, bit = 7 * i * L, float(1 << i)
+        for g in range(m):
+            px, py, pz = IN[_ix(o + g)], IN[_ix(o + L + g)], IN[_ix(o + 2 * L + g)]
+            nx, ny, nz, mu = IN[_ix(o + 3 * L + g)], IN[_ix(o + 4 * L + g)], IN[_ix(o + 5 * L + g)], \
+                IN[_ix(o + 6 * L + g)]
+            # `_invalid`'s conditions: finite input, mu >= 0, a non-zero normal
+            valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
+                     & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
+                     & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
+            n0, n0e, n1, n1e = WK[_ix(g)], WK[_ix(L + g)], WK[_ix(2 * L + g)], WK[_ix(3 * L + g)]
+            n2, n2e, nn2, nn2e = WK[_ix(4 * L + g)], WK[_ix(5 * L + g)], WK[_ix(6 * L + g)], WK[_ix(7 * L + g)]
+            m2, m2e = _mul(mu, 0.0, mu, 0.0)
+            w, we = _add(1.0, 0.0, m2, m2e)
+            nd, nde = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, n0, n0e, n1, n1e, n2, n2e)  # n . nu
+            nn, nne = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, nx, 0.0, ny, 0.0, nz, 0.0)  # |n|^2
+            a, ae = _mul(nd, nde, nd, nde)
+            a, ae = _mul(w, we, a, ae)
+            b, be = _mul(m2, m2e, nn, nne)
+            b, be = _mul(b, be, nn2, nn2e)
+            z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
+            sure = _certain(z, ze)
+            zero = sure & (z > 0)
+            WK[_ix(8 * L + g)] = WK[_ix(8 * L + g)] if (valid & sure) else 0.0
+            WK[_ix(9 * L + g)] += 1.0 if zero else 0.0
+            WK[_ix(10 * L + g)] += bit if zero else 0.0
+    for g in range(m):
+        cnt = WK[_ix(9 * L + g)]
         cls = LANE_ZERO if cnt >= 2.0 else (LANE_SQUEEZE if cnt == 1.0 else LANE_WEDGES)
-        CM[_ix(g)] = cls if fine else LANE_ROW
-        CM[_ix(L + g)] = (1.0 if zero0 else 0.0) + (2.0 if zero1 else 0.0) + (4.0 if zero2 else 0.0)
+        CM[_ix(g)] = cls if WK[_ix(8 * L + g)] > 0.0 else LANE_ROW
+        CM[_ix(L + g)] = WK[_ix(10 * L + g)]
 
 
 @njit(cache=True, error_model="numpy")
@@ -770,7 +810,7 @@ def _lane_squeeze_3d(IS, m, SQ):
     """`_squeeze` for m grasps: SQ row 8 the code (EQ or NO), row 9 good (1.0, or 0.0: the row loop
     takes it); rows 0-7 are work. IS rows: c_j (0-2), c_k (3-5), n_j (6-8), n_k (9-11), mu_j (12),
     mu_k (13) of the two contacts j < k other than the zero cone's."""
-    L = LANES
+    L = QUEUE
     for h in range(2):
         o, w0 = (6 + 3 * h) * L, 4 * h * L
         for g in range(m):
@@ -780,21 +820,9 @@ def _lane_squeeze_3d(IS, m, SQ):
             nx, ny, nz, mu = IS[_ix(o + g)], IS[_ix(o + L + g)], IS[_ix(o + 2 * L + g)], IS[_ix((12 + h) * L + g)]
             m2, m2e = _mul(mu, 0.0, mu, 0.0)
             w, we = _add(1.0, 0.0, m2, m2e)
-            s, se = _mul(d0, d0e, nx, 0.0)  # `_dot3(d, de, nq, nz)`
-            t, te = _mul(d1, d1e, ny, 0.0)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(d2, d2e, nz, 0.0)
-            fn, fne = _add(s, se, t, te)
-            s, se = _mul(nx, 0.0, nx, 0.0)
-            t, te = _mul(ny, 0.0, ny, 0.0)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(nz, 0.0, nz, 0.0)
-            nn, nne = _add(s, se, t, te)
-            s, se = _mul(d0, d0e, d0, d0e)
-            t, te = _mul(d1, d1e, d1, d1e)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(d2, d2e, d2, d2e)
-            ff, ffe = _add(s, se, t, te)
+            fn, fne = _ldot(d0, d0e, d1, d1e, d2, d2e, nx, 0.0, ny, 0.0, nz, 0.0)  # `_dot3(d, de, nq, nz)`
+            nn, nne = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, nx, 0.0, ny, 0.0, nz, 0.0)
+            ff, ffe = _ldot(d0, d0e, d1, d1e, d2, d2e, d0, d0e, d1, d1e, d2, d2e)
             qq, qqe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, w, we)
             SQ[_ix(w0 + g)] = 1.0 if _certain(qq, qqe) else 0.0
             SQ[_ix(w0 + L + g)] = 1.0 if qq > 0 else 0.0
@@ -816,7 +844,7 @@ def _lane_wedges_3d(IW, m, SW):
     error of an entry (`_relative_bounds`' rho), row 19 good (0.0 where an axis or edge sign is
     unsure or an entry out of range or too inexact: the row loop takes it). IW as IN of
     `_lane_class_3d`."""
-    L = LANES
+    L = QUEUE
     for g in range(m):
         SW[_ix(18 * L + g)] = 0.0
         SW[_ix(19 * L + g)] = 1.0
@@ -838,37 +866,13 @@ def _lane_wedges_3d(IW, m, SW):
             v2, v2e = _sub(IW[_ix(ok_ + 2 * L + g)], 0.0, iz, 0.0)
             m2, m2e = _mul(mu, 0.0, mu, 0.0)
             w, we = _add(1.0, 0.0, m2, m2e)
-            # the six `_dot3`s of `_wedges`, written out
-            s, se = _mul(nx, 0.0, nx, 0.0)
-            t, te = _mul(ny, 0.0, ny, 0.0)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(nz, 0.0, nz, 0.0)
-            nn, nne = _add(s, se, t, te)
-            s, se = _mul(u0, u0e, nx, 0.0)
-            t, te = _mul(u1, u1e, ny, 0.0)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(u2, u2e, nz, 0.0)
-            un, une = _add(s, se, t, te)
-            s, se = _mul(v0, v0e, nx, 0.0)
-            t, te = _mul(v1, v1e, ny, 0.0)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(v2, v2e, nz, 0.0)
-            vn, vne = _add(s, se, t, te)
-            s, se = _mul(u0, u0e, u0, u0e)
-            t, te = _mul(u1, u1e, u1, u1e)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(u2, u2e, u2, u2e)
-            uu, uue = _add(s, se, t, te)
-            s, se = _mul(v0, v0e, v0, v0e)
-            t, te = _mul(v1, v1e, v1, v1e)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(v2, v2e, v2, v2e)
-            vv, vve = _add(s, se, t, te)
-            s, se = _mul(u0, u0e, v0, v0e)
-            t, te = _mul(u1, u1e, v1, v1e)
-            s, se = _add(s, se, t, te)
-            t, te = _mul(u2, u2e, v2, v2e)
-            uv, uve = _add(s, se, t, te)
+            # the six `_dot3`s of `_wedges`
+            nn, nne = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, nx, 0.0, ny, 0.0, nz, 0.0)
+            un, une = _ldot(u0, u0e, u1, u1e, u2, u2e, nx, 0.0, ny, 0.0, nz, 0.0)
+            vn, vne = _ldot(v0, v0e, v1, v1e, v2, v2e, nx, 0.0, ny, 0.0, nz, 0.0)
+            uu, uue = _ldot(u0, u0e, u1, u1e, u2, u2e, u0, u0e, u1, u1e, u2, u2e)
+            vv, vve = _ldot(v0, v0e, v1, v1e, v2, v2e, v0, v0e, v1, v1e, v2, v2e)
+            uv, uve = _ldot(u0, u0e, u1, u1e, u2, u2e, v0, v0e, v1, v1e, v2, v2e)
             A, Ae = _cone_form(nn, nne, uu, uue, un, une, un, une, w, we)
             B, Be = _cone_form(nn, nne, uv, uve, un, une, vn, vne, w, we)
             C, Ce = _cone_form(nn, nne, vv, vve, vn, vne, vn, vne, w, we)
@@ -933,6 +937,13 @@ def _cross_rows_table():
 CROSS3 = _cross_rows_table()
 
 
+@njit(cache=True)
+def _row_terms(r, t1, t2, L):
+    """Where H[r, t1], H[r, t2], X[t1], X[t2] lie in `_lane_point_test_3d`'s work arrays (L: their row
+    length)."""
+    return (3 * r + t1) * L, (3 * r + t2) * L, (20 + t1) * L, (20 + t2) * L
+
+
 @njit(cache=True, error_model="numpy")
 def _lane_point_test_3d(SW, m, PW):
     """`_point_test` for m grasps at once, lane g = grasp g, on the rows and rho of `_lane_wedges_3d`:
@@ -948,7 +959,7 @@ def _lane_point_test_3d(SW, m, PW):
     row strict (a passing candidate makes every row but its own two strict), so wherever they do at
     the end; otherwise, where a candidate was unsure, it tries the probe (here: ok 0.0); otherwise
     equilibrium if a candidate passed, else no equilibrium."""
-    L = LANES
+    L = QUEUE
     UNS, TOT, ST, K3, K2, X0, X1, X2 = 15 * L, 16 * L, 17 * L, 18 * L, 19 * L, 20 * L, 21 * L, 22 * L
     for g in range(m):
         rho = SW[_ix(18 * L + g)]
@@ -974,21 +985,17 @@ def _lane_point_test_3d(SW, m, PW):
             PW[_ix(UNS + g)] = max(PW[_ix(UNS + g)], 1.0 if (same & (not sure)) else 0.0)
     for q in range(CROSS3.shape[0]):
         pp, a, b = CROSS3[q, 0] * L, 3 * CROSS3[q, 1] * L, 3 * CROSS3[q, 2] * L
+        # the other four rows r: T1 + T2 = H[r, t1] X[t1] + H[r, t2] X[t2], t1 < t2 not r's zero column
+        ra1, ra2, xa1, xa2 = _row_terms(CROSS3[q, 3], CROSS3[q, 4], CROSS3[q, 5], L)
+        rb1, rb2, xb1, xb2 = _row_terms(CROSS3[q, 6], CROSS3[q, 7], CROSS3[q, 8], L)
+        rc1, rc2, xc1, xc2 = _row_terms(CROSS3[q, 9], CROSS3[q, 10], CROSS3[q, 11], L)
+        rd1, rd2, xd1, xd2 = _row_terms(CROSS3[q, 12], CROSS3[q, 13], CROSS3[q, 14], L)
         for g in range(m):  # X = H[a] x H[b], as `_point_test` computes it
             A0, A1, A2 = SW[_ix(a + g)], SW[_ix(a + L + g)], SW[_ix(a + 2 * L + g)]
             B0, B1, B2 = SW[_ix(b + g)], SW[_ix(b + L + g)], SW[_ix(b + 2 * L + g)]
             PW[_ix(X0 + g)] = A1 * B2 - A2 * B1
             PW[_ix(X1 + g)] = A2 * B0 - A0 * B2
             PW[_ix(X2 + g)] = A0 * B1 - A1 * B0
-        # row e of the other four: T1 + T2 = H[r, t1] X[t1] + H[r, t2] X[t2], t1 < t2 not its zero column
-        ra1, ra2 = (3 * CROSS3[q, 3] + CROSS3[q, 4]) * L, (3 * CROSS3[q, 3] + CROSS3[q, 5]) * L
-        rb1, rb2 = (3 * CROSS3[q, 6] + CROSS3[q, 7]) * L, (3 * CROSS3[q, 6] + CROSS3[q, 8]) * L
-        rc1, rc2 = (3 * CROSS3[q, 9] + CROSS3[q, 10]) * L, (3 * CROSS3[q, 9] + CROSS3[q, 11]) * L
-        rd1, rd2 = (3 * CROSS3[q, 12] + CROSS3[q, 13]) * L, (3 * CROSS3[q, 12] + CROSS3[q, 14]) * L
-        xa1, xa2 = X0 + CROSS3[q, 4] * L, X0 + CROSS3[q, 5] * L
-        xb1, xb2 = X0 + CROSS3[q, 7] * L, X0 + CROSS3[q, 8] * L
-        xc1, xc2 = X0 + CROSS3[q, 10] * L, X0 + CROSS3[q, 11] * L
-        xd1, xd2 = X0 + CROSS3[q, 13] * L, X0 + CROSS3[q, 14] * L
         for g in range(m):
             c = PW[_ix(K3 + g)]
             T1, T2 = SW[_ix(ra1 + g)] * PW[_ix(xa1 + g)], SW[_ix(ra2 + g)] * PW[_ix(xa2 + g)]
@@ -1029,109 +1036,6 @@ def _lane_point_test_3d(SW, m, PW):
         fc = PW[_ix(ST + g)] > 0  # every row strict by certain candidates: `_point_test` returns at once
         PW[_ix(23 * L + g)] = float(FC) if fc else (float(EQ) if PW[_ix(TOT + g)] > 0 else float(NO))
         PW[_ix(24 * L + g)] = 1.0 if (fc | (PW[_ix(UNS + g)] == 0.0)) else 0.0
-
-
-@njit(cache=True, error_model="numpy")
-def _flush_squeeze(QS, nq, IS, SQ, codes, ok, bad, todo):
-    """Decide the queued squeeze rows QS[:nq] (`_lane_squeeze_3d`; IS filled by `_lanes_3d`)."""
-    L = LANES
-    _lane_squeeze_3d(IS, nq, SQ)
-    for g in range(nq):
-        k = QS[g]
-        if SQ[9 * L + g] > 0.0:
-            codes[k], ok[k], bad[k] = np.int8(SQ[8 * L + g]), True, False
-        else:
-            todo[k] = True
-
-
-@njit(cache=True, error_model="numpy")
-def _flush_wedges(QW, nq, IW, SW, PW, H, sg, strict, probe, codes, ok, bad, zk, todo):
-    """Decide the queued three-wedge rows QW[:nq] (`_lane_wedges_3d`, `_lane_point_test_3d`; IW filled
-    by `_lanes_3d`); a lane the lane test leaves unsure gets the scalar `_point_test` on its rows."""
-    L = LANES
-    _lane_wedges_3d(IW, nq, SW)
-    _lane_point_test_3d(SW, nq, PW)
-    for g in range(nq):
-        k = QW[g]
-        if not SW[19 * L + g] > 0.0:
-            todo[k] = True
-            continue
-        code, fine = np.int64(PW[23 * L + g]), PW[24 * L + g] > 0.0
-        if not fine:
-            for r in range(6):
-                for t in range(3):
-                    H[r, t] = SW[(3 * r + t) * L + g]
-            code, fine = _point_test(H, SW[18 * L + g], sg, strict, probe)
-        if fine:
-            codes[k], ok[k], bad[k], zk[k] = code, True, False, 0
-        else:
-            todo[k] = True
-
-
-@njit(cache=True, error_model="numpy")
-def _lanes_3d(P, N, M, codes, ok, bad, zk):
-    """The lanes of `kernel_3d`: decide what they can of P, N (n, 3, 3), M (n, 3), writing codes, ok,
-    bad, zk of those rows; True in the returned (n,) array for each row left to the row loop.
-
-    LANES rows at a time are classified (`_lane_class_3d`); rows with two or three zero cones are
-    decided there, and the squeeze and three-wedge rows are queued, each kind until LANES of them
-    fill a block (so that their loops run full width), then decided together (`_flush_squeeze`,
-    `_flush_wedges`)."""
-    L = LANES
-    n = P.shape[0]
-    todo = np.zeros(n, dtype=np.bool_)
-    IN, CM = np.zeros(21 * L), np.zeros(2 * L)
-    QS, QW = np.zeros(L, dtype=np.int64), np.zeros(L, dtype=np.int64)
-    IS, SQ = np.zeros(14 * L), np.zeros(10 * L)
-    IW, SW, PW = np.zeros(21 * L), np.zeros(20 * L), np.zeros(25 * L)
-    H, sg, strict, probe = np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_), np.zeros(3)
-    nqs = nqw = 0
-    for start in range(0, n, L):
-        m = min(L, n - start)
-        for g in range(m):
-            k = start + g
-            for i in range(3):
-                for t in range(3):
-                    IN[(7 * i + t) * L + g] = P[k, i, t]
-                    IN[(7 * i + 3 + t) * L + g] = N[k, i, t]
-                IN[(7 * i + 6) * L + g] = M[k, i]
-        _lane_class_3d(IN, m, CM)
-        for g in range(m):
-            k = start + g
-            c, mask = CM[g], CM[L + g]
-            if c == LANE_ZERO:
-                codes[k], ok[k], bad[k], zk[k] = NO, True, False, np.int8(mask)
-            elif c == LANE_SQUEEZE:
-                zk[k] = np.int8(mask)
-                zi = 0 if mask == 1.0 else (1 if mask == 2.0 else 2)
-                j = 1 if zi == 0 else 0
-                kk = 1 if zi == 2 else 2
-                for t in range(3):
-                    IS[t * L + nqs] = IN[(7 * j + t) * L + g]
-                    IS[(3 + t) * L + nqs] = IN[(7 * kk + t) * L + g]
-                    IS[(6 + t) * L + nqs] = IN[(7 * j + 3 + t) * L + g]
-                    IS[(9 + t) * L + nqs] = IN[(7 * kk + 3 + t) * L + g]
-                IS[12 * L + nqs], IS[13 * L + nqs] = IN[(7 * j + 6) * L + g], IN[(7 * kk + 6) * L + g]
-                QS[nqs] = k
-                nqs += 1
-                if nqs == L:
-                    _flush_squeeze(QS, nqs, IS, SQ, codes, ok, bad, todo)
-                    nqs = 0
-            elif c == LANE_WEDGES:
-                for q in range(21):
-                    IW[q * L + nqw] = IN[q * L + g]
-                QW[nqw] = k
-                nqw += 1
-                if nqw == L:
-                    _flush_wedges(QW, nqw, IW, SW, PW, H, sg, strict, probe, codes, ok, bad, zk, todo)
-                    nqw = 0
-            else:
-                todo[k] = True
-    if nqs:
-        _flush_squeeze(QS, nqs, IS, SQ, codes, ok, bad, todo)
-    if nqw:
-        _flush_wedges(QW, nqw, IW, SW, PW, H, sg, strict, probe, codes, ok, bad, zk, todo)
-    return todo
 
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)

@@ -5,12 +5,18 @@ left to the exact path. Values up to the point-test rows carry running
 absolute error bounds (as in the numpy kernel); the point test itself works
 in relative error: its rows have two structural zeros each, so every value
 it needs is a single product, a 2x2 minor or a sum of two triple products,
-bounded by one constant per grasp (`_relative_bounds`). 3-D grasps run one
-per loop iteration; planar grasps run LANES at a time, rows and point test
-alike, in branch-free loops that the compiler vectorises, where two identities
-of planar rows leave only 24 of the point test's 60 signs to a bound
-(`_lane_point_test`). The kernels are serial and release the GIL:
-`closure.batch.driver` spreads a chunk's rows over threads, and `closure.check` calls
+bounded by one constant per grasp (`_relative_bounds`). Both kernels run
+LANES grasps at a time in branch-free loops that the compiler vectorises.
+Planar grasps: rows and point test alike, where two identities of planar rows
+leave only 24 of the point test's 60 signs to a bound (`_lane_point_test`).
+3-D grasps ("3-D rows in lanes" below): the contact plane against each cone
+(`_lane_class_3d`) decides the rows with two or three zero cones at once; the
+squeeze rows (`_lane_squeeze_3d`) and the three-wedge rows (`_lane_wedges_3d`,
+`_lane_point_test_3d`) queue until LANES of a kind wait, then run together;
+each lane repeats `_one_3d`'s float operations in the same order, so it
+decides exactly the rows `_one_3d` decides, and every row it cannot decide
+runs through `_one_3d` one at a time, as before. The kernels are serial and
+release the GIL: `closure.batch.driver` spreads a chunk's rows over threads, and `closure.check` calls
 them on one row. `certify_3d` and `certify_2d` find and prove the float
 certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`closure.batch.float_certificate`'s
 first stages), for a batch or for one row.
@@ -18,7 +24,9 @@ first stages), for a batch or for one row.
 Compile time (docs/design.md, section "The filter and its error model"): a function is inlined
 at numba's IR level only at its one call site (`_one_3d`, `_squeeze`, `_invalid`, the certificate
 stages: IR inlining re-types and re-lowers a function at every call site, which had multiplied
-the compile about fivefold; LLVM inlines the small scalar helpers anyway),
+the compile about fivefold; LLVM inlines the small scalar helpers anyway), the 3-D lane
+functions are called from one place each (numba optimises a function again in every function
+it is linked into),
 nothing is `parallel` (parfor lowering cost a quarter of what was left), no helper is
 called with a literal argument (`_rescaled_row`), and each entry point is compiled for one
 argument type only, on its first call.

@@ -652,13 +652,14 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
             nqw = 0
         else:  # the next LANES rows (each queue holds fewer than LANES: room for all of them)
             m = min(L, n - start)
-            for g in range(m):
-                k = start + g
+            for g in range(m):  # unsigned indices: no negative-index fix-ups in this copy
+                k = _ix(start + g)
                 for i in range(3):
+                    ui = _ix(i)
                     for t in range(3):
-                        IN[(7 * i + t) * L + g] = P[k, i, t]
-                        IN[(7 * i + 3 + t) * L + g] = N[k, i, t]
-                    IN[(7 * i + 6) * L + g] = M[k, i]
+                        IN[_ix((7 * i + t) * L + g)] = P[k, ui, _ix(t)]
+                        IN[_ix((7 * i + 3 + t) * L + g)] = N[k, ui, _ix(t)]
+                    IN[_ix((7 * i + 6) * L + g)] = M[k, ui]
             _lane_class_3d(IN, m, CM, CW)
             for g in range(m):
                 k = start + g

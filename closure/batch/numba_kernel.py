@@ -5,12 +5,18 @@ left to the exact path. Values up to the point-test rows carry running
 absolute error bounds (as in the numpy kernel); the point test itself works
 in relative error: its rows have two structural zeros each, so every value
 it needs is a single product, a 2x2 minor or a sum of two triple products,
-bounded by one constant per grasp (`_relative_bounds`). 3-D grasps run one
-per loop iteration; planar grasps run LANES at a time, rows and point test
-alike, in branch-free loops that the compiler vectorises, where two identities
-of planar rows leave only 24 of the point test's 60 signs to a bound
-(`_lane_point_test`). The kernels are serial and release the GIL:
-`closure.batch.driver` spreads a chunk's rows over threads, and `closure.check` calls
+bounded by one constant per grasp (`_relative_bounds`). Both kernels run
+LANES grasps at a time in branch-free loops that the compiler vectorises.
+Planar grasps: rows and point test alike, where two identities of planar rows
+leave only 24 of the point test's 60 signs to a bound (`_lane_point_test`).
+3-D grasps ("3-D rows in lanes" below): the contact plane against each cone
+(`_lane_class_3d`) decides the rows with two or three zero cones at once; the
+squeeze rows (`_lane_squeeze_3d`) and the three-wedge rows (`_lane_wedges_3d`,
+`_lane_point_test_3d`) queue until LANES of a kind wait, then run together;
+each lane repeats `_one_3d`'s float operations in the same order, so it
+decides exactly the rows `_one_3d` decides, and every row it cannot decide
+runs through `_one_3d` one at a time, as before. The kernels are serial and
+release the GIL: `closure.batch.driver` spreads a chunk's rows over threads, and `closure.check` calls
 them on one row. `certify_3d` and `certify_2d` find and prove the float
 certificates of NO_EQUILIBRIUM and FORCE_CLOSURE rows (`closure.batch.float_certificate`'s
 first stages), for a batch or for one row.
@@ -18,7 +24,9 @@ first stages), for a batch or for one row.
 Compile time (docs/design.md, section "The filter and its error model"): a function is inlined
 at numba's IR level only at its one call site (`_one_3d`, `_squeeze`, `_invalid`, the certificate
 stages: IR inlining re-types and re-lowers a function at every call site, which had multiplied
-the compile about fivefold; LLVM inlines the small scalar helpers anyway),
+the compile about fivefold; LLVM inlines the small scalar helpers anyway), the 3-D lane
+functions are called from one place each (numba optimises a function again in every function
+it is linked into),
 nothing is `parallel` (parfor lowering cost a quarter of what was left), no helper is
 called with a literal argument (`_rescaled_row`), and each entry point is compiled for one
 argument type only, on its first call.
@@ -594,10 +602,94 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
     """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path), bad[k] (an
     invalid row), zk[k] (bit i set where contact i's planar cone holds only the zero force; known
     where ok[k]). Serial, without the GIL: `closure.batch.driver` runs parts of a chunk on threads,
-    and `closure.check` one row."""
+    and `closure.check` one row.
+
+    The generic rows go through the lanes (see "3-D rows in lanes" below): LANES rows at a time are
+    classified (`_lane_class_3d`); rows with two or three zero cones are decided there, the squeeze
+    and three-wedge rows queue until LANES of a kind are waiting (so that their loops run full
+    width), then they are decided together (`_lane_squeeze_3d`; `_lane_wedges_3d` and
+    `_lane_point_test_3d`, and the scalar `_point_test` where that is unsure). The rows the lanes
+    leave (invalid, collinear or unsure, a cone touched or unsure, huge or tiny, ...) then run one
+    at a time, as before. Each lane function has one call site (the compile repeats a function's
+    optimisation in every caller it is linked into)."""
+    L, Q = LANES, QUEUE
+    n = P.shape[0]
+    todo = np.zeros(n, dtype=np.bool_)  # rows left to the row loop
+    IN, CM, CW = np.zeros(21 * L), np.zeros(2 * L), np.zeros(11 * L)
+    QS, QW = np.zeros(Q, dtype=np.int64), np.zeros(Q, dtype=np.int64)  # the queued rows
+    IS, SQ = np.zeros(14 * Q), np.zeros(10 * Q)
+    IW, SW, PW = np.zeros(21 * Q), np.zeros(20 * Q), np.zeros(25 * Q)
     H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
+    nqs = nqw = start = np.int64(0)  # not literals: see `_rescaled_row`
+    while start < n or nqs or nqw:
+        if nqs >= L or (start >= n and nqs):  # the squeeze queue: full, or the last rows
+            _lane_squeeze_3d(IS, nqs, SQ)
+            for g in range(nqs):
+                k = QS[g]
+                if SQ[9 * Q + g] > 0.0:
+                    codes[k], ok[k], bad[k] = np.int8(SQ[8 * Q + g]), True, False
+                else:
+                    todo[k] = True
+            nqs = 0
+        elif nqw >= L or (start >= n and nqw):  # the three-wedge queue
+            _lane_wedges_3d(IW, nqw, SW)
+            _lane_point_test_3d(SW, nqw, PW)
+            for g in range(nqw):
+                k = QW[g]
+                if not SW[19 * Q + g] > 0.0:
+                    todo[k] = True
+                    continue
+                code, fine = np.int64(PW[23 * Q + g]), PW[24 * Q + g] > 0.0
+                if not fine:  # unsure: the scalar test on the same rows, which tries the probe
+                    for r in range(6):
+                        for t in range(3):
+                            H[r, t] = SW[(3 * r + t) * Q + g]
+                    code, fine = _point_test(H, SW[18 * Q + g], sg, strict, u)
+                if fine:
+                    codes[k], ok[k], bad[k], zk[k] = code, True, False, 0
+                else:
+                    todo[k] = True
+            nqw = 0
+        else:  # the next LANES rows (each queue holds fewer than LANES: room for all of them)
+            m = min(L, n - start)
+            for g in range(m):  # unsigned indices: no negative-index fix-ups in this copy
+                k = _ix(start + g)
+                for i in range(3):
+                    ui = _ix(i)
+                    for t in range(3):
+                        IN[_ix((7 * i + t) * L + g)] = P[k, ui, _ix(t)]
+                        IN[_ix((7 * i + 3 + t) * L + g)] = N[k, ui, _ix(t)]
+                    IN[_ix((7 * i + 6) * L + g)] = M[k, ui]
+            _lane_class_3d(IN, m, CM, CW)
+            for g in range(m):
+                k = start + g
+                c, mask = CM[g], CM[L + g]
+                if c == LANE_ZERO:
+                    codes[k], ok[k], bad[k], zk[k] = NO, True, False, np.int8(mask)
+                elif c == LANE_SQUEEZE:
+                    zk[k] = np.int8(mask)
+                    j = 0 if mask != 1.0 else 1  # the two contacts j < kk other than the zero cone's
+                    kk = 2 if mask != 4.0 else 1
+                    for t in range(3):
+                        IS[t * Q + nqs] = IN[(7 * j + t) * L + g]
+                        IS[(3 + t) * Q + nqs] = IN[(7 * kk + t) * L + g]
+                        IS[(6 + t) * Q + nqs] = IN[(7 * j + 3 + t) * L + g]
+                        IS[(9 + t) * Q + nqs] = IN[(7 * kk + 3 + t) * L + g]
+                    IS[12 * Q + nqs], IS[13 * Q + nqs] = IN[(7 * j + 6) * L + g], IN[(7 * kk + 6) * L + g]
+                    QS[nqs] = k
+                    nqs += 1
+                elif c == LANE_WEDGES:
+                    for q in range(21):
+                        IW[q * Q + nqw] = IN[q * L + g]
+                    QW[nqw] = k
+                    nqw += 1
+                else:
+                    todo[k] = True
+            start += m
     cs, ns = np.empty((3, 3)), np.empty((3, 3))
-    for k in range(P.shape[0]):
+    for k in range(n):
+        if not todo[k]:
+            continue
         bad[k] = _invalid(P[k], N[k], M[k])
         zk[k] = 0
         if bad[k]:
@@ -612,6 +704,347 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
             # for the rows the first attempt decides)
             c, nk = cs, ns
         codes[k], ok[k], zk[k] = code, good, z
+
+
+# ---- 3-D rows in lanes (`kernel_3d`) -----------------------------------------------------------------
+# The same float operations as `_one_3d` and its helpers, in the same order, on LANES grasps at a time,
+# in branch-free loops the compiler vectorises. Same operations, same values and bounds: a sign is
+# certain in a lane exactly where it is certain in `_one_3d`, so a lane decides a row only where
+# `_one_3d`'s first attempt decides it, with its code and zero-cone mask. Every other row is left to
+# the row loop of `kernel_3d` (`_one_3d`, then the rescaled attempt), which reaches the exact path
+# exactly as before.
+#
+# Structure of arrays, flat: number q of every lane lies in A[q * S : (q + 1) * S] of a 1-D work array
+# A, S = LANES or QUEUE (compile-time constants). The compiler vectorises a loop only after checking at
+# run time that the arrays it writes do not overlap those it reads, one check per pair of accesses it
+# cannot relate; rows of one flat array lie a constant distance apart and count as one (rows of 2-D
+# arrays or views do not, and their checks exceeded its limit), and unsigned indices (`_ix`) keep
+# the addresses plain.
+
+#: lane classes (`_lane_class_3d`)
+LANE_ROW, LANE_WEDGES, LANE_SQUEEZE, LANE_ZERO = -1.0, 0.0, 1.0, 2.0
+#: lanes of `kernel_3d`'s queues: fewer than LANES rows waiting, plus one block (2 LANES)
+QUEUE = 256
+
+
+@njit(cache=True)
+def _ix(i):
+    """i (>= 0) as an unsigned index: numba then emits no negative-index fix-up, whose selects hide a
+    lane loop's access pattern from the compiler's vectoriser (it gave up on the larger loops)."""
+    return np.uint64(i)
+
+
+@njit(cache=True)
+def _certain(v, e):
+    """`_sign(v, e)` is not UNDECIDED (v and e finite, |v| > e SAFETY), without a branch."""
+    return (abs(v) > e * SAFETY) & (abs(v) < math.inf)
+
+
+@njit(cache=True)
+def _ldot(x0, x0e, x1, x1e, x2, x2e, y0, y0e, y1, y1e, y2, y2e):
+    """`_dot3` of two bounded 3-vectors given as numbers: the same operations in the same order."""
+    s, se = _mul(x0, x0e, y0, y0e)
+    t, te = _mul(x1, x1e, y1, y1e)
+    s, se = _add(s, se, t, te)
+    t, te = _mul(x2, x2e, y2, y2e)
+    return _add(s, se, t, te)
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_class_3d(IN, m, CM, WK):
+    """`_one_3d`'s first part for m grasps, lane g = grasp g: CM row 0 the class, LANE_ZERO (two or
+    three zero cones: NO_EQUILIBRIUM, decided), LANE_SQUEEZE (one), LANE_WEDGES (none) or LANE_ROW
+    (invalid input, collinear or unsure, a cone class unsure: `kernel_3d`'s row loop takes it); CM
+    row 1 the zero-cone mask. IN rows 7 i + t, t = 0..6: x, y, z, n_x, n_y, n_z, mu of contact i;
+    WK (11 LANES) is work."""
+    L = LANES
+    for g in range(m):  # the plane normal nu = (c1 - c0) x (c2 - c0) and |nu|^2
+        ux, uxe = _sub(IN[_ix(7 * L + g)], 0.0, IN[_ix(g)], 0.0)
+        uy, uye = _sub(IN[_ix(8 * L + g)], 0.0, IN[_ix(L + g)], 0.0)
+        uz, uze = _sub(IN[_ix(9 * L + g)], 0.0, IN[_ix(2 * L + g)], 0.0)
+        vx, vxe = _sub(IN[_ix(14 * L + g)], 0.0, IN[_ix(g)], 0.0)
+        vy, vye = _sub(IN[_ix(15 * L + g)], 0.0, IN[_ix(L + g)], 0.0)
+        vz, vze = _sub(IN[_ix(16 * L + g)], 0.0, IN[_ix(2 * L + g)], 0.0)
+        a1, a1e = _mul(uy, uye, vz, vze)
+        a2, a2e = _mul(uz, uze, vy, vye)
+        b1, b1e = _mul(uz, uze, vx, vxe)
+        b2, b2e = _mul(ux, uxe, vz, vze)
+        c1, c1e = _mul(ux, uxe, vy, vye)
+        c2, c2e = _mul(uy, uye, vx, vxe)
+        n0, n0e = _sub(a1, a1e, a2, a2e)
+        n1, n1e = _sub(b1, b1e, b2, b2e)
+        n2, n2e = _sub(c1, c1e, c2, c2e)
+        nn2, nn2e = _ldot(n0, n0e, n1, n1e, n2, n2e, n0, n0e, n1, n1e, n2, n2e)
+        WK[_ix(g)], WK[_ix(L + g)], WK[_ix(2 * L + g)], WK[_ix(3 * L + g)] = n0, n0e, n1, n1e
+        WK[_ix(4 * L + g)], WK[_ix(5 * L + g)], WK[_ix(6 * L + g)], WK[_ix(7 * L + g)] = n2, n2e, nn2, nn2e
+        fine = _certain(n0, n0e) | _certain(n1, n1e) | _certain(n2, n2e)  # not collinear, certainly
+        WK[_ix(8 * L + g)] = 1.0 if fine else 0.0
+        WK[_ix(9 * L + g)] = 0.0  # zero cones
+        WK[_ix(10 * L + g)] = 0.0  # their mask
+    for i in range(3):
+        o, bit = 7 * i * L, float(1 << i)
+        for g in range(m):
+            px, py, pz = IN[_ix(o + g)], IN[_ix(o + L + g)], IN[_ix(o + 2 * L + g)]
+            nx, ny, nz, mu = IN[_ix(o + 3 * L + g)], IN[_ix(o + 4 * L + g)], IN[_ix(o + 5 * L + g)], \
+                IN[_ix(o + 6 * L + g)]
+            # `_invalid`'s conditions: finite input, mu >= 0, a non-zero normal
+            valid = ((mu >= 0.0) & (mu < math.inf) & (abs(px) < math.inf) & (abs(py) < math.inf)
+                     & (abs(pz) < math.inf) & (abs(nx) < math.inf) & (abs(ny) < math.inf)
+                     & (abs(nz) < math.inf) & ((nx != 0.0) | (ny != 0.0) | (nz != 0.0)))
+            n0, n0e, n1, n1e = WK[_ix(g)], WK[_ix(L + g)], WK[_ix(2 * L + g)], WK[_ix(3 * L + g)]
+            n2, n2e, nn2, nn2e = WK[_ix(4 * L + g)], WK[_ix(5 * L + g)], WK[_ix(6 * L + g)], WK[_ix(7 * L + g)]
+            m2, m2e = _mul(mu, 0.0, mu, 0.0)
+            w, we = _add(1.0, 0.0, m2, m2e)
+            nd, nde = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, n0, n0e, n1, n1e, n2, n2e)  # n . nu
+            nn, nne = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, nx, 0.0, ny, 0.0, nz, 0.0)  # |n|^2
+            a, ae = _mul(nd, nde, nd, nde)
+            a, ae = _mul(w, we, a, ae)
+            b, be = _mul(m2, m2e, nn, nne)
+            b, be = _mul(b, be, nn2, nn2e)
+            z, ze = _sub(a, ae, b, be)  # Z = (1 + mu^2)(n . nu)^2 - mu^2 |n|^2 |nu|^2
+            sure = _certain(z, ze)
+            zero = sure & (z > 0)
+            WK[_ix(8 * L + g)] = WK[_ix(8 * L + g)] if (valid & sure) else 0.0
+            WK[_ix(9 * L + g)] += 1.0 if zero else 0.0
+            WK[_ix(10 * L + g)] += bit if zero else 0.0
+    for g in range(m):
+        cnt = WK[_ix(9 * L + g)]
+        cls = LANE_ZERO if cnt >= 2.0 else (LANE_SQUEEZE if cnt == 1.0 else LANE_WEDGES)
+        CM[_ix(g)] = cls if WK[_ix(8 * L + g)] > 0.0 else LANE_ROW
+        CM[_ix(L + g)] = WK[_ix(10 * L + g)]
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_squeeze_3d(IS, m, SQ):
+    """`_squeeze` for m grasps: SQ row 8 the code (EQ or NO), row 9 good (1.0, or 0.0: the row loop
+    takes it); rows 0-7 are work. IS rows: c_j (0-2), c_k (3-5), n_j (6-8), n_k (9-11), mu_j (12),
+    mu_k (13) of the two contacts j < k other than the zero cone's."""
+    L = QUEUE
+    for h in range(2):
+        o, w0 = (6 + 3 * h) * L, 4 * h * L
+        for g in range(m):
+            d0, d0e = _sub(IS[_ix(3 * L + g)], 0.0, IS[_ix(g)], 0.0)
+            d1, d1e = _sub(IS[_ix(4 * L + g)], 0.0, IS[_ix(L + g)], 0.0)
+            d2, d2e = _sub(IS[_ix(5 * L + g)], 0.0, IS[_ix(2 * L + g)], 0.0)
+            nx, ny, nz, mu = IS[_ix(o + g)], IS[_ix(o + L + g)], IS[_ix(o + 2 * L + g)], IS[_ix((12 + h) * L + g)]
+            m2, m2e = _mul(mu, 0.0, mu, 0.0)
+            w, we = _add(1.0, 0.0, m2, m2e)
+            fn, fne = _ldot(d0, d0e, d1, d1e, d2, d2e, nx, 0.0, ny, 0.0, nz, 0.0)  # `_dot3(d, de, nq, nz)`
+            nn, nne = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, nx, 0.0, ny, 0.0, nz, 0.0)
+            ff, ffe = _ldot(d0, d0e, d1, d1e, d2, d2e, d0, d0e, d1, d1e, d2, d2e)
+            qq, qqe = _cone_form(nn, nne, ff, ffe, fn, fne, fn, fne, w, we)
+            SQ[_ix(w0 + g)] = 1.0 if _certain(qq, qqe) else 0.0
+            SQ[_ix(w0 + L + g)] = 1.0 if qq > 0 else 0.0
+            SQ[_ix(w0 + 2 * L + g)] = 1.0 if _certain(fn, fne) else 0.0
+            SQ[_ix(w0 + 3 * L + g)] = 1.0 if fn > 0 else 0.0
+    for g in range(m):
+        qs0, qp0, fs0, fp0 = SQ[_ix(g)] > 0.0, SQ[_ix(L + g)] > 0.0, SQ[_ix(2 * L + g)] > 0.0, SQ[_ix(3 * L + g)]
+        qs1, qp1, fs1 = SQ[_ix(4 * L + g)] > 0.0, SQ[_ix(5 * L + g)] > 0.0, SQ[_ix(6 * L + g)] > 0.0
+        fp1 = SQ[_ix(7 * L + g)]
+        # f . n matters only inside the double cone (q < 0): there it must be certain
+        SQ[_ix(9 * L + g)] = 1.0 if (qs0 & qs1 & (qp0 | fs0) & (qp1 | fs1)) else 0.0
+        SQ[_ix(8 * L + g)] = float(EQ) if ((not qp0) & (not qp1) & (fp0 != fp1)) else float(NO)
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_wedges_3d(IW, m, SW):
+    """`_wedges`' six edge rows for m grasps (three wedges known), lane g = grasp g: SW rows 3 r + t
+    hold H[r, t] as `_wedges` fills H (the structural zeros stay zero), row 18 the largest relative
+    error of an entry (`_relative_bounds`' rho), row 19 good (0.0 where an axis or edge sign is
+    unsure or an entry out of range or too inexact: the row loop takes it). IW as IN of
+    `_lane_class_3d`."""
+    L = QUEUE
+    for g in range(m):
+        SW[_ix(18 * L + g)] = 0.0
+        SW[_ix(19 * L + g)] = 1.0
+    for i in range(3):
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        oi, oj, ok_ = 7 * i * L, 7 * j * L, 7 * k * L
+        a0, l0 = (6 * i + COORD[i, 0]) * L, (6 * i + COORD[i, 1]) * L  # rows 2i, 2i + 1 of H
+        a1, l1 = a0 + 3 * L, l0 + 3 * L
+        for g in range(m):
+            ix, iy, iz = IW[_ix(oi + g)], IW[_ix(oi + L + g)], IW[_ix(oi + 2 * L + g)]
+            nx, ny, nz = IW[_ix(oi + 3 * L + g)], IW[_ix(oi + 4 * L + g)], IW[_ix(oi + 5 * L + g)]
+            mu = IW[_ix(oi + 6 * L + g)]
+            u0, u0e = _sub(IW[_ix(oj + g)], 0.0, ix, 0.0)
+            u1, u1e = _sub(IW[_ix(oj + L + g)], 0.0, iy, 0.0)
+            u2, u2e = _sub(IW[_ix(oj + 2 * L + g)], 0.0, iz, 0.0)
+            v0, v0e = _sub(IW[_ix(ok_ + g)], 0.0, ix, 0.0)
+            v1, v1e = _sub(IW[_ix(ok_ + L + g)], 0.0, iy, 0.0)
+            v2, v2e = _sub(IW[_ix(ok_ + 2 * L + g)], 0.0, iz, 0.0)
+            m2, m2e = _mul(mu, 0.0, mu, 0.0)
+            w, we = _add(1.0, 0.0, m2, m2e)
+            # the six `_dot3`s of `_wedges`
+            nn, nne = _ldot(nx, 0.0, ny, 0.0, nz, 0.0, nx, 0.0, ny, 0.0, nz, 0.0)
+            un, une = _ldot(u0, u0e, u1, u1e, u2, u2e, nx, 0.0, ny, 0.0, nz, 0.0)
+            vn, vne = _ldot(v0, v0e, v1, v1e, v2, v2e, nx, 0.0, ny, 0.0, nz, 0.0)
+            uu, uue = _ldot(u0, u0e, u1, u1e, u2, u2e, u0, u0e, u1, u1e, u2, u2e)
+            vv, vve = _ldot(v0, v0e, v1, v1e, v2, v2e, v0, v0e, v1, v1e, v2, v2e)
+            uv, uve = _ldot(u0, u0e, u1, u1e, u2, u2e, v0, v0e, v1, v1e, v2, v2e)
+            A, Ae = _cone_form(nn, nne, uu, uue, un, une, un, une, w, we)
+            B, Be = _cone_form(nn, nne, uv, uve, un, une, vn, vne, w, we)
+            C, Ce = _cone_form(nn, nne, vv, vve, vn, vne, vn, vne, w, we)
+            x, xe = _mul(B, Be, B, Be)
+            y, ye = _mul(A, Ae, C, Ce)
+            D, De = _sub(x, xe, y, ye)
+            fine = _certain(A, Ae)
+            r = math.sqrt(max(D, 0.0))
+            prop = math.sqrt(De)
+            q = De / r
+            prop = min(prop, q) if r > 0.0 else prop
+            re = prop * BATCH_SQRT_PROP + U2 * r + ETA
+            x, xe = _mul(vv, vve, un, une)
+            y, ye = _mul(uv, uve, vn, vne)
+            yn0, yn0e = _sub(x, xe, y, ye)
+            x, xe = _mul(uu, uue, vn, vne)
+            y, ye = _mul(uv, uve, un, une)
+            yn1, yn1e = _sub(x, xe, y, ye)
+            # the two edges, h = 0 (B - r) and h = 1 (B + r), written out
+            x, xe = _mul(A, Ae, yn0, yn0e)
+            e0, e0e = _sub(B, Be, r, re)
+            y, ye = _mul(e0, e0e, yn1, yn1e)
+            s0, s0e = _add(x, xe, y, ye)
+            e1, e1e = _add(B, Be, r, re)
+            y, ye = _mul(e1, e1e, yn1, yn1e)
+            s1, s1e = _add(x, xe, y, ye)
+            fine = fine & _certain(s0, s0e) & _certain(s1, s1e)
+            o0 = 1.0 if s0 > 0 else -1.0
+            o1 = 1.0 if s1 > 0 else -1.0
+            ha0, hl0, ha1, hl1 = A * o0, e0 * o0, A * o1, e1 * o1
+            SW[_ix(a0 + g)], SW[_ix(l0 + g)], SW[_ix(a1 + g)], SW[_ix(l1 + g)] = ha0, hl0, ha1, hl1
+            # `_relative_bounds` on the four entries
+            fa0, fl0, fa1, fl1 = abs(ha0), abs(hl0), abs(ha1), abs(hl1)
+            qa0, ql0, qa1, ql1 = Ae / fa0, e0e / fl0, Ae / fa1, e1e / fl1
+            fine = fine & (fa0 >= RANGE_LO) & (fa0 <= RANGE_HI) & (qa0 <= RHO_MAX)
+            fine = fine & (fl0 >= RANGE_LO) & (fl0 <= RANGE_HI) & (ql0 <= RHO_MAX)
+            fine = fine & (fa1 >= RANGE_LO) & (fa1 <= RANGE_HI) & (qa1 <= RHO_MAX)
+            fine = fine & (fl1 >= RANGE_LO) & (fl1 <= RANGE_HI) & (ql1 <= RHO_MAX)
+            rho = max(SW[_ix(18 * L + g)], qa0)
+            rho = max(rho, ql0)
+            rho = max(rho, qa1)
+            SW[_ix(18 * L + g)] = max(rho, ql1)
+            SW[_ix(19 * L + g)] = SW[_ix(19 * L + g)] if fine else 0.0
+
+
+def _cross_rows_table():
+    """One row per candidate of two rows a < b of different contacts: (index in PAIRS, a, b, then the
+    other four rows r, each with the two columns t1 < t2 other than its structural zero 2 - r // 2)."""
+    out = []
+    for p, (a, b) in enumerate(PAIRS):
+        if a // 2 == b // 2:
+            continue
+        row = [p, a, b]
+        for r in range(6):
+            if r not in (a, b):
+                z = 2 - r // 2
+                row += [r, *[t for t in range(3) if t != z]]
+        out.append(row)
+    return np.array(out, dtype=np.int64)
+
+
+CROSS3 = _cross_rows_table()
+
+
+@njit(cache=True)
+def _row_terms(r, t1, t2, L):
+    """Where H[r, t1], H[r, t2], X[t1], X[t2] lie in `_lane_point_test_3d`'s work arrays (L: their row
+    length)."""
+    return (3 * r + t1) * L, (3 * r + t2) * L, (20 + t1) * L, (20 + t2) * L
+
+
+@njit(cache=True, error_model="numpy")
+def _lane_point_test_3d(SW, m, PW):
+    """`_point_test` for m grasps at once, lane g = grasp g, on the rows and rho of `_lane_wedges_3d`:
+    PW row 23 the code, row 24 ok (1.0, or 0.0: the scalar `_point_test` takes the lane, for its
+    probe); rows 0-22 are work.
+
+    The same candidates, values and bounds as `_point_test` (a 3-D grasp's rows have no identities
+    like the planar ones of `_lane_point_test`, so all 60 signs are bounded): the candidate of a
+    contact's own rows passes where its minor is certain and the other four rows' entries at its
+    column agree in sign; a candidate of two contacts' rows passes where the other four rows' values
+    T1 + T2 are certain and of one sign, and is unsure where one is unsure and no two certain ones
+    differ. `_point_test` returns force closure as soon as the certain passing candidates make every
+    row strict (a passing candidate makes every row but its own two strict), so wherever they do at
+    the end; otherwise, where a candidate was unsure, it tries the probe (here: ok 0.0); otherwise
+    equilibrium if a candidate passed, else no equilibrium."""
+    L = QUEUE
+    UNS, TOT, ST, K3, K2, X0, X1, X2 = 15 * L, 16 * L, 17 * L, 18 * L, 19 * L, 20 * L, 21 * L, 22 * L
+    for g in range(m):
+        rho = SW[_ix(18 * L + g)]
+        PW[_ix(K3 + g)] = C3_REL * rho + C3_ABS * U2  # `roundoff.C3_REL`, `C2_REL`
+        PW[_ix(K2 + g)] = C2_REL * rho + C2_ABS * U2
+        PW[_ix(UNS + g)] = 0.0
+    for i in range(3):  # rows 2i, 2i+1: the candidate is x e_z, z = 2 - i, x their minor
+        z = 2 - i
+        t1, t2 = (z + 1) % 3, (z + 2) % 3
+        j = 1 if i == 0 else 0
+        k = 1 if i == 2 else 2
+        at1, bt2, at2, bt1 = (6 * i + t1) * L, (6 * i + 3 + t2) * L, (6 * i + t2) * L, (6 * i + 3 + t1) * L
+        r0, r1, r2, r3 = (6 * j + z) * L, (6 * j + 3 + z) * L, (6 * k + z) * L, (6 * k + 3 + z) * L
+        pi = OWN[i] * L
+        for g in range(m):
+            p1 = SW[_ix(at1 + g)] * SW[_ix(bt2 + g)]
+            p2 = SW[_ix(at2 + g)] * SW[_ix(bt1 + g)]
+            x = p1 - p2
+            sure = abs(x) > PW[_ix(K2 + g)] * (abs(p1) + abs(p2)) * SAFETY
+            h0, h1, h2, h3 = SW[_ix(r0 + g)], SW[_ix(r1 + g)], SW[_ix(r2 + g)], SW[_ix(r3 + g)]
+            same = ((h0 > 0) & (h1 > 0) & (h2 > 0) & (h3 > 0)) | ((h0 < 0) & (h1 < 0) & (h2 < 0) & (h3 < 0))
+            PW[_ix(pi + g)] = 1.0 if (sure & same) else 0.0  # the other rows' values x H[r, z] share a sign
+            PW[_ix(UNS + g)] = max(PW[_ix(UNS + g)], 1.0 if (same & (not sure)) else 0.0)
+    for q in range(CROSS3.shape[0]):
+        pp, a, b = CROSS3[q, 0] * L, 3 * CROSS3[q, 1] * L, 3 * CROSS3[q, 2] * L
+        # the other four rows r: T1 + T2 = H[r, t1] X[t1] + H[r, t2] X[t2], t1 < t2 not r's zero column
+        ra1, ra2, xa1, xa2 = _row_terms(CROSS3[q, 3], CROSS3[q, 4], CROSS3[q, 5], L)
+        rb1, rb2, xb1, xb2 = _row_terms(CROSS3[q, 6], CROSS3[q, 7], CROSS3[q, 8], L)
+        rc1, rc2, xc1, xc2 = _row_terms(CROSS3[q, 9], CROSS3[q, 10], CROSS3[q, 11], L)
+        rd1, rd2, xd1, xd2 = _row_terms(CROSS3[q, 12], CROSS3[q, 13], CROSS3[q, 14], L)
+        for g in range(m):  # X = H[a] x H[b], as `_point_test` computes it
+            A0, A1, A2 = SW[_ix(a + g)], SW[_ix(a + L + g)], SW[_ix(a + 2 * L + g)]
+            B0, B1, B2 = SW[_ix(b + g)], SW[_ix(b + L + g)], SW[_ix(b + 2 * L + g)]
+            PW[_ix(X0 + g)] = A1 * B2 - A2 * B1
+            PW[_ix(X1 + g)] = A2 * B0 - A0 * B2
+            PW[_ix(X2 + g)] = A0 * B1 - A1 * B0
+        for g in range(m):
+            c = PW[_ix(K3 + g)]
+            T1, T2 = SW[_ix(ra1 + g)] * PW[_ix(xa1 + g)], SW[_ix(ra2 + g)] * PW[_ix(xa2 + g)]
+            va = T1 + T2
+            sa = abs(va) > c * (abs(T1) + abs(T2)) * SAFETY
+            T1, T2 = SW[_ix(rb1 + g)] * PW[_ix(xb1 + g)], SW[_ix(rb2 + g)] * PW[_ix(xb2 + g)]
+            vb = T1 + T2
+            sb = abs(vb) > c * (abs(T1) + abs(T2)) * SAFETY
+            T1, T2 = SW[_ix(rc1 + g)] * PW[_ix(xc1 + g)], SW[_ix(rc2 + g)] * PW[_ix(xc2 + g)]
+            vc = T1 + T2
+            sc = abs(vc) > c * (abs(T1) + abs(T2)) * SAFETY
+            T1, T2 = SW[_ix(rd1 + g)] * PW[_ix(xd1 + g)], SW[_ix(rd2 + g)] * PW[_ix(xd2 + g)]
+            vd = T1 + T2
+            sd = abs(vd) > c * (abs(T1) + abs(T2)) * SAFETY
+            allsure = sa & sb & sc & sd
+            pos = allsure & (va > 0) & (vb > 0) & (vc > 0) & (vd > 0)
+            neg = allsure & (va < 0) & (vb < 0) & (vc < 0) & (vd < 0)
+            # a certain value on each side fails the candidate whatever the unsure ones are
+            anypos = (sa & (va > 0)) | (sb & (vb > 0)) | (sc & (vc > 0)) | (sd & (vd > 0))
+            anyneg = (sa & (va < 0)) | (sb & (vb < 0)) | (sc & (vc < 0)) | (sd & (vd < 0))
+            unsure = (not allsure) & (not (anypos & anyneg))
+            PW[_ix(UNS + g)] = max(PW[_ix(UNS + g)], 1.0 if unsure else 0.0)
+            PW[_ix(pp + g)] = 1.0 if (pos | neg) else 0.0
+    for g in range(m):
+        t = 0.0
+        for p in range(15):
+            t += PW[_ix(p * L + g)]
+        PW[_ix(TOT + g)] = t
+        PW[_ix(ST + g)] = t
+    for r in range(6):
+        q0, q1, q2, q3, q4 = INVOLVES[r, 0] * L, INVOLVES[r, 1] * L, INVOLVES[r, 2] * L, INVOLVES[r, 3] * L, \
+            INVOLVES[r, 4] * L
+        for g in range(m):
+            strict = PW[_ix(TOT + g)] - (PW[_ix(q0 + g)] + PW[_ix(q1 + g)] + PW[_ix(q2 + g)] + PW[_ix(q3 + g)]
+                                         + PW[_ix(q4 + g)])  # > 0: a passing candidate not of row r's five
+            PW[_ix(ST + g)] = min(PW[_ix(ST + g)], strict)
+    for g in range(m):
+        fc = PW[_ix(ST + g)] > 0  # every row strict by certain candidates: `_point_test` returns at once
+        PW[_ix(23 * L + g)] = float(FC) if fc else (float(EQ) if PW[_ix(TOT + g)] > 0 else float(NO))
+        PW[_ix(24 * L + g)] = 1.0 if (fc | (PW[_ix(UNS + g)] == 0.0)) else 0.0
 
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)

@@ -108,7 +108,8 @@ def _cmd_bench(args) -> int:
     for w in wls:
         if w not in WORKLOADS:
             raise _Fail(f"workload {w!r}: choose from {', '.join(WORKLOADS)}")
-    res = run(n=args.n, sample=args.sample, seed=args.seed, workloads=wls, oracles_too=not args.no_oracles)
+    res = run(n=args.n, sample=args.sample, seed=args.seed, workloads=wls, oracles_too=not args.no_oracles,
+              first_compile=not args.no_compile)
     print(table(res))
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
@@ -389,6 +390,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--workloads", nargs="*", metavar="NAME", help="a subset of the workloads")
     b.add_argument("--no-oracles", action="store_true", help="skip the optimisation oracles")
+    b.add_argument("--no-compile", action="store_true",
+                   help="skip timing the first call from an empty numba cache (two fresh processes per dimension)")
     b.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     b.add_argument("--audit", action="store_true",
                    help="instead: check_batch on N 3d-random rows in memory beside `closure audit` of the same rows "

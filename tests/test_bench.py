@@ -39,7 +39,7 @@ def test_bench_end_to_end(tmp_path, capsys):
 
     out = tmp_path / "bench.json"
     assert main(["bench", "--n", "3000", "--sample", "3", "--workloads", "2d-random", "cube",
-                 "--json", str(out)]) == 0
+                 "--no-compile", "--json", str(out)]) == 0
     text = capsys.readouterr().out
     assert "| check_batch |" in text and "| plain-float |" in text and "| socp-direct |" in text
     res = json.loads(out.read_text())
@@ -50,3 +50,41 @@ def test_bench_end_to_end(tmp_path, capsys):
         assert 0.0 <= res["workloads"][wl]["filter_decided"] <= 1.0
         st = res["workloads"][wl]["scalar_signs"]  # the rows left to decide, by stage
         assert st["filter"] + st["expansion"] + st["exact"] == st["sign_tests"]
+
+
+def test_the_first_compile_is_timed_in_fresh_processes_and_reported(monkeypatch):
+    # the probe itself compiles from an empty cache (about a minute of CPU): here a probe that
+    # answers at once shows what the bench does with it; the numbers come from the real probe
+    # in `closure bench` (reports/bench.md)
+    import os
+
+    from closure.studies import first_compile as F
+
+    seen = []
+
+    def probe(d, cache, with_check):
+        seen.append((d, with_check, cache, sorted(os.listdir(cache))))
+        if with_check:
+            open(os.path.join(cache, "kernel.nbi"), "w").close()  # what a compile leaves
+        t = {"cpu": 1.5 if with_check else 0.1, "wall": 1.6}
+        r = {"import": t, "first_check_batch": t, "second_check_batch": t, "stderr_notes": ["closure: compiling"]}
+        if with_check:
+            r["prepare_check"] = t
+        return r
+
+    monkeypatch.setattr(F, "_probe", probe)
+    res = bench.run(n=10, sample=1, workloads=("2d-random",), oracles_too=False)
+    assert [(d, w) for d, w, _, _ in seen] == [(3, True), (3, False), (2, True), (2, False)]
+    # each dimension: an empty cache of its own, then a second process on the cache the first wrote
+    assert seen[0][3] == [] and seen[1][2] == seen[0][2] and seen[1][3] == ["kernel.nbi"]
+    assert seen[2][2] != seen[0][2] and seen[2][3] == []
+    text = bench.table(res)
+    assert "First call from an empty numba cache" in text and "| 3d | 1.60 | 1.5 |" in text
+
+
+def test_a_failing_first_compile_probe_says_why(monkeypatch):
+    from closure.studies import first_compile as F
+
+    monkeypatch.setattr(F, "_PROBE", "import sys; sys.stderr.write('boom'); sys.exit(3)")
+    with __import__("pytest").raises(RuntimeError, match="boom"):
+        F.measure(3)

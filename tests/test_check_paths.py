@@ -147,6 +147,11 @@ def test_prepare_makes_the_fast_path_ready_at_once(monkeypatch):
     monkeypatch.setattr(single, "_would_compile", lambda d, fn, args: True)
     single.prepare(2)
     assert single._READY == {2}
+    # both compiled routines are loaded (or compiled) now, the certificate routine too: a prepare that
+    # ran one grasp the kernel leaves undecided would never reach it
+    from closure.batch import float_certificate as fc
+
+    assert single._kernels()[0].signatures and fc._certify(2).signatures
     P, N, M = workload("2d-random", 50, 3)
     assert [closure.check(P[i], N[i], M[i]).details["path"] for i in range(50)].count("batch") >= 45
 

@@ -114,11 +114,21 @@ def prepare(d: int | None = None) -> None:
     the exact path has repaid the compile (see the module docstring)."""
     for dim in (2, 3) if d is None else (d,):
         _READY.add(dim)
-        p = np.zeros((3, dim))
-        p[1, 0] = p[2, 1] = 1.0
-        from closure.contact import Grasp
-
-        check_one(Grasp(p, -p + p.mean(axis=0), 0.5))  # one grasp runs (and compiles) both routines
+        fns = _kernels()
+        if fns is None:
+            return
+        # both routines are called outright, on a row each: a grasp through check_one would reach the
+        # certificate routine only where the kernel decides it and it has a float certificate
+        P, M = np.zeros((1, 3, dim)), np.full((1, 3), 0.5)
+        P[0, 1, 0] = P[0, 2, 1] = 1.0
+        N = np.ascontiguousarray(-P)
+        codes, ok, bad = np.empty(1, dtype=np.int8), np.empty(1, dtype=np.bool_), np.empty(1, dtype=np.bool_)
+        if dim == 3:
+            fns[1](P, N, M, codes, ok, bad, np.empty(1, dtype=np.int8))
+        else:
+            fns[0](P, N, M, codes, ok, bad)
+        if fc._certify(dim) is not None:
+            fc._run_compiled(P, N, M, np.full(1, int(Verdict.NO_EQUILIBRIUM), dtype=np.int8))
 
 
 def check_one(grasp):

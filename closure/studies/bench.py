@@ -116,7 +116,9 @@ def _stage_counts(before, after) -> dict:
             "expansion": d["expansion_decided"], "exact": d["exact_decided"]}
 
 
-def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
+def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True, first_compile=True):
+    """The bench's numbers as a dict (`table` prints them); first_compile: also time the first call
+    from an empty numba cache in fresh processes (`closure.studies.first_compile`, about a minute)."""
     import oracles as O
     from closure.testing.harness import relation
 
@@ -126,6 +128,10 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
            "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                        "processor": platform.processor() or platform.machine()},
            "workloads": {}}
+    if first_compile:  # first, in fresh processes, before this one's work warms anything
+        from closure.studies import first_compile as F
+
+        res["first_compile"] = F.run()
     for wl in workloads:
         rows_n = min(n, FIXED_ROWS.get(wl, n))
         P, N, M = workload(wl, rows_n, seed)
@@ -172,7 +178,13 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True):
 
 
 def table(res) -> str:
-    out = [f"n = {res['n']} per workload (slow methods: {res['sample']}), seed = {res['seed']}, "
+    out = []
+    if "first_compile" in res:
+        from closure.studies.first_compile import table as compile_table
+
+        out += ["First call from an empty numba cache (fresh processes; CPU seconds of the process):", "",
+                compile_table(res["first_compile"]), ""]
+    out += [f"n = {res['n']} per workload (slow methods: {res['sample']}), seed = {res['seed']}, "
            f"{res['machine']['cpus']} CPUs, {res['machine']['platform']}"]
     for wl, w in res["workloads"].items():
         out.append(f"\n{wl}: float filter decided {100 * w['filter_decided']:.2f}% of rows; verdicts "

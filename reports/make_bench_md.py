@@ -14,6 +14,39 @@ sys.path.insert(0, str(HERE.parent))
 
 from closure.studies.bench import table  # noqa: E402
 
+#: check_batch on the same workloads before the lanes and the kernel's degenerate stages (main at
+#: 87f65ca, reports/bench.md of that commit, same machine): the "not slower" goals compare with these
+BEFORE = {"3d-random": 6.83e6, "2d-random": 9.09e6, "cube": 8.32e6, "near-degenerate": 22.6}
+
+
+def goals(res):
+    """The speed goals this page measures, each with what was measured and whether it is met."""
+    w = res["workloads"]
+    rate = {k: v["methods"]["check_batch"]["grasps_per_second"] for k, v in w.items()}
+    scaling = HERE / "scaling.json"
+    mix = json.loads(scaling.read_text())["mix"] if scaling.exists() else None
+
+    def met(ok):
+        return "met" if ok else "NOT met"
+
+    rows = ["", "## Goals", "",
+            "| goal | measured | |", "|---|---:|---|",
+            f"| 3-D random, certified, 2 cores: >= 1.2e7 grasps/s (target 2e7) | {rate['3d-random']:.3g} | "
+            f"{met(rate['3d-random'] >= 1.2e7)} |"]
+    for wl in ("2d-random", "cube"):
+        rows.append(f"| {wl}: not slower than before ({BEFORE[wl]:.3g}) | {rate[wl]:.3g} | "
+                    f"{met(rate[wl] >= 0.95 * BEFORE[wl])} (within 5%) |")
+    nd = rate["near-degenerate"]
+    rows.append(f"| near-degenerate: >= 1e3 rows/s (target 1e4; before {BEFORE['near-degenerate']:.3g}) | {nd:.3g} | "
+                f"{met(nd >= 1e3)} |")
+    if mix:
+        rows.append(f"| degenerate mix (scaling section): >= 2e4 rows/s | {mix['grasps_per_second']:.3g} | "
+                    f"{met(mix['grasps_per_second'] >= 2e4)} |")
+    for d, r in res.get("first_compile", {}).items():
+        c = r["cold"]["first_check_batch"]["cpu"]
+        rows.append(f"| first check_batch of {d} from an empty cache: < 20 s | {c:.1f} CPU s | {met(c < 20)} |")
+    return "\n".join(rows) + "\n"
+
 
 def main():
     res = json.loads((HERE / "bench.json").read_text())
@@ -68,8 +101,7 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
 
 ## Reading it
 
-* check_batch: {b3:.3g} certified grasps/s on the 3-D random workload ({'meets' if b3 >= 5e6 else 'misses'}
-  the 5e6 target; the 2e7 goal is {'met' if b3 >= 2e7 else 'not reached'}), {b2:.3g} on the 2-D one:
+* check_batch: {b3:.3g} certified grasps/s on the 3-D random workload, {b2:.3g} on the 2-D one:
   2-D is {'faster' if b2 > b3 else 'slower'} than 3-D{'' if b2 > b3 else ', short of what is asked'}. Most
   random 3-D grasps stop once the contact plane is seen to miss two friction cones; every random 2-D
   grasp with friction needs the full 15-candidate point test, run over lanes of 128 grasps, where
@@ -92,6 +124,7 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
                 "cached cvxpy model (`reports/oracles.md` compares with a fresh cvxpy problem).\n")
     from make_scaling import section  # the scaling section and its figures, from reports/scaling.json
 
+    txt += goals(res)
     txt += section()
     (HERE / "bench.md").write_text(txt, encoding="utf-8")
     print("wrote reports/bench.md")

@@ -56,6 +56,9 @@ def main():
     runs3 = ", ".join(f"{x:.3g}" for x in m3["check_batch"].get("runs_grasps_per_second", [b3]))
     runs2 = ", ".join(f"{x:.3g}" for x in m2["check_batch"].get("runs_grasps_per_second", [b2]))
     nd = w["near-degenerate"]["methods"]["plain-float"]["wrong"]
+    k = w["near-degenerate"].get("kernel_rows") or {}
+    kr_nd = (f"the kernel's float bounds decide {k.get('float', 0)} of them, its double-double stage "
+             f"{k.get('double_double', 0)}, the exact path {k.get('exact', 0)}" if k else "the exact path takes them")
     cube = w["cube"]
 
     cube_rest = ("the kernel certifies force closure there from a probe point (the sum of the candidates "
@@ -111,9 +114,9 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
   {100 * cube['filter_decided']:.2f}%: triples with two contacts on one face and the third on the
   opposite face have exactly parallel cone boundary lines, so a sign is exactly zero, which floats
   cannot certify; {cube_rest}
-* plain-float, the same algorithm without error bounds, is wrong on {nd} of the 100 near-degenerate
-  rows (exactly marginal squeezes moved by a few ulps); check_batch is never wrong there and takes
-  the exact path ({1000 / w['near-degenerate']['methods']['check_batch']['grasps_per_second']:.0f} ms a row).
+* plain-float, the same algorithm without error bounds, is wrong on {nd} of the
+  {w['near-degenerate']['methods']['plain-float']['sample']} near-degenerate rows (exactly marginal squeezes
+  moved by a few ulps); check_batch is never wrong there: {kr_nd}.
 * The "x check_batch" column of the slow methods compares a Python loop over a small sample with
   the compiled batch.
 {chr(10).join(lines)}

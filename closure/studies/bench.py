@@ -9,8 +9,8 @@ Workloads (seeded):
   (the paper timed 10,000 triples; `closure paper` reproduces that);
 * ``near-degenerate``: exactly marginal 3-D squeezes (planar cone edges
   exactly along the segment between two contacts) with every coordinate
-  moved by 0 to 3 ulps, so the float filter is unsure and the exact path runs
-  (100 rows: an exact row costs tens of milliseconds here; see `FIXED_ROWS`).
+  moved by 0 to 3 ulps, so the float filter is unsure: the kernel's double-double stage takes
+  them, and what it leaves goes exact (1,000 rows: see `FIXED_ROWS`).
 
 Methods: ``check_batch`` (the certified batch kernel), ``plain-float`` (the
 same algorithm in floats with no error bounds: fast, and sometimes wrong),
@@ -102,7 +102,7 @@ def _timed(fn):
     return out, time.perf_counter() - t
 
 
-#: rows of the workloads that the exact path dominates (tens of milliseconds a row there)
+#: rows of the workloads that the float filter leaves (the double-double stage and the exact path)
 FIXED_ROWS = {"near-degenerate": 1000}
 #: check_batch is timed again (median of up to three runs) while its runs took less than this (s)
 REPEAT_BELOW = 3.0

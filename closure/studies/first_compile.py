@@ -5,8 +5,9 @@ times, in that process, the import of closure, the first `check_batch` of four g
 dimension d (which compiles the batch kernel of that dimension and writes it to the cache), a
 second call (warm), and `closure.batch.single.prepare(d)` (closure.check's certificate routine,
 compiled on top) and, for 3-D, `closure.batch.driver.prepare_stages()` (the kernel's
-double-double stages, which a batch compiles only once the exact path has paid for them); then a second fresh process on the same, now full, cache times the same first
-call (loading instead of compiling). Compile costs are CPU seconds (user + sys of the process,
+double-double stages, which a batch compiles only once the exact path has paid for them); then a
+second fresh process on the same, now full, cache times the same first call (loading instead of
+compiling). Compile costs are CPU seconds (user + sys of the process,
 `resource.getrusage`: numba compiles in one thread, so this is the compile's own cost whatever
 else the machine runs); wall seconds are given beside them. The stderr notes the process wrote
 are kept, to show that it says so once.

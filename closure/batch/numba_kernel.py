@@ -614,13 +614,17 @@ def kernel_3d(P, N, M, codes, ok, bad, zk):
     optimisation in every caller it is linked into)."""
     L, Q = LANES, QUEUE
     n = P.shape[0]
-    todo = np.zeros(n, dtype=np.bool_)  # rows left to the row loop
-    IN, CM, CW = np.zeros(21 * L), np.zeros(2 * L), np.zeros(11 * L)
-    QS, QW = np.zeros(Q, dtype=np.int64), np.zeros(Q, dtype=np.int64)  # the queued rows
-    IS, SQ = np.zeros(14 * Q), np.zeros(10 * Q)
-    IW, SW, PW = np.zeros(21 * Q), np.zeros(20 * Q), np.zeros(25 * Q)
+    # a few rows (closure.check's one) skip the lanes: their work arrays (~180 KB) would cost more
+    # than the rows; the row loop decides every row exactly as a lane would
+    w = np.int64(1 if n >= LANE_MIN else 0)
+    todo = np.zeros(n, dtype=np.bool_) if w else np.ones(n, dtype=np.bool_)  # rows left to the row loop
+    IN, CM, CW = np.zeros(21 * L * w), np.zeros(2 * L * w), np.zeros(11 * L * w)
+    QS, QW = np.zeros(Q * w, dtype=np.int64), np.zeros(Q * w, dtype=np.int64)  # the queued rows
+    IS, SQ = np.zeros(14 * Q * w), np.zeros(10 * Q * w)
+    IW, SW, PW = np.zeros(21 * Q * w), np.zeros(20 * Q * w), np.zeros(25 * Q * w)
     H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de = _workspace()
-    nqs = nqw = start = np.int64(0)  # not literals: see `_rescaled_row`
+    nqs = nqw = np.int64(0)  # not literals: see `_rescaled_row`
+    start = np.int64(0) if w else n
     while start < n or nqs or nqw:
         if nqs >= L or (start >= n and nqs):  # the squeeze queue: full, or the last rows
             _lane_squeeze_3d(IS, nqs, SQ)
@@ -1049,6 +1053,8 @@ def _lane_point_test_3d(SW, m, PW):
 
 #: planar grasps per pass of the vectorised point test (the work arrays stay in L1)
 LANES = 128
+#: calls of kernel_3d with fewer rows run the row loop alone (`kernel_3d`)
+LANE_MIN = 16
 
 
 def _cross_table():

@@ -135,9 +135,16 @@ def test_near_zero_values_one_ulp_apart():
     assert_same(*(np.concatenate(x) for x in zip(*rows)))
 
 
-def test_check_batch_layouts_and_dtypes():
+def test_check_batch_layouts_and_dtypes(monkeypatch):
     # what the kernel sees after check_batch's conversion: float32, read-only, Fortran order, and
-    # N not a multiple of LANES; decided rows and codes as the row loop gives them
+    # N not a multiple of LANES; decided rows and codes as the row loop gives them. The double-double
+    # stage after the kernel is held back (as before its compile has paid), so that `decided` is the
+    # kernel's own mask whatever ran before in this process
+    from closure.batch import driver
+
+    monkeypatch.setattr(driver, "_DD_READY", set())
+    monkeypatch.setattr(driver, "_DD_SPENT", {"dd": 0.0, "collinear": 0.0})
+    monkeypatch.setattr(driver, "_would_compile", lambda fn, args: True)
     rng = np.random.default_rng(21)
     P, N, M, _ = _hostile(rng, 300)
     n = 1000 + 77

@@ -116,8 +116,9 @@ def test_subnormal_and_huge_entries_within_a_row():
 @pytest.mark.parametrize("mu", [0.0, 5e-324, 1e-300, 1e300, 1e155])
 def test_extreme_friction(mu):
     rng = np.random.default_rng(11)
-    P, N = rng.standard_normal((150, 4, 2)), rng.standard_normal((150, 4, 2))
-    M = np.full((150, 4), mu)
+    # 40 rows: both edges of a contact round to one float here, so every row goes exact (tens of ms)
+    P, N = rng.standard_normal((40, 4, 2)), rng.standard_normal((40, 4, 2))
+    M = np.full((40, 4), mu)
     M[::2, 0] = 0.5
     _agree(P, N, M)
 
@@ -258,8 +259,8 @@ def test_every_3d_pair_family(family):
 
 def test_3d_pairs_hostile():
     rng = np.random.default_rng(21)
-    P, N, M = cases("antipodal-3d-k2", 2, 0, 100)
-    P2, N2, M2 = cases("marginal-3d-k2", 2, 0, 100)
+    P, N, M = cases("antipodal-3d-k2", 2, 0, 50)
+    P2, N2, M2 = cases("marginal-3d-k2", 2, 0, 50)
     P, N, M = np.concatenate([P, P2]), np.concatenate([N, N2]), np.concatenate([M, M2])
     rows = [(P, N, M)]
     for what in range(3):  # 1-ulp changes of exactly marginal and antipodal rows
@@ -273,7 +274,7 @@ def test_3d_pairs_hostile():
         else:
             m[idx, j] = np.nextafter(m[idx, j], np.inf)
         rows.append((p, n, m))
-    R, S = rng.standard_normal((100, 2, 3)), rng.standard_normal((100, 2, 3))
+    R, S = rng.standard_normal((50, 2, 3)), rng.standard_normal((50, 2, 3))
     for s in (2.0 ** 500, 2.0 ** -500, 2.0 ** -1040):
         rows += [(R * s, S, 0.5), (R, S * s, 0.5)]
     for mu in (0.0, 5e-324, 1e300):

@@ -131,9 +131,10 @@ def run(n=1_000_000, sample=200, seed=0, workloads=WORKLOADS, oracles_too=True, 
 
     check_batch(*[a[:4] for a in workload("3d-random", 4, 0)])  # compile / load the kernel
     check_batch(*[a[:4] for a in workload("2d-random", 4, 0)])
-    from closure.batch.driver import prepare_stages
+    if "near-degenerate" in workloads:  # the rows the 3-D kernel's double-double stages take
+        from closure.batch.driver import prepare_stages
 
-    prepare_stages()  # the 3-D kernel's double-double stages too (else compiled once the exact path paid)
+        prepare_stages()  # compiled (or loaded) before the timing, not once the exact path has paid
     res = {"n": n, "sample": sample, "seed": seed,
            "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version(),
                        "processor": platform.processor() or platform.machine()},

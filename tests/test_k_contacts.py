@@ -307,11 +307,7 @@ def _pair_reference(P, N, mu):
 @given(pairs3())
 def test_two_contacts_in_3d_are_never_force_closure_and_certified(g):
     P, N, M = g
-    try:
-        r = closure.check(P, N, M)
-    except closure.ExactnessLimit:
-        assert P[0].tolist() == P[1].tolist()  # only coincident contacts may lack a rational witness
-        return
+    r = closure.check(P, N, M)  # exact evidence always, coincident contacts included
     assert r.verdict != FC
     if P[0].tolist() != P[1].tolist():
         assert r.verdict == _pair_reference(P, N, M)
@@ -351,15 +347,29 @@ def test_antipodal_3d_pair_is_equilibrium_never_force_closure():
     assert r.verdict == NO and closure.verify(P2, N2, 0.25, r.certificate)
 
 
-def test_coincident_3d_pair_whose_cones_touch_along_an_irrational_ray():
+def test_coincident_3d_pair_whose_cones_touch_along_a_rational_ray():
     # half-angles atan(1/2) and atan(1/4) sum to atan(6/7): -n_1 at exactly that angle from n_0
-    # (turned about z by a 3-4-5 rotation, so the common ray is irrational): an equilibrium whose
-    # force lies over square roots; a little less friction separates the cones
+    # (turned about z by a 3-4-5 rotation): an equilibrium along the one common ray, which is
+    # rational ((9, 12, 30): D_0 / D_1 = 2500 in pair._touching_ray); a little less friction
+    # separates the cones
     P = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
     N = [[0.0, 0.0, 1.0], [-18.0, -24.0, -35.0]]
     r = closure.check(P, N, [0.5, 0.25])
-    assert r.verdict == EQ and "radicands" in r.certificate and closure.verify(P, N, [0.5, 0.25], r.certificate)
+    assert r.verdict == EQ and "radicands" not in r.certificate and closure.verify(P, N, [0.5, 0.25], r.certificate)
+    assert r.certificate["internal_force"][0] == ["9", "12", "30"]
     for mu, v in (([0.5, 0.2499], NO), ([0.5, 0.2501], EQ)):
+        r = closure.check(P, N, mu)
+        assert r.verdict == v and closure.verify(P, N, mu, r.certificate)
+
+
+def test_coincident_3d_pair_whose_cones_touch_along_an_irrational_ray():
+    # rational axes and frictions make the touching ray irrational only when mu_0 mu_1 = 1 (the
+    # axes at a right angle) and |n_1| / |n_0| is irrational: here sqrt(2)
+    P = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    N = [[0.0, 0.0, 1.0], [-1.0, -1.0, 0.0]]
+    r = closure.check(P, N, [2.0, 0.5])
+    assert r.verdict == EQ and "radicands" in r.certificate and closure.verify(P, N, [2.0, 0.5], r.certificate)
+    for mu, v in (([2.0, 0.4999], NO), ([2.0, 0.5001], EQ)):
         r = closure.check(P, N, mu)
         assert r.verdict == v and closure.verify(P, N, mu, r.certificate)
 

@@ -161,6 +161,27 @@ def test_a_stage_that_would_compile_waits_until_the_exact_path_paid_for_it(monke
     assert "dd" in driver._DD_READY and d1.mean() >= 0.9
     assert np.array_equal(codes, deferred)
 
+
+def test_the_exact_paths_time_is_charged_even_when_a_row_raises(monkeypatch):
+    # else a process whose batches keep raising (an ExactnessLimit row, say) would never compile
+    import time
+
+    P, N, M = workload("near-degenerate", 10, 4)
+    monkeypatch.setattr(driver, "_DD_READY", set())
+    monkeypatch.setattr(driver, "_DD_SPENT", {"dd": 0.0, "collinear": 0.0})
+    monkeypatch.setattr(driver, "_would_compile", lambda fn, args: True)
+
+    def exact_rows(*args):
+        t = time.process_time()
+        while time.process_time() - t < 0.05:
+            pass
+        raise RuntimeError("a row raised")
+
+    monkeypatch.setattr(driver, "exact_rows", exact_rows)
+    with pytest.raises(RuntimeError):
+        driver.check_batch(P, N, M)
+    assert driver._DD_SPENT["dd"] >= 0.05 and driver._DD_SPENT["collinear"] == 0.0
+
 def _stages(P, N, M):
     """(codes, ok after kernel_3d, ok after the double-double stage, zk) of the compiled kernels."""
     P, N, M = (np.ascontiguousarray(a, dtype=np.float64) for a in (P, N, M))

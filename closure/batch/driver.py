@@ -412,14 +412,14 @@ _DD_READY: set = set()  # the stages loaded, cached, or judged worth compiling
 _CALL = threading.local()  # .deferred: the stages the current check_batch call deferred (per thread)
 
 
-def _stage_runs(name, fn, args) -> bool:
-    """Run the double-double stage `name` now? Yes once it is compiled, cached or paid for; else it is
-    deferred (its rows go to the exact path, whose CPU time check_batch charges to it)."""
+def _stage_runs(name, fn, args, rows) -> bool:
+    """Run the double-double stage `name` on `rows` rows now? Yes once it is compiled, cached or paid
+    for; else it is deferred (its rows go to the exact path, whose CPU time check_batch charges to it)."""
     if name not in _DD_READY:
         if _DD_SPENT[name] < DD_COMPILE_COST[name] and _would_compile(fn, args):
             deferred = getattr(_CALL, "deferred", None)
             if deferred is not None:
-                deferred.add(name)
+                deferred[name] = deferred.get(name, 0) + rows
             return False
         _DD_READY.add(name)
     _say_if_compiling(fn, args, 3, what=" (the double-double stage)" if name == "dd" else " (collinear contacts)")
@@ -455,10 +455,11 @@ def _double_double_3d(nb, P, N, M, codes, ok, bad, zk) -> None:
     serially on this thread."""
     rows = np.flatnonzero(~(ok | bad))
     KERNEL_STAGES["float"] += len(ok) - len(rows) - int(np.count_nonzero(bad))
-    if len(rows) and _stage_runs("dd", nb.kernel_dd_3d, (P, N, M, rows, codes, ok, zk)):
+    if len(rows) and _stage_runs("dd", nb.kernel_dd_3d, (P, N, M, rows, codes, ok, zk), len(rows)):
         nb.kernel_dd_3d(P, N, M, rows, codes, ok, zk)
         left = rows[~ok[rows] & (zk[rows] & nb.ZK_COLLINEAR != 0)]
-        if len(left) and _stage_runs("collinear", nb.kernel_dd_collinear_3d, (P, N, M, left, codes, ok)):
+        args = (P, N, M, left, codes, ok)
+        if len(left) and _stage_runs("collinear", nb.kernel_dd_collinear_3d, args, len(left)):
             nb.kernel_dd_collinear_3d(P, N, M, left, codes, ok)  # collinear contacts: a kernel of their own
         KERNEL_STAGES["double_double"] += int(np.count_nonzero(ok[rows]))
 
@@ -621,7 +622,7 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
     # need theirs only when they are not float64 C-contiguous writable already
     pbuf, nbuf, mbuf = np.empty((m, 3, d)), np.empty((m, 3, d)), np.empty((m, 3))
     pending = []
-    deferred = _CALL.deferred = set()
+    deferred = _CALL.deferred = {}
     for s in range(0, N, chunk):
         sl = slice(s, min(N, s + chunk))
         Pc, ip = _chunk(P[sl], pbuf)
@@ -638,13 +639,16 @@ def check_batch(points, normals, mu, *, on_invalid="raise", return_filter=False,
         codes[sl] = np.where(bad, np.int8(INVALID), kc)
         decided[sl] = ok
         pending.append(np.flatnonzero(~ok & ~bad) + s)
-    if deferred:  # the exact path's CPU time is charged to the stages that would have taken its rows
-        t = time.process_time()
-    exact_rows(pending, P, Nn, M, codes, on_invalid, lambda g: int(decide(g, certify=False)[0]))
-    if deferred:
-        spent = time.process_time() - t
-        for name in deferred:
-            _DD_SPENT[name] += spent
+    t = time.process_time()
+    try:
+        exact_rows(pending, P, Nn, M, codes, on_invalid, lambda g: int(decide(g, certify=False)[0]))
+    finally:  # also when a row raises: the time was spent
+        if deferred:  # the exact path's CPU time, charged to each deferred stage in proportion to
+            # the rows it would have taken (a row costs the exact path milliseconds whatever it is)
+            spent = time.process_time() - t
+            total = sum(len(r) for r in pending)
+            for name, rows in deferred.items():
+                _DD_SPENT[name] += spent * rows / max(total, 1)
     return (codes, decided) if return_filter else codes
 
 

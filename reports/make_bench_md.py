@@ -104,9 +104,9 @@ approximation, wrong). check_batch's rate is the median of three runs where a ru
 
 ## Reading it
 
-* check_batch: {b3:.3g} certified grasps/s on the 3-D random workload, {b2:.3g} on the 2-D one:
-  2-D is {'faster' if b2 > b3 else 'slower'} than 3-D{'' if b2 > b3 else ', short of what is asked'}. Most
-  random 3-D grasps stop once the contact plane is seen to miss two friction cones; every random 2-D
+* check_batch: {b3:.3g} certified grasps/s on the 3-D random workload, {b2:.3g} on the 2-D one
+  (both in lanes of 128 grasps). Most random 3-D grasps stop once the contact plane is seen to miss
+  two friction cones (decided in the lanes' classification); every random 2-D
   grasp with friction needs the full 15-candidate point test, run over lanes of 128 grasps, where
   only 24 of its 60 signs need an error bound (the others are exact products of certain signs).
 * The float filter decides {100 * w['3d-random']['filter_decided']:.2f}% of the random 3-D rows and

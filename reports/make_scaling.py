@@ -91,6 +91,15 @@ def section():
     figures(res)
     m = res["machine"]
     load = m["load_start"][0] if m.get("load_start") else None
+    # the 1-minute load average counts the minute before the run too (the main bench, if it ran
+    # just before): below about one busy core the machine is taken as otherwise idle
+    if load is not None and load < 1.2:
+        state = (f"Measured on an otherwise idle machine (1-minute load average {load:.1f} at the start, on "
+                 f"{m['cores']} cores); verdict counts do not depend on the load.")
+    else:
+        state = (f"Provisional: measured on a shared machine whose 1-minute load average was "
+                 f"{load if load is None else round(load, 1)} at the start on {m['cores']} cores, so rates are "
+                 "lower and noisier than on an idle machine; verdict counts do not depend on the load.")
     calls = [(r["threads"], r.get("small_call_ms")) for r in res["threads"].get("3d", [])]
     calls = [(t, ms) for t, ms in calls if ms is not None]
     fixed = ("" if not calls else " A call's fixed cost (a 1e3-row 3-D call) was "
@@ -105,9 +114,7 @@ Command (one run; `closure bench --scaling --scaling-top 1e8` goes to 1e8 rows):
     closure bench --scaling --json reports/scaling.json
     python reports/make_bench_md.py   # this page and the figures below, from the JSON
 
-Provisional: measured on a shared machine whose 1-minute load average was {load:.1f} at the start
-on {m['cores']} cores, so rates are lower and noisier than on an idle machine; verdict counts do
-not depend on the load. Rates are wall-clock; check_batch's rate against N counts its own time only
+{state} Rates are wall-clock; check_batch's rate against N counts its own time only
 (the random rows are drawn chunk by chunk, outside the timing).{fixed}
 
 {table(res)}

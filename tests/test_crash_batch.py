@@ -179,7 +179,7 @@ def test_compile_note_once_per_process_and_kernel(monkeypatch, capsys):
     monkeypatch.setattr(batch, "_cache_is_cold", lambda fn, args: True)
     for _ in range(3):
         batch._say_if_compiling(Fresh(), (), 3)
-    note = "closure: compiling the batch kernels for 3-D grasps, once, about 15 seconds...\n"
+    note = "closure: compiling the batch kernels for 3-D grasps, once, about 20 seconds...\n"
     assert capsys.readouterr().err == note
     batch._say_if_compiling(Fresh(), (), 2)  # the planar kernel is a second compilation
     assert capsys.readouterr().err == note.replace("3-D", "2-D")

@@ -533,7 +533,7 @@ def _refresh_stale_cache(nb) -> None:
         g.recompile()  # from the current constants, saved: the next process agrees
 
 
-COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps{what}, once, about 15 seconds...\n"
+COMPILE_NOTE = "closure: compiling the batch kernels for {d}-D grasps{what}, once, about 20 seconds...\n"
 _noted: set = set()  # the dimensions (or (dimension, what)) whose note this process has written
 
 

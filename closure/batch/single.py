@@ -72,7 +72,7 @@ def _kernels():
     return _KERNELS[0]
 
 
-NOTE = "closure: compiling closure.check's kernels for {d}-D grasps, once, about 30 seconds...\n"
+NOTE = "closure: compiling closure.check's kernels for {d}-D grasps, once, about 35 seconds...\n"
 
 
 def _say_if_compiling(fn, args, d) -> None:

@@ -169,6 +169,41 @@ def test_binary_filter_of_surd_signs_never_contradicts_the_exact_sign():
             assert s in (None, _sign(c, f.radicands))
 
 
+def test_each_precision_of_the_surd_ladder_is_right_where_it_speaks():
+    # LADDER: the binary filter at 200, 2,400 and 9,600 bits before the exact recursion. Values
+    # p - q sqrt(2) from the solutions of p^2 - 2 q^2 = +-1 are +-1 / (p + q sqrt 2): terms of size
+    # 2^k cancelling to 2^-k, so a sign needs about 2k bits (the bench's near-degenerate rows are
+    # such: O(1) terms cancelling to 2^-1074-scale ones). Every step returns the exact sign or
+    # None, each step decides what the one below it left, and an exact zero stays None.
+    import random
+
+    from closure.exact.surd import LADDER, Field, _float_sign, _sign
+
+    f = Field()
+    f.radicands = [Fraction(2)]
+    rng = random.Random(11)
+    first_steps = set()
+    p, q = 1, 1
+    for _ in range(4200):  # p about (1 + sqrt 2)^n: n up to 4,200 is about 2^5300
+        p, q = p + 2 * q, p + q
+        if rng.random() > 0.03:
+            continue
+        scale = Fraction(1, 2 ** rng.randint(0, 1074)) * rng.choice((1, 3, 5))
+        c = {0: p * scale, 1: -q * scale}
+        exact = _sign(c, f.radicands)
+        first = None
+        for bits in LADDER:
+            s = _float_sign(c, f.radicands, bits)
+            assert s in (None, exact)
+            if s is not None and first is None:
+                first = bits
+        first_steps.add(first)
+    assert first_steps == {*LADDER, None}  # every step is the first to decide some, and some go exact
+    f.radicands = [Fraction(12), Fraction(3)]  # sqrt(12) - 2 sqrt(3) = 0 at every precision
+    for bits in LADDER:
+        assert _float_sign({1: Fraction(1), 2: Fraction(-2)}, f.radicands, bits) is None
+
+
 def test_only_the_radicands_the_evidence_uses_are_written():
     # the exact point test in planes through a collinear grasp's line took 18 square roots
     # on the way; all were written, so each number had 2^18 coefficients (11.8 MB), beyond
@@ -179,3 +214,20 @@ def test_only_the_radicands_the_evidence_uses_are_written():
     assert r.verdict == closure.Verdict.EQUILIBRIUM
     assert len(r.certificate.get("radicands", [])) <= 3
     assert closure.verify(p, n, 2.0, r.certificate)
+
+
+def test_surd_approximation_by_shift_equals_the_division():
+    # `_approx` shifts where the denominator is a power of two (coefficients built from floats):
+    # the same floor as the long division it replaces, for every size and sign
+    import random
+
+    from closure.exact.surd import _approx
+
+    rng = random.Random(7)
+    for _ in range(3000):
+        p = rng.choice((-1, 1)) * rng.randint(1, 2 ** rng.randint(1, 3000))
+        q, bits = 1 << rng.randint(0, 3000), rng.choice((200, 2400, 9600))
+        s = bits + q.bit_length() - abs(p).bit_length() + 1
+        m = (abs(p) << s) // q if s >= 0 else abs(p) // (q << -s)
+        assert _approx(p, q, bits) == ((m if p > 0 else -m), -s)
+    assert _approx(0, 8, 200) == (0, 0)

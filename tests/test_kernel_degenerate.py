@@ -276,3 +276,34 @@ def test_check_batch_verdicts_equal_the_numpy_kernel_on_degenerate_rows():
     a = driver.check_batch(P, N, M, kernel="numba")
     b = driver.check_batch(P, N, M, kernel="numpy")
     assert np.array_equal(a, b)
+
+
+def _collinear_rows(P, N, M):
+    """(c, n, mu, j, r, s_r) of each row with contacts on a line, not all at one point (as `_dd_collinear`)."""
+    for k in range(len(P)):
+        c, n, mu = P[k], N[k], M[k]
+        j = next((q for q in (1, 2) if not np.array_equal(c[q], c[0])), 0)
+        if j == 0:
+            continue
+        r = 3 - j if j == 1 else 1
+        ell = c[j] - c[0]
+        s_r = float((c[r] - c[0]) @ ell / (ell @ ell))
+        yield k, c, n, mu, j, r, s_r
+
+
+def test_plane_search_proves_only_equilibria_and_more_than_the_walk():
+    # `_plane_forces`: internal forces off the line lie in one plane through it, so an angle and
+    # the forces' parts along the line remain. Every row it proves is an equilibrium by the exact
+    # path, and it proves rows the perceptron walk (the stage before it) leaves to Python.
+    P, N, M = cases("collinear-3d", 4, 0, 400)
+    proved = walk_misses = 0
+    for k, c, n, mu, j, r, s_r in _collinear_rows(P, N, M):
+        got, best = nb._plane_forces(c, n, mu, j, r, s_r)
+        if got:
+            proved += 1
+            v, _, _ = decide(as_grasp(c, n, mu), certify=False)
+            assert v.name == "EQUILIBRIUM", k
+            walk_misses += not nb._walked_forces(c, n, mu, j, r, s_r)
+        else:
+            assert not best > 1e-3, k  # a clear margin is always proved
+    assert proved > 50 and walk_misses > 10

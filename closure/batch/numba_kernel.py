@@ -2237,9 +2237,15 @@ def kernel_dd_3d(P, N, M, rows, codes, ok, zk):
 def kernel_dd_collinear_3d(P, N, M, rows, codes, ok):
     """`_dd_collinear` over the rows `kernel_dd_3d` found collinear (zk bit `ZK_COLLINEAR`): codes[k],
     ok[k] where it decides. A kernel of its own, compiled on the first batch with such rows."""
+    cs, ns = np.empty((3, 3)), np.empty((3, 3))
     for q in range(rows.shape[0]):
         k = rows[q]
-        code, good = _dd_collinear(P[k], N[k], M[k])
+        c, nk = P[k], N[k]
+        for attempt in range(2):
+            code, good = _dd_collinear(c, nk, M[k])
+            if good or attempt == 1 or not _rescaled_row(P[k], N[k], cs, ns):
+                break
+            c, nk = cs, ns  # far from 1: again, exactly rescaled, as `kernel_dd_3d` does
         if good:
             codes[k], ok[k] = code, True
 
@@ -2267,8 +2273,9 @@ def _walked_wrench(c, n, mu, ell, s, coincident, out):
     """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
     s_i b (b orthogonal to ell; b = 0 for contacts at one point) moved, in shrinking steps, towards
     the dual cone axis of the contact whose margin h_i . U_i / |h_i| - sin(alpha_i) is the least;
-    the point of largest least margin is rounded and proved (`_try_wrench`). A float heuristic:
-    what it finds is proved on its own, and True only then."""
+    the point of largest least margin is rounded and proved (`_try_wrench`), as soon as the margin
+    is positive and again each time it has doubled, and at the end. A float heuristic: what it finds
+    is proved on its own, and True only then."""
     U = np.empty((3, 3))
     sa = np.empty(3)
     for i in range(3):
@@ -2281,7 +2288,7 @@ def _walked_wrench(c, n, mu, ell, s, coincident, out):
     for t in range(3):
         a[t] = U[0, t] + U[1, t] + U[2, t]
     ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
-    best = -math.inf
+    best, tried = -math.inf, 0.0
     for it in range(WALK_STEPS):
         worst, wi = math.inf, 0
         for i in range(3):
@@ -2295,6 +2302,10 @@ def _walked_wrench(c, n, mu, ell, s, coincident, out):
             best = worst
             for t in range(3):
                 ba[t], bb[t] = a[t], b[t]
+            if best > 0.0 and (tried == 0.0 or best >= 2.0 * tried):
+                tried = best
+                if _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out):
+                    return True
         for t in range(3):
             h[t] = a[t] + s[wi] * b[t]
         hh = math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
@@ -2312,8 +2323,226 @@ def _walked_wrench(c, n, mu, ell, s, coincident, out):
         for t in range(3):
             a[t] /= m
             b[t] /= m
-    if not best > 0.0:
-        return False
+    return best > tried and _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out)
+
+
+#: Newton steps of `_barrier_wrench` in all (a heuristic's budget, as WALK_STEPS), and the square of
+#: its smoothing of |h| (|x| <= 1, so |h_i| is O(1): margins far below 1e-4 do not need it)
+BARRIER_STEPS = 120
+BARRIER_SMOOTH = 1e-8
+
+
+@njit(cache=True, error_model="numpy")
+def _barrier_eval(z, D, A, U, sa, tau, grad, H):
+    """F(z) = tau t + sum_i log(g_i(x) - t) + log(1 - |x|^2) at z = (x, t) (x: D values), with
+    g_i(x) = y_i . U_i - sa_i |y_i|, y_i = A_i x; its gradient and Hessian into grad, H (D + 1).
+    -inf outside the domain."""
+    m = D + 1
+    for p in range(m):
+        grad[p] = 0.0
+        for q in range(m):
+            H[p, q] = 0.0
+    t = z[D]
+    xx = 0.0
+    for p in range(D):
+        xx += z[p] * z[p]
+    if not xx < 1.0:
+        return -math.inf
+    F = tau * t + math.log(1.0 - xx)
+    grad[D] += tau
+    for p in range(D):
+        grad[p] += -2.0 * z[p] / (1.0 - xx)
+        H[p, p] += -2.0 / (1.0 - xx)
+        for q in range(D):
+            H[p, q] += -4.0 * z[p] * z[q] / ((1.0 - xx) * (1.0 - xx))
+    y = np.empty(3)
+    gy = np.empty(3)
+    gx = np.empty(6)
+    for i in range(3):
+        for r in range(3):
+            acc = 0.0
+            for p in range(D):
+                acc += A[i, r, p] * z[p]
+            y[r] = acc
+        # |y| smoothed (a convex upper bound: g only shrinks, so g >= t stays a true margin): at y
+        # = 0 the plain norm has no derivative and the Newton steps stall there
+        ny = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + BARRIER_SMOOTH)
+        g = y[0] * U[i, 0] + y[1] * U[i, 1] + y[2] * U[i, 2] - sa[i] * ny
+        d = g - t
+        if not d > 0.0:
+            return -math.inf
+        F += math.log(d)
+        for r in range(3):
+            gy[r] = U[i, r] - sa[i] * y[r] / ny
+        for p in range(D):
+            acc = 0.0
+            for r in range(3):
+                acc += A[i, r, p] * gy[r]
+            gx[p] = acc
+        for p in range(D):
+            grad[p] += gx[p] / d
+        grad[D] += -1.0 / d
+        # Hessian of g: -sa (A^T (I - yy^T/|y|^2) A) / |y|
+        for p in range(D):
+            for q in range(D):
+                aa = 0.0
+                ay_p = 0.0
+                ay_q = 0.0
+                for r in range(3):
+                    aa += A[i, r, p] * A[i, r, q]
+                    ay_p += A[i, r, p] * y[r]
+                    ay_q += A[i, r, q] * y[r]
+                hg = -sa[i] * (aa - ay_p * ay_q / (ny * ny)) / ny
+                H[p, q] += hg / d - gx[p] * gx[q] / (d * d)
+            H[p, D] += gx[p] / (d * d)
+            H[D, p] += gx[p] / (d * d)
+        H[D, D] += -1.0 / (d * d)
+    return F
+
+
+@njit(cache=True, error_model="numpy")
+def _neg_solve(H, g, m, out):
+    """out = (-H)^-1 g for the negative definite m x m matrix H (Cholesky of -H); False if not."""
+    L = np.zeros((6, 6))
+    for p in range(m):
+        for q in range(p + 1):
+            acc = -H[p, q]
+            for r in range(q):
+                acc -= L[p, r] * L[q, r]
+            if p == q:
+                if not acc > 0.0:
+                    return False
+                L[p, p] = math.sqrt(acc)
+            else:
+                L[p, q] = acc / L[q, q]
+    w = np.empty(6)
+    for p in range(m):
+        acc = g[p]
+        for r in range(p):
+            acc -= L[p, r] * w[r]
+        w[p] = acc / L[p, p]
+    for p in range(m - 1, -1, -1):
+        acc = w[p]
+        for r in range(p + 1, m):
+            acc -= L[r, p] * out[r]
+        out[p] = acc / L[p, p]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _barrier_wrench(c, n, mu, ell, s, coincident, out):
+    """A separating wrench for collinear (or coincident) contacts as `_walked_wrench` seeks it, by
+    a barrier method: maximise t subject to g_i(x) = h_i . U_i - sin(alpha_i) |h_i| >= t (h_i = a +
+    s_i b, b = b1 e1 + b2 e2 across the line; b absent for contacts at one point) and |x| <= 1, x =
+    (a, b1, b2): Newton steps on tau t + sum log(g_i - t) + log(1 - |x|^2) for growing tau. Each
+    g_i is concave, so the steps converge to the widest margin, however thin, where the walk's
+    shrinking steps stall. Each point with a positive, doubled margin is rounded and proved
+    (`_walk_wrench_proved`); a float heuristic whose find is proved on its own. 1: proved; 0: the
+    centred point bounds every margin below 0 (in floats: no separator for the walk to find);
+    -1: neither (the walk may try)."""
+    U = np.empty((3, 3))
+    sa = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
+    D = 3 if coincident else 5
+    A = np.zeros((3, 3, 5))
+    e1, e2 = np.zeros(3), np.zeros(3)
+    ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+    if not coincident:
+        lh = ell.copy()
+        _funit(lh)
+        k = 0
+        if abs(lh[1]) < abs(lh[k]):
+            k = 1
+        if abs(lh[2]) < abs(lh[k]):
+            k = 2
+        ek = np.zeros(3)
+        ek[k] = 1.0
+        _fcross(lh, ek, e1)
+        _funit(e1)
+        _fcross(lh, e1, e2)
+    for i in range(3):
+        for r in range(3):
+            A[i, r, r] = 1.0
+            if not coincident:
+                A[i, r, 3] = s[i] * e1[r]
+                A[i, r, 4] = s[i] * e2[r]
+    z = np.zeros(6)
+    for t in range(3):
+        z[t] = U[0, t] + U[1, t] + U[2, t]
+    nz = math.sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2])
+    if not nz > 0.0:
+        z[0], nz = 1.0, 1.0
+    for t in range(3):
+        z[t] *= 0.5 / nz
+    gmin = math.inf
+    for i in range(3):
+        y0, y1, y2 = z[0], z[1], z[2]
+        g = y0 * U[i, 0] + y1 * U[i, 1] + y2 * U[i, 2] - sa[i] * math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        gmin = min(gmin, g)
+    z[D] = gmin - 1.0
+    m = D + 1
+    grad, H = np.empty(6), np.empty((6, 6))
+    g2, H2 = np.empty(6), np.empty((6, 6))
+    step, zn = np.zeros(6), np.zeros(6)
+    ba, bb = np.zeros(3), np.zeros(3)
+    tau, tried = 10.0, 0.0
+    F = _barrier_eval(z, D, A, U, sa, tau, grad, H)
+    for _it in range(BARRIER_STEPS):
+        if not _neg_solve(H, grad, m, step):
+            return -1
+        dec = 0.0
+        for p in range(m):
+            dec += grad[p] * step[p]
+        if dec < 1e-2:  # nearly centred: the widest margin is below about t + 4 / tau (four barrier
+            if z[D] + 8.0 / tau < 0.0:  # terms; twice that for the centring left)
+                return 0  # none, in floats: the walk would find none either
+            if tau > 1e14:
+                break
+            tau *= 16.0
+            F = _barrier_eval(z, D, A, U, sa, tau, grad, H)
+            continue
+        a = 1.0
+        moved = False
+        for _ls in range(60):
+            for p in range(m):
+                zn[p] = z[p] + a * step[p]
+            Fn = _barrier_eval(zn, D, A, U, sa, tau, g2, H2)
+            if Fn >= F + 0.25 * a * dec:
+                moved = True
+                break
+            a *= 0.5
+        if not moved:
+            break
+        for p in range(m):
+            z[p] = zn[p]
+        F = Fn
+        for p in range(m):
+            grad[p] = g2[p]
+            for q in range(m):
+                H[p, q] = H2[p, q]
+        if z[D] > 1e-7 and z[D] >= 4.0 * tried:  # margins below ~2^-24 |h| would not survive the rounding
+            tried = z[D]
+            for t in range(3):
+                ba[t] = z[t]
+                bb[t] = (z[3] * e1[t] + z[4] * e2[t]) if not coincident else 0.0
+            if _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out):
+                return 1
+    if z[D] > tried:
+        for t in range(3):
+            ba[t] = z[t]
+            bb[t] = (z[3] * e1[t] + z[4] * e2[t]) if not coincident else 0.0
+        if _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out):
+            return 1
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out):
+    """The wrench of `_walked_wrench`'s point (a, b) = (ba, bb), rounded and proved (`_try_wrench`)."""
     wf, wt = np.empty(3), np.zeros(3)
     if coincident:
         for t in range(3):
@@ -2426,6 +2655,191 @@ def _walked_forces(c, n, mu, j, r, s_r):
             sf = _xsign(f)
             nonzero = nonzero or sf == 1 or sf == -1
     return nonzero
+
+
+#: planes through the contact line sampled by `_plane_forces`, and its refinement steps around the best
+PLANE_SAMPLES = 96
+PLANE_REFINE = 40
+
+
+@njit(cache=True, error_model="numpy")
+def _plane_interval(A, B, ca, gam):
+    """{x : x l + gam u in K} for unit l, u orthogonal, K the cone of unit axis U (A = U . l,
+    B = U . u) and cosine ca: (lo, hi, miss). Ends are +-inf where a cone edge lies along l or -l;
+    miss > 0 (an angle) where the set is empty: how far the cone's section of the plane misses the
+    half-plane of the forces with that part gam across l (0 where it meets it)."""
+    if gam == 0.0:
+        lo = -math.inf if -A >= ca else 0.0
+        hi = math.inf if A >= ca else 0.0
+        return lo, hi, 0.0
+    g = abs(gam)
+    Bs = B if gam > 0.0 else -B  # mirrored across l: the force's u part is then +|gam|
+    rho = math.sqrt(A * A + Bs * Bs)
+    off = 0.0  # the angle by which the cone misses the plane
+    if rho >= ca and rho > 0.0:
+        beta = math.acos(min(1.0, ca / rho))
+    else:
+        beta = 0.0
+        off = math.acos(min(1.0, rho)) - math.acos(min(1.0, ca))
+    phi0 = math.atan2(Bs, A) if rho > 0.0 else 0.5 * math.pi
+    miss = math.inf
+    for shift in (0.0, 2.0 * math.pi, -2.0 * math.pi):
+        pa = phi0 + shift - beta
+        pb = phi0 + shift + beta
+        if off == 0.0 and max(pa, 0.0) < min(pb, math.pi):
+            pa, pb = max(pa, 0.0), min(pb, math.pi)
+            hi = math.inf if pa <= 0.0 else g * math.cos(pa) / math.sin(pa)
+            lo = -math.inf if pb >= math.pi else g * math.cos(pb) / math.sin(pb)
+            return lo, hi, 0.0
+        miss = min(miss, max(pa - math.pi, -pb, 0.0))
+    return 0.0, 0.0, off + miss + 1e-300
+
+
+@njit(cache=True, error_model="numpy")
+def _plane_try(th, W, ca, gam, x):
+    """Forces x_i l + gam_i u(th), u(th) = cos(th) e1 + sin(th) e2, with sum x_i = 0, each x_i the
+    same fraction of its interval (`_plane_interval`; x: (6,), out); W[i] = (U_i . l, U_i . e1,
+    U_i . e2). Returns a merit: the forces' least margin f . U_i / |f| - cos(alpha_i) (>= 0) where the
+    plane holds such forces, else how far it is from holding them (in (-1, 0): the sums of the ends
+    miss 0; below -2: an interval is empty), which guides the search to a thin window of planes."""
+    ct, st = math.cos(th), math.sin(th)
+    lo0, hi0, m0 = _plane_interval(W[0, 0], ct * W[0, 1] + st * W[0, 2], ca[0], gam[0])
+    lo1, hi1, m1 = _plane_interval(W[1, 0], ct * W[1, 1] + st * W[1, 2], ca[1], gam[1])
+    lo2, hi2, m2 = _plane_interval(W[2, 0], ct * W[2, 1] + st * W[2, 2], ca[2], gam[2])
+    if m0 > 0.0 or m1 > 0.0 or m2 > 0.0:
+        return -2.0 - (m0 + m1 + m2)
+    scale = 1.0 + abs(gam[0]) + abs(gam[1]) + abs(gam[2])
+    for v in (lo0, hi0, lo1, hi1, lo2, hi2):
+        if math.isfinite(v):
+            scale += abs(v)
+    lo = (lo0, lo1, lo2)
+    hi = (hi0, hi1, hi2)
+    slo = wid = 0.0
+    for i in range(3):  # an unbounded end: any point far along it will do
+        a, b = lo[i], hi[i]
+        if not math.isfinite(a):
+            a = (b if math.isfinite(b) else 0.0) - 4.0 * scale
+        if not math.isfinite(b):
+            b = a + 8.0 * scale
+        x[i] = a
+        slo += a
+        wid += b - a
+        x[3 + i] = b - a
+    if not wid > 0.0:
+        return -1.0
+    f = -slo / wid
+    if not (f >= 0.0 and f <= 1.0):
+        ex = -f if f < 0.0 else f - 1.0
+        return -ex / (1.0 + ex) if ex == ex else -1.0
+    worst = math.inf
+    for i in range(3):
+        x[i] = x[i] + f * x[3 + i]
+        # the force in the frame (l, u): |f|^2 = x^2 + gam^2, f . U = x W0 + gam (U . u)
+        ff = math.sqrt(x[i] * x[i] + gam[i] * gam[i])
+        if ff > 0.0:
+            fu = x[i] * W[i, 0] + gam[i] * (ct * W[i, 1] + st * W[i, 2])
+            worst = min(worst, fu / ff - ca[i])
+    return max(worst, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _plane_forces(c, n, mu, j, r, s_r):
+    """Equilibrium forces for contacts on a line, from the planes through it: every internal force
+    with a part off the line lies in one plane through the line, its parts across the line in the
+    ratios gam_i = s_(i+1) - s_(i+2) (s_i the contacts' places on the line), so one angle th and the
+    forces' parts along the line (`_plane_try`) remain. Samples th, refines around the best, and
+    proves the forces it finds as `_walked_forces` does (rounded (g, lam) into `_line_forces`,
+    `_xin_cone`). A float heuristic whose find is proved on its own: (proved, best margin)."""
+    ell = np.empty(3)
+    for t in range(3):
+        ell[t] = c[j, t] - c[0, t]
+    ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
+    if not (ee > 0.0 and ee < math.inf):
+        return False, -math.inf
+    lh = ell.copy()
+    _funit(lh)
+    U = np.empty((3, 3))
+    ca = np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    k = 0
+    if abs(lh[1]) < abs(lh[k]):
+        k = 1
+    if abs(lh[2]) < abs(lh[k]):
+        k = 2
+    ek = np.zeros(3)
+    ek[k] = 1.0
+    e1, e2 = np.empty(3), np.empty(3)
+    _fcross(lh, ek, e1)
+    _funit(e1)
+    _fcross(lh, e1, e2)
+    sp = np.zeros(3)
+    sp[j], sp[r] = 1.0, s_r
+    gam = np.empty(3)
+    for i in range(3):
+        gam[i] = sp[(i + 1) % 3] - sp[(i + 2) % 3]
+    W = np.empty((3, 3))
+    for i in range(3):
+        W[i, 0] = U[i, 0] * lh[0] + U[i, 1] * lh[1] + U[i, 2] * lh[2]
+        W[i, 1] = U[i, 0] * e1[0] + U[i, 1] * e1[1] + U[i, 2] * e1[2]
+        W[i, 2] = U[i, 0] * e2[0] + U[i, 1] * e2[1] + U[i, 2] * e2[2]
+    x = np.empty(6)
+    best, bth = -math.inf, 0.0
+    step = 2.0 * math.pi / PLANE_SAMPLES
+    for q in range(PLANE_SAMPLES):
+        m = _plane_try(q * step, W, ca, gam, x)
+        if m > best:
+            best, bth = m, q * step
+    lo_t, hi_t = bth - step, bth + step  # golden-section search of the margin around the best sample
+    gr = 0.6180339887498949
+    a1, a2 = hi_t - gr * (hi_t - lo_t), lo_t + gr * (hi_t - lo_t)
+    m1, m2 = _plane_try(a1, W, ca, gam, x), _plane_try(a2, W, ca, gam, x)
+    for _it in range(PLANE_REFINE):
+        if m1 >= m2:
+            hi_t, a2, m2 = a2, a1, m1
+            a1 = hi_t - gr * (hi_t - lo_t)
+            m1 = _plane_try(a1, W, ca, gam, x)
+        else:
+            lo_t, a1, m1 = a1, a2, m2
+            a2 = lo_t + gr * (hi_t - lo_t)
+            m2 = _plane_try(a2, W, ca, gam, x)
+    if m1 > best:
+        best, bth = m1, a1
+    if m2 > best:
+        best, bth = m2, a2
+    if not best > 0.0:
+        return False, best
+    _plane_try(bth, W, ca, gam, x)
+    u = np.empty(3)
+    for t in range(3):
+        u[t] = math.cos(bth) * e1[t] + math.sin(bth) * e2[t]
+    # (g, lam) of `_line_forces` (which scales every force by |ell|^2): g = F_r, lam from F_j, or from
+    # F_0 when c_r = c_j (gam_0 = 0, s_r = 1 exactly), so that a zero F_0 stays exactly zero
+    g = np.empty(3)
+    lam = 0.0
+    for t in range(3):
+        g[t] = (x[r] * lh[t] + gam[r] * u[t]) / ee
+    for t in range(3):
+        if gam[0] == 0.0:
+            lam += ((s_r - 1.0) * g[t] * ee - x[0] * lh[t]) * ell[t]
+        else:
+            lam += (x[j] * lh[t] + gam[j] * u[t] + s_r * g[t] * ee) * ell[t]
+    lam /= ee * ee
+    Fx = _line_forces(c, j, r, _fround(g[0]), _fround(g[1]), _fround(g[2]), _fround(lam))
+    nonzero = False
+    for i in range(3):
+        f0 = (Fx[3 * i, 0], Fx[3 * i, 1], Fx[3 * i, 2])
+        f1 = (Fx[3 * i + 1, 0], Fx[3 * i + 1, 1], Fx[3 * i + 1, 2])
+        f2 = (Fx[3 * i + 2, 0], Fx[3 * i + 2, 1], Fx[3 * i + 2, 2])
+        if _xin_cone(f0, f1, f2, n, mu, i) != 1:
+            return False, best
+        for f in (f0, f1, f2):
+            sf = _xsign(f)
+            nonzero = nonzero or sf == 1 or sf == -1
+    return nonzero, best
 
 
 @njit(cache=True, error_model="numpy")
@@ -2613,15 +3027,22 @@ def _dd_collinear(c, n, mu):
             ell[t] = c[j, t] - c[0, t]
         ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
         s_r = ((c[r, 0] - c[0, 0]) * ell[0] + (c[r, 1] - c[0, 1]) * ell[1] + (c[r, 2] - c[0, 2]) * ell[2]) / ee
-        if ee > 0.0 and math.isfinite(s_r) and _walked_forces(c, n, mu, j, r, s_r):
-            return EQ, True
+        if ee > 0.0 and math.isfinite(s_r):
+            proved, best = _plane_forces(c, n, mu, j, r, s_r)
+            # the walk only where some plane holds forces the search could not prove: where none
+            # does (best <= 0) the walk finds none either (measured: 0 of 2,797 such rows)
+            if proved or (best > 0.0 and _walked_forces(c, n, mu, j, r, s_r)):
+                return EQ, True
     elif _walked_point_forces(n, mu):
         return EQ, True
     out = np.zeros(6)
     if _pure_wrench(c, n, mu, out) != 0:
         return NO, True
     if coincident:
-        return (NO, True) if _walked_wrench(c, n, mu, np.ones(3), np.zeros(3), True, out) else (NO, False)
+        got = _barrier_wrench(c, n, mu, np.ones(3), np.zeros(3), True, out)
+        if got == 1 or (got == -1 and _walked_wrench(c, n, mu, np.ones(3), np.zeros(3), True, out)):
+            return NO, True
+        return NO, False
     ell, s = np.empty(3), np.zeros(3)
     for t in range(3):
         ell[t] = c[j, t] - c[0, t]
@@ -2630,6 +3051,7 @@ def _dd_collinear(c, n, mu):
         return NO, False
     for i in range(3):
         s[i] = ((c[i, 0] - c[0, 0]) * ell[0] + (c[i, 1] - c[0, 1]) * ell[1] + (c[i, 2] - c[0, 2]) * ell[2]) / ll
-    if _walked_wrench(c, n, mu, ell, s, False, out):
+    got = _barrier_wrench(c, n, mu, ell, s, False, out)
+    if got == 1 or (got == -1 and _walked_wrench(c, n, mu, ell, s, False, out)):
         return NO, True
     return NO, False

@@ -109,7 +109,11 @@ def _wrench(c, f):
     return list(f) + cross3(c, f)
 
 
-def decide_collinear_3d(ctx, details):
+def decide_collinear_3d(ctx, details, certify=True):
+    """(verdict, certificate) of a 3-D grasp with collinear or coincident contacts (module docstring).
+    certify=False (the verdict only, as check_batch asks): after the exact steps 1-2, the complete
+    step 6 goes first, since it decides without a certificate search; where it cannot finish, the
+    searches follow as with certify=True."""
     c, n, mu = ctx.exact
     coincident = c[0] == c[1] == c[2]
     details["contacts"] = "coincident" if coincident else "collinear"
@@ -140,6 +144,12 @@ def decide_collinear_3d(ctx, details):
                     details["evidence"] = "forces along the contact line"
                     return equilibrium(f)
 
+    if not certify and not coincident:  # the sweep covers step 2's systems (their forces leave the line)
+        got = _complete(c, n, mu, coincident)
+        if got is not None:
+            details["evidence"] = got[1]
+            return got[0], None
+
     # 2. parallel force systems f_i = gamma_i d (design: forces meeting at infinity);
     #    with all contacts at one point, two fingers pushing against each other
     if coincident:
@@ -157,6 +167,12 @@ def decide_collinear_3d(ctx, details):
                                    for j in range(3)):
                 details["evidence"] = "parallel force system" if not coincident else "two fingers at one point"
                 return equilibrium([[gam[j] * x for x in d] for j in range(3)])
+
+    if not certify and coincident:
+        got = _complete(c, n, mu, coincident)
+        if got is not None:
+            details["evidence"] = got[1]
+            return got[0], None
 
     cf = np.array([[float(x) for x in row] for row in c])
     nf = np.array([[float(x) for x in row] for row in n])
@@ -253,6 +269,44 @@ def decide_collinear_3d(ctx, details):
         "collinear 3-D grasp: no exact evidence found for equilibrium or its absence "
         "(an exactly marginal case with irrational witnesses); closure will not guess"
     )
+
+
+#: `_complete` goes first only for grasps whose exact inputs have at most this many bits in every
+#: numerator and denominator: the sweep's polynomials grow with them (mu = 5e-324 has 1,075 bits,
+#: and its root isolation took minutes where the searches' ray basis decides at once)
+COMPLETE_FIRST_BITS = 160
+
+
+def _small(*rows) -> bool:
+    return all(max(x.numerator.bit_length(), x.denominator.bit_length()) <= COMPLETE_FIRST_BITS
+               for r in rows for x in r)
+
+
+def _complete(c, n, mu, coincident):
+    """(verdict, evidence) from step 6 alone, or None where it cannot finish or the inputs are too
+    large for it to go first (`COMPLETE_FIRST_BITS`): the plane sweep's "none" is the verdict (no
+    equilibrium with forces off the line; steps 1-2 found none along it), without the separating
+    wrench a certificate would need (measured on the rows the batch kernel leaves: 10-15 ms a
+    row, against 30-400 ms for the searches before it)."""
+    if not _small(*c, *n, mu):
+        return None
+    if not coincident:
+        from closure.core.collinear_exact import sweep
+
+        got = sweep(c, n, mu)
+        if got is None:
+            return None
+        if got[0] == "none":
+            return Verdict.NO_EQUILIBRIUM, "plane sweep, no equilibrium"
+        return Verdict.EQUILIBRIUM, "plane sweep, " + ("rational" if got[0] == "forces" else "algebraic") + " direction"
+    from closure.core.collinear_coincident import coincident as _marginal_at_a_point
+
+    got = _marginal_at_a_point(c, n, mu)
+    if got is None:
+        return None
+    if got[0] == "separator":
+        return Verdict.NO_EQUILIBRIUM, "dual boundary rays, separating wrench"
+    return Verdict.EQUILIBRIUM, "dual boundary rays, " + ("rational" if got[0] == "forces" else "algebraic")
 
 
 def _nonzero(v):

@@ -77,7 +77,7 @@ def decide(grasp, certify: bool = True, fast=None):
     if dim == 3 and collinear(ctx):
         from closure.core.collinear import decide_collinear_3d
 
-        verdict, cert = decide_collinear_3d(ctx, details)
+        verdict, cert = decide_collinear_3d(ctx, details, certify=certify)
         if certify:
             details["certificate_path"] = "exact"
         ctx.finish()

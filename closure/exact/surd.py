@@ -11,12 +11,12 @@ Signs are exact and need no independence of the radicands: write
 ``x = A + B s`` with s the highest root present; if A and B agree in sign
 (or one is zero) that is the sign, otherwise it is
 ``sign(A) * sign(A^2 - B^2 D)`` (recursively, in the smaller field). The
-squarings double the size of the numbers at each level, so an evaluation in
-BITS-bit binary arithmetic with a derived error bound goes first
-(`_float_sign`); only a value it cannot separate from zero (an exact zero, or
-one closer to zero than BITS bits resolve) takes the recursion, on integers
-(`_integers`: the coefficients over one denominator, integer radicands), where
-a Fraction recursion spent most of its time in gcds.
+squarings double the size of the numbers at each level, so evaluations in
+binary arithmetic with a derived error bound go first (`_float_sign`), at each
+precision of `LADDER` in turn; only a value none of them separates from zero
+(an exact zero, or one closer to zero than the last step resolves) takes the
+recursion, on integers (`_integers`: the coefficients over one denominator,
+integer radicands), where a Fraction recursion spent most of its time in gcds.
 """
 
 from __future__ import annotations
@@ -26,6 +26,15 @@ from math import isqrt, lcm
 
 #: bits of the binary filter in front of the exact sign
 BITS = 200
+#: the precisions tried in turn before the exact recursion. A grasp whose
+#: coordinates mix subnormals (2^-1074) with O(1) values has signs whose
+#: leading O(1) terms cancel exactly, leaving terms ~2^-1074k smaller: 200
+#: bits cannot see them, 2,400 bits see one subnormal factor per term and
+#: 9,600 four; each step costs about its precision squared over 200^2 of the
+#: first, far less than the recursion's squarings (which reach 60,000-bit
+#: integers on such grasps). Measured on the bench's near-degenerate rows:
+#: every sign the first step left was decided at 2,400 bits.
+LADDER = (BITS, 2400, 9600)
 
 __all__ = ["Field", "Surd", "exact_sign", "rational_sqrt"]
 
@@ -149,9 +158,10 @@ class Surd:
 
     def sign(self) -> int:
         if len(self.c) > 1:
-            s = _float_sign(self.c, self.f.radicands)
-            if s is not None:
-                return s
+            for bits in LADDER:
+                s = _float_sign(self.c, self.f.radicands, bits)
+                if s is not None:
+                    return s
             return _int_sign(*_integers(self.c, self.f.radicands))
         return _sign(self.c, self.f.radicands)
 
@@ -164,20 +174,24 @@ def _approx(p: int, q: int, bits: int) -> tuple[int, int]:
     if p == 0:
         return 0, 0
     s = bits + q.bit_length() - abs(p).bit_length() + 1  # |p| 2^s / q >= 2^bits
-    m = (abs(p) << s) // q if s >= 0 else abs(p) // (q << -s)
+    if q & (q - 1) == 0:  # q = 2^k (every coefficient built from floats): a shift, the same floor
+        k = s - q.bit_length() + 1
+        m = abs(p) << k if k >= 0 else abs(p) >> -k
+    else:
+        m = (abs(p) << s) // q if s >= 0 else abs(p) // (q << -s)
     return (m if p > 0 else -m), -s
 
 
-def _float_sign(c: dict, rad: list) -> int | None:
-    """The sign of sum_m c_m prod_{j in m} sqrt(D_j) in BITS-bit binary arithmetic, or None.
+def _float_sign(c: dict, rad: list, bits: int = BITS) -> int | None:
+    """The sign of sum_m c_m prod_{j in m} sqrt(D_j) in `bits`-bit binary arithmetic, or None.
 
     Integers m 2^e throughout: a coefficient, a square root (isqrt of a
-    2 BITS-bit approximation) and each product truncated to BITS bits are
-    each within 2^-BITS of their value, relatively, so a term of k roots is
-    within (1 + 2k) 2^-BITS after its k products; the terms are then summed
+    2 B-bit approximation) and each product truncated to B bits are
+    each within 2^-B of their value, relatively, so a term of k roots is
+    within (1 + 2k) 2^-B after its k products; the terms are then summed
     exactly. The sign is taken only where the sum exceeds twice that bound.
     """
-    B = BITS
+    B = bits
     roots: dict = {}
     terms = []
     kmax = 0

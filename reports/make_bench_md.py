@@ -43,8 +43,10 @@ def goals(res):
         rows.append(f"| degenerate mix (scaling section): >= 2e4 rows/s | {mix['grasps_per_second']:.3g} | "
                     f"{met(mix['grasps_per_second'] >= 2e4)} |")
     for d, r in res.get("first_compile", {}).items():
-        c = r["cold"]["first_check_batch"]["cpu"]
-        rows.append(f"| first check_batch of {d} from an empty cache: < 20 s | {c:.1f} CPU s | {met(c < 20)} |")
+        runs = r.get("cold_cpu", [r["cold"]["first_check_batch"]["cpu"]])
+        c = r.get("median_cpu", runs[0])
+        rows.append(f"| first check_batch of {d} from an empty cache: < 20 s | {c:.1f} CPU s (median of "
+                    f"{len(runs)}: {', '.join(f'{x:.1f}' for x in runs)}) | {met(c < 20)} |")
     return "\n".join(rows) + "\n"
 
 

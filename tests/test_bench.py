@@ -76,12 +76,16 @@ def test_the_first_compile_is_timed_in_fresh_processes_and_reported(monkeypatch)
 
     monkeypatch.setattr(F, "_probe", probe)
     res = bench.run(n=10, sample=1, workloads=("2d-random",), oracles_too=False)
-    assert [(d, w) for d, w, _, _ in seen] == [(3, True), (3, False), (2, True), (2, False)]
-    # each dimension: an empty cache of its own, then a second process on the cache the first wrote
+    assert [(d, w) for d, w, _, _ in seen] == [(3, True), (3, False), (3, False), (3, False),
+                                               (2, True), (2, False), (2, False), (2, False)]
+    # each dimension: an empty cache of its own, then a second process on the cache the first wrote,
+    # then two more first calls, each on an empty cache of its own (the median of three)
     assert seen[0][3] == [] and seen[1][2] == seen[0][2] and seen[1][3] == ["kernel.nbi"]
-    assert seen[2][2] != seen[0][2] and seen[2][3] == []
+    assert all(s[3] == [] for s in seen[2:4]) and len({s[2] for s in seen[:4]}) == 3
+    assert seen[4][2] != seen[0][2] and seen[4][3] == []
+    assert res["first_compile"]["3d"]["cold_cpu"] == [1.5, 0.1, 0.1] and res["first_compile"]["3d"]["median_cpu"] == 0.1
     text = bench.table(res)
-    assert "First call from an empty numba cache" in text and "| 3d | 1.60 | 1.5 |" in text
+    assert "First call from an empty numba cache" in text and "| 3d | 1.60 | 0.1 (1.5, 0.1, 0.1) |" in text
 
 
 def test_a_failing_first_compile_probe_says_why(monkeypatch):

@@ -28,8 +28,10 @@ the compile about fivefold; LLVM inlines the small scalar helpers anyway), the 3
 functions are called from one place each (numba optimises a function again in every function
 it is linked into),
 nothing is `parallel` (parfor lowering cost a quarter of what was left), no helper is
-called with a literal argument (`_rescaled_row`), and each entry point is compiled for one
-argument type only, on its first call.
+called with a literal argument (`_rescaled_row`), each entry point is compiled for one
+argument type only, on its first call, and every function uses numpy's error model (a float
+division by zero gives inf or NaN instead of raising; no division the kernels reach has a zero
+divisor, so the values are the same, without the checks' code: 1 CPU s of the 3-D compile).
 
 One file on purpose, although it is longer than the others: numba keys its
 on-disk cache by the file that defines each compiled function, not by the files
@@ -74,7 +76,7 @@ CONSTANTS = (UNDECIDED, SAFETY, BATCH_SQRT_PROP, C1_ABS, C1_REL, C2_ABS, C2_REL,
              RANGE_LO, RHO_MAX, U2)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def compiled_constants():
     """The constants as this module's compiled code holds them. numba's on-disk cache is keyed by
     this file's own source, not by `closure.exact.roundoff`: after an edit of roundoff alone, cached
@@ -92,25 +94,25 @@ PB = np.array([b for _, b in PAIRS], dtype=np.int64)
 COORD = np.array([[0, 1], [0, 2], [1, 2]], dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _mul(a, ae, b, be):
     v = a * b
     return v, abs(a) * be + abs(b) * ae + ae * be + U2 * abs(v) + ETA
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _add(a, ae, b, be):
     v = a + b
     return v, ae + be + U2 * abs(v)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _sub(a, ae, b, be):
     v = a - b
     return v, ae + be + U2 * abs(v)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _sign(v, e):
     """-1, 0 (never certain here), 1, or UNDECIDED."""
     if not (math.isfinite(v) and math.isfinite(e)):
@@ -120,7 +122,7 @@ def _sign(v, e):
     return UNDECIDED
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _dot3(x, xe, y, ye):
     s, se = _mul(x[0], xe[0], y[0], ye[0])
     t, te = _mul(x[1], xe[1], y[1], ye[1])
@@ -134,7 +136,7 @@ def _dot3(x, xe, y, ye):
 # otherwise the row goes to the exact path
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _relative_bounds(H, He):
     """(good, rho): the largest relative error rho of the structural non-zero H
     entries; good is False when an entry is out of range or rho > RHO_MAX (then
@@ -156,7 +158,7 @@ def _relative_bounds(H, He):
     return True, rho
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _add_probe(probe, x0, x1, x2, s):
     """probe += s X / max|X_t| (any vector will do: the probe is checked on its own)."""
     m = max(abs(x0), max(abs(x1), abs(x2)))
@@ -166,7 +168,7 @@ def _add_probe(probe, x0, x1, x2, s):
         probe[2] += s * (x2 / m)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _probe_is_interior(H, rho, probe):
     """Is every row certainly of one strict sign at the probe X? Then X, or -X, is a point
     where every row is > 0: the cone has an interior, which is force closure by the point
@@ -188,7 +190,7 @@ def _probe_is_interior(H, rho, probe):
     return npos == 6 or nneg == 6
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _point_test(H, rho, sg, strict, probe):
     """The 6-row point test on H (6, 3), its entries within rho of their values
     relatively (`_relative_bounds`). (code, ok).
@@ -300,7 +302,8 @@ def _point_test(H, rho, sg, strict, probe):
     return NO, True
 
 
-@njit(inline="always", cache=True)  # at its one call site: a call passing 16 arrays costs a third of the row
+# inlined at its one call site: a call passing 16 arrays costs a third of the row
+@njit(error_model="numpy", inline="always", cache=True)
 def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     """(code, ok, zero-cone mask: bit i where contact i's planar cone holds only the zero force)."""
     # not collinear, certainly
@@ -371,7 +374,7 @@ def _one_3d(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We, d, de):
     return code, good, zmask
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _cone_form(nn, nne, ab, abe, an, ane, bn, bne, w, we):
     """|n|^2 (a . b) - w (a . n)(b . n), w = 1 + mu^2: the double friction cone's quadratic form
     (negative inside), from the dot products and their bounds.
@@ -385,7 +388,7 @@ def _cone_form(nn, nne, ab, abe, an, ane, bn, bne, w, we):
     return _sub(x, xe, y, ye)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     """Three wedges (D > 0 for all, known): the 6-row point test."""
     H[:, :] = 0.0
@@ -445,7 +448,8 @@ def _wedges(c, n, mu, H, He, sg, strict, u, ue, v, ve, nz, W, We):
     return _point_test(H, rho, sg, strict, u)  # u is free once the rows are built: the probe
 
 
-@njit(inline="always", cache=True)  # small, one call site per kernel: a call passing arrays costs more
+# small, one call site per kernel: a call passing arrays costs more
+@njit(error_model="numpy", inline="always", cache=True)
 def _squeeze(c, n, zi, W, We, d, de, nz):
     """Contact zi holds only zero force: the squeeze between the other two."""
     j = 1 if zi == 0 else 0
@@ -476,7 +480,7 @@ def _squeeze(c, n, zi, W, We, d, de, nz):
     return NO, True
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _rows_2d(c, n, mu, H, He):
     """Fill the six point-test rows of a planar grasp; False: leave it to the exact path."""
     for i in range(3):
@@ -517,7 +521,8 @@ def _rows_2d(c, n, mu, H, He):
     return True
 
 
-@njit(inline="always", cache=True)  # small, one call site per kernel: a call passing arrays costs more
+# small, one call site per kernel: a call passing arrays costs more
+@njit(error_model="numpy", inline="always", cache=True)
 def _invalid(c, n, mu):
     """Non-finite values, a zero normal, or a negative friction coefficient."""
     for i in range(3):
@@ -539,7 +544,7 @@ def _invalid(c, n, mu):
 SCALE_AT = 2.0 ** 100
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _rescaled(A, out, per_contact):
     """Copy A (3, d) into out, scaled by powers of two to magnitudes near 1 (one factor, or
     one per contact) where an entry is far from 1 and the scaling is exact; True if it scaled. Verdicts do not
@@ -577,7 +582,7 @@ def _rescaled(A, out, per_contact):
     return scaled
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _rescaled_row(c, n, cs, ns):
     """`_rescaled` of a row's points (one factor) into cs and of its normals (one per contact) into ns;
     True if either scaled. The flag is a loop value, not a literal: numba types a call with a literal
@@ -589,7 +594,7 @@ def _rescaled_row(c, n, cs, ns):
     return scaled
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _workspace():
     """Per-block scratch arrays: H, He (6, 3), sg, strict (6,), then 3-vectors for 3-D."""
     return (np.zeros((6, 3)), np.zeros((6, 3)), np.empty(6, dtype=np.int64), np.empty(6, dtype=np.bool_),
@@ -597,7 +602,7 @@ def _workspace():
             np.empty(3), np.empty(3))
 
 
-@njit(cache=True, nogil=True)
+@njit(error_model="numpy", cache=True, nogil=True)
 def kernel_3d(P, N, M, codes, ok, bad, zk):
     """Decide 3-D rows in place: codes[k], ok[k] (False: leave row k to the exact path), bad[k] (an
     invalid row), zk[k] (bit i set where contact i's planar cone holds only the zero force; known
@@ -731,20 +736,20 @@ LANE_ROW, LANE_WEDGES, LANE_SQUEEZE, LANE_ZERO = -1.0, 0.0, 1.0, 2.0
 QUEUE = 256
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _ix(i):
     """i (>= 0) as an unsigned index: numba then emits no negative-index fix-up, whose selects hide a
     lane loop's access pattern from the compiler's vectoriser (it gave up on the larger loops)."""
     return np.uint64(i)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _certain(v, e):
     """`_sign(v, e)` is not UNDECIDED (v and e finite, |v| > e SAFETY), without a branch."""
     return (abs(v) > e * SAFETY) & (abs(v) < math.inf)
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _ldot(x0, x0e, x1, x1e, x2, x2e, y0, y0e, y1, y1e, y2, y2e):
     """`_dot3` of two bounded 3-vectors given as numbers: the same operations in the same order."""
     s, se = _mul(x0, x0e, y0, y0e)
@@ -950,7 +955,7 @@ def _cross_rows_table():
 CROSS3 = _cross_rows_table()
 
 
-@njit(cache=True)
+@njit(error_model="numpy", cache=True)
 def _row_terms(r, t1, t2, L):
     """Where H[r, t1], H[r, t2], X[t1], X[t2] lie in `_lane_point_test_3d`'s work arrays (L: their row
     length)."""

@@ -68,27 +68,36 @@ def _probe(d: int, cache: str, with_check: bool) -> dict:
     return res
 
 
-def measure(d: int) -> dict:
-    """{"cold": the probe on an empty cache, "warm": a fresh process on the cache the cold one wrote}."""
+def measure(d: int, repeats: int = 3) -> dict:
+    """{"cold": the probe on an empty cache, "warm": a fresh process on the cache the cold one wrote,
+    "cold_cpu": the first check_batch's CPU seconds in `repeats` fresh processes, each on an empty
+    cache of its own (the first is "cold"'s), "median_cpu": their median}. A compile's CPU time
+    varies by 10-30% from run to run on a shared virtual machine: the goal is judged on the median."""
     with tempfile.TemporaryDirectory(prefix="closure-numba-cache-") as cache:
         cold = _probe(d, cache, True)
         warm = _probe(d, cache, False)
-    return {"cold": cold, "warm": warm}
+    runs = [cold["first_check_batch"]["cpu"]]
+    for _ in range(repeats - 1):
+        with tempfile.TemporaryDirectory(prefix="closure-numba-cache-") as cache:
+            runs.append(_probe(d, cache, False)["first_check_batch"]["cpu"])
+    return {"cold": cold, "warm": warm, "cold_cpu": runs, "median_cpu": sorted(runs)[len(runs) // 2]}
 
 
-def run(dims=(3, 2)) -> dict:
-    return {f"{d}d": measure(d) for d in dims}
+def run(dims=(3, 2), repeats: int = 3) -> dict:
+    return {f"{d}d": measure(d, repeats) for d in dims}
 
 
 def table(res) -> str:
-    out = ["| d | import (s) | first check_batch, empty cache: CPU s | wall s | second call (s) | "
+    out = ["| d | import (s) | first check_batch, empty cache: CPU s (median; runs) | wall s | second call (s) | "
            "closure.check's routine on top: CPU s | double-double stages: CPU s | first check_batch, cache filled: "
            "wall s | notes on stderr |",
            "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     for d, r in res.items():
         c, w = r["cold"], r["warm"]
         notes = "; ".join(c["stderr_notes"]) or "none"
-        out.append(f"| {d} | {c['import']['wall']:.2f} | {c['first_check_batch']['cpu']:.1f} | "
+        runs = r.get("cold_cpu", [c["first_check_batch"]["cpu"]])
+        med = r.get("median_cpu", runs[0])
+        out.append(f"| {d} | {c['import']['wall']:.2f} | {med:.1f} ({', '.join(f'{x:.1f}' for x in runs)}) | "
                    f"{c['first_check_batch']['wall']:.1f} | {c['second_check_batch']['wall']:.4f} | "
                    f"{c['prepare_check']['cpu']:.1f} | "
                    + (f"{c['prepare_stages']['cpu']:.1f}" if "prepare_stages" in c else "-")

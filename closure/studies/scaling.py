@@ -54,6 +54,8 @@ __all__ = ["MIX_FAMILIES", "sizes", "chunks", "mix", "run", "table"]
 #: the degenerate mix: generator families (all 3-D, so that one check_batch call takes them all)
 MIX_FAMILIES = ("marginal-3d", "near-marginal-3d", "tangent-plane-3d", "collinear-3d", "coincident-3d",
                 "huge-3d", "tiny-3d", "parallel-3d")
+#: the mix is timed this many times (the median is reported)
+MIX_REPEATS = 5
 #: campaigns: certified methods only, so that no disagreement is shrunk inside the timing
 CAMPAIGN_METHODS = ("check", "batch-numpy")
 CAMPAIGN_FAMILIES = ("random-3d", "random-2d", "marginal-3d", "near-marginal-3d")
@@ -230,6 +232,8 @@ def mix_run(count=100, seed=0, families=MIX_FAMILIES):
 
     prepare_stages()  # every kernel stage compiled (or loaded) first, not when the exact path has paid
     codes, decided, dt, st, shares = _staged(P, N, M)
+    runs = [dt] + [_staged(P, N, M)[2] for _ in range(MIX_REPEATS - 1)]
+    dt = sorted(runs)[len(runs) // 2]  # the median: a run of 0.04 s is at the mercy of the machine
     fams = {}
     for f in families:
         m = labels == f
@@ -239,6 +243,7 @@ def mix_run(count=100, seed=0, families=MIX_FAMILIES):
                    "verdicts": _verdict_counts(dict(zip(*np.unique(c, return_counts=True))))}
     rows = len(codes)
     return {"families": list(families), "count_each": count, "seed": seed, "rows": rows, "seconds": dt,
+            "runs_seconds": runs,
             "grasps_per_second": rows / dt, "kernel_share": float(decided.mean()),
             "row_shares": {"kernel": float(decided.mean()), "scalar": 1.0 - float(decided.mean())},
             "scalar_signs": st, "sign_shares": shares,
@@ -355,7 +360,10 @@ def table(res) -> str:
     x = res["mix"]
     sh, st = x["sign_shares"], x["scalar_signs"]
     out += ["", f"### Degenerate mix ({x['count_each']} cases of each family, seed {x['seed']}, one 3-D batch)", "",
-            f"{x['rows']} rows at {_fmt(x['grasps_per_second'])} grasps/s; the kernel's filter decides "
+            f"{x['rows']} rows at {_fmt(x['grasps_per_second'])} grasps/s (the median of "
+            f"{len(x.get('runs_seconds', [x['seconds']]))} runs: "
+            + ", ".join(f"{x['rows'] / t:.3g}" for t in x.get("runs_seconds", [x["seconds"]]))
+            + "); the kernel's filter decides "
             f"{100 * x['kernel_share']:.1f}% of the rows. The other rows' {st['sign_tests']} sign tests: scalar "
             f"float filter {100 * sh['filter']:.1f}%, double-double {100 * sh['expansion']:.1f}%, exact "
             f"{100 * sh['exact']:.1f}%. Verdicts " + ", ".join(f"{k} {v}" for k, v in x["verdicts"].items()) + "."

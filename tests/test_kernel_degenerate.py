@@ -307,3 +307,32 @@ def test_plane_search_proves_only_equilibria_and_more_than_the_walk():
         else:
             assert not best > 1e-3, k  # a clear margin is always proved
     assert proved > 50 and walk_misses > 10
+
+
+def test_barrier_proves_only_separations_and_more_than_the_walk():
+    # `_barrier_wrench`: Newton steps of a log barrier for the widest margin of h_i = a + s_i b in
+    # the dual cones. Every row it proves (1) is NO_EQUILIBRIUM by the exact path; where it says
+    # none (0) the exact path finds an equilibrium or the walk finds no separator either; and it
+    # proves rows whose margins the perceptron walk does not reach.
+    P, N, M, _ = mix(150, 6, families=("collinear-3d", "coincident-3d"))
+    out = np.zeros(6)
+    proved = beyond_walk = 0
+    for k in range(len(P)):
+        c, n, mu = P[k], N[k], M[k]
+        coincident = bool(np.array_equal(c[0], c[1]) and np.array_equal(c[0], c[2]))
+        if coincident:
+            ell, s = np.ones(3), np.zeros(3)
+        else:
+            j = 1 if not np.array_equal(c[1], c[0]) else 2
+            ell = c[j] - c[0]
+            s = np.array([(c[i] - c[0]) @ ell / (ell @ ell) for i in range(3)])
+        got = nb._barrier_wrench(c, n, mu, ell, s, coincident, out)
+        walked = nb._walked_wrench(c, n, mu, ell, s, coincident, out)
+        if got == 1:
+            proved += 1
+            beyond_walk += not walked
+            v, _, _ = decide(as_grasp(c, n, mu), certify=False)
+            assert v.name == "NO_EQUILIBRIUM", k
+        elif got == 0:
+            assert not walked, k
+    assert proved > 100 and beyond_walk > 0

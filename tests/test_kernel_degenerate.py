@@ -16,6 +16,7 @@ import pytest
 
 pytest.importorskip("numba")
 
+import closure  # noqa: E402
 from closure.batch import driver  # noqa: E402
 from closure.batch import numba_kernel as nb  # noqa: E402
 from closure.contact import as_grasp  # noqa: E402
@@ -336,3 +337,38 @@ def test_barrier_proves_only_separations_and_more_than_the_walk():
         elif got == 0:
             assert not walked, k
     assert proved > 100 and beyond_walk > 0
+
+
+def test_barrier_says_none_only_beyond_its_smoothing():
+    # a separator about 1e-8 thin: the smoothed margin (|h| -> sqrt(|h|^2 + 1e-8)) is negative, the
+    # true one positive; the barrier's "none" must allow for the smoothing, so the walk still runs
+    # and the kernel decides the row (it went to the exact path when the barrier said none)
+    c = np.array([[-1.648136034455486e-07, -0.0010976009438528268, 9.6969563006867e-10],
+                  [2.1303289182229143e-13, -0.0010976009438528268, 9.6969563006867e-10],
+                  [5.619470922165507e-10, -0.0010976009438528268, 9.6969563006867e-10]])
+    n = np.array([[1.0000398592960387, 2.0869858805814572e-05, 7.1073545868558e-05],
+                  [-0.9999849513700165, 1.5727587246947156e-05, -1.4567744074160569e-05],
+                  [-87486862.12551542, -5.241091195103266e-09, 0.0009590276740830639]])
+    mu = np.array([1.0000007223258594e-08, 1.000000355240092, 1.000000631775725e-08])
+    codes, ok = np.zeros(1, np.int8), np.zeros(1, bool)
+    nb.kernel_dd_collinear_3d(c[None], n[None], mu[None], np.zeros(1, np.int64), codes, ok)
+    assert ok[0] and codes[0] == CODE["NO_EQUILIBRIUM"]
+    assert decide(as_grasp(c, n, mu), certify=False)[0].name == "NO_EQUILIBRIUM"
+
+
+def test_a_zero_pyramid_facet_raises_no_warning():
+    # a contact's cone so thin (mu 4e-29 beside normals of 1e-27 and 8.6e19) that adjacent pyramid
+    # edges are equal in floats: the facet between them is zero, and scaling it warned
+    import warnings
+
+    P = np.array([[-5.938390390257732e+26, 5151.34923583245, 2.2042724838461274e-22],
+                  [280.9457654968144, 5151.34923583245, 2.2042724838461274e-22],
+                  [-1389179.219954607, 5151.34923583245, 2.2042724838461274e-22]])
+    N = np.array([[-1.0383703248953058, 0.00010426690850613, 7.15874406108187e-12],
+                  [1.4990333110701566, -3.1971454325896358e-27, -5.9223306504028896e-05],
+                  [-2.2908043560533663e-24, 8.567030433014428e+19, 1.7930990758263653e-08]])
+    M = np.array([4.0497026324516317e-29, 3.5398116082634843, 0.19134640113393608])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = driver.check_batch(P[None], N[None], M[None])
+        assert int(got[0]) == CODE[closure.check(P, N, M).verdict.name]

@@ -2452,6 +2452,7 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
             U[i, t] = n[i, t]
         _funit(U[i])
         sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
+    smax = max(sa[0], sa[1], sa[2])
     D = 3 if coincident else 5
     A = np.zeros((3, 3, 5))
     e1, e2 = np.zeros(3), np.zeros(3)
@@ -2502,8 +2503,10 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
         dec = 0.0
         for p in range(m):
             dec += grad[p] * step[p]
-        if dec < 1e-2:  # nearly centred: the widest margin is below about t + 4 / tau (four barrier
-            if z[D] + 8.0 / tau < 0.0:  # terms; twice that for the centring left)
+        if dec < 1e-2:  # nearly centred: the widest smoothed margin is below about t + 4 / tau (four
+            # barrier terms; twice that for the centring left), and the true one below that plus
+            # max sa_i sqrt(BARRIER_SMOOTH) (sqrt(|y|^2 + s) <= |y| + sqrt(s))
+            if z[D] + 8.0 / tau + smax * math.sqrt(BARRIER_SMOOTH) < 0.0:
                 return 0  # none, in floats: the walk would find none either
             if tau > 1e14:
                 break

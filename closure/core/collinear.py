@@ -111,9 +111,10 @@ def _wrench(c, f):
 
 def decide_collinear_3d(ctx, details, certify=True):
     """(verdict, certificate) of a 3-D grasp with collinear or coincident contacts (module docstring).
-    certify=False (the verdict only, as check_batch asks): after the exact steps 1-2, the complete
-    step 6 goes first, since it decides without a certificate search; where it cannot finish, the
-    searches follow as with certify=True."""
+    certify=False (the verdict only, as check_batch asks): after the exact step 1 (contacts at one
+    point: steps 1-2), step 6's exactly checked equilibria go first (`_complete`); where they give
+    none, the searches follow as with certify=True, so both find the same verdicts by the same
+    proofs."""
     c, n, mu = ctx.exact
     coincident = c[0] == c[1] == c[2]
     details["contacts"] = "coincident" if coincident else "collinear"
@@ -144,8 +145,9 @@ def decide_collinear_3d(ctx, details, certify=True):
                     details["evidence"] = "forces along the contact line"
                     return equilibrium(f)
 
+    swept: dict = {}  # the sweep's answer where `_complete` ran it, for step 6
     if not certify and not coincident:  # the sweep covers step 2's systems (their forces leave the line)
-        got = _complete(c, n, mu, coincident)
+        got = _complete(c, n, mu, coincident, swept)
         if got is not None:
             details["evidence"] = got[1]
             return got[0], None
@@ -169,7 +171,7 @@ def decide_collinear_3d(ctx, details, certify=True):
                 return equilibrium([[gam[j] * x for x in d] for j in range(3)])
 
     if not certify and coincident:
-        got = _complete(c, n, mu, coincident)
+        got = _complete(c, n, mu, coincident, swept)
         if got is not None:
             details["evidence"] = got[1]
             return got[0], None
@@ -227,7 +229,7 @@ def decide_collinear_3d(ctx, details, certify=True):
     if not coincident:
         from closure.core.collinear_exact import sweep
 
-        got = sweep(c, n, mu)
+        got = swept["sweep"] if "sweep" in swept else sweep(c, n, mu)
         if got is not None and got[0] == "forces":
             details["evidence"] = "plane sweep, rational direction"
             return equilibrium(got[1])
@@ -282,22 +284,23 @@ def _small(*rows) -> bool:
                for r in rows for x in r)
 
 
-def _complete(c, n, mu, coincident):
-    """(verdict, evidence) from step 6 alone, or None where it cannot finish or the inputs are too
-    large for it to go first (`COMPLETE_FIRST_BITS`): the plane sweep's "none" is the verdict (no
-    equilibrium with forces off the line; steps 1-2 found none along it), without the separating
-    wrench a certificate would need (measured on the rows the batch kernel leaves: 10-15 ms a
-    row, against 30-400 ms for the searches before it)."""
+def _complete(c, n, mu, coincident, swept):
+    """(verdict, evidence) from step 6 alone where it proves one, else None (then the searches follow;
+    swept["sweep"] keeps the sweep's answer for step 6). Only inputs of at most
+    `COMPLETE_FIRST_BITS` bits a number. Proofs only: an equilibrium the sweep found and checked
+    exactly, or the exactly checked separator of contacts at one point. The sweep's "none" is not
+    taken as a verdict: its screen of the samples uses ball midpoints, a filter that a proof must
+    not rest on, so a NO_EQUILIBRIUM still needs the separating wrench of the searches (or of
+    step 6). Measured on the rows the batch kernel leaves: 10-15 ms a row, against 30-400 ms for
+    the searches before it."""
     if not _small(*c, *n, mu):
         return None
     if not coincident:
         from closure.core.collinear_exact import sweep
 
-        got = sweep(c, n, mu)
-        if got is None:
+        got = swept["sweep"] = sweep(c, n, mu)
+        if got is None or got[0] == "none":
             return None
-        if got[0] == "none":
-            return Verdict.NO_EQUILIBRIUM, "plane sweep, no equilibrium"
         return Verdict.EQUILIBRIUM, "plane sweep, " + ("rational" if got[0] == "forces" else "algebraic") + " direction"
     from closure.core.collinear_coincident import coincident as _marginal_at_a_point
 
@@ -475,7 +478,10 @@ def _try_equilibrium(c, n, mu, M, nf, muf, q, shrink):
         g = _pyramid(nf[i], muf[i], q, 1.0 - shrink)
         for a in range(q):
             facet = np.cross(g[a], g[(a + 1) % q])
-            facet = facet / np.max(np.abs(facet))  # |facet| ~ sin(alpha): scale before the norm
+            top = np.max(np.abs(facet))
+            if not top > 0:  # adjacent edges equal in floats (a cone too thin for q edges)
+                continue
+            facet = facet / top  # |facet| ~ sin(alpha): scale before the norm
             if facet @ nh < 0:
                 facet = -facet
             rows.append(("ge", facet / np.linalg.norm(facet) @ Mf[i]))

@@ -577,7 +577,9 @@ class TNum:
 
 
 def _poly_strings(p):
-    return [str(_fr(a)) for a in p.coeffs()]
+    from closure.core.certificate import rational_str
+
+    return [rational_str(_fr(a)) for a in p.coeffs()]
 
 
 def _algebraic_witness(S, r: _Alg, choices, sign):
@@ -599,6 +601,8 @@ def _algebraic_witness(S, r: _Alg, choices, sign):
 
 def algebraic_spec(T, r, f):
     """The certificate field of forces f over the tower T of the root r."""
+    from closure.core.certificate import rational_str
+
     # keep only the radicands the forces use (often none: the witness lies in Q(t*))
     used = 0
     for fi in f:
@@ -612,7 +616,10 @@ def algebraic_spec(T, r, f):
 
     size = 1 << len(keep)
     spec = {
-        "root": {"polynomial": [str(int(a)) for a in r.P.coeffs()], "interval": [str(r.lo), str(r.hi)]},
+        # rational_str: str() of an int beyond 4,300 digits raises (mu = 5e-324 makes such bounds);
+        # the checker then refuses the spec for its size, and the sweep goes on
+        "root": {"polynomial": [rational_str(int(a)) for a in r.P.coeffs()],
+                 "interval": [rational_str(r.lo), rational_str(r.hi)]},
         "radicands": [_poly_strings(T.rad[j]) for j in keep],
         "force": [[[_poly_strings(dict((pack(mm), v) for mm, v in x.c.items()).get(k, fmpq_poly([])))
                     for k in range(size)] for x in fi] for fi in f],

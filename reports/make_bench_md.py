@@ -29,16 +29,19 @@ def goals(res):
     def met(ok):
         return "met" if ok else "NOT met"
 
+    def target(ok):
+        return "; target reached" if ok else "; target not reached"
+
     rows = ["", "## Goals", "",
             "| goal | measured | |", "|---|---:|---|",
             f"| 3-D random, certified, 2 cores: >= 1.2e7 grasps/s (target 2e7) | {rate['3d-random']:.3g} | "
-            f"{met(rate['3d-random'] >= 1.2e7)} |"]
+            f"{met(rate['3d-random'] >= 1.2e7)}{target(rate['3d-random'] >= 2e7)} |"]
     for wl in ("2d-random", "cube"):
         rows.append(f"| {wl}: not slower than before ({BEFORE[wl]:.3g}) | {rate[wl]:.3g} | "
                     f"{met(rate[wl] >= 0.95 * BEFORE[wl])} (within 5%) |")
     nd = rate["near-degenerate"]
     rows.append(f"| near-degenerate: >= 1e3 rows/s (target 1e4; before {BEFORE['near-degenerate']:.3g}) | {nd:.3g} | "
-                f"{met(nd >= 1e3)} |")
+                f"{met(nd >= 1e3)}{target(nd >= 1e4)} |")
     if mix:
         rows.append(f"| degenerate mix (scaling section): >= 2e4 rows/s | {mix['grasps_per_second']:.3g} | "
                     f"{met(mix['grasps_per_second'] >= 2e4)} |")

@@ -2274,6 +2274,41 @@ def _xin_cone(f0, f1, f2, n, mu, i):
 
 
 @njit(cache=True, error_model="numpy")
+def _unit_axes(n, mu):
+    """(U, sa, ca): the unit normals (3, 3), and sin(alpha_i), cos(alpha_i) of the cones' half-angles
+    (mu >= 1e150: a half-space, sin 1 and cos 0, where 1 + mu^2 would overflow)."""
+    U = np.empty((3, 3))
+    sa, ca = np.empty(3), np.empty(3)
+    for i in range(3):
+        for t in range(3):
+            U[i, t] = n[i, t]
+        _funit(U[i])
+        big = mu[i] >= 1e150
+        r = 1.0 if big else math.sqrt(1.0 + mu[i] * mu[i])
+        sa[i] = 1.0 if big else mu[i] / r
+        ca[i] = 0.0 if big else 1.0 / r
+    return U, sa, ca
+
+
+@njit(cache=True, error_model="numpy")
+def _line_frame(ell, e1, e2):
+    """The unit direction of ell (returned) and unit e1, e2 orthogonal to it and to each other (out)."""
+    lh = ell.copy()
+    _funit(lh)
+    k = 0
+    if abs(lh[1]) < abs(lh[k]):
+        k = 1
+    if abs(lh[2]) < abs(lh[k]):
+        k = 2
+    ek = np.zeros(3)
+    ek[k] = 1.0
+    _fcross(lh, ek, e1)
+    _funit(e1)
+    _fcross(lh, e1, e2)
+    return lh
+
+
+@njit(cache=True, error_model="numpy")
 def _walked_wrench(c, n, mu, ell, s, coincident, out):
     """A separating wrench for collinear (or coincident) contacts by a perceptron walk: h_i = a +
     s_i b (b orthogonal to ell; b = 0 for contacts at one point) moved, in shrinking steps, towards
@@ -2281,13 +2316,7 @@ def _walked_wrench(c, n, mu, ell, s, coincident, out):
     the point of largest least margin is rounded and proved (`_try_wrench`), as soon as the margin
     is positive and again each time it has doubled, and at the end. A float heuristic: what it finds
     is proved on its own, and True only then."""
-    U = np.empty((3, 3))
-    sa = np.empty(3)
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
-        sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
+    U, sa, ca = _unit_axes(n, mu)
     a, b, h = np.zeros(3), np.zeros(3), np.zeros(3)
     ba, bb = np.zeros(3), np.zeros(3)
     for t in range(3):
@@ -2445,31 +2474,14 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
     (`_walk_wrench_proved`); a float heuristic whose find is proved on its own. 1: proved; 0: the
     centred point bounds every margin below 0 (in floats: no separator for the walk to find);
     -1: neither (the walk may try)."""
-    U = np.empty((3, 3))
-    sa = np.empty(3)
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
-        sa[i] = mu[i] / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 1.0
+    U, sa, ca = _unit_axes(n, mu)
     smax = max(sa[0], sa[1], sa[2])
     D = 3 if coincident else 5
     A = np.zeros((3, 3, 5))
     e1, e2 = np.zeros(3), np.zeros(3)
     ll = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
     if not coincident:
-        lh = ell.copy()
-        _funit(lh)
-        k = 0
-        if abs(lh[1]) < abs(lh[k]):
-            k = 1
-        if abs(lh[2]) < abs(lh[k]):
-            k = 2
-        ek = np.zeros(3)
-        ek[k] = 1.0
-        _fcross(lh, ek, e1)
-        _funit(e1)
-        _fcross(lh, e1, e2)
+        _line_frame(ell, e1, e2)
     for i in range(3):
         for r in range(3):
             A[i, r, r] = 1.0
@@ -2603,13 +2615,7 @@ def _walked_forces(c, n, mu, j, r, s_r):
     ell = np.empty(3)
     for t in range(3):
         ell[t] = c[j, t] - c[0, t]
-    U = np.empty((3, 3))
-    ca = np.empty(3)
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
-        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    U, sa, ca = _unit_axes(n, mu)
     x = np.zeros(4)
     for t in range(3):
         x[t] = U[r, t]
@@ -2651,7 +2657,14 @@ def _walked_forces(c, n, mu, j, r, s_r):
             x[t] /= m
     if not best > 0.0:
         return False
-    Fx = _line_forces(c, j, r, _fround(bx[0]), _fround(bx[1]), _fround(bx[2]), _fround(bx[3]))
+    return _line_forces_proved(c, n, mu, j, r, bx[0], bx[1], bx[2], bx[3])
+
+
+@njit(cache=True, error_model="numpy")
+def _line_forces_proved(c, n, mu, j, r, g0, g1, g2, lam):
+    """The forces of `_line_forces` from (g, lam) rounded (`_fround`): True where each is certainly
+    in its closed cone (`_xin_cone`) and one is certainly nonzero."""
+    Fx = _line_forces(c, j, r, _fround(g0), _fround(g1), _fround(g2), _fround(lam))
     nonzero = False
     for i in range(3):
         f0 = (Fx[3 * i, 0], Fx[3 * i, 1], Fx[3 * i, 2])
@@ -2764,26 +2777,9 @@ def _plane_forces(c, n, mu, j, r, s_r):
     ee = ell[0] * ell[0] + ell[1] * ell[1] + ell[2] * ell[2]
     if not (ee > 0.0 and ee < math.inf):
         return False, -math.inf
-    lh = ell.copy()
-    _funit(lh)
-    U = np.empty((3, 3))
-    ca = np.empty(3)
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
-        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
-    k = 0
-    if abs(lh[1]) < abs(lh[k]):
-        k = 1
-    if abs(lh[2]) < abs(lh[k]):
-        k = 2
-    ek = np.zeros(3)
-    ek[k] = 1.0
+    U, sa, ca = _unit_axes(n, mu)
     e1, e2 = np.empty(3), np.empty(3)
-    _fcross(lh, ek, e1)
-    _funit(e1)
-    _fcross(lh, e1, e2)
+    lh = _line_frame(ell, e1, e2)
     sp = np.zeros(3)
     sp[j], sp[r] = 1.0, s_r
     gam = np.empty(3)
@@ -2836,31 +2832,14 @@ def _plane_forces(c, n, mu, j, r, s_r):
         else:
             lam += (x[j] * lh[t] + gam[j] * u[t] + s_r * g[t] * ee) * ell[t]
     lam /= ee * ee
-    Fx = _line_forces(c, j, r, _fround(g[0]), _fround(g[1]), _fround(g[2]), _fround(lam))
-    nonzero = False
-    for i in range(3):
-        f0 = (Fx[3 * i, 0], Fx[3 * i, 1], Fx[3 * i, 2])
-        f1 = (Fx[3 * i + 1, 0], Fx[3 * i + 1, 1], Fx[3 * i + 1, 2])
-        f2 = (Fx[3 * i + 2, 0], Fx[3 * i + 2, 1], Fx[3 * i + 2, 2])
-        if _xin_cone(f0, f1, f2, n, mu, i) != 1:
-            return False, best
-        for f in (f0, f1, f2):
-            sf = _xsign(f)
-            nonzero = nonzero or sf == 1 or sf == -1
-    return nonzero, best
+    return _line_forces_proved(c, n, mu, j, r, g[0], g[1], g[2], lam), best
 
 
 @njit(cache=True, error_model="numpy")
 def _walked_point_forces(n, mu):
     """`_walked_forces` for three contacts at one point: F_0 = g, F_1 = h, F_2 = -(g + h) (every
     such triple is an internal force), the best point checked in double-double."""
-    U = np.empty((3, 3))
-    ca = np.empty(3)
-    for i in range(3):
-        for t in range(3):
-            U[i, t] = n[i, t]
-        _funit(U[i])
-        ca[i] = 1.0 / math.sqrt(1.0 + mu[i] * mu[i]) if mu[i] < 1e150 else 0.0
+    U, sa, ca = _unit_axes(n, mu)
     x, bx = np.zeros(6), np.zeros(6)
     for t in range(3):
         x[t], x[3 + t] = U[0, t], U[1, t]

@@ -340,9 +340,9 @@ def test_barrier_proves_only_separations_and_more_than_the_walk():
 
 
 def test_barrier_says_none_only_beyond_its_smoothing():
-    # a separator about 1e-8 thin: the smoothed margin (|h| -> sqrt(|h|^2 + 1e-8)) is negative, the
-    # true one positive; the barrier's "none" must allow for the smoothing, so the walk still runs
-    # and the kernel decides the row (it went to the exact path when the barrier said none)
+    # a thin separator: with |h| smoothed to sqrt(|h|^2 + 1e-8) the barrier's margin was negative and
+    # it said "none", so the walk that proves the row was skipped and the row went to the exact path;
+    # its "none" must allow for the smoothing (now 1e-16) and mean "no separator the walk could prove"
     c = np.array([[-1.648136034455486e-07, -0.0010976009438528268, 9.6969563006867e-10],
                   [2.1303289182229143e-13, -0.0010976009438528268, 9.6969563006867e-10],
                   [5.619470922165507e-10, -0.0010976009438528268, 9.6969563006867e-10]])

@@ -3,7 +3,10 @@
 A vectorised float kernel decides each row or marks it uncertain; only
 uncertain rows go to the exact path (`closure.check`'s decision, without
 building a certificate), so the codes equal ``closure.check(...).verdict``
-row for row, exactly. The kernel covers what random workloads are made of:
+row for row, exactly, wherever check returns one. (check raises ExactnessLimit on a few thin
+collinear 3-D grasps whose certificate its searches cannot build; the kernel's double-double
+stage may still prove such a grasp's separating wrench and give its verdict, where the exact
+path would raise the same ExactnessLimit.) The kernel covers what random workloads are made of:
 
 * 3-D, non-collinear contacts whose planar cones are wedges or only zero:
   two or three zero cones give NO_EQUILIBRIUM; one zero cone leaves the

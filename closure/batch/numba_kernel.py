@@ -2361,9 +2361,12 @@ def _walked_wrench(c, n, mu, ell, s, coincident, out):
 
 
 #: Newton steps of `_barrier_wrench` in all (a heuristic's budget, as WALK_STEPS), and the square of
-#: its smoothing of |h| (|x| <= 1, so |h_i| is O(1): margins far below 1e-4 do not need it)
+#: its smoothing of |h| (|x| <= 1, so |h_i| is O(1): it moves margins by at most 1e-8)
 BARRIER_STEPS = 120
-BARRIER_SMOOTH = 1e-8
+BARRIER_SMOOTH = 1e-16
+#: `_barrier_wrench` says "none" where every separator is thinner than this (|x| <= 1): a margin the
+#: proof's rounding to 24 bits (6e-8 relative) would not keep
+BARRIER_NONE = 1e-7
 
 
 @njit(cache=True, error_model="numpy")
@@ -2472,8 +2475,8 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
     g_i is concave, so the steps converge to the widest margin, however thin, where the walk's
     shrinking steps stall. Each point with a positive, doubled margin is rounded and proved
     (`_walk_wrench_proved`); a float heuristic whose find is proved on its own. 1: proved; 0: the
-    centred point bounds every margin below 0 (in floats: no separator for the walk to find);
-    -1: neither (the walk may try)."""
+    centred point bounds every margin below BARRIER_NONE (in floats: no separator the walk could
+    prove); -1: neither (the walk may try)."""
     U, sa, ca = _unit_axes(n, mu)
     smax = max(sa[0], sa[1], sa[2])
     D = 3 if coincident else 5
@@ -2517,9 +2520,11 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
             dec += grad[p] * step[p]
         if dec < 1e-2:  # nearly centred: the widest smoothed margin is below about t + 4 / tau (four
             # barrier terms; twice that for the centring left), and the true one below that plus
-            # max sa_i sqrt(BARRIER_SMOOTH) (sqrt(|y|^2 + s) <= |y| + sqrt(s))
-            if z[D] + 8.0 / tau + smax * math.sqrt(BARRIER_SMOOTH) < 0.0:
-                return 0  # none, in floats: the walk would find none either
+            # max sa_i sqrt(BARRIER_SMOOTH) (sqrt(|y|^2 + s) <= |y| + sqrt(s)). x = 0 has margin 0, so
+            # "none" means: no separator wider than BARRIER_NONE, which the walk's 24-bit rounding
+            # could not keep either
+            if z[D] + 8.0 / tau + smax * math.sqrt(BARRIER_SMOOTH) < BARRIER_NONE:
+                return 0
             if tau > 1e14:
                 break
             tau *= 16.0

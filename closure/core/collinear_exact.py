@@ -583,8 +583,13 @@ def _poly_strings(p):
 
 
 def _algebraic_witness(S, r: _Alg, choices, sign):
-    from closure.checker.algebraic import check_algebraic_force
+    from closure.checker.algebraic import MAX_DIGITS, check_algebraic_force
 
+    # the checker refuses a spec whose root interval is written in more than MAX_DIGITS characters
+    # (mu = 5e-324 makes such intervals): building and checking one would cost seconds for nothing
+    bits = int(MAX_DIGITS / 0.30103) + 8  # more bits than that: more than MAX_DIGITS digits
+    if any(max(abs(x.numerator).bit_length(), x.denominator.bit_length()) > bits for x in (r.lo, r.hi)):
+        return None
     for m, e in choices:
         T = Tower(r.P)
         w1 = T.k(sign)

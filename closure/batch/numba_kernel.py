@@ -2500,10 +2500,9 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
     for t in range(3):
         z[t] *= 0.5 / nz
     gmin = math.inf
+    na = math.sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2])  # at x = (a, 0) every y_i is a
     for i in range(3):
-        y0, y1, y2 = z[0], z[1], z[2]
-        g = y0 * U[i, 0] + y1 * U[i, 1] + y2 * U[i, 2] - sa[i] * math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-        gmin = min(gmin, g)
+        gmin = min(gmin, z[0] * U[i, 0] + z[1] * U[i, 1] + z[2] * U[i, 2] - sa[i] * na)
     z[D] = gmin - 1.0
     m = D + 1
     grad, H = np.empty(6), np.empty((6, 6))
@@ -2549,20 +2548,23 @@ def _barrier_wrench(c, n, mu, ell, s, coincident, out):
             grad[p] = g2[p]
             for q in range(m):
                 H[p, q] = H2[p, q]
-        if z[D] > 1e-7 and z[D] >= 4.0 * tried:  # margins below ~2^-24 |h| would not survive the rounding
+        if z[D] > BARRIER_NONE and z[D] >= 4.0 * tried:  # thinner would not survive the rounding
             tried = z[D]
-            for t in range(3):
-                ba[t] = z[t]
-                bb[t] = (z[3] * e1[t] + z[4] * e2[t]) if not coincident else 0.0
-            if _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out):
+            if _barrier_proved(c, n, mu, ell, ll, coincident, z, e1, e2, ba, bb, out):
                 return 1
-    if z[D] > tried:
-        for t in range(3):
-            ba[t] = z[t]
-            bb[t] = (z[3] * e1[t] + z[4] * e2[t]) if not coincident else 0.0
-        if _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out):
-            return 1
+    if z[D] > tried and _barrier_proved(c, n, mu, ell, ll, coincident, z, e1, e2, ba, bb, out):
+        return 1
     return -1
+
+
+@njit(cache=True, error_model="numpy")
+def _barrier_proved(c, n, mu, ell, ll, coincident, z, e1, e2, ba, bb, out):
+    """`_walk_wrench_proved` at the barrier's point z = (a, b1, b2): b = b1 e1 + b2 e2 (e1 = e2 = 0
+    and b1 = b2 = 0 for contacts at one point); ba, bb are work space."""
+    for t in range(3):
+        ba[t] = z[t]
+        bb[t] = z[3] * e1[t] + z[4] * e2[t]
+    return _walk_wrench_proved(c, n, mu, ell, ll, coincident, ba, bb, out)
 
 
 @njit(cache=True, error_model="numpy")

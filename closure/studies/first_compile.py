@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -80,7 +81,7 @@ def measure(d: int, repeats: int = 3) -> dict:
     for _ in range(repeats - 1):
         with tempfile.TemporaryDirectory(prefix="closure-numba-cache-") as cache:
             runs.append(_probe(d, cache, False)["first_check_batch"]["cpu"])
-    return {"cold": cold, "warm": warm, "cold_cpu": runs, "median_cpu": sorted(runs)[len(runs) // 2]}
+    return {"cold": cold, "warm": warm, "cold_cpu": runs, "median_cpu": statistics.median(runs)}
 
 
 def run(dims=(3, 2), repeats: int = 3) -> dict:

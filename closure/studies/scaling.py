@@ -233,7 +233,7 @@ def mix_run(count=100, seed=0, families=MIX_FAMILIES):
     prepare_stages()  # every kernel stage compiled (or loaded) first, not when the exact path has paid
     codes, decided, dt, st, shares = _staged(P, N, M)
     runs = [dt] + [_staged(P, N, M)[2] for _ in range(MIX_REPEATS - 1)]
-    dt = sorted(runs)[len(runs) // 2]  # the median: a run of 0.04 s is at the mercy of the machine
+    dt = float(np.median(runs))  # a run of 0.04 s is at the mercy of the machine
     fams = {}
     for f in families:
         m = labels == f
